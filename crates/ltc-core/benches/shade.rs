@@ -3,92 +3,21 @@
 //! Every bench evaluates a fixed, seeded set of [`POINTS`] shading points (or polygons) per
 //! iteration and declares that many elements of throughput, so criterion's `time / POINTS` is the
 //! cost of one evaluation with realistic branch behaviour (lights above, straddling and below the
-//! horizon; views from normal to grazing). The same scenes are timed by `ltc-report` for
-//! `docs/BENCHMARKS.md`.
+//! horizon; views from normal to grazing; `ltc_core::testing::scene`). The same scenes are timed
+//! by `ltc-report` for `docs/BENCHMARKS.md`. `paper/quad` is the paper's algorithm
+//! (`ltc_core::testing::paper`); at the end the bench prints each `shade` variant's cost as a
+//! ratio to it, from interleaved rounds in this run.
 
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 use glam::Vec3;
 use ltc_core::batch::{LANES, MaterialBatch, PointBatch, QuadLight, shade_batch, shade_batch_baseline};
-use ltc_core::edge::{edge_vector, edge_vector_fast};
-use ltc_core::rng::Pcg32;
+use ltc_core::edge::{edge_vector, edge_vector_fast, edge_vector_poly};
 use ltc_core::shade::{LocalPolygon, shading_frame};
-use ltc_core::{
-    EdgeMode, HorizonMode, Material, Polygon, PolygonLight, ShadeOptions, ShadingPoint, Tables, clip_to_horizon, shade,
-};
+use ltc_core::testing::paper;
+use ltc_core::testing::scene::{POINTS, floor_points, materials, ngon_light, points, quad_light, triangle_light};
+use ltc_core::{EdgeMode, HorizonMode, ShadeOptions, ShadingPoint, Tables, clip_to_horizon, shade};
 use std::hint::black_box;
-
-/// Evaluations per iteration.
-const POINTS: usize = 64;
-
-fn unit(r: &mut Pcg32) -> Vec3 {
-    let z = 2.0 * r.next_f64() as f32 - 1.0;
-    let phi = std::f32::consts::TAU * r.next_f64() as f32;
-    let s = (1.0 - z * z).max(0.0).sqrt();
-    Vec3::new(s * phi.cos(), s * phi.sin(), z)
-}
-
-/// Points on a floor patch under a 1 m × 1 m light 1.5 m up, tilted 30°, with random normals
-/// (within 60° of up) and views: most lights are above the horizon, some straddle it.
-fn points(seed: u64) -> Vec<ShadingPoint> {
-    let mut r = Pcg32::new(seed, 1);
-    (0..POINTS)
-        .map(|_| {
-            let mut n = unit(&mut r);
-            n.y = n.y.abs() + 1.0;
-            let n = n.normalize();
-            let mut v = unit(&mut r);
-            if v.dot(n) < 0.0 {
-                v = -v;
-            }
-            let x = 4.0 * r.next_f64() as f32 - 2.0;
-            let z = 4.0 * r.next_f64() as f32 - 2.0;
-            ShadingPoint { position: Vec3::new(x, 0.0, z), normal: n, view: v }
-        })
-        .collect()
-}
-
-/// The same positions on a flat floor (normal up), views random: the light is above every
-/// point's horizon, so the batched kernel takes its clip-free branches.
-fn floor_points(seed: u64) -> Vec<ShadingPoint> {
-    points(seed)
-        .into_iter()
-        .map(|p| {
-            let v = if p.view.y < 0.05 { Vec3::new(p.view.x, 0.05, p.view.z).normalize() } else { p.view };
-            ShadingPoint { normal: Vec3::Y, view: v, ..p }
-        })
-        .collect()
-}
-
-fn quad_light() -> PolygonLight {
-    let (s, c) = 30f32.to_radians().sin_cos();
-    // Faces down and a little sideways: CCW seen from below.
-    PolygonLight {
-        polygon: Polygon::rectangle(Vec3::new(0.0, 1.5, 0.0), Vec3::new(0.5, 0.0, 0.0), Vec3::new(0.0, s, c) * 0.5),
-        radiance: Vec3::splat(10.0),
-        two_sided: false,
-    }
-}
-
-fn ngon_light(n: usize) -> PolygonLight {
-    // Axes X and Z: front = X × Z = −Y, facing the floor.
-    PolygonLight {
-        polygon: Polygon::regular(Vec3::new(0.0, 1.5, 0.0), Vec3::X, Vec3::Z, 0.6, n),
-        radiance: Vec3::splat(10.0),
-        two_sided: false,
-    }
-}
-
-fn materials(seed: u64) -> Vec<Material> {
-    let mut r = Pcg32::new(seed, 2);
-    (0..POINTS)
-        .map(|_| Material {
-            base_color: Vec3::splat(0.8),
-            metallic: if r.next_f64() < 0.5 { 0.0 } else { 1.0 },
-            roughness: 0.05 + 0.9 * r.next_f64() as f32,
-            dielectric_f0: 0.04,
-        })
-        .collect()
-}
+use std::time::Instant;
 
 fn bench_shade(c: &mut Criterion) {
     let table = ltc_core::defaults::ggx();
@@ -98,16 +27,28 @@ fn bench_shade(c: &mut Criterion) {
     let mut g = c.benchmark_group("shade");
     g.throughput(Throughput::Elements(POINTS as u64));
     let cases = [
-        ("quad_clip_exact", quad_light(), ShadeOptions::default()),
+        ("quad_clip_poly", quad_light(), ShadeOptions::default()),
+        ("quad_clip_exact", quad_light(), ShadeOptions { edge: EdgeMode::Exact, ..ShadeOptions::default() }),
         ("quad_clip_fast_edges", quad_light(), ShadeOptions { edge: EdgeMode::Fast, ..ShadeOptions::default() }),
+        ("triangle_clip_poly", triangle_light(), ShadeOptions::default()),
         ("quad_sphere", quad_light(), ShadeOptions { horizon: HorizonMode::Sphere, ..ShadeOptions::default() }),
         (
             "quad_sphere_table",
             quad_light(),
             ShadeOptions { horizon: HorizonMode::SphereTable, ..ShadeOptions::default() },
         ),
-        ("ngon8_clip_exact", ngon_light(8), ShadeOptions::default()),
+        ("ngon8_clip_poly", ngon_light(8), ShadeOptions::default()),
     ];
+    g.bench_function("paper_quad", |b| {
+        let light = quad_light();
+        b.iter(|| {
+            let mut acc = Vec3::ZERO;
+            for (p, m) in pts.iter().zip(&mats) {
+                acc += paper::shade_quad(black_box(p), black_box(&light), m, table).total();
+            }
+            acc
+        })
+    });
     for (name, light, opts) in cases {
         g.bench_function(name, |b| {
             b.iter(|| {
@@ -136,7 +77,7 @@ fn bench_batch(c: &mut Criterion) {
     let mut g = c.benchmark_group("batch");
     g.throughput(Throughput::Elements(POINTS as u64));
     // The scalar path on the floor scene, for the ratio.
-    g.bench_function("scalar_floor_exact", |b| {
+    g.bench_function("scalar_floor_poly", |b| {
         let light = quad_light();
         b.iter(|| {
             let mut acc = Vec3::ZERO;
@@ -147,10 +88,10 @@ fn bench_batch(c: &mut Criterion) {
         })
     });
     for (name, edge, baseline, batches) in [
-        ("quad_exact", EdgeMode::Exact, false, &mixed),
+        ("quad_poly", EdgeMode::Polynomial, false, &mixed),
         ("quad_fast_edges", EdgeMode::Fast, false, &mixed),
-        ("quad_exact_baseline_sse2", EdgeMode::Exact, true, &mixed),
-        ("floor_exact", EdgeMode::Exact, false, &floor),
+        ("quad_poly_baseline_sse2", EdgeMode::Polynomial, true, &mixed),
+        ("floor_poly", EdgeMode::Polynomial, false, &floor),
         ("floor_fast_edges", EdgeMode::Fast, false, &floor),
     ] {
         g.bench_function(name, |b| {
@@ -196,6 +137,9 @@ fn bench_parts(c: &mut Criterion) {
     g.bench_function("edge_vector", |b| {
         b.iter(|| pairs.iter().fold(Vec3::ZERO, |acc, (a, e)| acc + edge_vector(black_box(*a), black_box(*e))))
     });
+    g.bench_function("edge_vector_poly", |b| {
+        b.iter(|| pairs.iter().fold(Vec3::ZERO, |acc, (a, e)| acc + edge_vector_poly(black_box(*a), black_box(*e))))
+    });
     g.bench_function("edge_vector_fast", |b| {
         b.iter(|| pairs.iter().fold(Vec3::ZERO, |acc, (a, e)| acc + edge_vector_fast(black_box(*a), black_box(*e))))
     });
@@ -218,5 +162,93 @@ fn bench_parts(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_shade, bench_batch, bench_parts);
+/// A named evaluation of [`POINTS`] points.
+type Variant<'a> = (&'static str, Box<dyn Fn() -> f32 + 'a>);
+
+/// Each variant's cost as a ratio to the paper's algorithm, from rounds that interleave them
+/// (one pass of each per round, the median ratio over rounds: robust to a machine whose speed
+/// drifts during the run). Printed, not asserted.
+fn paper_ratios(_: &mut Criterion) {
+    let table = ltc_core::defaults::ggx();
+    let tables = Tables { ggx: table, diffuse: None };
+    let (pts, mats) = (points(1), materials(1));
+    let light = quad_light();
+    let quad = QuadLight::try_new(&light).expect("a rectangle is a convex quad");
+    let batches: Vec<(PointBatch, MaterialBatch)> =
+        pts.chunks(LANES).zip(mats.chunks(LANES)).map(|(p, m)| (PointBatch::new(p), MaterialBatch::new(m))).collect();
+    let (pts, mats, light) = (&pts, &mats, &light);
+    let scalar = |opts: ShadeOptions| {
+        move || pts.iter().zip(mats).map(|(p, m)| shade(black_box(p), light, m, tables, opts).total().x).sum::<f32>()
+    };
+    let floor = floor_points(1);
+    let floor = &floor;
+    let mut variants: Vec<Variant<'_>> = vec![
+        (
+            "paper_quad",
+            Box::new(|| {
+                pts.iter().zip(mats).map(|(p, m)| paper::shade_quad(black_box(p), light, m, table).total().x).sum()
+            }),
+        ),
+        ("shade/quad_clip_poly", Box::new(scalar(ShadeOptions::default()))),
+        (
+            "paper_quad (floor)",
+            Box::new(|| {
+                floor.iter().zip(mats).map(|(p, m)| paper::shade_quad(black_box(p), light, m, table).total().x).sum()
+            }),
+        ),
+        (
+            "shade/quad_clip_poly (floor)",
+            Box::new(|| {
+                floor
+                    .iter()
+                    .zip(mats)
+                    .map(|(p, m)| shade(black_box(p), light, m, tables, ShadeOptions::default()).total().x)
+                    .sum()
+            }),
+        ),
+        ("shade/quad_clip_exact", Box::new(scalar(ShadeOptions { edge: EdgeMode::Exact, ..ShadeOptions::default() }))),
+        (
+            "shade/quad_clip_fast_edges",
+            Box::new(scalar(ShadeOptions { edge: EdgeMode::Fast, ..ShadeOptions::default() })),
+        ),
+        (
+            "shade/quad_sphere_table",
+            Box::new(scalar(ShadeOptions { horizon: HorizonMode::SphereTable, ..ShadeOptions::default() })),
+        ),
+        (
+            "batch/quad_poly",
+            Box::new(|| {
+                batches
+                    .iter()
+                    .map(|(p, m)| shade_batch(black_box(p), m, &quad, table, EdgeMode::Polynomial).specular.x.0[0])
+                    .sum()
+            }),
+        ),
+    ];
+    let reps = 2000;
+    let rounds = 15;
+    let mut ns = vec![Vec::new(); variants.len()];
+    for _ in 0..rounds {
+        for (i, (_, f)) in variants.iter_mut().enumerate() {
+            let t = Instant::now();
+            for _ in 0..reps {
+                black_box(f());
+            }
+            ns[i].push(t.elapsed().as_secs_f64() * 1e9 / (reps * POINTS) as f64);
+        }
+    }
+    println!(
+        "
+ratio to the paper's algorithm (median over {rounds} interleaved rounds, same run):"
+    );
+    for (i, (name, _)) in variants.iter().enumerate() {
+        let mut r: Vec<f64> = ns[i].iter().zip(&ns[0]).map(|(a, b)| a / b).collect();
+        r.sort_by(f64::total_cmp);
+        let mut t = ns[i].clone();
+        t.sort_by(f64::total_cmp);
+        println!("  {name:<28} {:>7.1} ns  {:>5.2}× paper", t[rounds / 2], r[rounds / 2]);
+    }
+}
+
+criterion_group!(benches, bench_shade, bench_batch, bench_parts, paper_ratios);
 criterion_main!(benches);

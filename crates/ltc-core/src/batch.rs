@@ -15,7 +15,9 @@
 //!   and contributes 0) plus the closing one. A quad becomes 5 segments after the surface's horizon,
 //!   and 6 after the LTC's (the transformed polygon is still convex). This is why [`QuadLight`]
 //!   insists on a convex quad: a concave polygon can leave the half-space twice.
-//! * **θ/sin θ without atan2.** The exact edge integral needs `θ/sin θ` with `cos θ = a·b`. For
+//! * **θ/sin θ without atan2** (the scalar [`EdgeMode::Polynomial`], the default; the batch has no
+//!   libm path, so [`EdgeMode::Exact`] runs the same polynomial). The edge integral needs
+//!   `θ/sin θ` with `cos θ = a·b`. For
 //!   `a·b > 0` it is the polynomial [`theta_over_sin`] (degree 9 in `1 − cos θ`, relative error
 //!   < 1e-7, i.e. f32 rounding); for `a·b ≤ 0`, `π/sin θ − θ'/sin θ'` with `θ' = π − θ` and
 //!   `sin θ = |a × (b − a)|` (accurate near antipodal edges, where `1 − (a·b)²` is not). Only the
@@ -486,29 +488,23 @@ impl ShadedBatch {
     }
 }
 
-/// `θ / sin θ` for `cos θ = 1 − x`, `x ∈ [0, 1]` (θ ≤ 90°): a degree-9 polynomial interpolating at
-/// Chebyshev nodes, relative error 9.5e-8 when evaluated in f32 (1.3e-8 in exact arithmetic). Its
-/// value at `x = 0` is the limit 1, so short edges need no special case.
+/// `θ / sin θ` for `cos θ = 1 − x`, `x ∈ [0, 1]` (θ ≤ 90°), lane-wise: the polynomial
+/// [`crate::edge::THETA_OVER_SIN`] in the operation order of the scalar
+/// [`crate::edge::theta_over_sin`].
 #[inline(always)]
 #[must_use]
 pub fn theta_over_sin(x: F32x8) -> F32x8 {
-    const C: [f32; 10] = [
-        1.0,
-        0.333_335_37,
-        0.133_266_57,
-        0.057_977_803,
-        0.020_163_49,
-        0.030_059_176,
-        -0.033_552_997,
-        0.050_975_76,
-        -0.032_591_69,
-        0.011_162_824,
-    ];
-    let mut y = F32x8::splat(C[9]);
-    for c in C[..9].iter().rev() {
-        y = y * x + *c;
-    }
-    y
+    let c = crate::edge::THETA_OVER_SIN.map(F32x8::splat);
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let p01 = c[0] + c[1] * x;
+    let p23 = c[2] + c[3] * x;
+    let p45 = c[4] + c[5] * x;
+    let p67 = c[6] + c[7] * x;
+    let p89 = c[8] + c[9] * x;
+    let p03 = p01 + p23 * x2;
+    let p47 = p45 + p67 * x2;
+    p03 + (p47 + p89 * x4) * x4
 }
 
 /// Lane-wise `z` of the edge vector of segment `(s, e)` (any length; zero tolerated): the
@@ -849,7 +845,7 @@ pub fn shade_batch(
         // SAFETY: the CPU supports AVX2 (checked just above), the only requirement of the kernel.
         return unsafe {
             match edge {
-                EdgeMode::Exact => kernel_avx2::<false>(points, materials, light, table),
+                EdgeMode::Polynomial | EdgeMode::Exact => kernel_avx2::<false>(points, materials, light, table),
                 EdgeMode::Fast => kernel_avx2::<true>(points, materials, light, table),
             }
         };
@@ -867,7 +863,7 @@ pub fn shade_batch_baseline(
     edge: EdgeMode,
 ) -> ShadedBatch {
     match edge {
-        EdgeMode::Exact => kernel_baseline::<false>(points, materials, light, table),
+        EdgeMode::Polynomial | EdgeMode::Exact => kernel_baseline::<false>(points, materials, light, table),
         EdgeMode::Fast => kernel_baseline::<true>(points, materials, light, table),
     }
 }
@@ -1001,7 +997,7 @@ mod tests {
 
     #[test]
     fn batch_matches_scalar_shade() {
-        for edge in [EdgeMode::Exact, EdgeMode::Fast] {
+        for edge in [EdgeMode::Polynomial, EdgeMode::Exact, EdgeMode::Fast] {
             for baseline in [false, true] {
                 let (worst, nonzero) = worst_difference(edge, baseline);
                 eprintln!("{edge:?} baseline={baseline}: worst |batch − scalar| / radiance = {worst:e}");

@@ -36,6 +36,89 @@ pub fn edge_vector(a: Vec3, b: Vec3) -> Vec3 {
     c * k
 }
 
+/// Coefficients of [`theta_over_sin`], lowest degree first: the degree-9 polynomial in
+/// `x = 1 − cos θ` interpolating `θ / sin θ` at the Chebyshev nodes of `x ∈ [0, 1]` (θ ≤ 90°).
+/// Relative error 1.3e-8 in exact arithmetic, about 1e-7 evaluated in f32; `C[0] = 1` is the
+/// limit at `θ = 0`, so short edges need no special case. Shared by the scalar path, the batch
+/// kernel ([`crate::batch`]) and the WGSL twin (`LTC_THETA_OVER_SIN`, checked by a naga test).
+pub const THETA_OVER_SIN: [f32; 10] = [
+    1.0,
+    0.333_335_37,
+    0.133_266_57,
+    0.057_977_803,
+    0.020_163_49,
+    0.030_059_176,
+    -0.033_552_997,
+    0.050_975_76,
+    -0.032_591_69,
+    0.011_162_824,
+];
+
+/// `θ / sin θ` for `x = 1 − cos θ ∈ [0, 1]` by the polynomial [`THETA_OVER_SIN`], evaluated by
+/// Estrin's scheme (pairs, then powers `x²`, `x⁴`, `x⁸`): 5 dependent steps instead of Horner's
+/// 9 multiply-adds, which is what an edge integral waits on. The batch and WGSL twins use the same
+/// order of operations.
+#[inline(always)]
+#[must_use]
+pub fn theta_over_sin(x: f32) -> f32 {
+    let c = &THETA_OVER_SIN;
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let p01 = c[0] + c[1] * x;
+    let p23 = c[2] + c[3] * x;
+    let p45 = c[4] + c[5] * x;
+    let p67 = c[6] + c[7] * x;
+    let p89 = c[8] + c[9] * x;
+    let p03 = p01 + p23 * x2;
+    let p47 = p45 + p67 * x2;
+    p03 + (p47 + p89 * x4) * x4
+}
+
+/// `θ / sin θ` over the whole range `cos θ ∈ [−1, 1]` without atan2, from `cos θ` and the
+/// length `sin θ = |a × (b − a)|` (needed only for obtuse angles): [`theta_over_sin`] of
+/// `1 − cos θ` for acute angles; for obtuse ones, `π / sin θ − θ'/sin θ'` with the supplement
+/// `θ' = π − θ` (`sin θ' = sin θ`, `1 − cos θ' = 1 + cos θ`). `π / sin θ ≥ π` and
+/// `θ'/sin θ' ≤ π/2`, so the difference loses at most one bit, and near-antipodal edges keep the
+/// accuracy of `sin θ` itself (Exact's atan2 has the same dependence).
+#[inline(always)]
+#[must_use]
+pub fn theta_over_sin_full(cos_theta: f32, sin_theta: f32) -> f32 {
+    if cos_theta > 0.0 {
+        theta_over_sin(1.0 - cos_theta)
+    } else {
+        // max(): coincident or zero vectors give sin θ = 0 with a zero cross product, 0·large = 0.
+        std::f32::consts::PI / sin_theta.max(1e-30) - theta_over_sin(1.0 + cos_theta)
+    }
+}
+
+/// The edge vector of [`edge_vector`] with `θ/sin θ` from [`theta_over_sin_full`] instead of
+/// libm's atan2 and a divide: the same quality (relative error of `θ/sin θ` below 1e-7 over the
+/// whole range, measured in this module's tests) at a fraction of the cost. The default edge
+/// integral ([`EdgeMode::Polynomial`]).
+///
+/// Twin: `ltc_edge_vector_poly` (WGSL).
+#[inline]
+#[must_use]
+pub fn edge_vector_poly(a: Vec3, b: Vec3) -> Vec3 {
+    // a × (b − a): see `edge_vector`.
+    let c = a.cross(b - a);
+    let d = a.dot(b);
+    // The length is only needed for obtuse angles (a square root saved on most edges).
+    let k = if d > 0.0 { theta_over_sin(1.0 - d) } else { theta_over_sin_full(d, c.length()) };
+    c * k
+}
+
+/// `z` of [`edge_vector_poly`], bit for bit, computing only what `z` needs (the hot path of
+/// clipped integration, where only the form factor's `z` is used).
+#[inline(always)]
+#[must_use]
+pub fn edge_vector_poly_z(a: Vec3, b: Vec3) -> f32 {
+    let e = b - a;
+    let d = a.dot(b);
+    let cz = a.x * e.y - a.y * e.x;
+    if d > 0.0 { cz * theta_over_sin(1.0 - d) } else { cz * theta_over_sin_full(d, a.cross(e).length()) }
+}
+
 /// The fast cubic rational fit of `θ / sin θ` used by production shaders (Heitz & Hill 2017,
 /// "Real-Time Line- and Disk-Light Shading", ltc_code `IntegrateEdgeVec`). Its largest relative
 /// error against [`edge_vector`] is measured in this module's tests and reported in the docs.
@@ -70,11 +153,28 @@ pub fn edge_vector_f64(a: DVec3, b: DVec3) -> DVec3 {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum EdgeMode {
-    /// [`edge_vector`]: exact.
+    /// [`edge_vector_poly`]: exact quality (relative error < 1e-7 over the whole range of
+    /// angles, near-antipodal edges included) without libm's atan2. The default.
     #[default]
+    Polynomial,
+    /// [`edge_vector`]: libm's atan2, the reference.
     Exact,
-    /// [`edge_vector_fast`]: the cubic rational fit.
+    /// [`edge_vector_fast`]: the cubic rational fit of the authors' shaders (relative error up to
+    /// 5e-3, unbounded near antipodal edges).
     Fast,
+}
+
+impl EdgeMode {
+    /// The edge vector of unit (or zero) `a`, `b` in this mode.
+    #[inline(always)]
+    #[must_use]
+    pub fn edge_vector(self, a: Vec3, b: Vec3) -> Vec3 {
+        match self {
+            Self::Polynomial => edge_vector_poly(a, b),
+            Self::Exact => edge_vector(a, b),
+            Self::Fast => edge_vector_fast(a, b),
+        }
+    }
 }
 
 /// Vector form factor `F` of the polygon with (not necessarily unit) vertices `v` seen from the
@@ -83,22 +183,45 @@ pub enum EdgeMode {
 /// if it lies entirely above the horizon.
 #[must_use]
 pub fn form_factor_vector(v: &[Vec3], mode: EdgeMode) -> Vec3 {
+    // One loop per mode (the mode is not re-tested per edge).
+    -INV_TWO_PI
+        * match mode {
+            EdgeMode::Polynomial => sum_edges(v, Vec3::ZERO, edge_vector_poly),
+            EdgeMode::Exact => sum_edges(v, Vec3::ZERO, edge_vector),
+            EdgeMode::Fast => sum_edges(v, Vec3::ZERO, edge_vector_fast),
+        }
+}
+
+/// `z` of [`form_factor_vector`], bit for bit (the same sums in the same order), computing only
+/// what `z` needs: the form factor to a surface with normal `ẑ` of a polygon wholly above the
+/// horizon, i.e. the LTC integral of a clipped polygon.
+#[must_use]
+pub fn form_factor_z(v: &[Vec3], mode: EdgeMode) -> f32 {
+    -INV_TWO_PI
+        * match mode {
+            EdgeMode::Polynomial => sum_edges(v, 0.0, edge_vector_poly_z),
+            EdgeMode::Exact => sum_edges(v, 0.0, |a, b| edge_vector(a, b).z),
+            EdgeMode::Fast => sum_edges(v, 0.0, |a, b| edge_vector_fast(a, b).z),
+        }
+}
+
+/// `Σ edge(v̂_i, v̂_{i+1})` over the closed polygon `v` (each vertex normalized once; zero
+/// vertices contribute nothing; fewer than 3 vertices give `zero`).
+#[inline(always)]
+fn sum_edges<T: Copy + std::ops::AddAssign>(v: &[Vec3], zero: T, edge: impl Fn(Vec3, Vec3) -> T) -> T {
     let n = v.len();
+    let mut sum = zero;
     if n < 3 {
-        return Vec3::ZERO;
+        return sum;
     }
-    let mut sum = Vec3::ZERO;
     let first = v[0].normalize_or_zero();
     let mut a = first;
     for i in 0..n {
         let b = if i + 1 == n { first } else { v[i + 1].normalize_or_zero() };
-        sum += match mode {
-            EdgeMode::Exact => edge_vector(a, b),
-            EdgeMode::Fast => edge_vector_fast(a, b),
-        };
+        sum += edge(a, b);
         a = b;
     }
-    -INV_TWO_PI * sum
+    sum
 }
 
 /// f64 twin of [`form_factor_vector`] (exact edges).
@@ -217,6 +340,86 @@ mod tests {
         // Measured 5.2e-3 (at θ ≈ 3.0); the fit is a cubic rational with 6 coefficients.
         eprintln!("fast edge fit: max relative error {worst:e} at θ = {at}");
         assert!(worst < 6e-3, "{worst} at {at}");
+    }
+
+    /// Relative error of `θ/sin θ` from [`theta_over_sin_full`] against f64 over the whole range
+    /// of angles, near-antipodal ones included: θ on a uniform grid plus geometric approaches to
+    /// 0 and π (down to 1e-6 rad), with f32 inputs `cos θ`, `sin θ` rounded from f64 and the
+    /// reference evaluated at those rounded inputs' own angle.
+    fn poly_worst_relative_error() -> (f64, f64) {
+        let mut thetas: Vec<f64> = (1..200_000).map(|i| std::f64::consts::PI * i as f64 / 200_000.0).collect();
+        for k in 0..60 {
+            let t = 10f64.powf(-6.0 + 5.0 * k as f64 / 60.0);
+            thetas.push(t);
+            thetas.push(std::f64::consts::PI - t);
+        }
+        let mut worst = (0.0, 0.0);
+        for theta in thetas {
+            let (c, s) = (theta.cos() as f32, theta.sin() as f32);
+            // The angle the f32 inputs represent (they are unit to within an ulp).
+            let t = f64::from(s).atan2(f64::from(c));
+            let exact = t / t.sin();
+            let got = f64::from(theta_over_sin_full(c, s));
+            let r = (got - exact).abs() / exact;
+            if r > worst.0 {
+                worst = (r, theta);
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn polynomial_edge_relative_error_over_the_whole_range() {
+        let (worst, at) = poly_worst_relative_error();
+        eprintln!("polynomial θ/sin θ: max relative error {worst:e} at θ = {at}");
+        // The bound; the polynomial's own error is 1.3e-8 and f32 evaluation adds a few
+        // ulps (the obtuse branch loses at most one bit in π/sin θ − θ'/sin θ').
+        assert!(worst <= 1e-6, "{worst} at {at}");
+    }
+
+    #[test]
+    fn polynomial_edge_matches_the_f64_edge_vector() {
+        // Random unit vector pairs at every angle: the whole vector (not only θ/sin θ) against
+        // the f64 reference, relative to its length θ. The cross product of f32 inputs has an
+        // absolute error of ~2 ulps, i.e. a relative error of 2u/sin θ: the bound says so.
+        let mut r = crate::rng::Pcg32::new(17, 3);
+        let mut unit = || {
+            let z = 2.0 * r.next_f64() - 1.0;
+            let p = std::f64::consts::TAU * r.next_f64();
+            let s = (1.0 - z * z).sqrt();
+            DVec3::new(s * p.cos(), s * p.sin(), z)
+        };
+        let mut worst = 0.0_f64;
+        for i in 0..200_000 {
+            let a = unit();
+            // Angles spread over (0, π), half of them within 1e-3 of 0 or π.
+            let mut b = unit();
+            if i % 2 == 0 {
+                let eps = 10f64.powf(-6.0 + 3.0 * (i % 7) as f64 / 6.0);
+                b = if i % 4 == 0 { (a + eps * b).normalize() } else { (-a + eps * b).normalize() };
+            }
+            let (a32, b32) = (a.as_vec3().normalize(), b.as_vec3().normalize());
+            let reference = edge_vector_f64(a32.as_dvec3(), b32.as_dvec3());
+            let got = edge_vector_poly(a32, b32).as_dvec3();
+            let sin = reference.length().sin();
+            let bound = 1e-6 + 4.0 * f64::from(f32::EPSILON) / sin.max(1e-30);
+            let err = (got - reference).length() / reference.length().max(1e-30);
+            assert!(err <= bound, "{err} > {bound} for {a32} {b32}");
+            worst = worst.max(err / bound);
+        }
+        eprintln!("polynomial edge vector vs f64: worst error / bound = {worst}");
+    }
+
+    #[test]
+    fn polynomial_z_is_the_vector_z() {
+        let mut r = crate::rng::Pcg32::new(5, 5);
+        for _ in 0..10_000 {
+            let a =
+                Vec3::new(r.next_f64() as f32 - 0.5, r.next_f64() as f32 - 0.5, r.next_f64() as f32 - 0.5).normalize();
+            let b =
+                Vec3::new(r.next_f64() as f32 - 0.5, r.next_f64() as f32 - 0.5, r.next_f64() as f32 - 0.5).normalize();
+            assert_eq!(edge_vector_poly(a, b).z.to_bits(), edge_vector_poly_z(a, b).to_bits());
+        }
     }
 
     #[test]

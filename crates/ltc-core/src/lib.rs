@@ -67,6 +67,8 @@ pub mod polygon;
 pub mod rng;
 pub mod shade;
 pub mod table;
+#[cfg(feature = "testing")]
+pub mod testing;
 pub mod texture;
 
 pub use edge::{EdgeMode, form_factor_vector, sphere_form_factor};

@@ -30,6 +30,9 @@ pub const MAX_ONCE_CLIPPED_VERTICES: usize = MAX_VERTICES * 3 / 2;
 pub struct Polygon {
     vertices: [Vec3; MAX_VERTICES],
     len: usize,
+    // `area_vector().normalize()`, computed once: shading needs it per point, and Newell's sum
+    // was ~9% of a `shade` call.
+    normal: Vec3,
 }
 
 impl Polygon {
@@ -49,7 +52,7 @@ impl Polygon {
         }
         let mut buf = [Vec3::ZERO; MAX_VERTICES];
         buf[..n].copy_from_slice(vertices);
-        let poly = Self { vertices: buf, len: n };
+        let mut poly = Self { vertices: buf, len: n, normal: Vec3::ZERO };
         let centroid = poly.centroid();
         let extent = vertices.iter().map(|v| (*v - centroid).length()).fold(0.0, f32::max);
         let area_vec = poly.area_vector();
@@ -63,6 +66,7 @@ impl Polygon {
         if distance > 1e-3 * extent {
             return Err(LtcError::NonPlanar { distance, extent });
         }
+        poly.normal = area_vec.normalize();
         Ok(poly)
     }
 
@@ -140,10 +144,11 @@ impl Polygon {
         0.5 * sum
     }
 
-    /// Unit front normal (right-hand rule).
+    /// Unit front normal (right-hand rule): `area_vector().normalize()`, computed at construction.
+    #[inline]
     #[must_use]
     pub fn normal(&self) -> Vec3 {
-        self.area_vector().normalize()
+        self.normal
     }
 
     /// Area.
@@ -157,6 +162,7 @@ impl Polygon {
     pub fn reversed(&self) -> Self {
         let mut p = *self;
         p.vertices[..p.len].reverse();
+        p.normal = p.area_vector().normalize();
         p
     }
 
@@ -206,15 +212,29 @@ impl ClippedPolygon {
 pub fn clip_to_horizon(input: &[Vec3]) -> ClippedPolygon {
     debug_assert!(input.len() <= MAX_ONCE_CLIPPED_VERTICES);
     let mut out = ClippedPolygon { vertices: [Vec3::ZERO; MAX_CLIPPED_VERTICES], len: 0 };
+    out.len = clip_to_horizon_into(input, &mut out.vertices);
+    out
+}
+
+/// [`clip_to_horizon`] into a caller's buffer of capacity `C`, returning the output's length:
+/// the fixed-size form the shading kernels use per light class (a triangle needs `C = 4` for one
+/// clip, a quad 6; see [`MAX_CLIPPED_VERTICES`] for the bound `n + k ≤ 3n/2`). Same operations,
+/// same output as [`clip_to_horizon`].
+///
+/// # Panics
+/// If the output does not fit in `C` (an input longer than `2C/3`).
+#[inline]
+pub fn clip_to_horizon_into<const C: usize>(input: &[Vec3], out: &mut [Vec3; C]) -> usize {
     let n = input.len();
+    let mut len = 0;
     for i in 0..n {
         let a = input[i];
         let b = input[if i + 1 == n { 0 } else { i + 1 }];
         let a_in = a.z > 0.0;
         let b_in = b.z > 0.0;
         if a_in {
-            out.vertices[out.len] = a;
-            out.len += 1;
+            out[len] = a;
+            len += 1;
         }
         if a_in != b_in {
             // a.z and b.z have opposite signs (or one is 0), so a.z - b.z != 0 and both weights
@@ -224,11 +244,11 @@ pub fn clip_to_horizon(input: &[Vec3]) -> ClippedPolygon {
             let d = a.z - b.z;
             let mut p = (-b.z / d) * a + (a.z / d) * b;
             p.z = 0.0;
-            out.vertices[out.len] = p;
-            out.len += 1;
+            out[len] = p;
+            len += 1;
         }
     }
-    out
+    len
 }
 
 /// f64 twin of [`clip_to_horizon`] for the reference path (heap-allocated; not for hot loops).

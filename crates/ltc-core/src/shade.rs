@@ -2,10 +2,10 @@
 //!
 //! Twin: `ltc_shade_light` in `ltc.wgsl`.
 
-use crate::edge::{EdgeMode, sphere_form_factor};
+use crate::edge::{EdgeMode, form_factor_vector, form_factor_z, sphere_form_factor};
 use crate::error::LtcError;
 use crate::ltc::Ltc;
-use crate::polygon::{MAX_VERTICES, Polygon, clip_to_horizon};
+use crate::polygon::{MAX_CLIPPED_VERTICES, MAX_ONCE_CLIPPED_VERTICES, MAX_VERTICES, Polygon, clip_to_horizon_into};
 use crate::table::LtcTable;
 use glam::{Mat3, Vec3};
 
@@ -151,29 +151,150 @@ impl LocalPolygon {
     #[must_use]
     pub fn new(polygon: &Polygon, position: Vec3, to_local: Mat3) -> Self {
         let mut vertices = [Vec3::ZERO; MAX_VERTICES];
-        let src = polygon.vertices();
-        let mut nearest = Vec3::ZERO;
-        let mut best = f32::INFINITY;
-        for (i, v) in src.iter().enumerate() {
-            let rel = *v - position;
-            let d = rel.length_squared();
-            if d < best {
-                best = d;
-                nearest = rel;
-            }
-            vertices[i] = to_local * rel;
-        }
-        // Signed distance of the point from the light's plane, from the nearest vertex (the most
-        // accurate one); within 4 ulps of that vertex's distance the side is not resolvable.
-        let side = -polygon.normal().dot(nearest);
-        let facing = if side.abs() <= 4.0 * f32::EPSILON * best.sqrt() { 0.0 } else { side.signum() };
-        Self { vertices, len: src.len(), facing }
+        let facing = local_vertices(polygon, position, to_local, &mut vertices);
+        Self { vertices, len: polygon.len(), facing }
     }
 
     /// The vertices.
     #[must_use]
     pub fn vertices(&self) -> &[Vec3] {
         &self.vertices[..self.len]
+    }
+}
+
+/// Writes the vertices of `polygon` relative to `position` in the frame `to_local` into `out`
+/// (capacity `C ≥ polygon.len()`) and returns the facing of [`LocalPolygon`]: +1 in front, −1
+/// behind, 0 on the plane. The body of [`LocalPolygon::new`], sized per light class.
+#[inline(always)]
+fn local_vertices<const C: usize>(polygon: &Polygon, position: Vec3, to_local: Mat3, out: &mut [Vec3; C]) -> f32 {
+    let src = polygon.vertices();
+    let mut nearest = Vec3::ZERO;
+    let mut best = f32::INFINITY;
+    for (i, v) in src.iter().enumerate() {
+        let rel = *v - position;
+        let d = rel.length_squared();
+        if d < best {
+            best = d;
+            nearest = rel;
+        }
+        out[i] = to_local * rel;
+    }
+    // Signed distance of the point from the light's plane, from the nearest vertex (the most
+    // accurate one); within 4 ulps of that vertex's distance the side is not resolvable.
+    let side = -polygon.normal().dot(nearest);
+    if side.abs() <= 4.0 * f32::EPSILON * best.sqrt() { 0.0 } else { side.signum() }
+}
+
+/// `M⁻¹` as a table stores it, packed `(m00, m20, m02, m22)` with rows `[[m00, 0, m02], [0, 1, 0],
+/// [m20, 0, m22]]` ([`Ltc::inverse_from_packed`]), or the identity (Lambert). Applying it costs 4
+/// multiplies and gives the same values as the `Mat3` product (up to the sign of zeros); shading
+/// never needs `M` itself, so no inverse is computed.
+#[derive(Clone, Copy, Debug)]
+enum Lobe {
+    Identity,
+    Packed([f32; 4]),
+}
+
+impl Lobe {
+    /// From a table's packed `M⁻¹`, with [`specular_ltc`]'s fallback to the identity for a
+    /// singular or non-finite matrix (`Ltc::try_from_inverse`'s test on the same determinant).
+    #[inline(always)]
+    fn from_packed(p: [f32; 4]) -> Self {
+        let det = p[0] * p[3] - p[1] * p[2];
+        if p.iter().all(|x| x.is_finite()) && det.abs() > 1e-20 { Self::Packed(p) } else { Self::Identity }
+    }
+
+    #[inline(always)]
+    fn apply(self, v: Vec3) -> Vec3 {
+        match self {
+            Self::Identity => v,
+            Self::Packed(p) => Vec3::new(p[0] * v.x + p[2] * v.z, v.y, p[1] * v.x + p[3] * v.z),
+        }
+    }
+}
+
+/// A general `M⁻¹` (the public [`integrate_light`] takes any [`Ltc`]).
+#[derive(Clone, Copy, Debug)]
+struct LobeMat(Mat3);
+
+/// What the per-class kernels need of an LTC: `M⁻¹ v`, and whether it is the identity.
+trait InvM: Copy {
+    fn apply(self, v: Vec3) -> Vec3;
+    fn is_identity(self) -> bool;
+}
+
+impl InvM for Lobe {
+    #[inline(always)]
+    fn apply(self, v: Vec3) -> Vec3 {
+        Lobe::apply(self, v)
+    }
+    #[inline(always)]
+    fn is_identity(self) -> bool {
+        matches!(self, Self::Identity)
+    }
+}
+
+impl InvM for LobeMat {
+    #[inline(always)]
+    fn apply(self, v: Vec3) -> Vec3 {
+        self.0 * v
+    }
+    #[inline(always)]
+    fn is_identity(self) -> bool {
+        self.0 == Mat3::IDENTITY
+    }
+}
+
+/// Clips `v` at `z > 0` into `buf` unless every vertex is already above, when the clip would
+/// copy it unchanged: the common case of a light well above the horizon costs one compare per
+/// vertex.
+#[inline(always)]
+fn clip_if_needed<'a, const C: usize>(v: &'a [Vec3], buf: &'a mut [Vec3; C]) -> &'a [Vec3] {
+    if v.iter().all(|p| p.z > 0.0) {
+        v
+    } else {
+        let k = clip_to_horizon_into(v, buf);
+        &buf[..k]
+    }
+}
+
+/// The signed LTC integral of a polygon already clipped at the surface's horizon (`above`, at
+/// most `C2·2/3` vertices): transform by `M⁻¹`, clip at the cosine's horizon where some vertex
+/// went below, integrate. The identity skips both: a clip's output re-clipped is itself (its
+/// `z = 0` vertices come in exit/entry pairs that a second clip re-emits exactly).
+#[inline(always)]
+fn integrate_above<const C2: usize>(inv: impl InvM, above: &[Vec3], edge: EdgeMode) -> f32 {
+    if inv.is_identity() {
+        return form_factor_z(above, edge);
+    }
+    let mut t = [Vec3::ZERO; C2];
+    let n = above.len();
+    for i in 0..n {
+        t[i] = inv.apply(above[i]);
+    }
+    let mut buf = [Vec3::ZERO; C2];
+    form_factor_z(clip_if_needed(&t[..n], &mut buf), edge)
+}
+
+/// The unclipped vector form factor of `M⁻¹ v` (the sphere approximation's input).
+#[inline(always)]
+fn transformed_form_factor<const C: usize>(inv: impl InvM, v: &[Vec3], edge: EdgeMode) -> Vec3 {
+    if inv.is_identity() {
+        return form_factor_vector(v, edge);
+    }
+    let mut t = [Vec3::ZERO; C];
+    for (ti, vi) in t.iter_mut().zip(v) {
+        *ti = inv.apply(*vi);
+    }
+    form_factor_vector(&t[..v.len()], edge)
+}
+
+/// The sphere-mode integral of [`integrate_light`] from a vector form factor (facing applied).
+#[inline(always)]
+fn sphere_integral(f: Vec3, horizon: HorizonMode, sphere_table: Option<&LtcTable>) -> f32 {
+    match (horizon, sphere_table) {
+        (HorizonMode::SphereTable, Some(t)) => t.sphere_form_factor(f),
+        _ => sphere_form_factor(f),
     }
 }
 
@@ -193,21 +314,21 @@ pub fn integrate_light(
     if local.facing == 0.0 || (!two_sided && local.facing < 0.0) {
         return 0.0;
     }
+    let inv = LobeMat(ltc.inv_m);
+    let v = local.vertices();
     match options.horizon {
         HorizonMode::Clip => {
             // Clip at the surface's horizon first: the BRDF is zero below it, but a fitted LTC
             // need not be, and a light reaching below the horizon would otherwise collect the
             // LTC's leaked mass there (measured: up to several % of the albedo for lights
-            // straddling the horizon). Then `integrate` clips at the cosine's horizon.
-            let above = clip_to_horizon(local.vertices());
-            (local.facing * ltc.integrate(above.vertices(), options.edge)).max(0.0)
+            // straddling the horizon). Then the cosine's horizon, after M⁻¹.
+            let mut buf = [Vec3::ZERO; MAX_ONCE_CLIPPED_VERTICES];
+            let above = clip_if_needed(v, &mut buf);
+            (local.facing * integrate_above::<MAX_CLIPPED_VERTICES>(inv, above, options.edge)).max(0.0)
         }
         HorizonMode::Sphere | HorizonMode::SphereTable => {
-            let f = local.facing * ltc.form_factor_vector(local.vertices(), options.edge);
-            match (options.horizon, sphere_table) {
-                (HorizonMode::SphereTable, Some(t)) => t.sphere_form_factor(f),
-                _ => sphere_form_factor(f),
-            }
+            let f = local.facing * transformed_form_factor::<MAX_VERTICES>(inv, v, options.edge);
+            sphere_integral(f, options.horizon, sphere_table)
         }
     }
 }
@@ -224,6 +345,11 @@ pub fn specular_ltc(table: &LtcTable, roughness: f32, cos_theta: f32) -> (Ltc, c
 
 /// Shades one light at one point. Inputs are assumed valid (see [`try_shade`]); degenerate
 /// configurations (point on the light's plane, light behind the horizon) give 0, never NaN.
+///
+/// One kernel per light class (triangles, quads, up to 8 and up to 16 vertices), each with buffers
+/// sized for its largest clipped polygon; clips are skipped where every vertex is above the
+/// plane (a provable no-op), the surface-horizon clip is shared by both lobes, and `M⁻¹` is
+/// applied from the table's packed form without inverting it.
 #[must_use]
 pub fn shade(
     point: &ShadingPoint,
@@ -232,24 +358,68 @@ pub fn shade(
     tables: Tables<'_>,
     options: ShadeOptions,
 ) -> Shaded {
+    // Capacities (first clip, second clip) per class: n + k ≤ 3n/2 per clip (see
+    // `MAX_CLIPPED_VERTICES`).
+    match light.polygon.len() {
+        3 => shade_class::<4, 6>(point, light, material, tables, options),
+        4 => shade_class::<6, 9>(point, light, material, tables, options),
+        5..=8 => shade_class::<12, 18>(point, light, material, tables, options),
+        _ => shade_class::<MAX_ONCE_CLIPPED_VERTICES, MAX_CLIPPED_VERTICES>(point, light, material, tables, options),
+    }
+}
+
+/// [`shade`] for lights of at most `C1·2/3` vertices: `C1` holds the light clipped once, `C2`
+/// twice.
+#[inline(always)]
+fn shade_class<const C1: usize, const C2: usize>(
+    point: &ShadingPoint,
+    light: &PolygonLight,
+    material: &Material,
+    tables: Tables<'_>,
+    options: ShadeOptions,
+) -> Shaded {
     let (to_local, cos_theta) = shading_frame(point.normal, point.view);
-    let local = LocalPolygon::new(&light.polygon, point.position, to_local);
+    let mut local = [Vec3::ZERO; C1];
+    let facing = local_vertices(&light.polygon, point.position, to_local, &mut local);
+    if facing == 0.0 || (!light.two_sided && facing < 0.0) {
+        return Shaded::default();
+    }
+    let local = &local[..light.polygon.len()];
     let roughness = material.roughness.clamp(0.0, 1.0);
-    let (ltc, s) = specular_ltc(tables.ggx, roughness, cos_theta);
-    let i_spec = integrate_light(&ltc, &local, light.two_sided, options, Some(tables.ggx));
+    let s = tables.ggx.sample(roughness, cos_theta);
+    let spec = Lobe::from_packed(s.inv);
+    let (diff, diff_norm) = match tables.diffuse {
+        None => (Lobe::Identity, 1.0),
+        Some(t) => {
+            let ds = t.sample(roughness, cos_theta);
+            (Lobe::from_packed(ds.inv), ds.norm)
+        }
+    };
+    let (i_spec, i_diff) = match options.horizon {
+        HorizonMode::Clip => {
+            // The surface's horizon once for both lobes (see `integrate_light` for why it is
+            // clipped before the LTC), then each lobe's cosine horizon.
+            let mut buf = [Vec3::ZERO; C1];
+            let above = clip_if_needed(local, &mut buf);
+            (
+                (facing * integrate_above::<C2>(spec, above, options.edge)).max(0.0),
+                (facing * integrate_above::<C2>(diff, above, options.edge)).max(0.0),
+            )
+        }
+        HorizonMode::Sphere | HorizonMode::SphereTable => {
+            let lobe = |inv: Lobe| {
+                let f = facing * transformed_form_factor::<C1>(inv, local, options.edge);
+                sphere_integral(f, options.horizon, Some(tables.ggx))
+            };
+            (lobe(spec), lobe(diff))
+        }
+    };
     let f0 = material.f0();
     // Schlick through the table: ∫ f cos F = F0·norm + (1 − F0)·fresnel (Hill & Heitz 2016).
     let spec_weight = f0 * s.norm + (Vec3::ONE - f0) * s.fresnel;
-    let diffuse_weight = match tables.diffuse {
-        None => integrate_light(&Ltc::IDENTITY, &local, light.two_sided, options, Some(tables.ggx)),
-        Some(t) => {
-            let (d, ds) = specular_ltc(t, roughness, cos_theta);
-            ds.norm * integrate_light(&d, &local, light.two_sided, options, Some(tables.ggx))
-        }
-    };
     Shaded {
         specular: light.radiance * spec_weight * i_spec,
-        diffuse: light.radiance * material.diffuse_color() * diffuse_weight,
+        diffuse: light.radiance * material.diffuse_color() * (diff_norm * i_diff),
     }
 }
 

@@ -26,7 +26,9 @@ use ltc_core::{
 /// The error model's constant (see the module docs): its terms are worst-case first-order bounds.
 const K: f64 = 4.0;
 
-const EXACT: ShadeOptions = ShadeOptions { horizon: HorizonMode::Clip, edge: EdgeMode::Exact };
+// The default path (clip, the θ/sin θ polynomial: exact quality without atan2); the libm edge
+// (`EdgeMode::Exact`) is checked against f64 integral by integral in `check_integrate`.
+const EXACT: ShadeOptions = ShadeOptions { horizon: HorizonMode::Clip, edge: EdgeMode::Polynomial };
 
 fn light(v: &[Vec3], two_sided: bool) -> PolygonLight {
     PolygonLight { polygon: Polygon::new(v), radiance: Vec3::ONE, two_sided }
@@ -365,7 +367,7 @@ fn shading_point_on_the_light_plane() {
             for two_sided in [false, true] {
                 for normal in [Vec3::Z, Vec3::new(0.2, 0.9, 0.3).normalize()] {
                     for horizon in [HorizonMode::Clip, HorizonMode::Sphere, HorizonMode::SphereTable] {
-                        for edge in [EdgeMode::Exact, EdgeMode::Fast] {
+                        for edge in [EdgeMode::Polynomial, EdgeMode::Exact, EdgeMode::Fast] {
                             let point = ShadingPoint { position: Vec3::ZERO, normal, view: normal };
                             let out = shade(
                                 &point,

@@ -179,7 +179,7 @@ proptest! {
         lc in prop::array::uniform3(-3.0_f32..3.0), tilt in 0.0_f32..PI, r in 0.01_f32..2.0,
         n in 3usize..=16, concave in any::<bool>(), phase in 0.0_f32..TAU,
         roughness in 0.0_f32..=1.0, metallic in 0.0_f32..=1.0, base in prop::array::uniform3(0.0_f32..=1.0),
-        two_sided in any::<bool>(), horizon in 0u8..3, fast in any::<bool>(), table_i in 0usize..3, disney in any::<bool>(),
+        two_sided in any::<bool>(), horizon in 0u8..3, edge_i in 0usize..3, table_i in 0usize..3, disney in any::<bool>(),
         radiance in 0.0_f32..100.0,
     ) {
         let tables = fuzz_tables();
@@ -193,7 +193,8 @@ proptest! {
         let light = PolygonLight { polygon, radiance: Vec3::splat(radiance), two_sided };
         let material = Material { base_color: Vec3::from(base), metallic, roughness, dielectric_f0: 0.04 };
         let horizon = [HorizonMode::Clip, HorizonMode::Sphere, HorizonMode::SphereTable][horizon as usize];
-        let edge = if fast { EdgeMode::Fast } else { EdgeMode::Exact };
+        let edge = [EdgeMode::Polynomial, EdgeMode::Exact, EdgeMode::Fast][edge_i];
+        let fast = edge == EdgeMode::Fast;
         let ggx = &tables[table_i].1;
         let disney_table = ltc_core::defaults::disney_diffuse();
         let t = Tables { ggx, diffuse: disney.then_some(disney_table) };

@@ -322,6 +322,10 @@ pub fn check_integrate(worst: &mut Worst, l: &NamedLtc, v: &[Vec3], k: f64, what
     let (a, b) = integrate_both(l, v);
     let s = condition(l.ltc.inv_m, v, 0.0);
     check(worst, a, b, s, k, || format!("{} / {}", l.name, what()));
+    // The default edge integral (the θ/sin θ polynomial) on the same vertices: its own relative
+    // error per edge term is ≤ 2.6e-7 ≈ 4.4u (edge.rs tests), so it gets 5 more units of u·S.
+    let poly = f64::from(l.ltc.integrate(v, EdgeMode::Polynomial));
+    check(worst, poly, b, s, k + 5.0, || format!("{} / {} (polynomial edges)", l.name, what()));
     b
 }
 
