@@ -776,12 +776,16 @@ impl DemoApp {
                 ui.selectable_value(&mut self.settings.horizon, h, horizon_name(h));
             }
         });
-        egui::ComboBox::from_label("edges")
-            .selected_text(if self.settings.edge == EdgeMode::Exact { "exact" } else { "fast (cubic fit)" })
-            .show_ui(ui, |ui| {
-                ui.selectable_value(&mut self.settings.edge, EdgeMode::Exact, "exact");
-                ui.selectable_value(&mut self.settings.edge, EdgeMode::Fast, "fast (cubic fit)");
-            });
+        let edge_name = |e: EdgeMode| match e {
+            EdgeMode::Polynomial => "polynomial (default)",
+            EdgeMode::Exact => "exact (atan2)",
+            EdgeMode::Fast => "fast (cubic fit)",
+        };
+        egui::ComboBox::from_label("edges").selected_text(edge_name(self.settings.edge)).show_ui(ui, |ui| {
+            for e in [EdgeMode::Polynomial, EdgeMode::Exact, EdgeMode::Fast] {
+                ui.selectable_value(&mut self.settings.edge, e, edge_name(e));
+            }
+        });
         ui.add(egui::Slider::new(&mut self.settings.exposure_ev, -6.0..=6.0).text("exposure EV"));
         egui::ComboBox::from_label("tone map").selected_text(format!("{:?}", self.settings.tonemap)).show_ui(
             ui,

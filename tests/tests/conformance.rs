@@ -179,7 +179,7 @@ fn generate(count: usize, seed: u64) -> Vec<Input> {
         let Ok(polygon) = Polygon::try_new(&v) else { continue };
         let view = view_at(n, theta, &mut r);
         let horizon = [HorizonMode::Clip, HorizonMode::Sphere, HorizonMode::SphereTable][(r.next_u32() % 3) as usize];
-        let edge = if r.next_u32().is_multiple_of(2) { EdgeMode::Exact } else { EdgeMode::Fast };
+        let edge = [EdgeMode::Polynomial, EdgeMode::Exact, EdgeMode::Fast][(r.next_u32() % 3) as usize];
         out.push(Input {
             family,
             light: PolygonLight {
@@ -253,7 +253,12 @@ fn pack(inp: &Input, table: &LtcTable) -> ConfCase {
                 HorizonMode::Sphere => 1,
                 HorizonMode::SphereTable => 2,
             },
-            u32::from(inp.edge == EdgeMode::Fast),
+            // LTC_EDGE_*: ltc_core::EdgeMode's order.
+            match inp.edge {
+                EdgeMode::Polynomial => 0,
+                EdgeMode::Exact => 1,
+                EdgeMode::Fast => 2,
+            },
         ],
     }
 }
@@ -451,6 +456,10 @@ fn check(inputs: &[Input], results: &[ConfResult], ggx: &LtcTable, disney_table:
         let ff = form_factor_vector(&cv, EdgeMode::Fast);
         rep.vector("form factor (exact)", k, inp, v3(res.ff_exact), fe, ff_tolerance(&cv, false));
         rep.vector("form factor (fast)", k, inp, v3(res.ff_fast), ff, ff_tolerance(&cv, true));
+        // The polynomial's own error (≤ 2.6e-7 relative, ltc-core's edge tests) is below the
+        // adapter's atan2 error that `ff_tolerance` budgets, and both twins evaluate the same one.
+        let fp = form_factor_vector(&cv, EdgeMode::Polynomial);
+        rep.vector("form factor (polynomial)", k, inp, v3(res.ff_poly), fp, ff_tolerance(&cv, false));
         // Stage: unclipped transformed form factor and sphere.
         let lv: Vec<Vec3> = local.vertices().to_vec();
         let (ltc, _) = specular_ltc(ggx, inp.material.roughness.clamp(0.0, 1.0), cos);

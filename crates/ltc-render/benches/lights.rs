@@ -37,10 +37,10 @@ fn main() {
         return;
     }
     println!("adapter: {}, {size}×{size}, median of {frames} frames (GPU timestamps, shading pass)\n", gpu.describe());
-    // Two LTC paths: the exact one (clip + exact edges, the default) and the cheapest one
+    // Two LTC paths: the exact-quality default (clip + polynomial edges) and the cheapest one
     // (sphere approximation through the table + the fast edge fit); the point light is the floor.
     let variants = [
-        ("exact: clip + exact edges", HorizonMode::Clip, EdgeMode::Exact),
+        ("default: clip + polynomial edges", HorizonMode::Clip, EdgeMode::Polynomial),
         ("cheap: sphere table + fast edges", HorizonMode::SphereTable, EdgeMode::Fast),
     ];
     for (name, horizon, edge) in variants {

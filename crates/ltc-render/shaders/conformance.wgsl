@@ -25,7 +25,7 @@ struct ConfCase {
     base_color: vec4f,
     // x = roughness, y = dielectric F0, z = the CPU's facing, w unused.
     params: vec4f,
-    // x = light vertex count, y = CPU clipped count, z = horizon mode (LTC_HORIZON_*), w = 1 for fast edges.
+    // x = light vertex count, y = CPU clipped count, z = horizon mode (LTC_HORIZON_*), w = edge mode (LTC_EDGE_*).
     counts: vec4u,
 }
 
@@ -38,9 +38,10 @@ struct ConfResult {
     // ltc_clip_to_horizon of `transformed`: count (x) and vertices.
     clip_count: vec4u,
     clipped: array<vec4f, LTC_MAX_CLIPPED_VERTICES>,
-    // ltc_form_factor_vector of the CPU's clipped polygon: exact (xyz), fast (xyz).
+    // ltc_form_factor_vector of the CPU's clipped polygon: exact (xyz), fast (xyz), polynomial (xyz).
     ff_exact: vec4f,
     ff_fast: vec4f,
+    ff_poly: vec4f,
     // ltc_transformed_form_factor_vector(CPU M⁻¹, CPU local), exact edges.
     ff_unclipped: vec4f,
     // ltc_sphere_form_factor(CPU f) (x), ltc_sphere_form_factor_table(CPU f) (y).
@@ -79,7 +80,7 @@ fn conformance(@builtin(global_invocation_id) gid: vec3u) {
     var r: ConfResult;
     let n = c.counts.x;
     let two_sided = (c.light.flags & LTC_LIGHT_TWO_SIDED) != 0u;
-    let fast = c.counts.w != 0u;
+    let edge = c.counts.w;
 
     // Stage: frame.
     let frame = ltc_shading_frame(c.normal.xyz, c.view.xyz);
@@ -112,32 +113,33 @@ fn conformance(@builtin(global_invocation_id) gid: vec3u) {
         cpu_clipped.v[i] = c.clipped[i].xyz;
     }
     cpu_clipped.len = c.counts.y;
-    r.ff_exact = vec4f(ltc_form_factor_vector(&cpu_clipped, false), 0.0);
-    r.ff_fast = vec4f(ltc_form_factor_vector(&cpu_clipped, true), 0.0);
+    r.ff_exact = vec4f(ltc_form_factor_vector(&cpu_clipped, LTC_EDGE_EXACT), 0.0);
+    r.ff_fast = vec4f(ltc_form_factor_vector(&cpu_clipped, LTC_EDGE_FAST), 0.0);
+    r.ff_poly = vec4f(ltc_form_factor_vector(&cpu_clipped, LTC_EDGE_POLYNOMIAL), 0.0);
 
     // Stage: unclipped transformed form factor and sphere.
     let inv_m = mat3x3f(c.inv_m[0].xyz, c.inv_m[1].xyz, c.inv_m[2].xyz);
     var cpu_local_poly = conf_load(c.local, n);
-    r.ff_unclipped = vec4f(ltc_transformed_form_factor_vector(inv_m, &cpu_local_poly, false), 0.0);
+    r.ff_unclipped = vec4f(ltc_transformed_form_factor_vector(inv_m, &cpu_local_poly, LTC_EDGE_EXACT), 0.0);
     r.sphere = vec4f(ltc_sphere_form_factor(c.f.xyz), ltc_sphere_form_factor_table(c.f.xyz), 0.0, 0.0);
 
     // Stage: integrate_light from the CPU's local polygon and facing.
     let facing = c.params.z;
     r.integrate = vec4f(
-        ltc_integrate_light(inv_m, &cpu_local_poly, facing, two_sided, LTC_HORIZON_CLIP, false),
-        ltc_integrate_light(inv_m, &cpu_local_poly, facing, two_sided, LTC_HORIZON_CLIP, true),
-        ltc_integrate_light(inv_m, &cpu_local_poly, facing, two_sided, LTC_HORIZON_SPHERE, false),
-        ltc_integrate_light(inv_m, &cpu_local_poly, facing, two_sided, LTC_HORIZON_SPHERE_TABLE, false),
+        ltc_integrate_light(inv_m, &cpu_local_poly, facing, two_sided, LTC_HORIZON_CLIP, LTC_EDGE_EXACT),
+        ltc_integrate_light(inv_m, &cpu_local_poly, facing, two_sided, LTC_HORIZON_CLIP, LTC_EDGE_FAST),
+        ltc_integrate_light(inv_m, &cpu_local_poly, facing, two_sided, LTC_HORIZON_SPHERE, LTC_EDGE_EXACT),
+        ltc_integrate_light(inv_m, &cpu_local_poly, facing, two_sided, LTC_HORIZON_SPHERE_TABLE, LTC_EDGE_EXACT),
     );
 
     // End to end.
     let m = LtcMaterial(c.base_color.xyz, c.base_color.w, c.params.x, c.params.y);
     let prep = ltc_prepare(c.position.xyz, c.normal.xyz, c.view.xyz, c.params.x, false);
-    let s = ltc_shade_light(prep, c.light, m, c.counts.z, fast, false, true);
+    let s = ltc_shade_light(prep, c.light, m, c.counts.z, edge, false, true);
     r.specular = vec4f(s.specular, 0.0);
     r.diffuse = vec4f(s.diffuse, 0.0);
     let prep_d = ltc_prepare(c.position.xyz, c.normal.xyz, c.view.xyz, c.params.x, true);
-    let sd = ltc_shade_light(prep_d, c.light, m, c.counts.z, fast, true, true);
+    let sd = ltc_shade_light(prep_d, c.light, m, c.counts.z, edge, true, true);
     r.specular_disney = vec4f(sd.specular, 0.0);
     r.diffuse_disney = vec4f(sd.diffuse, 0.0);
 

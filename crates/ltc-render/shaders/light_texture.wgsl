@@ -77,8 +77,8 @@ fn ltc_fetch_textured(tex: LtcLightTexture, inv_m: mat3x3f, m: mat3x3f, local: p
 // Twin: ltc_core::texture::shade_textured (after ltc_prepare): ltc_shade_light with each lobe
 // multiplied by its texture fetch. A lobe whose result is 0 skips its fetch (the Rust twin skips
 // it when the integral is 0; a zero product is zero either way).
-fn ltc_shade_textured_light(p: LtcPrepared, light: LtcLight, tex: LtcLightTexture, m: LtcMaterial, horizon: u32, fast: bool, disney: bool, allow_two_sided: bool) -> LtcShaded {
-    var s = ltc_shade_light(p, light, m, horizon, fast, disney, allow_two_sided);
+fn ltc_shade_textured_light(p: LtcPrepared, light: LtcLight, tex: LtcLightTexture, m: LtcMaterial, horizon: u32, edge: u32, disney: bool, allow_two_sided: bool) -> LtcShaded {
+    var s = ltc_shade_light(p, light, m, horizon, edge, disney, allow_two_sided);
     let spec_lit = any(s.specular != vec3f(0.0));
     let diff_lit = any(s.diffuse != vec3f(0.0));
     if (!spec_lit && !diff_lit) {

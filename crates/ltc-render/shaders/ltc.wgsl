@@ -26,6 +26,23 @@ const LTC_PI: f32 = 3.1415927;
 const LTC_TAU: f32 = 6.2831855;
 const LTC_FRAC_1_PI: f32 = 0.31830987;
 
+// Twin: ltc_core::EdgeMode (Polynomial, Exact, Fast), in the Rust enum's order.
+const LTC_EDGE_POLYNOMIAL: u32 = 0u;
+const LTC_EDGE_EXACT: u32 = 1u;
+const LTC_EDGE_FAST: u32 = 2u;
+
+// Twin: ltc_core::edge::THETA_OVER_SIN (θ/sin θ as a degree-9 polynomial in 1 − cos θ).
+const LTC_THETA_OVER_SIN_0: f32 = 1.0;
+const LTC_THETA_OVER_SIN_1: f32 = 0.33333537;
+const LTC_THETA_OVER_SIN_2: f32 = 0.13326657;
+const LTC_THETA_OVER_SIN_3: f32 = 0.057977803;
+const LTC_THETA_OVER_SIN_4: f32 = 0.02016349;
+const LTC_THETA_OVER_SIN_5: f32 = 0.030059176;
+const LTC_THETA_OVER_SIN_6: f32 = -0.033552997;
+const LTC_THETA_OVER_SIN_7: f32 = 0.05097576;
+const LTC_THETA_OVER_SIN_8: f32 = -0.03259169;
+const LTC_THETA_OVER_SIN_9: f32 = 0.011162824;
+
 // Twin: ltc_core::HorizonMode (Clip, Sphere, SphereTable).
 const LTC_HORIZON_CLIP: u32 = 0u;
 const LTC_HORIZON_SPHERE: u32 = 1u;
@@ -183,8 +200,47 @@ fn ltc_edge_vector_fast(a: vec3f, b: vec3f) -> vec3f {
     return cross(a, b - a) * theta_sintheta;
 }
 
-// Twin: ltc_core::edge::form_factor_vector. `fast` selects EdgeMode::Fast.
-fn ltc_form_factor_vector(v: ptr<function, LtcPolygon>, fast: bool) -> vec3f {
+// Twin: ltc_core::edge::theta_over_sin (Estrin's scheme, the same order of operations).
+fn ltc_theta_over_sin(x: f32) -> f32 {
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let p01 = LTC_THETA_OVER_SIN_0 + LTC_THETA_OVER_SIN_1 * x;
+    let p23 = LTC_THETA_OVER_SIN_2 + LTC_THETA_OVER_SIN_3 * x;
+    let p45 = LTC_THETA_OVER_SIN_4 + LTC_THETA_OVER_SIN_5 * x;
+    let p67 = LTC_THETA_OVER_SIN_6 + LTC_THETA_OVER_SIN_7 * x;
+    let p89 = LTC_THETA_OVER_SIN_8 + LTC_THETA_OVER_SIN_9 * x;
+    let p03 = p01 + p23 * x2;
+    let p47 = p45 + p67 * x2;
+    return p03 + (p47 + p89 * x4) * x4;
+}
+
+// Twin: ltc_core::edge::edge_vector_poly: θ/sin θ without atan2 (for obtuse angles,
+// π/sin θ − θ'/sin θ' with the supplement θ' = π − θ).
+fn ltc_edge_vector_poly(a: vec3f, b: vec3f) -> vec3f {
+    let c = cross(a, b - a);
+    let d = dot(a, b);
+    var k: f32;
+    if (d > 0.0) {
+        k = ltc_theta_over_sin(1.0 - d);
+    } else {
+        k = LTC_PI / max(length(c), 1e-30) - ltc_theta_over_sin(1.0 + d);
+    }
+    return c * k;
+}
+
+// Twin: ltc_core::EdgeMode::edge_vector. `edge` is one of LTC_EDGE_*.
+fn ltc_edge(a: vec3f, b: vec3f, edge: u32) -> vec3f {
+    if (edge == LTC_EDGE_FAST) {
+        return ltc_edge_vector_fast(a, b);
+    }
+    if (edge == LTC_EDGE_EXACT) {
+        return ltc_edge_vector(a, b);
+    }
+    return ltc_edge_vector_poly(a, b);
+}
+
+// Twin: ltc_core::edge::form_factor_vector. `edge` is one of LTC_EDGE_*.
+fn ltc_form_factor_vector(v: ptr<function, LtcPolygon>, edge: u32) -> vec3f {
     let n = (*v).len;
     if (n < 3u) {
         return vec3f(0.0);
@@ -197,11 +253,7 @@ fn ltc_form_factor_vector(v: ptr<function, LtcPolygon>, fast: bool) -> vec3f {
         if (i + 1u != n) {
             b = ltc_normalize_or_zero((*v).v[i + 1u]);
         }
-        if (fast) {
-            sum += ltc_edge_vector_fast(a, b);
-        } else {
-            sum += ltc_edge_vector(a, b);
-        }
+        sum += ltc_edge(a, b, edge);
         a = b;
     }
     return -LTC_INV_TWO_PI * sum;
@@ -333,7 +385,7 @@ fn ltc_local_polygon(light: LtcLight, position: vec3f, to_local: mat3x3f, out: p
 
 // Twin: ltc_core::Ltc::integrate: transform by M⁻¹, clip to the cosine's horizon, form factor
 // .z. Input: up to LTC_MAX_ONCE_CLIPPED_VERTICES (a polygon already clipped at the surface).
-fn ltc_integrate(inv_m: mat3x3f, v: ptr<function, LtcPolygon>, fast: bool) -> f32 {
+fn ltc_integrate(inv_m: mat3x3f, v: ptr<function, LtcPolygon>, edge: u32) -> f32 {
     var t: LtcPolygon;
     let n = min((*v).len, LTC_ONCE_CAPACITY);
     for (var i = 0u; i < n; i++) {
@@ -342,23 +394,23 @@ fn ltc_integrate(inv_m: mat3x3f, v: ptr<function, LtcPolygon>, fast: bool) -> f3
     t.len = n;
     var clipped: LtcPolygon;
     ltc_clip_to_horizon(&t, &clipped);
-    return ltc_form_factor_vector(&clipped, fast).z;
+    return ltc_form_factor_vector(&clipped, edge).z;
 }
 
 // Twin: ltc_core::Ltc::form_factor_vector: the unclipped vector form factor of M⁻¹P.
-fn ltc_transformed_form_factor_vector(inv_m: mat3x3f, v: ptr<function, LtcPolygon>, fast: bool) -> vec3f {
+fn ltc_transformed_form_factor_vector(inv_m: mat3x3f, v: ptr<function, LtcPolygon>, edge: u32) -> vec3f {
     var t: LtcPolygon;
     let n = min((*v).len, min(LTC_MAX_VERTICES, LTC_ONCE_CAPACITY));
     for (var i = 0u; i < n; i++) {
         t.v[i] = inv_m * (*v).v[i];
     }
     t.len = n;
-    return ltc_form_factor_vector(&t, fast);
+    return ltc_form_factor_vector(&t, edge);
 }
 
 // Twin: ltc_core::shade::integrate_light (its LocalPolygon as `local` + `facing`).
 // `horizon` is one of LTC_HORIZON_*.
-fn ltc_integrate_light(inv_m: mat3x3f, local: ptr<function, LtcPolygon>, facing: f32, two_sided: bool, horizon: u32, fast: bool) -> f32 {
+fn ltc_integrate_light(inv_m: mat3x3f, local: ptr<function, LtcPolygon>, facing: f32, two_sided: bool, horizon: u32, edge: u32) -> f32 {
     if (facing == 0.0 || (!two_sided && facing < 0.0)) {
         return 0.0;
     }
@@ -367,9 +419,9 @@ fn ltc_integrate_light(inv_m: mat3x3f, local: ptr<function, LtcPolygon>, facing:
         // be), then ltc_integrate clips at the cosine's horizon.
         var above: LtcPolygon;
         ltc_clip_to_horizon(local, &above);
-        return max(facing * ltc_integrate(inv_m, &above, fast), 0.0);
+        return max(facing * ltc_integrate(inv_m, &above, edge), 0.0);
     }
-    let f = facing * ltc_transformed_form_factor_vector(inv_m, local, fast);
+    let f = facing * ltc_transformed_form_factor_vector(inv_m, local, edge);
     if (horizon == LTC_HORIZON_SPHERE_TABLE) {
         return ltc_sphere_form_factor_table(f);
     }
@@ -412,11 +464,11 @@ fn ltc_material_f0(m: LtcMaterial) -> vec3f {
 // horizon (`above` = ltc_clip_to_horizon(local)); `identity` skips M⁻¹ and the second clip,
 // which leave a polygon with all z ≥ 0 unchanged bit for bit (its z = 0 vertices are re-emitted
 // exactly as crossings). Lets ltc_shade_light clip once for both lobes.
-fn ltc_integrate_above(inv_m: mat3x3f, above: ptr<function, LtcPolygon>, facing: f32, identity: bool, fast: bool) -> f32 {
+fn ltc_integrate_above(inv_m: mat3x3f, above: ptr<function, LtcPolygon>, facing: f32, identity: bool, edge: u32) -> f32 {
     if (identity) {
-        return max(facing * ltc_form_factor_vector(above, fast).z, 0.0);
+        return max(facing * ltc_form_factor_vector(above, edge).z, 0.0);
     }
-    return max(facing * ltc_integrate(inv_m, above, fast), 0.0);
+    return max(facing * ltc_integrate(inv_m, above, edge), 0.0);
 }
 
 // Twin: ltc_core::shade::shade (after ltc_prepare): specular (GGX LTC, Schlick through the
@@ -425,7 +477,7 @@ fn ltc_integrate_above(inv_m: mat3x3f, above: ptr<function, LtcPolygon>, facing:
 // the compiler drop the back-face path; with true the light's flag decides, as in Rust.
 // Equal to calling ltc_integrate_light per lobe; in clip mode the surface-horizon clip is done
 // once for both lobes (the same input gives the same output).
-fn ltc_shade_light(p: LtcPrepared, light: LtcLight, m: LtcMaterial, horizon: u32, fast: bool, disney: bool, allow_two_sided: bool) -> LtcShaded {
+fn ltc_shade_light(p: LtcPrepared, light: LtcLight, m: LtcMaterial, horizon: u32, edge: u32, disney: bool, allow_two_sided: bool) -> LtcShaded {
     var local: LtcPolygon;
     let facing = ltc_local_polygon(light, p.position, p.to_local, &local);
     let two_sided = allow_two_sided && (light.flags & LTC_LIGHT_TWO_SIDED) != 0u;
@@ -440,17 +492,17 @@ fn ltc_shade_light(p: LtcPrepared, light: LtcLight, m: LtcMaterial, horizon: u32
         // and arithmetic of ltc_integrate, with its buffers reused).
         var above: LtcPolygon;
         ltc_clip_to_horizon(&local, &above);
-        i_diff = ltc_integrate_above(p.diff_inv_m, &above, facing, !disney, fast);
+        i_diff = ltc_integrate_above(p.diff_inv_m, &above, facing, !disney, edge);
         let n = min(above.len, LTC_ONCE_CAPACITY);
         for (var i = 0u; i < n; i++) {
             local.v[i] = p.spec_inv_m * above.v[i];
         }
         local.len = n;
         ltc_clip_to_horizon(&local, &above);
-        i_spec = max(facing * ltc_form_factor_vector(&above, fast).z, 0.0);
+        i_spec = max(facing * ltc_form_factor_vector(&above, edge).z, 0.0);
     } else {
-        i_spec = ltc_integrate_light(p.spec_inv_m, &local, facing, two_sided, horizon, fast);
-        i_diff = ltc_integrate_light(p.diff_inv_m, &local, facing, two_sided, horizon, fast);
+        i_spec = ltc_integrate_light(p.spec_inv_m, &local, facing, two_sided, horizon, edge);
+        i_diff = ltc_integrate_light(p.diff_inv_m, &local, facing, two_sided, horizon, edge);
     }
     let f0 = ltc_material_f0(m);
     let spec_weight = f0 * p.norm + (vec3f(1.0) - f0) * p.fresnel;
@@ -540,7 +592,7 @@ fn ltc_fetch_form_factor(inv_m: mat3x3f, local: ptr<function, LtcPolygon>) -> ve
     if (above.len < 3u) {
         return vec4f(0.0);
     }
-    return vec4f(ltc_form_factor_vector(&above, false), 1.0);
+    return vec4f(ltc_form_factor_vector(&above, LTC_EDGE_EXACT), 1.0);
 }
 
 // The second half of ltc_fetch_point (a stage of its own for the conformance kernel): from the

@@ -3,7 +3,7 @@
 // Pipeline specialization (ltc_render::PipelineKey → these override constants; the driver
 // compiles one pipeline per key and drops the branches a constant disables):
 override LTC_HORIZON: u32 = 0u;         // LTC_HORIZON_CLIP / _SPHERE / _SPHERE_TABLE
-override LTC_FAST_EDGES: bool = false;  // EdgeMode::Fast
+override LTC_EDGE: u32 = 0u;           // LTC_EDGE_POLYNOMIAL / _EXACT / _FAST (ltc_core::EdgeMode)
 override LTC_DISNEY: bool = false;      // Disney-diffuse table instead of Lambert
 override LTC_TWO_SIDED: bool = true;    // some light is two-sided
 override LTC_TEXTURED: bool = false;    // some light is textured (prefiltered light textures)
@@ -145,9 +145,9 @@ fn shade_area(acc: ptr<function, Accum>, prep: LtcPrepared, index: u32, p: vec3f
         // Heitz et al. 2016 §5.3: each lobe × the prefiltered texture where its form-factor
         // vector points on the light (light.texture = its index in ltc_light_textures).
         let tex = ltc_light_textures[light.texture];
-        s = ltc_shade_textured_light(prep, light, tex, m, LTC_HORIZON, LTC_FAST_EDGES, LTC_DISNEY, LTC_TWO_SIDED);
+        s = ltc_shade_textured_light(prep, light, tex, m, LTC_HORIZON, LTC_EDGE, LTC_DISNEY, LTC_TWO_SIDED);
     } else {
-        s = ltc_shade_light(prep, light, m, LTC_HORIZON, LTC_FAST_EDGES, LTC_DISNEY, LTC_TWO_SIDED);
+        s = ltc_shade_light(prep, light, m, LTC_HORIZON, LTC_EDGE, LTC_DISNEY, LTC_TWO_SIDED);
     }
     (*acc).specular += s.specular;
     (*acc).diffuse += s.diffuse;

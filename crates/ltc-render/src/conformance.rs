@@ -59,6 +59,8 @@ pub struct ConfResult {
     pub ff_exact: [f32; 4],
     /// `ltc_form_factor_vector`, fast edges.
     pub ff_fast: [f32; 4],
+    /// `ltc_form_factor_vector` of the CPU's clipped polygon, polynomial edges.
+    pub ff_poly: [f32; 4],
     /// `ltc_transformed_form_factor_vector`, exact edges.
     pub ff_unclipped: [f32; 4],
     /// `ltc_sphere_form_factor` (x), `ltc_sphere_form_factor_table` (y).

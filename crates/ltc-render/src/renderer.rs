@@ -126,7 +126,7 @@ impl Default for RenderSettings {
             exposure_ev: 0.0,
             tonemap: Tonemap::Aces,
             horizon: HorizonMode::Clip,
-            edge: EdgeMode::Exact,
+            edge: EdgeMode::Polynomial,
             diffuse: DiffuseModel::Lambert,
             debug_view: DebugView::Full,
             show_lights: true,
@@ -544,10 +544,8 @@ impl Renderer {
     /// The pipeline key for a prepared scene and settings.
     #[must_use]
     pub fn key(&self, scene: &GpuScene, settings: &RenderSettings) -> PipelineKey {
-        let mut key = scene.features | PipelineKey::from_horizon(settings.horizon);
-        if settings.edge == EdgeMode::Fast {
-            key |= PipelineKey::FAST_EDGES;
-        }
+        let mut key =
+            scene.features | PipelineKey::from_horizon(settings.horizon) | PipelineKey::from_edge(settings.edge);
         if settings.diffuse == DiffuseModel::Disney && self.tables.has_diffuse() {
             key |= PipelineKey::DISNEY_DIFFUSE;
         }

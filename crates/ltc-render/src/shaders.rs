@@ -8,7 +8,7 @@
 //! specialized pipeline per key, and the backend compiler removes what a key disables.
 
 use bitflags::bitflags;
-use ltc_core::HorizonMode;
+use ltc_core::{EdgeMode, HorizonMode};
 
 /// `ltc.wgsl`: the WGSL twin of ltc-core.
 pub const LTC_WGSL: &str = include_str!("../shaders/ltc.wgsl");
@@ -133,7 +133,8 @@ bitflags! {
         /// Light-count class "many" (≥ [`crate::TILED_LIGHT_THRESHOLD`]): per-tile light
         /// lists from the GPU culling pass; else per-draw lists culled on the CPU.
         const TILED = 1 << 4;
-        /// The fast edge integral (`EdgeMode::Fast`).
+        /// The fast edge integral (`EdgeMode::Fast`); without it and [`Self::EXACT_EDGES`], the
+        /// polynomial (`EdgeMode::Polynomial`, the default).
         const FAST_EDGES = 1 << 5;
         /// Disney diffuse through its LTC table (else Lambert).
         const DISNEY_DIFFUSE = 1 << 6;
@@ -145,6 +146,8 @@ bitflags! {
         const VERTICES_8 = 1 << 9;
         /// Some light has 9..=16 vertices (full-size polygon buffers).
         const VERTICES_16 = 1 << 10;
+        /// libm-style atan2 edges (`EdgeMode::Exact`, the reference).
+        const EXACT_EDGES = 1 << 11;
     }
 }
 
@@ -166,6 +169,37 @@ impl PipelineKey {
             HorizonMode::Clip => Self::empty(),
             HorizonMode::Sphere => Self::HORIZON_SPHERE,
             HorizonMode::SphereTable => Self::HORIZON_SPHERE | Self::SPHERE_TABLE,
+        }
+    }
+
+    /// The edge integral this key compiles.
+    #[must_use]
+    pub fn edge(self) -> EdgeMode {
+        if self.contains(Self::FAST_EDGES) {
+            EdgeMode::Fast
+        } else if self.contains(Self::EXACT_EDGES) {
+            EdgeMode::Exact
+        } else {
+            EdgeMode::Polynomial
+        }
+    }
+
+    /// `LTC_EDGE`'s value: `ltc_core::EdgeMode`'s order (LTC_EDGE_* in ltc.wgsl).
+    fn edge_mode(self) -> u8 {
+        match self.edge() {
+            EdgeMode::Polynomial => 0,
+            EdgeMode::Exact => 1,
+            EdgeMode::Fast => 2,
+        }
+    }
+
+    /// The key bits for an edge mode.
+    #[must_use]
+    pub fn from_edge(e: EdgeMode) -> Self {
+        match e {
+            EdgeMode::Polynomial => Self::empty(),
+            EdgeMode::Exact => Self::EXACT_EDGES,
+            EdgeMode::Fast => Self::FAST_EDGES,
         }
     }
 
@@ -202,7 +236,7 @@ impl PipelineKey {
         };
         vec![
             ("LTC_HORIZON", horizon),
-            ("LTC_FAST_EDGES", b(Self::FAST_EDGES)),
+            ("LTC_EDGE", f64::from(self.edge_mode() as u32)),
             ("LTC_DISNEY", b(Self::DISNEY_DIFFUSE)),
             ("LTC_TWO_SIDED", b(Self::TWO_SIDED)),
             ("LTC_TEXTURED", b(Self::TEXTURED)),
@@ -216,9 +250,17 @@ impl PipelineKey {
     /// Every meaningful key (the naga test validates each one).
     pub fn all_variants() -> impl Iterator<Item = Self> {
         // The vertex classes select the module (compose_for), not constants: validated per class.
-        (0..(1u32 << 9)).map(Self::from_bits_truncate).filter(|k| {
-            // SPHERE_TABLE only refines HORIZON_SPHERE.
-            !k.contains(Self::SPHERE_TABLE) || k.contains(Self::HORIZON_SPHERE)
-        })
+        // Bits 0..9 cover the polynomial and fast edges; the libm edges (EXACT_EDGES) are added to
+        // every key without FAST_EDGES.
+        (0..(1u32 << 9))
+            .map(Self::from_bits_truncate)
+            .filter(|k| {
+                // SPHERE_TABLE only refines HORIZON_SPHERE.
+                !k.contains(Self::SPHERE_TABLE) || k.contains(Self::HORIZON_SPHERE)
+            })
+            .flat_map(|k| {
+                let exact = (!k.contains(Self::FAST_EDGES)).then_some(k | Self::EXACT_EDGES);
+                std::iter::once(k).chain(exact)
+            })
     }
 }

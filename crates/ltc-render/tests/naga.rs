@@ -223,7 +223,7 @@ fn struct_layouts_match_rust() {
         &conf,
         "ConfResult",
         size_of::<ConfResult>(),
-        offsets!(ConfResult; frame, facing, local, clip_count, clipped, ff_exact, ff_fast, ff_unclipped, sphere, integrate, specular, diffuse, specular_disney, diffuse_disney),
+        offsets!(ConfResult; frame, facing, local, clip_count, clipped, ff_exact, ff_fast, ff_poly, ff_unclipped, sphere, integrate, specular, diffuse, specular_disney, diffuse_disney),
     );
 }
 
@@ -252,6 +252,13 @@ fn wgsl_constants_match_ltc_core() {
     assert_eq!(constant(&m, "LTC_LIGHT_TWO_SIDED"), naga::Literal::U32(ltc_render::gpu::LIGHT_TWO_SIDED));
     assert_eq!(constant(&m, "LTC_LIGHT_TEXTURED"), naga::Literal::U32(ltc_render::gpu::LIGHT_TEXTURED));
     assert_eq!(constant(&m, "LTC_LIGHT_HIDDEN"), naga::Literal::U32(ltc_render::gpu::LIGHT_HIDDEN));
+    // The edge modes follow ltc_core::EdgeMode's order.
+    assert_eq!(constant(&m, "LTC_EDGE_POLYNOMIAL"), naga::Literal::U32(0));
+    assert_eq!(constant(&m, "LTC_EDGE_EXACT"), naga::Literal::U32(1));
+    assert_eq!(constant(&m, "LTC_EDGE_FAST"), naga::Literal::U32(2));
+    for (k, c) in ltc_core::edge::THETA_OVER_SIN.iter().enumerate() {
+        assert_eq!(constant(&m, &format!("LTC_THETA_OVER_SIN_{k}")), naga::Literal::F32(*c), "coefficient {k}");
+    }
     // The horizon modes follow ltc_core::HorizonMode's order.
     assert_eq!(constant(&m, "LTC_HORIZON_CLIP"), naga::Literal::U32(0));
     assert_eq!(constant(&m, "LTC_HORIZON_SPHERE"), naga::Literal::U32(1));
@@ -279,6 +286,8 @@ fn every_twin_function_exists() {
         "ltc_clip_to_horizon",
         "ltc_edge_vector",
         "ltc_edge_vector_fast",
+        "ltc_edge_vector_poly",
+        "ltc_theta_over_sin",
         "ltc_form_factor_vector",
         "ltc_sphere_form_factor",
         "ltc_shading_frame",
