@@ -502,10 +502,18 @@ fn check(inputs: &[Input], results: &[ConfResult], ggx: &LtcTable, disney_table:
         // End to end (the GPU's own frame, lookups and local polygon).
         let opts = ShadeOptions { horizon: inp.horizon, edge: inp.edge };
         let radiance = inp.light.radiance.max_element();
+        let convex_quad = ltc_render::gpu::is_convex_quad(&inp.light.polygon);
         for (disney, (spec, diff), stage) in [
             (false, (res.specular, res.diffuse), "shade (Lambert)"),
             (true, (res.specular_disney, res.diffuse_disney), "shade (Disney)"),
+            (false, (res.specular_quad, res.diffuse_quad), "shade (convex quad, Lambert)"),
+            (true, (res.specular_quad_disney, res.diffuse_quad_disney), "shade (convex quad, Disney)"),
         ] {
+            // The convex-quad path runs only for the lights it is for (zero otherwise); the same
+            // budget applies: it clips by segments instead of vertices, the same polygon.
+            if stage.starts_with("shade (convex quad") && !convex_quad {
+                continue;
+            }
             let tables = Tables { ggx, diffuse: disney.then_some(disney_table) };
             let cpu = shade(&inp.point, &inp.light, &inp.material, tables, opts);
             let fast = inp.edge == EdgeMode::Fast;

@@ -383,14 +383,8 @@ impl QuadLight {
             return Err(BatchError::NotQuad { got: v.len() });
         }
         let normal = light.polygon.normal();
-        let extent = v.iter().map(|p| (*p - light.polygon.centroid()).length()).fold(0.0, f32::max);
-        for i in 0..4 {
-            let e0 = v[(i + 1) % 4] - v[i];
-            let e1 = v[(i + 2) % 4] - v[(i + 1) % 4];
-            // Counter-clockwise about the normal at every corner, up to rounding of extent².
-            if e0.cross(e1).dot(normal) < -1e-6 * extent * extent {
-                return Err(BatchError::NotConvex);
-            }
+        if !light.polygon.is_convex() {
+            return Err(BatchError::NotConvex);
         }
         Ok(Self { vertices: [v[0], v[1], v[2], v[3]], normal, radiance: light.radiance, two_sided: light.two_sided })
     }

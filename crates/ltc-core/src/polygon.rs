@@ -157,6 +157,23 @@ impl Polygon {
         self.area_vector().length()
     }
 
+    /// Convex: counter-clockwise about the front normal at every corner, up to rounding
+    /// (`(e_i × e_{i+1})·n ≥ −1e-6·extent²`). A convex light stays convex under any linear map and
+    /// crosses a plane at most twice, which is what the fixed-size segment clipping of the batch
+    /// kernel and of the GPU's convex-quad path rely on. Triangles are always convex.
+    #[must_use]
+    pub fn is_convex(&self) -> bool {
+        let v = self.vertices();
+        let n = v.len();
+        let c = self.centroid();
+        let extent = v.iter().map(|p| (*p - c).length()).fold(0.0, f32::max);
+        (0..n).all(|i| {
+            let e0 = v[(i + 1) % n] - v[i];
+            let e1 = v[(i + 2) % n] - v[(i + 1) % n];
+            e0.cross(e1).dot(self.normal) >= -1e-6 * extent * extent
+        })
+    }
+
     /// The same polygon with the opposite winding (front and back swapped).
     #[must_use]
     pub fn reversed(&self) -> Self {
@@ -292,6 +309,17 @@ mod tests {
             Err(LtcError::NonPlanar { .. })
         ));
         assert!(matches!(Polygon::try_new(&[Vec3::ZERO; 17]), Err(LtcError::VertexCount { .. })));
+    }
+
+    #[test]
+    fn convexity() {
+        assert!(Polygon::rectangle(Vec3::ZERO, Vec3::X, Vec3::Y).is_convex());
+        assert!(Polygon::regular(Vec3::ZERO, Vec3::X, Vec3::Y, 1.0, 7).is_convex());
+        assert!(Polygon::new(&[Vec3::ZERO, Vec3::X, Vec3::Y]).is_convex());
+        // A dart: the third vertex pushed inside.
+        let dart = [Vec3::ZERO, Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.5, 0.5, 0.0), Vec3::new(0.0, 2.0, 0.0)];
+        assert!(!Polygon::new(&dart).is_convex());
+        assert!(Polygon::rectangle(Vec3::ZERO, Vec3::X, Vec3::Y).reversed().is_convex());
     }
 
     #[test]

@@ -56,6 +56,12 @@ struct ConfResult {
     // End to end with the Disney table bound at group 0 bindings 2, 3.
     specular_disney: vec4f,
     diffuse_disney: vec4f,
+    // The same end to end through ltc_shade_convex_quad (lights flagged LTC_LIGHT_CONVEX_QUAD;
+    // zero for the others): Lambert, then Disney.
+    specular_quad: vec4f,
+    diffuse_quad: vec4f,
+    specular_quad_disney: vec4f,
+    diffuse_quad_disney: vec4f,
 }
 
 @group(1) @binding(0) var<storage, read> cases: array<ConfCase>;
@@ -142,6 +148,17 @@ fn conformance(@builtin(global_invocation_id) gid: vec3u) {
     let sd = ltc_shade_light(prep_d, c.light, m, c.counts.z, edge, true, true);
     r.specular_disney = vec4f(sd.specular, 0.0);
     r.diffuse_disney = vec4f(sd.diffuse, 0.0);
+    if ((c.light.flags & LTC_LIGHT_CONVEX_QUAD) != 0u) {
+        let v0 = c.light.vertices[0].xyz;
+        let v3 = select(c.light.vertices[3].xyz, v0, c.light.count < 4u);
+        let q = LtcQuad(array<vec3f, 4>(v0, c.light.vertices[1].xyz, c.light.vertices[2].xyz, v3));
+        let sq = ltc_shade_convex_quad(prep, q, c.light.normal.xyz, c.light.radiance.xyz, two_sided, m, c.counts.z, edge, false);
+        r.specular_quad = vec4f(sq.specular, 0.0);
+        r.diffuse_quad = vec4f(sq.diffuse, 0.0);
+        let sqd = ltc_shade_convex_quad(prep_d, q, c.light.normal.xyz, c.light.radiance.xyz, two_sided, m, c.counts.z, edge, true);
+        r.specular_quad_disney = vec4f(sqd.specular, 0.0);
+        r.diffuse_quad_disney = vec4f(sqd.diffuse, 0.0);
+    }
 
     results[idx] = r;
 }

@@ -5,7 +5,7 @@
 // 3. the lights are tested 256 at a time, one per thread, and thread 0 appends the survivors in
 //    index order, so the list (and the summation order in the shading pass) is deterministic.
 // A light survives unless it is beyond its range from the box, or one-sided with the whole box
-// on or behind its plane. The fragment shader refines with the per-point test (light_reaches).
+// on or behind its plane. The fragment shader refines with the per-point tests (light_in_range, then each path's tangent-plane test).
 
 struct Frame {
     view_proj: mat4x4f,

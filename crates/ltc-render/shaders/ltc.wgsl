@@ -52,6 +52,7 @@ const LTC_HORIZON_SPHERE_TABLE: u32 = 2u;
 const LTC_LIGHT_TWO_SIDED: u32 = 1u;
 const LTC_LIGHT_TEXTURED: u32 = 2u;
 const LTC_LIGHT_HIDDEN: u32 = 4u;  // renderer only: not drawn by lights.wgsl
+const LTC_LIGHT_CONVEX_QUAD: u32 = 8u;  // convex, ≤ 4 vertices: ltc_shade_convex_quad applies
 
 // The lookup tables (ltc_core::LtcTable planes): RGBA textures, N×N, bilinear, clamp to edge.
 // u = roughness, v = √(1 − cos θ) (ltc_core::LtcTable::coords).
@@ -511,6 +512,220 @@ fn ltc_shade_light(p: LtcPrepared, light: LtcLight, m: LtcMaterial, horizon: u32
         diffuse_weight = p.diff_norm * i_diff;
     }
     let radiance = light.radiance.xyz;
+    return LtcShaded(radiance * spec_weight * i_spec, radiance * (m.base_color * (1.0 - m.metallic)) * diffuse_weight);
+}
+
+// ---- The convex-quad path: triangles and convex quads, in registers. -------------------------
+// Twin: ltc_core::shade::shade (same steps: frame, local polygon and facing, surface-horizon clip
+// shared by both lobes, M⁻¹, cosine-horizon clip, edge sums), with the fixed-size segment
+// clipping of ltc_core::batch (`clip_segments`): clipping a convex polygon keeps, of each edge,
+// its part above the plane (a point if none) plus one closing edge from where the boundary
+// leaves the half-space to where it re-enters, so a quad is 4 segments, 5 after one clip and 6
+// after two — every array below has a fixed size and constant indices, and no loop has a
+// run-time trip count. A triangle is a quad whose last vertex repeats the first (a zero-length
+// edge contributes 0). Equal to ltc_shade_light up to rounding (the conformance kernel checks).
+
+struct LtcQuad {
+    v: array<vec3f, 4>,
+}
+
+// Segments of a clipped convex polygon: start s[i] → end e[i].
+struct LtcSegs5 {
+    s: array<vec3f, 5>,
+    e: array<vec3f, 5>,
+}
+
+struct LtcSegs6 {
+    s: array<vec3f, 6>,
+    e: array<vec3f, 6>,
+}
+
+// One segment a → b clipped at z > 0, with the running exit/entry points of the closing edge.
+struct LtcClippedSeg {
+    s: vec3f,
+    e: vec3f,
+    exit: vec3f,
+    entry: vec3f,
+}
+
+// Twin: one step of ltc_core::batch's clip_segments (the crossing as in ltc_clip_to_horizon).
+fn ltc_clip_segment(a: vec3f, b: vec3f, exit: vec3f, entry: vec3f) -> LtcClippedSeg {
+    let a_in = a.z > 0.0;
+    let b_in = b.z > 0.0;
+    let crossing = a_in != b_in;
+    // d ≠ 0 wherever the segment crosses; elsewhere the crossing is not used.
+    let d = select(1.0, a.z - b.z, crossing);
+    var p = (-b.z / d) * a + (a.z / d) * b;
+    p.z = 0.0;
+    let q = select(a, p, crossing);
+    return LtcClippedSeg(
+        select(q, a, a_in),
+        select(q, b, b_in),
+        select(exit, q, a_in && !b_in),
+        select(entry, q, b_in && !a_in),
+    );
+}
+
+// z of the edge vector of the segment (s, e), any lengths (LtcSegs* endpoints are not unit).
+fn ltc_segment_z(s: vec3f, e: vec3f, edge: u32) -> f32 {
+    return ltc_edge(ltc_normalize_or_zero(s), ltc_normalize_or_zero(e), edge).z;
+}
+
+// Twin: ltc_core::edge::form_factor_vector of the 4 vertices (each normalized once).
+fn ltc_quad_form_factor(q: LtcQuad, edge: u32) -> vec3f {
+    let u0 = ltc_normalize_or_zero(q.v[0]);
+    let u1 = ltc_normalize_or_zero(q.v[1]);
+    let u2 = ltc_normalize_or_zero(q.v[2]);
+    let u3 = ltc_normalize_or_zero(q.v[3]);
+    let sum = ltc_edge(u0, u1, edge) + ltc_edge(u1, u2, edge) + ltc_edge(u2, u3, edge) + ltc_edge(u3, u0, edge);
+    return -LTC_INV_TWO_PI * sum;
+}
+
+fn ltc_quad_transform(m: mat3x3f, q: LtcQuad) -> LtcQuad {
+    return LtcQuad(array<vec3f, 4>(m * q.v[0], m * q.v[1], m * q.v[2], m * q.v[3]));
+}
+
+fn ltc_quad_above(q: LtcQuad) -> bool {
+    return q.v[0].z > 0.0 && q.v[1].z > 0.0 && q.v[2].z > 0.0 && q.v[3].z > 0.0;
+}
+
+// The quad clipped at z > 0 as 5 segments (4 clipped edges + the closing one).
+fn ltc_quad_clip(q: LtcQuad) -> LtcSegs5 {
+    var r: LtcSegs5;
+    let c0 = ltc_clip_segment(q.v[0], q.v[1], q.v[0], q.v[0]);
+    let c1 = ltc_clip_segment(q.v[1], q.v[2], c0.exit, c0.entry);
+    let c2 = ltc_clip_segment(q.v[2], q.v[3], c1.exit, c1.entry);
+    let c3 = ltc_clip_segment(q.v[3], q.v[0], c2.exit, c2.entry);
+    r.s = array<vec3f, 5>(c0.s, c1.s, c2.s, c3.s, c3.exit);
+    r.e = array<vec3f, 5>(c0.e, c1.e, c2.e, c3.e, c3.entry);
+    return r;
+}
+
+fn ltc_segs5_transform(m: mat3x3f, g: LtcSegs5) -> LtcSegs5 {
+    var r: LtcSegs5;
+    r.s = array<vec3f, 5>(m * g.s[0], m * g.s[1], m * g.s[2], m * g.s[3], m * g.s[4]);
+    r.e = array<vec3f, 5>(m * g.e[0], m * g.e[1], m * g.e[2], m * g.e[3], m * g.e[4]);
+    return r;
+}
+
+fn ltc_segs5_form_factor_z(g: LtcSegs5, edge: u32) -> f32 {
+    let sum = ltc_segment_z(g.s[0], g.e[0], edge) + ltc_segment_z(g.s[1], g.e[1], edge)
+        + ltc_segment_z(g.s[2], g.e[2], edge) + ltc_segment_z(g.s[3], g.e[3], edge)
+        + ltc_segment_z(g.s[4], g.e[4], edge);
+    return -LTC_INV_TWO_PI * sum;
+}
+
+// 5 segments (a clipped convex quad, transformed) clipped again: 6 segments.
+fn ltc_segs5_clip(g: LtcSegs5) -> LtcSegs6 {
+    var r: LtcSegs6;
+    let c0 = ltc_clip_segment(g.s[0], g.e[0], g.s[0], g.s[0]);
+    let c1 = ltc_clip_segment(g.s[1], g.e[1], c0.exit, c0.entry);
+    let c2 = ltc_clip_segment(g.s[2], g.e[2], c1.exit, c1.entry);
+    let c3 = ltc_clip_segment(g.s[3], g.e[3], c2.exit, c2.entry);
+    let c4 = ltc_clip_segment(g.s[4], g.e[4], c3.exit, c3.entry);
+    r.s = array<vec3f, 6>(c0.s, c1.s, c2.s, c3.s, c4.s, c4.exit);
+    r.e = array<vec3f, 6>(c0.e, c1.e, c2.e, c3.e, c4.e, c4.entry);
+    return r;
+}
+
+fn ltc_segs6_form_factor_z(g: LtcSegs6, edge: u32) -> f32 {
+    let sum = ltc_segment_z(g.s[0], g.e[0], edge) + ltc_segment_z(g.s[1], g.e[1], edge)
+        + ltc_segment_z(g.s[2], g.e[2], edge) + ltc_segment_z(g.s[3], g.e[3], edge)
+        + ltc_segment_z(g.s[4], g.e[4], edge) + ltc_segment_z(g.s[5], g.e[5], edge);
+    return -LTC_INV_TWO_PI * sum;
+}
+
+fn ltc_segs5_above(g: LtcSegs5) -> bool {
+    return g.s[0].z > 0.0 && g.s[1].z > 0.0 && g.s[2].z > 0.0 && g.s[3].z > 0.0 && g.s[4].z > 0.0
+        && g.e[0].z > 0.0 && g.e[1].z > 0.0 && g.e[2].z > 0.0 && g.e[3].z > 0.0 && g.e[4].z > 0.0;
+}
+
+// The signed LTC integral of a quad wholly above the surface's horizon: M⁻¹, the cosine's clip
+// only where some vertex went below.
+fn ltc_quad_integrate(inv_m: mat3x3f, q: LtcQuad, edge: u32) -> f32 {
+    let t = ltc_quad_transform(inv_m, q);
+    if (ltc_quad_above(t)) {
+        return ltc_quad_form_factor(t, edge).z;
+    }
+    return ltc_segs5_form_factor_z(ltc_quad_clip(t), edge);
+}
+
+// The same for the quad already clipped at the surface's horizon (5 segments).
+fn ltc_segs5_integrate(inv_m: mat3x3f, g: LtcSegs5, edge: u32) -> f32 {
+    let t = ltc_segs5_transform(inv_m, g);
+    if (ltc_segs5_above(t)) {
+        return ltc_segs5_form_factor_z(t, edge);
+    }
+    return ltc_segs6_form_factor_z(ltc_segs5_clip(t), edge);
+}
+
+// Twin: ltc_core::shade::shade for a light with the flag LTC_LIGHT_CONVEX_QUAD: its world-space
+// vertices `w` (a triangle repeats vertex 0), front normal and radiance. `identity_diffuse`:
+// Lambert (p.diff_inv_m is the identity; no transform, no second clip).
+fn ltc_shade_convex_quad(p: LtcPrepared, w: LtcQuad, normal: vec3f, radiance: vec3f, two_sided: bool, m: LtcMaterial, horizon: u32, edge: u32, disney: bool) -> LtcShaded {
+    // Local polygon and facing (ltc_local_polygon, unrolled).
+    let r0 = w.v[0] - p.position;
+    let r1 = w.v[1] - p.position;
+    let r2 = w.v[2] - p.position;
+    let r3 = w.v[3] - p.position;
+    let d0 = dot(r0, r0);
+    let d1 = dot(r1, r1);
+    let d2 = dot(r2, r2);
+    let d3 = dot(r3, r3);
+    // The nearest vertex (first of equals, as the loop of ltc_local_polygon).
+    var nearest = r0;
+    var best = d0;
+    if (d1 < best) { best = d1; nearest = r1; }
+    if (d2 < best) { best = d2; nearest = r2; }
+    if (d3 < best) { best = d3; nearest = r3; }
+    let side = -dot(normal, nearest);
+    if (abs(side) <= 4.0 * 1.1920929e-7 * sqrt(best)) {
+        return LtcShaded(vec3f(0.0), vec3f(0.0));
+    }
+    let facing = sign(side);
+    if (!two_sided && facing < 0.0) {
+        return LtcShaded(vec3f(0.0), vec3f(0.0));
+    }
+    let local = LtcQuad(array<vec3f, 4>(p.to_local * r0, p.to_local * r1, p.to_local * r2, p.to_local * r3));
+    var i_spec: f32;
+    var i_diff: f32;
+    if (horizon == LTC_HORIZON_CLIP) {
+        if (ltc_quad_above(local)) {
+            i_spec = ltc_quad_integrate(p.spec_inv_m, local, edge);
+            if (disney) {
+                i_diff = ltc_quad_integrate(p.diff_inv_m, local, edge);
+            } else {
+                i_diff = ltc_quad_form_factor(local, edge).z;
+            }
+        } else {
+            // The surface's horizon once for both lobes.
+            let above = ltc_quad_clip(local);
+            i_spec = ltc_segs5_integrate(p.spec_inv_m, above, edge);
+            if (disney) {
+                i_diff = ltc_segs5_integrate(p.diff_inv_m, above, edge);
+            } else {
+                i_diff = ltc_segs5_form_factor_z(above, edge);
+            }
+        }
+        i_spec = max(facing * i_spec, 0.0);
+        i_diff = max(facing * i_diff, 0.0);
+    } else {
+        let fs = facing * ltc_quad_form_factor(ltc_quad_transform(p.spec_inv_m, local), edge);
+        let fd = facing * ltc_quad_form_factor(ltc_quad_transform(p.diff_inv_m, local), edge);
+        if (horizon == LTC_HORIZON_SPHERE_TABLE) {
+            i_spec = ltc_sphere_form_factor_table(fs);
+            i_diff = ltc_sphere_form_factor_table(fd);
+        } else {
+            i_spec = ltc_sphere_form_factor(fs);
+            i_diff = ltc_sphere_form_factor(fd);
+        }
+    }
+    let f0 = ltc_material_f0(m);
+    let spec_weight = f0 * p.norm + (vec3f(1.0) - f0) * p.fresnel;
+    var diffuse_weight = i_diff;
+    if (disney) {
+        diffuse_weight = p.diff_norm * i_diff;
+    }
     return LtcShaded(radiance * spec_weight * i_spec, radiance * (m.base_color * (1.0 - m.metallic)) * diffuse_weight);
 }
 

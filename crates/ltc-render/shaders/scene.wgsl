@@ -10,6 +10,8 @@ override LTC_TEXTURED: bool = false;    // some light is textured (prefiltered l
 override LTC_TILED: bool = false;       // light lists from the GPU tile pass (many lights)
 override LTC_AREA_LIGHTS: bool = true;  // the scene has polygon lights
 override LTC_POINT_LIGHTS: bool = false; // the scene has point lights
+override LTC_CONVEX_QUADS: bool = true;  // some light takes the convex-quad path (LTC_LIGHT_CONVEX_QUAD)
+override LTC_GENERAL_LIGHTS: bool = true; // some light takes the general path
 override LTC_DEBUG_VIEW: u32 = 0u;      // 0 full, 1 specular, 2 diffuse, 3 normal, 4 light count
 
 // Twin: ltc_render::gpu::GpuFrame.
@@ -109,16 +111,21 @@ fn vs_main(in: VsIn) -> VsOut {
 }
 
 // Can the light reach this point at all? The per-fragment cull (the per-draw and per-tile culls
-// are coarser versions of it): beyond the light's range, wholly on or below the tangent plane,
-// or (one-sided) the point on or behind the light's plane. Not a twin: it only skips lights
-// whose ltc_shade_light result is 0 (up to the LTC's below-horizon leak, see the crate docs).
-fn light_reaches(light: LtcLight, p: vec3f, n: vec3f, two_sided: bool) -> bool {
-    if (light.range >= 0.0 && distance(light.bounds.xyz, p) - light.bounds.w > light.range) {
+// are coarser versions of it): beyond the light's range, or (one-sided) the point on or behind
+// the light's plane; the per-path code then skips lights wholly on or below the tangent plane.
+// Not a twin: it only skips lights whose ltc_shade_light result is 0 (up to the LTC's
+// below-horizon leak, see the crate docs). Reads the light's fields from storage (no copy).
+fn light_in_range(index: u32, p: vec3f, two_sided: bool) -> bool {
+    let range = lights[index].range;
+    let bounds = lights[index].bounds;
+    if (range >= 0.0 && distance(bounds.xyz, p) - bounds.w > range) {
         return false;
     }
-    if (!two_sided && dot(light.normal.xyz, p - light.vertices[0].xyz) <= 0.0) {
-        return false;
-    }
+    return two_sided || dot(lights[index].normal.xyz, p - lights[index].vertices[0].xyz) > 0.0;
+}
+
+// Some vertex of the (general) light above the tangent plane.
+fn light_above_horizon(light: LtcLight, p: vec3f, n: vec3f) -> bool {
     let count = min(light.count, LTC_MAX_VERTICES);
     for (var i = 0u; i < count; i++) {
         if (dot(light.vertices[i].xyz - p, n) > 0.0) {
@@ -135,19 +142,41 @@ struct Accum {
 }
 
 fn shade_area(acc: ptr<function, Accum>, prep: LtcPrepared, index: u32, p: vec3f, n: vec3f, m: LtcMaterial) {
-    let light = lights[index];
-    let two_sided = LTC_TWO_SIDED && (light.flags & LTC_LIGHT_TWO_SIDED) != 0u;
-    if (!light_reaches(light, p, n, two_sided)) {
+    let flags = lights[index].flags;
+    let two_sided = LTC_TWO_SIDED && (flags & LTC_LIGHT_TWO_SIDED) != 0u;
+    if (!light_in_range(index, p, two_sided)) {
         return;
     }
     var s: LtcShaded;
-    if (LTC_TEXTURED && (light.flags & LTC_LIGHT_TEXTURED) != 0u) {
-        // Heitz et al. 2016 §5.3: each lobe × the prefiltered texture where its form-factor
-        // vector points on the light (light.texture = its index in ltc_light_textures).
-        let tex = ltc_light_textures[light.texture];
-        s = ltc_shade_textured_light(prep, light, tex, m, LTC_HORIZON, LTC_EDGE, LTC_DISNEY, LTC_TWO_SIDED);
+    let textured = LTC_TEXTURED && (flags & LTC_LIGHT_TEXTURED) != 0u;
+    // The light's class: the same for every fragment of a draw that sees this light, so the
+    // branch is uniform in practice; each path exists only if the scene has such a light.
+    if (LTC_CONVEX_QUADS && (flags & LTC_LIGHT_CONVEX_QUAD) != 0u && !textured) {
+        // Four vertices read by constant index from storage (a triangle repeats vertex 0).
+        let v0 = lights[index].vertices[0].xyz;
+        let v1 = lights[index].vertices[1].xyz;
+        let v2 = lights[index].vertices[2].xyz;
+        let v3 = select(lights[index].vertices[3].xyz, v0, lights[index].count < 4u);
+        if (!(dot(v0 - p, n) > 0.0 || dot(v1 - p, n) > 0.0 || dot(v2 - p, n) > 0.0 || dot(v3 - p, n) > 0.0)) {
+            return;
+        }
+        let q = LtcQuad(array<vec3f, 4>(v0, v1, v2, v3));
+        s = ltc_shade_convex_quad(prep, q, lights[index].normal.xyz, lights[index].radiance.xyz, two_sided, m, LTC_HORIZON, LTC_EDGE, LTC_DISNEY);
+    } else if (LTC_GENERAL_LIGHTS) {
+        let light = lights[index];
+        if (!light_above_horizon(light, p, n)) {
+            return;
+        }
+        if (textured) {
+            // Heitz et al. 2016 §5.3: each lobe × the prefiltered texture where its form-factor
+            // vector points on the light (light.texture = its index in ltc_light_textures).
+            let tex = ltc_light_textures[light.texture];
+            s = ltc_shade_textured_light(prep, light, tex, m, LTC_HORIZON, LTC_EDGE, LTC_DISNEY, LTC_TWO_SIDED);
+        } else {
+            s = ltc_shade_light(prep, light, m, LTC_HORIZON, LTC_EDGE, LTC_DISNEY, LTC_TWO_SIDED);
+        }
     } else {
-        s = ltc_shade_light(prep, light, m, LTC_HORIZON, LTC_EDGE, LTC_DISNEY, LTC_TWO_SIDED);
+        return;
     }
     (*acc).specular += s.specular;
     (*acc).diffuse += s.diffuse;

@@ -75,6 +75,14 @@ pub struct ConfResult {
     pub specular_disney: [f32; 4],
     /// End to end (Disney table): diffuse.
     pub diffuse_disney: [f32; 4],
+    /// End to end through the convex-quad path (Lambert): specular.
+    pub specular_quad: [f32; 4],
+    /// End to end through the convex-quad path (Lambert): diffuse.
+    pub diffuse_quad: [f32; 4],
+    /// End to end through the convex-quad path (Disney): specular.
+    pub specular_quad_disney: [f32; 4],
+    /// End to end through the convex-quad path (Disney): diffuse.
+    pub diffuse_quad_disney: [f32; 4],
 }
 
 /// Runs the conformance kernel on `cases` with the given tables bound; blocks until done.

@@ -9,7 +9,7 @@
 //!    the draw's tangent plane;
 //! 2. per 16×16 tile on the GPU (`cull.wgsl`, scenes with ≥ [`TILED_LIGHT_THRESHOLD`] lights):
 //!    `O(tiles × lights)` cheap box tests against the tile's visible-surface bounds;
-//! 3. per fragment (`light_reaches` in `scene.wgsl`): range, facing and tangent plane.
+//! 3. per fragment (`light_in_range` and the tangent-plane test of each light class in `scene.wgsl`): range, facing and tangent plane.
 //!
 //! So a frame costs `O(pixels × lights reaching them)` shading plus `O(tiles × lights)` culling;
 //! lights that reach everything (large, unranged, facing all surfaces) cannot be culled, and

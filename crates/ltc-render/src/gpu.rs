@@ -16,6 +16,16 @@ pub const LIGHT_TWO_SIDED: u32 = 1;
 pub const LIGHT_TEXTURED: u32 = 2;
 /// Light flag: not drawn by the light pass (its geometry draws itself). WGSL twin: `LTC_LIGHT_HIDDEN`.
 pub const LIGHT_HIDDEN: u32 = 4;
+/// Light flag: a convex polygon of at most 4 vertices ([`ltc_core::Polygon::is_convex`]): shaded
+/// by the register-resident convex-quad path (`ltc_shade_convex_quad`). WGSL twin:
+/// `LTC_LIGHT_CONVEX_QUAD`.
+pub const LIGHT_CONVEX_QUAD: u32 = 8;
+
+/// Whether `polygon` takes the convex-quad path on the GPU.
+#[must_use]
+pub fn is_convex_quad(polygon: &ltc_core::Polygon) -> bool {
+    polygon.len() <= 4 && polygon.is_convex()
+}
 
 /// Material flag: a normal texture is bound.
 pub const MATERIAL_NORMAL_MAP: u32 = 1;
@@ -60,7 +70,8 @@ impl GpuLight {
             radiance: light.radiance.extend(0.0).to_array(),
             bounds: centre.extend(radius).to_array(),
             count: verts.len() as u32,
-            flags: if light.two_sided { LIGHT_TWO_SIDED } else { 0 },
+            flags: if light.two_sided { LIGHT_TWO_SIDED } else { 0 }
+                | if is_convex_quad(&light.polygon) { LIGHT_CONVEX_QUAD } else { 0 },
             range: range.unwrap_or(-1.0),
             texture: 0,
         }

@@ -804,7 +804,18 @@ impl Renderer {
         if scene.has_two_sided_lights() {
             features |= PipelineKey::TWO_SIDED;
         }
-        let max_vertices = scene.lights.iter().map(|l| l.light.polygon.len()).max().unwrap_or(0);
+        // Light classes: untextured convex triangles and quads take the register-resident path,
+        // every other light the general one; each path is compiled in only if some light needs it.
+        let quad_path =
+            |l: &crate::scene::AreaLight| l.texture.is_none() && crate::gpu::is_convex_quad(&l.light.polygon);
+        if scene.lights.iter().any(quad_path) {
+            features |= PipelineKey::CONVEX_QUADS;
+        }
+        if scene.lights.iter().any(|l| !quad_path(l)) {
+            features |= PipelineKey::GENERAL_LIGHTS;
+        }
+        let max_vertices =
+            scene.lights.iter().filter(|l| !quad_path(l)).map(|l| l.light.polygon.len()).max().unwrap_or(0);
         features |= PipelineKey::from_max_vertices(max_vertices);
         Ok(GpuScene {
             meshes,

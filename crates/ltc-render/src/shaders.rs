@@ -148,6 +148,12 @@ bitflags! {
         const VERTICES_16 = 1 << 10;
         /// libm-style atan2 edges (`EdgeMode::Exact`, the reference).
         const EXACT_EDGES = 1 << 11;
+        /// Some untextured light is a convex triangle or quad: the register-resident path
+        /// (`ltc_shade_convex_quad`, fixed-size segment clipping) is compiled in.
+        const CONVEX_QUADS = 1 << 12;
+        /// Some light needs the general path (`ltc_shade_light`: more than 4 vertices, concave,
+        /// or textured); the vertex-class bits size its buffers.
+        const GENERAL_LIGHTS = 1 << 13;
     }
 }
 
@@ -243,6 +249,8 @@ impl PipelineKey {
             ("LTC_TILED", b(Self::TILED)),
             ("LTC_AREA_LIGHTS", b(Self::AREA_LIGHTS)),
             ("LTC_POINT_LIGHTS", b(Self::POINT_LIGHTS)),
+            ("LTC_CONVEX_QUADS", b(Self::CONVEX_QUADS)),
+            ("LTC_GENERAL_LIGHTS", b(Self::GENERAL_LIGHTS)),
             ("LTC_DEBUG_VIEW", f64::from(debug_view)),
         ]
     }
@@ -261,6 +269,16 @@ impl PipelineKey {
             .flat_map(|k| {
                 let exact = (!k.contains(Self::FAST_EDGES)).then_some(k | Self::EXACT_EDGES);
                 std::iter::once(k).chain(exact)
+            })
+            // With polygon lights: the convex-quad path, the general one, or both.
+            .flat_map(|k| {
+                let both = Self::CONVEX_QUADS | Self::GENERAL_LIGHTS;
+                let classes = if k.contains(Self::AREA_LIGHTS) {
+                    vec![Self::CONVEX_QUADS, Self::GENERAL_LIGHTS, both]
+                } else {
+                    vec![Self::empty()]
+                };
+                classes.into_iter().map(move |c| k | c)
             })
     }
 }

@@ -223,7 +223,7 @@ fn struct_layouts_match_rust() {
         &conf,
         "ConfResult",
         size_of::<ConfResult>(),
-        offsets!(ConfResult; frame, facing, local, clip_count, clipped, ff_exact, ff_fast, ff_poly, ff_unclipped, sphere, integrate, specular, diffuse, specular_disney, diffuse_disney),
+        offsets!(ConfResult; frame, facing, local, clip_count, clipped, ff_exact, ff_fast, ff_poly, ff_unclipped, sphere, integrate, specular, diffuse, specular_disney, diffuse_disney, specular_quad, diffuse_quad, specular_quad_disney, diffuse_quad_disney),
     );
 }
 
@@ -252,6 +252,7 @@ fn wgsl_constants_match_ltc_core() {
     assert_eq!(constant(&m, "LTC_LIGHT_TWO_SIDED"), naga::Literal::U32(ltc_render::gpu::LIGHT_TWO_SIDED));
     assert_eq!(constant(&m, "LTC_LIGHT_TEXTURED"), naga::Literal::U32(ltc_render::gpu::LIGHT_TEXTURED));
     assert_eq!(constant(&m, "LTC_LIGHT_HIDDEN"), naga::Literal::U32(ltc_render::gpu::LIGHT_HIDDEN));
+    assert_eq!(constant(&m, "LTC_LIGHT_CONVEX_QUAD"), naga::Literal::U32(ltc_render::gpu::LIGHT_CONVEX_QUAD));
     // The edge modes follow ltc_core::EdgeMode's order.
     assert_eq!(constant(&m, "LTC_EDGE_POLYNOMIAL"), naga::Literal::U32(0));
     assert_eq!(constant(&m, "LTC_EDGE_EXACT"), naga::Literal::U32(1));
@@ -287,6 +288,7 @@ fn every_twin_function_exists() {
         "ltc_edge_vector",
         "ltc_edge_vector_fast",
         "ltc_edge_vector_poly",
+        "ltc_shade_convex_quad",
         "ltc_theta_over_sin",
         "ltc_form_factor_vector",
         "ltc_sphere_form_factor",
