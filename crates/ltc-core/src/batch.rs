@@ -679,7 +679,9 @@ fn kernel<const FAST: bool>(p: &PointBatch, m: &MaterialBatch, light: &QuadLight
     let len = len2.sqrt();
     let t_unit = Vec3x8 { x: t.x / len, y: t.y / len, z: t.z / len };
     // `orthonormal_basis(n).0` (Duff et al. 2017) for views along the normal.
-    let sign = n.z.lt(zero).select(F32x8::splat(-1.0), one);
+    // copysign(1, n.z), as the scalar `orthonormal_basis`: −1 for n.z = −0.0 too (a `< 0` test
+    // flipped the tangent there, and with it the anisotropic grazing lobe).
+    let sign = F32x8(n.z.0.map(|z| 1.0_f32.copysign(z)));
     let a = F32x8::splat(-1.0) / (sign + n.z);
     let b = n.x * n.y * a;
     let onb = Vec3x8 { x: sign * n.x * n.x * a + 1.0, y: sign * b, z: -(sign * n.x) };
@@ -999,6 +1001,75 @@ mod tests {
                 assert!(nonzero > 2000, "{nonzero}");
             }
         }
+    }
+
+    /// Degenerate lanes must give the scalar path's answer: views along ±normal (including a
+    /// normal whose z is −0.0, where the fallback tangent's sign flips), lights touching the
+    /// tangent plane from above (vertices 1e-7 … 1e-5 above it), lights through the point's
+    /// plane and points on the light's plane.
+    #[test]
+    fn degenerate_lanes_match_scalar() {
+        let table = crate::defaults::ggx();
+        let mut r = Pcg32::new(23, 1);
+        let mut u = move || r.next_f64() as f32;
+        let mut worst = 0.0_f32;
+        for case in 0..400 {
+            let mut pts = Vec::new();
+            let mut mats = Vec::new();
+            // Normals with signed-zero components, views along them or against them.
+            let normals = [
+                Vec3::new(0.0, 1.0, -0.0),
+                Vec3::new(0.0, -0.0, -1.0),
+                Vec3::new(-0.0, 0.0, 1.0),
+                Vec3::new(1.0, 0.0, -0.0),
+                Vec3::new(0.6, 0.8, -0.0),
+                Vec3::new(0.0, 0.0, -1.0),
+                Vec3::Y,
+                Vec3::new(-0.0, -1.0, -0.0),
+            ];
+            let h = [1e-7_f32, 1e-6, 1e-5, 0.0, -1e-7][case % 5];
+            for (i, n) in normals.iter().enumerate() {
+                let view = if i % 3 == 0 { -*n } else { *n };
+                pts.push(ShadingPoint { position: Vec3::ZERO, normal: *n, view });
+                mats.push(Material { roughness: u(), metallic: u(), ..Material::default() });
+            }
+            // A quad standing on the first normal's tangent plane (y = h), or lying in a plane
+            // through the point.
+            let (a, b) = (u() - 0.5, 0.2 + u());
+            let verts = if case % 2 == 0 {
+                [Vec3::new(a, h, 1.0), Vec3::new(a + b, h, 1.0), Vec3::new(a + b, h + b, 1.0), Vec3::new(a, h + b, 1.0)]
+            } else {
+                [Vec3::new(a, h, -b), Vec3::new(a + b, h, -b), Vec3::new(a + b, h, b), Vec3::new(a, h, b)]
+            };
+            for two_sided in [false, true] {
+                for reverse in [false, true] {
+                    let polygon = Polygon::new(&verts);
+                    let polygon = if reverse { polygon.reversed() } else { polygon };
+                    let light = PolygonLight { polygon, radiance: Vec3::splat(5.0), two_sided };
+                    let quad = QuadLight::try_new(&light).unwrap();
+                    let out = shade_batch(
+                        &PointBatch::new(&pts),
+                        &MaterialBatch::new(&mats),
+                        &quad,
+                        table,
+                        EdgeMode::Polynomial,
+                    );
+                    for i in 0..LANES {
+                        let opts = ShadeOptions { horizon: HorizonMode::Clip, edge: EdgeMode::Polynomial };
+                        let sc = shade(&pts[i], &light, &mats[i], Tables { ggx: table, diffuse: None }, opts);
+                        let b = out.get(i);
+                        for (x, y) in [(sc.specular, b.specular), (sc.diffuse, b.diffuse)] {
+                            let d = (x - y).abs().max_element();
+                            // The battery's tolerance (see `batch_matches_scalar_shade`).
+                            let tol = 1e-6 * 5.0 + 1e-5 * x.abs().max_element();
+                            assert!(d <= tol, "case {case} lane {i}: scalar {x} batch {y} ({:?}, {light:?})", pts[i]);
+                            worst = worst.max(d);
+                        }
+                    }
+                }
+            }
+        }
+        eprintln!("degenerate lanes: worst |batch − scalar| = {worst:e}");
     }
 
     #[test]
