@@ -217,15 +217,13 @@ fn ltc_theta_over_sin(x: f32) -> f32 {
 
 // Twin: ltc_core::edge::edge_vector_poly: θ/sin θ without atan2 (for obtuse angles,
 // π/sin θ − θ'/sin θ' with the supplement θ' = π − θ).
+// Branch-free (GPU lanes of one edge loop disagree on the sign of d): one polynomial at
+// 1 − |d| (= 1 − d or 1 + d exactly, Rust's two arguments) and a select.
 fn ltc_edge_vector_poly(a: vec3f, b: vec3f) -> vec3f {
     let c = cross(a, b - a);
     let d = dot(a, b);
-    var k: f32;
-    if (d > 0.0) {
-        k = ltc_theta_over_sin(1.0 - d);
-    } else {
-        k = LTC_PI / max(length(c), 1e-30) - ltc_theta_over_sin(1.0 + d);
-    }
+    let g = ltc_theta_over_sin(1.0 - abs(d));
+    let k = select(LTC_PI / max(length(c), 1e-30) - g, g, d > 0.0);
     return c * k;
 }
 
@@ -515,14 +513,41 @@ fn ltc_shade_light(p: LtcPrepared, light: LtcLight, m: LtcMaterial, horizon: u32
     return LtcShaded(radiance * spec_weight * i_spec, radiance * (m.base_color * (1.0 - m.metallic)) * diffuse_weight);
 }
 
+// A point light of `intensity` at `position`: GGX (height-correlated Smith, Schlick) + Lambert,
+// evaluated analytically — the floor of what a light can cost, used by the benchmarks' point-light
+// scenes and kernels. Not a twin (no area).
+fn ltc_shade_point_light(position: vec3f, intensity: vec3f, p: vec3f, n: vec3f, v: vec3f, m: LtcMaterial) -> LtcShaded {
+    let d = position - p;
+    let dist2 = dot(d, d);
+    let l = d * inverseSqrt(dist2);
+    let ndl = dot(n, l);
+    if (ndl <= 0.0) {
+        return LtcShaded(vec3f(0.0), vec3f(0.0));
+    }
+    let h = normalize(l + v);
+    let ndh = max(dot(n, h), 0.0);
+    let ndv = max(dot(n, v), 1e-4);
+    let vdh = max(dot(v, h), 0.0);
+    let a = m.roughness * m.roughness;
+    let a2 = max(a * a, 1e-8);
+    let t = ndh * ndh * (a2 - 1.0) + 1.0;
+    let dist = a2 / (LTC_PI * t * t);
+    let vis = 0.5 / (ndl * sqrt(ndv * ndv * (1.0 - a2) + a2) + ndv * sqrt(ndl * ndl * (1.0 - a2) + a2));
+    let f0 = ltc_material_f0(m);
+    let w = pow(1.0 - vdh, 5.0);
+    let fres = f0 + (vec3f(1.0) - f0) * w;
+    let e = intensity * (ndl / dist2);
+    return LtcShaded(e * fres * (dist * vis), e * (m.base_color * (1.0 - m.metallic)) * LTC_FRAC_1_PI);
+}
+
 // ---- The convex-quad path: triangles and convex quads, in registers. -------------------------
 // Twin: ltc_core::shade::shade (same steps: frame, local polygon and facing, surface-horizon clip
 // shared by both lobes, M⁻¹, cosine-horizon clip, edge sums), with the fixed-size segment
 // clipping of ltc_core::batch (`clip_segments`): clipping a convex polygon keeps, of each edge,
 // its part above the plane (a point if none) plus one closing edge from where the boundary
 // leaves the half-space to where it re-enters, so a quad is 4 segments, 5 after one clip and 6
-// after two — every array below has a fixed size and constant indices, and no loop has a
-// run-time trip count. A triangle is a quad whose last vertex repeats the first (a zero-length
+// after two — every array below has a fixed size and constant indices, there is no loop, and
+// no branch on the polygon's position (see ltc_segs5_integrate). A triangle is a quad whose last vertex repeats the first (a zero-length
 // edge contributes 0). Equal to ltc_shade_light up to rounding (the conformance kernel checks).
 
 struct LtcQuad {
@@ -585,10 +610,6 @@ fn ltc_quad_transform(m: mat3x3f, q: LtcQuad) -> LtcQuad {
     return LtcQuad(array<vec3f, 4>(m * q.v[0], m * q.v[1], m * q.v[2], m * q.v[3]));
 }
 
-fn ltc_quad_above(q: LtcQuad) -> bool {
-    return q.v[0].z > 0.0 && q.v[1].z > 0.0 && q.v[2].z > 0.0 && q.v[3].z > 0.0;
-}
-
 // The quad clipped at z > 0 as 5 segments (4 clipped edges + the closing one).
 fn ltc_quad_clip(q: LtcQuad) -> LtcSegs5 {
     var r: LtcSegs5;
@@ -635,28 +656,13 @@ fn ltc_segs6_form_factor_z(g: LtcSegs6, edge: u32) -> f32 {
     return -LTC_INV_TWO_PI * sum;
 }
 
-fn ltc_segs5_above(g: LtcSegs5) -> bool {
-    return g.s[0].z > 0.0 && g.s[1].z > 0.0 && g.s[2].z > 0.0 && g.s[3].z > 0.0 && g.s[4].z > 0.0
-        && g.e[0].z > 0.0 && g.e[1].z > 0.0 && g.e[2].z > 0.0 && g.e[3].z > 0.0 && g.e[4].z > 0.0;
-}
-
-// The signed LTC integral of a quad wholly above the surface's horizon: M⁻¹, the cosine's clip
-// only where some vertex went below.
-fn ltc_quad_integrate(inv_m: mat3x3f, q: LtcQuad, edge: u32) -> f32 {
-    let t = ltc_quad_transform(inv_m, q);
-    if (ltc_quad_above(t)) {
-        return ltc_quad_form_factor(t, edge).z;
-    }
-    return ltc_segs5_form_factor_z(ltc_quad_clip(t), edge);
-}
-
-// The same for the quad already clipped at the surface's horizon (5 segments).
+// The signed LTC integral of a quad already clipped at the surface's horizon (5 segments): M⁻¹,
+// then the cosine's clip (5 → 6 segments), always: unlike the Rust twin, which skips a clip where
+// every vertex is above, a GPU runs the lanes of a group in lockstep and a branch that some lanes
+// take costs all of them both sides (kernel bench, lavapipe: 1.33× the paper's shader with the
+// skip branches, 0.90× without).
 fn ltc_segs5_integrate(inv_m: mat3x3f, g: LtcSegs5, edge: u32) -> f32 {
-    let t = ltc_segs5_transform(inv_m, g);
-    if (ltc_segs5_above(t)) {
-        return ltc_segs5_form_factor_z(t, edge);
-    }
-    return ltc_segs6_form_factor_z(ltc_segs5_clip(t), edge);
+    return ltc_segs6_form_factor_z(ltc_segs5_clip(ltc_segs5_transform(inv_m, g)), edge);
 }
 
 // Twin: ltc_core::shade::shade for a light with the flag LTC_LIGHT_CONVEX_QUAD: its world-space
@@ -690,22 +696,15 @@ fn ltc_shade_convex_quad(p: LtcPrepared, w: LtcQuad, normal: vec3f, radiance: ve
     var i_spec: f32;
     var i_diff: f32;
     if (horizon == LTC_HORIZON_CLIP) {
-        if (ltc_quad_above(local)) {
-            i_spec = ltc_quad_integrate(p.spec_inv_m, local, edge);
-            if (disney) {
-                i_diff = ltc_quad_integrate(p.diff_inv_m, local, edge);
-            } else {
-                i_diff = ltc_quad_form_factor(local, edge).z;
-            }
+        // The surface's horizon once for both lobes, branch-free (see ltc_segs5_integrate); a quad
+        // wholly above it becomes its 4 edges and a zero-length closing one.
+        let above = ltc_quad_clip(local);
+        i_spec = ltc_segs5_integrate(p.spec_inv_m, above, edge);
+        if (disney) {
+            i_diff = ltc_segs5_integrate(p.diff_inv_m, above, edge);
         } else {
-            // The surface's horizon once for both lobes.
-            let above = ltc_quad_clip(local);
-            i_spec = ltc_segs5_integrate(p.spec_inv_m, above, edge);
-            if (disney) {
-                i_diff = ltc_segs5_integrate(p.diff_inv_m, above, edge);
-            } else {
-                i_diff = ltc_segs5_form_factor_z(above, edge);
-            }
+            // Lambert: the identity leaves the clipped polygon above the cosine's horizon.
+            i_diff = ltc_segs5_form_factor_z(above, edge);
         }
         i_spec = max(facing * i_spec, 0.0);
         i_diff = max(facing * i_diff, 0.0);

@@ -183,30 +183,15 @@ fn shade_area(acc: ptr<function, Accum>, prep: LtcPrepared, index: u32, p: vec3f
     (*acc).count += 1u;
 }
 
-// The point-light floor of the benchmark: GGX (height-correlated Smith, Schlick) + Lambert.
+// The point-light floor of the benchmark (ltc_shade_point_light).
 fn shade_point(acc: ptr<function, Accum>, light: PointLight, p: vec3f, n: vec3f, v: vec3f, m: LtcMaterial) {
     let d = light.position.xyz - p;
-    let dist2 = dot(d, d);
-    let l = d * inverseSqrt(dist2);
-    let ndl = dot(n, l);
-    if (ndl <= 0.0) {
+    if (dot(n, d) <= 0.0) {
         return;
     }
-    let h = normalize(l + v);
-    let ndh = max(dot(n, h), 0.0);
-    let ndv = max(dot(n, v), 1e-4);
-    let vdh = max(dot(v, h), 0.0);
-    let a = m.roughness * m.roughness;
-    let a2 = max(a * a, 1e-8);
-    let t = ndh * ndh * (a2 - 1.0) + 1.0;
-    let dist = a2 / (LTC_PI * t * t);
-    let vis = 0.5 / (ndl * sqrt(ndv * ndv * (1.0 - a2) + a2) + ndv * sqrt(ndl * ndl * (1.0 - a2) + a2));
-    let f0 = ltc_material_f0(m);
-    let w = pow(1.0 - vdh, 5.0);
-    let fres = f0 + (vec3f(1.0) - f0) * w;
-    let e = light.intensity.xyz * (ndl / dist2);
-    (*acc).specular += e * fres * (dist * vis);
-    (*acc).diffuse += e * (m.base_color * (1.0 - m.metallic)) * LTC_FRAC_1_PI;
+    let s = ltc_shade_point_light(light.position.xyz, light.intensity.xyz, p, n, v, m);
+    (*acc).specular += s.specular;
+    (*acc).diffuse += s.diffuse;
     (*acc).count += 1u;
 }
 

@@ -72,6 +72,7 @@ pub mod error;
 pub mod gltf_scene;
 pub mod gpu;
 pub mod image;
+pub mod kernel_bench;
 pub mod light_texture;
 pub mod readback;
 pub mod renderer;

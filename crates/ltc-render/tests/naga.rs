@@ -47,6 +47,20 @@ fn every_shader_and_variant_validates() {
                 assert!(textured > 0 && textured < n, "the TEXTURED flag must be among the validated variants");
                 eprintln!("{name}: {n} variants validated ({textured} textured)");
             }
+            "kernel bench" => {
+                for variant in 0..4 {
+                    for edge in 0..3 {
+                        for horizon in 0..3 {
+                            let c = [
+                                ("BENCH_VARIANT", f64::from(variant)),
+                                ("BENCH_EDGE", f64::from(edge)),
+                                ("BENCH_HORIZON", f64::from(horizon)),
+                            ];
+                            specialize(name, &module, &info, &c);
+                        }
+                    }
+                }
+            }
             "tonemap" => {
                 for t in 0..3 {
                     for s in [0.0, 1.0] {
@@ -203,6 +217,13 @@ fn struct_layouts_match_rust() {
         "TexConfResult",
         size_of::<TexConfResult>(),
         offsets!(TexConfResult; inverse, fetch, fetch_at, f_gpu, lod, sample, fetched),
+    );
+    let kb = naga::front::wgsl::parse_str(&ltc_render::kernel_bench::source()).unwrap();
+    check_layout(
+        &kb,
+        "BenchCase",
+        size_of::<ltc_render::kernel_bench::BenchCase>(),
+        offsets!(ltc_render::kernel_bench::BenchCase; position, normal, view, base_color),
     );
     // Every composed shader that redeclares Frame must agree with scene.wgsl's.
     for src in [shaders::lights_source(), shaders::compose(shaders::CULL_WGSL)] {

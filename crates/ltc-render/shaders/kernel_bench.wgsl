@@ -1,0 +1,70 @@
+// kernel_bench.wgsl — the WGSL shading-kernel benchmark (bench support, not used for rendering),
+// composed after ltc.wgsl and paper.wgsl. Each invocation shades one stored case (a point, its
+// normal, view and material) lit by every light of `bench_lights` through one variant, and writes
+// the sum, so the cost per light evaluation is the pass time / (cases × lights). The variant is a
+// pipeline constant, as the renderer's paths are.
+
+// 0: point light (GGX + Lambert, analytic), 1: the paper's quad shader (paper.wgsl),
+// 2: ltc's convex-quad path (ltc_shade_convex_quad), 3: ltc's general path (ltc_shade_light).
+override BENCH_VARIANT: u32 = 0u;
+override BENCH_EDGE: u32 = 0u;     // LTC_EDGE_*
+override BENCH_HORIZON: u32 = 0u;  // LTC_HORIZON_*
+
+// Twin: ltc_render::kernel_bench::BenchCase.
+struct BenchCase {
+    position: vec4f,
+    normal: vec4f,
+    // View (xyz), roughness (w).
+    view: vec4f,
+    // Base colour (xyz), metallic (w).
+    base_color: vec4f,
+}
+
+@group(1) @binding(0) var<storage, read> bench_cases: array<BenchCase>;
+@group(1) @binding(1) var<storage, read> bench_lights: array<LtcLight>;
+@group(1) @binding(2) var<storage, read_write> bench_out: array<vec4f>;
+
+@compute @workgroup_size(64)
+fn bench(@builtin(global_invocation_id) gid: vec3u) {
+    let idx = gid.x;
+    if (idx >= arrayLength(&bench_cases)) {
+        return;
+    }
+    let c = bench_cases[idx];
+    let p = c.position.xyz;
+    let n = c.normal.xyz;
+    let v = c.view.xyz;
+    let m = LtcMaterial(c.base_color.xyz, c.base_color.w, c.view.w, 0.04);
+    var acc = vec3f(0.0);
+    let count = arrayLength(&bench_lights);
+    if (BENCH_VARIANT == 0u) {
+        for (var i = 0u; i < count; i++) {
+            // The light's centre as the point light, its radiance × area as the intensity.
+            let s = ltc_shade_point_light(bench_lights[i].bounds.xyz, bench_lights[i].radiance.xyz, p, n, v, m);
+            acc += s.specular + s.diffuse;
+        }
+    } else if (BENCH_VARIANT == 1u) {
+        for (var i = 0u; i < count; i++) {
+            let two_sided = (bench_lights[i].flags & LTC_LIGHT_TWO_SIDED) != 0u;
+            let s = paper_shade_quad(p, n, v, m, bench_lights[i].vertices[0].xyz, bench_lights[i].vertices[1].xyz,
+                bench_lights[i].vertices[2].xyz, bench_lights[i].vertices[3].xyz, bench_lights[i].radiance.xyz, two_sided);
+            acc += s.specular + s.diffuse;
+        }
+    } else {
+        let prep = ltc_prepare(p, n, v, m.roughness, false);
+        for (var i = 0u; i < count; i++) {
+            let two_sided = (bench_lights[i].flags & LTC_LIGHT_TWO_SIDED) != 0u;
+            var s: LtcShaded;
+            if (BENCH_VARIANT == 2u) {
+                let v0 = bench_lights[i].vertices[0].xyz;
+                let v3 = select(bench_lights[i].vertices[3].xyz, v0, bench_lights[i].count < 4u);
+                let q = LtcQuad(array<vec3f, 4>(v0, bench_lights[i].vertices[1].xyz, bench_lights[i].vertices[2].xyz, v3));
+                s = ltc_shade_convex_quad(prep, q, bench_lights[i].normal.xyz, bench_lights[i].radiance.xyz, two_sided, m, BENCH_HORIZON, BENCH_EDGE, false);
+            } else {
+                s = ltc_shade_light(prep, bench_lights[i], m, BENCH_HORIZON, BENCH_EDGE, false, true);
+            }
+            acc += s.specular + s.diffuse;
+        }
+    }
+    bench_out[idx] = vec4f(acc, 1.0);
+}

@@ -1,0 +1,196 @@
+//! Bench support: the WGSL shading-kernel benchmark (`shaders/kernel_bench.wgsl` after
+//! `ltc.wgsl` and `shaders/paper.wgsl`). One compute pass shades `cases.len()` stored points,
+//! each lit by the one light of the light buffer, through one [`KernelVariant`]; its GPU time comes
+//! from timestamp queries. `cargo bench -p ltc-render --bench kernel` interleaves the variants in
+//! rounds and prints each as a ratio to the paper's quad shader and to a point light.
+
+use crate::gpu::GpuLight;
+use crate::tables::TableTextures;
+use crate::timing::GpuTimer;
+use crate::{PipelineKey, RenderError};
+use bytemuck::{Pod, Zeroable};
+use ltc_core::{EdgeMode, HorizonMode};
+use wgpu::util::DeviceExt;
+
+/// `paper.wgsl`: the paper's quad shader (bench baseline; twin of `ltc_core::testing::paper`).
+pub const PAPER_WGSL: &str = include_str!("../shaders/paper.wgsl");
+/// `kernel_bench.wgsl`: the benchmark kernel.
+pub const KERNEL_BENCH_WGSL: &str = include_str!("../shaders/kernel_bench.wgsl");
+
+/// The composed benchmark source: `ltc.wgsl + paper.wgsl + kernel_bench.wgsl`, the general
+/// path's polygon buffers at the 4-vertex class (as the renderer composes them for quads).
+#[must_use]
+pub fn source() -> String {
+    crate::shaders::compose_for(&format!("{PAPER_WGSL}\n{KERNEL_BENCH_WGSL}"), 4)
+}
+
+/// One stored case. WGSL twin: `BenchCase`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct BenchCase {
+    /// Position (xyz).
+    pub position: [f32; 4],
+    /// Unit normal (xyz).
+    pub normal: [f32; 4],
+    /// Unit view (xyz), roughness (w).
+    pub view: [f32; 4],
+    /// Base colour (xyz), metallic (w).
+    pub base_color: [f32; 4],
+}
+
+/// What one pass evaluates per case.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KernelVariant {
+    /// A point light at the light's centre (GGX + Lambert, analytic).
+    Point,
+    /// The paper's quad shader (`paper.wgsl`).
+    Paper,
+    /// ltc's convex-quad path (`ltc_shade_convex_quad`).
+    ConvexQuad(HorizonMode, EdgeMode),
+    /// ltc's general path (`ltc_shade_light`), the light by value with the polygon buffers of the
+    /// 4-vertex class.
+    General(HorizonMode, EdgeMode),
+}
+
+impl KernelVariant {
+    fn constants(self) -> Vec<(&'static str, f64)> {
+        let (variant, horizon, edge) = match self {
+            Self::Point => (0.0, HorizonMode::Clip, EdgeMode::Polynomial),
+            Self::Paper => (1.0, HorizonMode::Clip, EdgeMode::Polynomial),
+            Self::ConvexQuad(h, e) => (2.0, h, e),
+            Self::General(h, e) => (3.0, h, e),
+        };
+        let key = PipelineKey::from_horizon(horizon) | PipelineKey::from_edge(edge);
+        let mut c: Vec<(&'static str, f64)> = key
+            .constants(0)
+            .into_iter()
+            .filter(|(name, _)| *name == "LTC_HORIZON" || *name == "LTC_EDGE")
+            .map(|(name, v)| (if name == "LTC_HORIZON" { "BENCH_HORIZON" } else { "BENCH_EDGE" }, v))
+            .collect();
+        c.push(("BENCH_VARIANT", variant));
+        c
+    }
+}
+
+/// The benchmark: one pipeline per variant over fixed case and light buffers.
+pub struct KernelBench {
+    pipelines: Vec<(KernelVariant, wgpu::ComputePipeline)>,
+    bind: wgpu::BindGroup,
+    cases: u32,
+    timer: GpuTimer,
+}
+
+impl KernelBench {
+    /// Builds the pipelines of `variants` over `cases` and `light`.
+    ///
+    /// # Errors
+    /// [`RenderError::Unsupported`] without timestamp queries.
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        tables: &TableTextures,
+        cases: &[BenchCase],
+        light: &ltc_core::PolygonLight,
+        variants: &[KernelVariant],
+    ) -> Result<Self, RenderError> {
+        let timer = GpuTimer::new(device, queue)
+            .ok_or_else(|| RenderError::Gpu("the adapter has no timestamp queries (TIMESTAMP_QUERY)".into()))?;
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("ltc kernel bench"),
+            source: wgpu::ShaderSource::Wgsl(source().into()),
+        });
+        let cs = wgpu::ShaderStages::COMPUTE;
+        let io_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("ltc kernel bench io"),
+            entries: &[
+                crate::renderer::storage_entry(0, cs, true),
+                crate::renderer::storage_entry(1, cs, true),
+                crate::renderer::storage_entry(2, cs, false),
+            ],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("ltc kernel bench"),
+            bind_group_layouts: &[Some(tables.layout()), Some(&io_layout)],
+            immediate_size: 0,
+        });
+        let pipelines = variants
+            .iter()
+            .map(|v| {
+                let constants = v.constants();
+                let p = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("ltc kernel bench"),
+                    layout: Some(&layout),
+                    module: &module,
+                    entry_point: Some("bench"),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        ..Default::default()
+                    },
+                    cache: None,
+                });
+                (*v, p)
+            })
+            .collect();
+        let buf = |label: &str, bytes: &[u8], usage| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents: bytes, usage })
+        };
+        let case_buf = buf("ltc kernel bench cases", bytemuck::cast_slice(cases), wgpu::BufferUsages::STORAGE);
+        let light_buf = buf(
+            "ltc kernel bench light",
+            bytemuck::cast_slice(&[GpuLight::new(light, None)]),
+            wgpu::BufferUsages::STORAGE,
+        );
+        let out = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("ltc kernel bench out"),
+            size: (cases.len() * 16) as u64,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("ltc kernel bench io"),
+            layout: &io_layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: case_buf.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: light_buf.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: out.as_entire_binding() },
+            ],
+        });
+        Ok(Self { pipelines, bind, cases: cases.len() as u32, timer })
+    }
+
+    /// GPU time of one pass of variant `i` (in the order given to [`KernelBench::new`]), in ns per
+    /// case.
+    ///
+    /// # Errors
+    /// [`RenderError::Gpu`] if the timestamps cannot be read back.
+    pub fn time(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        tables: &TableTextures,
+        i: usize,
+    ) -> Result<f64, RenderError> {
+        let mut enc =
+            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ltc kernel bench") });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("ltc kernel bench"),
+                timestamp_writes: Some(self.timer.compute_writes(0)),
+            });
+            pass.set_pipeline(&self.pipelines[i].1);
+            pass.set_bind_group(0, tables.bind_group(), &[]);
+            pass.set_bind_group(1, &self.bind, &[]);
+            pass.dispatch_workgroups(self.cases.div_ceil(64), 1, 1);
+        }
+        self.timer.resolve(&mut enc);
+        queue.submit([enc.finish()]);
+        let ms = self.timer.read_pass_ms(device, 0)?;
+        Ok(ms * 1e6 / f64::from(self.cases))
+    }
+
+    /// The variants, in order.
+    #[must_use]
+    pub fn variants(&self) -> Vec<KernelVariant> {
+        self.pipelines.iter().map(|(v, _)| *v).collect()
+    }
+}
