@@ -21,7 +21,109 @@ pub const KERNEL_BENCH_WGSL: &str = include_str!("../shaders/kernel_bench.wgsl")
 /// path's polygon buffers at the 4-vertex class (as the renderer composes them for quads).
 #[must_use]
 pub fn source() -> String {
-    crate::shaders::compose_for(&format!("{PAPER_WGSL}\n{KERNEL_BENCH_WGSL}"), 4)
+    source_for(4)
+}
+
+/// [`source`] with the general path's buffers of the class of `max_vertices`.
+#[must_use]
+pub fn source_for(max_vertices: usize) -> String {
+    crate::shaders::compose_for(&format!("{PAPER_WGSL}\n{KERNEL_BENCH_WGSL}"), max_vertices)
+}
+
+/// Cases for the bench: `points` and `materials` (zipped, cycled) repeated to `n` with seeded
+/// jitter of the positions (±5 cm in the floor plane), so that no two cases are equal.
+#[must_use]
+pub fn cases_from(points: &[ltc_core::ShadingPoint], materials: &[ltc_core::Material], n: usize) -> Vec<BenchCase> {
+    let mut r = ltc_core::rng::Pcg32::new(5, 9);
+    (0..n)
+        .map(|i| {
+            let (p, m) = (&points[i % points.len()], &materials[i % materials.len()]);
+            let jitter = glam::Vec3::new(r.next_f64() as f32 - 0.5, 0.0, r.next_f64() as f32 - 0.5) * 0.1;
+            let q = p.position + jitter;
+            BenchCase {
+                position: [q.x, q.y, q.z, 0.0],
+                normal: [p.normal.x, p.normal.y, p.normal.z, 0.0],
+                view: [p.view.x, p.view.y, p.view.z, m.roughness],
+                base_color: [m.base_color.x, m.base_color.y, m.base_color.z, m.metallic],
+            }
+        })
+        .collect()
+}
+
+/// One row of [`standard_table`].
+#[derive(Clone, Debug)]
+pub struct KernelRow {
+    /// What it evaluates.
+    pub name: &'static str,
+    /// ns per evaluation (fastest round).
+    pub ns: f64,
+    /// Median over rounds of the ratio to the point light in the same round.
+    pub vs_point: f64,
+    /// Median over rounds of the ratio to the paper's shader in the same round.
+    pub vs_paper: f64,
+}
+
+/// The standard table of the kernel bench (`cargo bench -p ltc-render --bench kernel`,
+/// `ltc-report --gpu`): point light, the paper's shader and ltc's paths on `quad`, ltc's
+/// convex-quad path on `triangle`; `rounds` interleaved rounds after a warm-up pass of each.
+///
+/// # Errors
+/// As [`KernelBench::new`] and [`KernelBench::time`].
+pub fn standard_table(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    tables: &TableTextures,
+    cases: &[BenchCase],
+    quad: &ltc_core::PolygonLight,
+    triangle: &ltc_core::PolygonLight,
+    rounds: usize,
+) -> Result<Vec<KernelRow>, RenderError> {
+    let clip = HorizonMode::Clip;
+    let poly = EdgeMode::Polynomial;
+    // (name, variant, light: 0 quad, 1 triangle)
+    let rows: [(&'static str, KernelVariant, usize); 9] = [
+        ("point light (GGX + Lambert)", KernelVariant::Point, 0),
+        ("paper's quad shader (`paper.wgsl`)", KernelVariant::Paper, 0),
+        ("ltc convex-quad path, clip, polynomial edges (default)", KernelVariant::ConvexQuad(clip, poly), 0),
+        ("ltc convex-quad path, clip, atan2 edges", KernelVariant::ConvexQuad(clip, EdgeMode::Exact), 0),
+        ("ltc convex-quad path, clip, fast edges", KernelVariant::ConvexQuad(clip, EdgeMode::Fast), 0),
+        (
+            "ltc convex-quad path, sphere table + fast edges",
+            KernelVariant::ConvexQuad(HorizonMode::SphereTable, EdgeMode::Fast),
+            0,
+        ),
+        ("ltc general path, clip, polynomial, buffers 9/6", KernelVariant::General(clip, poly), 0),
+        ("ltc general path, clip, polynomial, buffers 36/24", KernelVariant::General16(clip, poly), 0),
+        ("ltc convex-quad path on the triangle, clip, polynomial", KernelVariant::ConvexQuad(clip, poly), 1),
+    ];
+    let lights = [quad, triangle];
+    let benches: Vec<(KernelBench, usize)> = rows
+        .iter()
+        .map(|(_, v, l)| Ok((KernelBench::new(device, queue, tables, cases, lights[*l], &[*v])?, 0)))
+        .collect::<Result<_, RenderError>>()?;
+    for (b, i) in &benches {
+        b.time(device, queue, tables, *i)?; // warm-up: llvmpipe compiles at the first dispatch
+    }
+    let mut ns = vec![Vec::with_capacity(rounds); rows.len()];
+    for _ in 0..rounds.max(1) {
+        for (k, (b, i)) in benches.iter().enumerate() {
+            ns[k].push(b.time(device, queue, tables, *i)?);
+        }
+    }
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    Ok(rows
+        .iter()
+        .enumerate()
+        .map(|(k, (name, _, _))| KernelRow {
+            name,
+            ns: ns[k].iter().copied().fold(f64::INFINITY, f64::min),
+            vs_point: median(ns[k].iter().zip(&ns[0]).map(|(a, b)| a / b).collect()),
+            vs_paper: median(ns[k].iter().zip(&ns[1]).map(|(a, b)| a / b).collect()),
+        })
+        .collect())
 }
 
 /// One stored case. WGSL twin: `BenchCase`.
@@ -48,8 +150,11 @@ pub enum KernelVariant {
     /// ltc's convex-quad path (`ltc_shade_convex_quad`).
     ConvexQuad(HorizonMode, EdgeMode),
     /// ltc's general path (`ltc_shade_light`), the light by value with the polygon buffers of the
-    /// 4-vertex class.
+    /// 4-vertex class (capacities 9/6, as the renderer composes them for quads).
     General(HorizonMode, EdgeMode),
+    /// The general path with the full-size buffers of the 16-vertex class (36/24): what the
+    /// buffer capacity alone costs.
+    General16(HorizonMode, EdgeMode),
 }
 
 impl KernelVariant {
@@ -58,7 +163,7 @@ impl KernelVariant {
             Self::Point => (0.0, HorizonMode::Clip, EdgeMode::Polynomial),
             Self::Paper => (1.0, HorizonMode::Clip, EdgeMode::Polynomial),
             Self::ConvexQuad(h, e) => (2.0, h, e),
-            Self::General(h, e) => (3.0, h, e),
+            Self::General(h, e) | Self::General16(h, e) => (3.0, h, e),
         };
         let key = PipelineKey::from_horizon(horizon) | PipelineKey::from_edge(edge);
         let mut c: Vec<(&'static str, f64)> = key
@@ -81,7 +186,8 @@ pub struct KernelBench {
 }
 
 impl KernelBench {
-    /// Builds the pipelines of `variants` over `cases` and `light`.
+    /// Builds the pipelines of `variants` over `cases` and `light` (one module: a
+    /// [`KernelVariant::General16`] among them sizes every general-path variant's buffers at 16).
     ///
     /// # Errors
     /// [`RenderError::Unsupported`] without timestamp queries.
@@ -95,9 +201,10 @@ impl KernelBench {
     ) -> Result<Self, RenderError> {
         let timer = GpuTimer::new(device, queue)
             .ok_or_else(|| RenderError::Gpu("the adapter has no timestamp queries (TIMESTAMP_QUERY)".into()))?;
+        let full = variants.iter().any(|v| matches!(v, KernelVariant::General16(..)));
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("ltc kernel bench"),
-            source: wgpu::ShaderSource::Wgsl(source().into()),
+            source: wgpu::ShaderSource::Wgsl(source_for(if full { 16 } else { 4 }).into()),
         });
         let cs = wgpu::ShaderStages::COMPUTE;
         let io_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {

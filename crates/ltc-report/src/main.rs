@@ -459,8 +459,42 @@ fn gpu_section() -> Result<String, Box<dyn std::error::Error>> {
             s += &format!("| {size}² | {n} | {e:.1} | {c:.1} | {p:.1} | {:.1} | {:.1} |\n", e / p, c / p);
         }
     }
+    s += &kernel_section(&gpu)?;
     s += "\nOn a machine with a real GPU, the same command (`cargo run --release -p ltc-report -- --out docs/ --gpu`) \
           measures it there; `WGPU_BACKEND=vulkan` (or `gl`) picks the backend.\n";
+    Ok(s)
+}
+
+/// The WGSL shading kernels against the paper's quad shader and a point light
+/// (`ltc_render::kernel_bench::standard_table`, the table of `cargo bench -p ltc-render --bench kernel`).
+fn kernel_section(gpu: &ltc_render::GpuContext) -> Result<String, Box<dyn std::error::Error>> {
+    use ltc_core::testing::scene;
+    use ltc_render::kernel_bench::{cases_from, standard_table};
+    let threads = std::env::var("LP_NUM_THREADS").unwrap_or_else(|_| "unset (all cores)".into());
+    let (n, rounds) = (1usize << 18, 5);
+    let tables = ltc_render::tables::TableTextures::new(&gpu.device, &gpu.queue, ltc_core::defaults::ggx(), None);
+    let cases = cases_from(&scene::points(1), &scene::materials(1), n);
+    let rows = standard_table(
+        &gpu.device,
+        &gpu.queue,
+        &tables,
+        &cases,
+        &scene::quad_light(),
+        &scene::triangle_light(),
+        rounds,
+    )?;
+    let mut s = format!(
+        "\n### WGSL shading kernels\n\nOne compute pass per kernel over {n} stored cases (the CPU bench scene's \
+         points, normals, views and materials, jittered), each lit by one light (the bench scene's quad; the last \
+         row its first three vertices), table lookup included; GPU time from timestamp queries; {rounds} \
+         interleaved rounds after a warm-up pass; ns = the fastest round, ratios = the median of the per-round \
+         ratios. `LP_NUM_THREADS` = {threads}. The same table: \
+         `LP_NUM_THREADS=1 cargo bench -p ltc-render --bench kernel`.\n\n\
+         | kernel | ns / evaluation | × point light | × paper |\n|---|---:|---:|---:|\n"
+    );
+    for r in rows {
+        s += &format!("| {} | {:.1} | {:.2} | {:.2} |\n", r.name, r.ns, r.vs_point, r.vs_paper);
+    }
     Ok(s)
 }
 
