@@ -43,7 +43,11 @@
 //! ## Map
 //! * [`ltc`]: the distribution (eval, sample, integrate), f32 [`Ltc`] and f64 [`LtcF64`].
 //! * [`polygon`]: [`Polygon`], [`clip_to_horizon`].
-//! * [`edge`]: exact and fast edge integrals, vector form factor, horizon-clipped sphere.
+//! * [`edge`]: edge integrals (polynomial — the default —, libm atan2, fast fit), vector form
+//!   factor, horizon-clipped sphere.
+//! * `batch`: 8 points × one convex quad in SIMD lanes.
+//! * `testing` (feature `testing`): the CPU bench scene and the paper's algorithm as the
+//!   benchmarks' baseline.
 //! * [`brdf`]: GGX (height-correlated Smith), Lambert, Disney diffuse, Schlick Fresnel.
 //! * [`ground_truth`]: MIS Monte Carlo over a polygon, exact Lambert form factor.
 //! * [`table`]: [`LtcTable`], bilinear lookup, versioned bytes.

@@ -42,8 +42,13 @@
 //!   checks it stage by stage on the GPU; a naga test validates every variant and the struct
 //!   layouts of [`gpu`].
 //! * **Specialization**: a [`PipelineKey`] (bitflags) derived from the scene and settings
-//!   (two-sided lights, textured lights, horizon mode, light-count class, ...)
-//!   selects WGSL `override` constants; pipelines are cached per key.
+//!   (two-sided lights, textured lights, horizon and edge modes, light-count class, light-class
+//!   paths, ...) selects WGSL `override` constants; pipelines are cached per key.
+//! * **Light classes**: untextured convex triangles and quads ([`gpu::LIGHT_CONVEX_QUAD`]) take
+//!   the register-resident `ltc_shade_convex_quad` (constant-index vertex reads, fixed-size
+//!   segment clipping, no loops); other lights the general `ltc_shade_light`. Each path is
+//!   compiled in only when the scene has such a light. [`kernel_bench`] times both against the
+//!   paper's quad shader (`shaders/paper.wgsl`) and a point light.
 //! * **Textured lights** ([`light_texture`], Heitz et al. 2016 §5.3): an [`AreaLight`] with a
 //!   [`LightTextureRef`] (a [`LightImage`] — PNG, JPEG, EXR, HDR, or a glTF `emissiveTexture` —
 //!   and a texture frame) is shaded as each lobe's LTC integral × the prefiltered texture where
