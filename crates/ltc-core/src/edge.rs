@@ -103,20 +103,28 @@ pub fn edge_vector_poly(a: Vec3, b: Vec3) -> Vec3 {
     // a × (b − a): see `edge_vector`.
     let c = a.cross(b - a);
     let d = a.dot(b);
-    // The length is only needed for obtuse angles (a square root saved on most edges).
-    let k = if d > 0.0 { theta_over_sin(1.0 - d) } else { theta_over_sin_full(d, c.length()) };
-    c * k
+    c * theta_over_sin_select(d, c.length())
 }
 
-/// `z` of [`edge_vector_poly`], bit for bit, computing only what `z` needs (the hot path of
-/// clipped integration, where only the form factor's `z` is used).
+/// [`theta_over_sin_full`] without a branch: one polynomial at `1 − |cos θ|` (exactly `1 − cos θ`
+/// or `1 + cos θ`) and a select, which the compiler can emit as a blend: the sign of `cos θ`
+/// varies from edge to edge, and a mispredicted branch costs more than the square root it saves.
+/// The WGSL twin has the same operations.
+#[inline(always)]
+#[must_use]
+pub fn theta_over_sin_select(cos_theta: f32, sin_theta: f32) -> f32 {
+    let g = theta_over_sin(1.0 - cos_theta.abs());
+    let obtuse = std::f32::consts::PI / sin_theta.max(1e-30) - g;
+    if cos_theta > 0.0 { g } else { obtuse }
+}
+
+/// `z` of [`edge_vector_poly`], bit for bit (the hot path of clipped integration, where only the
+/// form factor's `z` is used; the compiler drops what `z` does not need).
 #[inline(always)]
 #[must_use]
 pub fn edge_vector_poly_z(a: Vec3, b: Vec3) -> f32 {
-    let e = b - a;
-    let d = a.dot(b);
-    let cz = a.x * e.y - a.y * e.x;
-    if d > 0.0 { cz * theta_over_sin(1.0 - d) } else { cz * theta_over_sin_full(d, a.cross(e).length()) }
+    let c = a.cross(b - a);
+    c.z * theta_over_sin_select(a.dot(b), c.length())
 }
 
 /// The fast cubic rational fit of `θ / sin θ` used by production shaders (Heitz & Hill 2017,

@@ -434,6 +434,9 @@ fn gpu_section() -> Result<String, Box<dyn std::error::Error>> {
         Ok(g) => g,
         Err(e) => return Ok(format!("`--gpu` was given but no GPU adapter is available ({e}).\n\n{GPU_TEXT}")),
     };
+    // The kernel bench first, on a device the renderer has not touched yet: run after the frame
+    // timings, its passes read back as taking ~0 ns (not understood; see the closing note).
+    let kernel = kernel_section(&gpu)?;
     let renderer = Renderer::new(&gpu.device, &gpu.queue);
     if !renderer.has_gpu_timing() {
         return Ok(format!("The adapter ({}) has no timestamp queries.\n\n{GPU_TEXT}", gpu.describe()));
@@ -459,7 +462,7 @@ fn gpu_section() -> Result<String, Box<dyn std::error::Error>> {
             s += &format!("| {size}² | {n} | {e:.1} | {c:.1} | {p:.1} | {:.1} | {:.1} |\n", e / p, c / p);
         }
     }
-    s += &kernel_section(&gpu)?;
+    s += &kernel;
     s += "\nOn a machine with a real GPU, the same command (`cargo run --release -p ltc-report -- --out docs/ --gpu`) \
           measures it there; `WGPU_BACKEND=vulkan` (or `gl`) picks the backend.\n";
     Ok(s)
