@@ -77,8 +77,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
          F = 1 (balance-heuristic MIS of visible-normal sampling and spherical-triangle sampling, {} \
          samples per strategy); the last column is the p90 of its own relative standard error. The \
          estimate is what a shader computes: the table looked up bilinearly in f32, the light clipped \
-         at the surface's horizon, transformed by M⁻¹, clipped again and integrated with the default polynomial edges (exact quality), \
-         times the table's norm.\n\n\
+         at the surface's horizon, transformed by M⁻¹, clipped again and integrated with the default polynomial edges \
+         (exact quality), times the table's norm.\n\n\
          * **lobe error** = |est − gt| / directional albedo (the error as a fraction of all the light \
          the lobe can reflect);\n* **relative error** = |est − gt| / max(gt, 1e-4).\n",
         args.cases, args.samples
