@@ -488,17 +488,7 @@ impl ShadedBatch {
 #[inline(always)]
 #[must_use]
 pub fn theta_over_sin(x: F32x8) -> F32x8 {
-    let c = crate::edge::THETA_OVER_SIN.map(F32x8::splat);
-    let x2 = x * x;
-    let x4 = x2 * x2;
-    let p01 = c[0] + c[1] * x;
-    let p23 = c[2] + c[3] * x;
-    let p45 = c[4] + c[5] * x;
-    let p67 = c[6] + c[7] * x;
-    let p89 = c[8] + c[9] * x;
-    let p03 = p01 + p23 * x2;
-    let p47 = p45 + p67 * x2;
-    p03 + (p47 + p89 * x4) * x4
+    crate::edge::estrin9(x, crate::edge::THETA_OVER_SIN.map(F32x8::splat))
 }
 
 /// Lane-wise `z` of the edge vector of segment `(s, e)` (any length; zero tolerated): the

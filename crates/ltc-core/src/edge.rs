@@ -61,7 +61,17 @@ pub const THETA_OVER_SIN: [f32; 10] = [
 #[inline(always)]
 #[must_use]
 pub fn theta_over_sin(x: f32) -> f32 {
-    let c = &THETA_OVER_SIN;
+    estrin9(x, THETA_OVER_SIN)
+}
+
+/// Estrin's scheme for the degree-9 polynomial with coefficients `c` (lowest first), for any
+/// number type: the scalar [`theta_over_sin`] and the lane-wise `batch::theta_over_sin` share it.
+#[inline(always)]
+#[must_use]
+pub fn estrin9<T>(x: T, c: [T; 10]) -> T
+where
+    T: Copy + std::ops::Add<Output = T> + std::ops::Mul<Output = T>,
+{
     let x2 = x * x;
     let x4 = x2 * x2;
     let p01 = c[0] + c[1] * x;
