@@ -190,7 +190,7 @@ impl KernelBench {
     /// [`KernelVariant::General16`] among them sizes every general-path variant's buffers at 16).
     ///
     /// # Errors
-    /// [`RenderError::Unsupported`] without timestamp queries.
+    /// [`RenderError::Gpu`] without timestamp queries.
     pub fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
