@@ -85,24 +85,24 @@ where
 }
 
 /// `θ / sin θ` over the whole range `cos θ ∈ [−1, 1]` without atan2, from `cos θ` and the
-/// length `sin θ = |a × (b − a)|` (needed only for obtuse angles): [`theta_over_sin`] of
-/// `1 − cos θ` for acute angles; for obtuse ones, `π / sin θ − θ'/sin θ'` with the supplement
-/// `θ' = π − θ` (`sin θ' = sin θ`, `1 − cos θ' = 1 + cos θ`). `π / sin θ ≥ π` and
-/// `θ'/sin θ' ≤ π/2`, so the difference loses at most one bit, and near-antipodal edges keep the
-/// accuracy of `sin θ` itself (Exact's atan2 has the same dependence).
+/// length `sin θ = |a × (b − a)|`: [`theta_over_sin`] of `1 − cos θ` for acute angles; for obtuse
+/// ones, `π / sin θ − θ'/sin θ'` with the supplement `θ' = π − θ` (`sin θ' = sin θ`,
+/// `1 − cos θ' = 1 + cos θ`). `π / sin θ ≥ π` and `θ'/sin θ' ≤ π/2`, so the difference loses at
+/// most one bit, and near-antipodal edges keep the accuracy of `sin θ` itself (Exact's atan2 has
+/// the same dependence). Branch-free: one polynomial at `1 − |cos θ|` (exactly `1 − cos θ` or
+/// `1 + cos θ`) and a select — the sign of `cos θ` varies from edge to edge, and a mispredicted
+/// branch cost more than the square root it saved. The WGSL twin has the same operations.
 #[inline(always)]
 #[must_use]
-pub fn theta_over_sin_full(cos_theta: f32, sin_theta: f32) -> f32 {
-    if cos_theta > 0.0 {
-        theta_over_sin(1.0 - cos_theta)
-    } else {
-        // max(): coincident or zero vectors give sin θ = 0 with a zero cross product, 0·large = 0.
-        std::f32::consts::PI / sin_theta.max(1e-30) - theta_over_sin(1.0 + cos_theta)
-    }
+pub fn theta_over_sin_select(cos_theta: f32, sin_theta: f32) -> f32 {
+    let g = theta_over_sin(1.0 - cos_theta.abs());
+    // max(): coincident or zero vectors give sin θ = 0 with a zero cross product, 0·large = 0.
+    let obtuse = std::f32::consts::PI / sin_theta.max(1e-30) - g;
+    if cos_theta > 0.0 { g } else { obtuse }
 }
 
-/// The edge vector of [`edge_vector`] with `θ/sin θ` from [`theta_over_sin_full`] instead of
-/// libm's atan2 and a divide: the same quality (relative error of `θ/sin θ` below 1e-7 over the
+/// The edge vector of [`edge_vector`] with `θ/sin θ` from [`theta_over_sin_select`] instead of
+/// libm's atan2 and a divide: the same quality (relative error of `θ/sin θ` at most 2.6e-7 over the
 /// whole range, measured in this module's tests) at a fraction of the cost. The default edge
 /// integral ([`EdgeMode::Polynomial`]).
 ///
@@ -114,18 +114,6 @@ pub fn edge_vector_poly(a: Vec3, b: Vec3) -> Vec3 {
     let c = a.cross(b - a);
     let d = a.dot(b);
     c * theta_over_sin_select(d, c.length())
-}
-
-/// [`theta_over_sin_full`] without a branch: one polynomial at `1 − |cos θ|` (exactly `1 − cos θ`
-/// or `1 + cos θ`) and a select, which the compiler can emit as a blend: the sign of `cos θ`
-/// varies from edge to edge, and a mispredicted branch costs more than the square root it saves.
-/// The WGSL twin has the same operations.
-#[inline(always)]
-#[must_use]
-pub fn theta_over_sin_select(cos_theta: f32, sin_theta: f32) -> f32 {
-    let g = theta_over_sin(1.0 - cos_theta.abs());
-    let obtuse = std::f32::consts::PI / sin_theta.max(1e-30) - g;
-    if cos_theta > 0.0 { g } else { obtuse }
 }
 
 /// `z` of [`edge_vector_poly`], bit for bit (the hot path of clipped integration, where only the
@@ -171,7 +159,7 @@ pub fn edge_vector_f64(a: DVec3, b: DVec3) -> DVec3 {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum EdgeMode {
-    /// [`edge_vector_poly`]: exact quality (relative error < 1e-7 over the whole range of
+    /// [`edge_vector_poly`]: exact quality (relative error ≤ 2.6e-7 over the whole range of
     /// angles, near-antipodal edges included) without libm's atan2. The default.
     #[default]
     Polynomial,
@@ -360,7 +348,7 @@ mod tests {
         assert!(worst < 6e-3, "{worst} at {at}");
     }
 
-    /// Relative error of `θ/sin θ` from [`theta_over_sin_full`] against f64 over the whole range
+    /// Relative error of `θ/sin θ` from [`theta_over_sin_select`] (what the edges use) against f64 over the whole range
     /// of angles, near-antipodal ones included: θ on a uniform grid plus geometric approaches to
     /// 0 and π (down to 1e-6 rad), with f32 inputs `cos θ`, `sin θ` rounded from f64 and the
     /// reference evaluated at those rounded inputs' own angle.
@@ -377,7 +365,7 @@ mod tests {
             // The angle the f32 inputs represent (they are unit to within an ulp).
             let t = f64::from(s).atan2(f64::from(c));
             let exact = t / t.sin();
-            let got = f64::from(theta_over_sin_full(c, s));
+            let got = f64::from(theta_over_sin_select(c, s));
             let r = (got - exact).abs() / exact;
             if r > worst.0 {
                 worst = (r, theta);
