@@ -691,8 +691,11 @@ fn kernel<const FAST: bool>(p: &PointBatch, m: &MaterialBatch, light: &QuadLight
         nearest = closer.select3(rel, nearest);
         local[i] = Vec3x8 { x: t1.dot(rel), y: t2.dot(rel), z: n.dot(rel) };
     }
+    // Twin of `shade::facing_from_nearest`: unresolvable within 3ε·Σ|n_i·nearest_i|.
     let side = -Vec3x8::splat(light.normal).dot(nearest);
-    let on_plane = side.abs().le(best.sqrt() * (4.0 * f32::EPSILON));
+    let n_abs = light.normal.abs();
+    let terms = Vec3x8 { x: nearest.x.abs(), y: nearest.y.abs(), z: nearest.z.abs() }.dot(Vec3x8::splat(n_abs));
+    let on_plane = side.abs().le(terms * (3.0 * f32::EPSILON));
     let facing = on_plane.select(zero, side.gt(zero).select(one, F32x8::splat(-1.0)));
     // Lit: not on the plane, and in front unless two-sided.
     let lit = facing.ne(zero).and(if light.two_sided { facing.ne(zero) } else { facing.gt(zero) });

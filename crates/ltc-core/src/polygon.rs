@@ -30,8 +30,9 @@ pub const MAX_ONCE_CLIPPED_VERTICES: usize = MAX_VERTICES * 3 / 2;
 pub struct Polygon {
     vertices: [Vec3; MAX_VERTICES],
     len: usize,
-    // `area_vector().normalize()`, computed once: shading needs it per point, and Newell's sum
-    // was ~9% of a `shade` call.
+    // The unit area vector, computed once (shading needs it per point, and Newell's sum was ~9% of
+    // a `shade` call), in f64 and rounded: each component is within an ulp of the exact normal of
+    // the f32 vertices, which is what the facing test's error bound relies on.
     normal: Vec3,
 }
 
@@ -66,7 +67,7 @@ impl Polygon {
         if distance > 1e-3 * extent {
             return Err(LtcError::NonPlanar { distance, extent });
         }
-        poly.normal = area_vec.normalize();
+        poly.normal = exact_normal(poly.vertices());
         Ok(poly)
     }
 
@@ -144,7 +145,9 @@ impl Polygon {
         0.5 * sum
     }
 
-    /// Unit front normal (right-hand rule): `area_vector().normalize()`, computed at construction.
+    /// Unit front normal (right-hand rule): the direction of [`Polygon::area_vector`], computed at
+    /// construction in f64 and rounded, so each component is within one ulp of the exact normal
+    /// of the (f32) vertices: exactly axis-aligned for a light in an axis-aligned plane.
     #[inline]
     #[must_use]
     pub fn normal(&self) -> Vec3 {
@@ -179,7 +182,8 @@ impl Polygon {
     pub fn reversed(&self) -> Self {
         let mut p = *self;
         p.vertices[..p.len].reverse();
-        p.normal = p.area_vector().normalize();
+        // Reversing the winding negates the area vector exactly.
+        p.normal = -p.normal;
         p
     }
 
@@ -188,6 +192,17 @@ impl Polygon {
     pub fn vertices_f64(&self) -> Vec<DVec3> {
         self.vertices().iter().map(|v| v.as_dvec3()).collect()
     }
+}
+
+/// The unit normal of Newell's area vector of `v`, in f64 (products of f32 differences are exact in
+/// f64, so the sum is accurate to ~1e-16 of its terms) and rounded to f32 once.
+fn exact_normal(v: &[Vec3]) -> Vec3 {
+    let c = v.iter().map(|p| p.as_dvec3()).sum::<DVec3>() / v.len() as f64;
+    let mut sum = DVec3::ZERO;
+    for i in 0..v.len() {
+        sum += (v[i].as_dvec3() - c).cross(v[(i + 1) % v.len()].as_dvec3() - c);
+    }
+    sum.normalize().as_vec3()
 }
 
 /// The result of [`clip_to_horizon`]: up to [`MAX_CLIPPED_VERTICES`] vertices, all with `z ≥ 0`.

@@ -179,10 +179,25 @@ fn local_vertices<const C: usize>(polygon: &Polygon, position: Vec3, to_local: M
         }
         out[i] = to_local * rel;
     }
-    // Signed distance of the point from the light's plane, from the nearest vertex (the most
-    // accurate one); within 4 ulps of that vertex's distance the side is not resolvable.
-    let side = -polygon.normal().dot(nearest);
-    if side.abs() <= 4.0 * f32::EPSILON * best.sqrt() { 0.0 } else { side.signum() }
+    facing_from_nearest(polygon.normal(), nearest)
+}
+
+/// The side of the light's plane the point is on, from the offset `nearest` of the light's
+/// nearest vertex (the plane through it is the most accurate one near the point): +1 in front,
+/// −1 behind, 0 where `side = −n·nearest` is within its own error bound. That bound is
+/// `3ε·Σ|n_i·nearest_i|`: the rounding of `nearest` (u per component), of the dot product (≤ 3u
+/// relative to the sum of |terms|) and of the stored normal (u per component, see
+/// [`Polygon::normal`]) add up to `5u·Σ|n_i·nearest_i| ≤ 3ε·Σ|n_i·nearest_i|`. It is relative to
+/// the terms, not to the vertex's distance: a light in an axis-aligned plane has exact normal
+/// components 0, so its side is resolved at any height (a 4-ulp-of-the-distance test blacked out
+/// a light of half-size 10 at 1e-6, where the exact answer is ≈ 1).
+///
+/// Twin: the facing test of `ltc_local_polygon` (WGSL).
+#[inline(always)]
+fn facing_from_nearest(normal: Vec3, nearest: Vec3) -> f32 {
+    let side = -normal.dot(nearest);
+    let terms = normal.abs().dot(nearest.abs());
+    if side.abs() <= 3.0 * f32::EPSILON * terms { 0.0 } else { side.signum() }
 }
 
 /// `M⁻¹` as a table stores it, packed `(m00, m20, m02, m22)` with rows `[[m00, 0, m02], [0, 1, 0],
