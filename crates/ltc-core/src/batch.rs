@@ -20,9 +20,8 @@
 //!   `θ/sin θ` with `cos θ = a·b`. For
 //!   `a·b > 0` it is the polynomial [`theta_over_sin`] (degree 9 in `1 − cos θ`, relative error
 //!   < 1e-7, i.e. f32 rounding); for `a·b ≤ 0`, `π/sin θ − θ'/sin θ'` with `θ' = π − θ` and
-//!   `sin θ = |a × (b − a)|` (accurate near antipodal edges, where `1 − (a·b)²` is not). Only the
-//!   `z` component of the form-factor vector is needed, so the fast fit ([`EdgeMode::Fast`]) needs
-//!   no cross-product length at all.
+//!   `sin θ = |a × (b − a)|` (accurate near antipodal edges, where `1 − (a·b)²` is not). The fast
+//!   fit ([`EdgeMode::Fast`]) takes `sin θ` from the same length.
 //! * **Table lookups** are the one gather: per lane, 4 texels × 6 channels are loaded; the
 //!   bilinear weights and interpolation are lane-wise again.
 //!
@@ -505,15 +504,17 @@ fn edge_z_unit<const FAST: bool>(a: Vec3x8, b: Vec3x8) -> F32x8 {
     let dot = a.dot(b);
     let zero = F32x8::splat(0.0);
     if FAST {
-        // Twin of `edge_vector_fast` (Heitz & Hill 2017): the cubic rational fit.
-        let cz = a.x * d.y - d.x * a.y;
+        // Twin of `edge_vector_fast` (Heitz & Hill 2017): the cubic rational fit, with
+        // sin θ = |a × (b − a)| for the obtuse lanes (see `edge_vector_fast` for why not
+        // √(1 − x²)).
+        let c = a.cross(d);
         let y = dot.abs();
         let p = (y * 0.014_520_6 + 0.496_515_5) * y + 0.854_398_5;
         let q = (y + 4.161_672_4) * y + 3.417_594;
         let v = p * TAU / q;
-        let sin = (F32x8::splat(1.0) - dot * dot).max(zero).sqrt().max(F32x8::splat(3.162_277_7e-4));
+        let sin = c.length_squared().sqrt().max(F32x8::splat(1e-30));
         let k = dot.gt(zero).select(v, F32x8::splat(PI) / sin - v);
-        cz * k
+        c.z * k
     } else {
         // a × (b − a): accurate for short edges (see `edge_vector`).
         let c = a.cross(d);

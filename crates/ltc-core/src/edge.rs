@@ -126,8 +126,10 @@ pub fn edge_vector_poly_z(a: Vec3, b: Vec3) -> f32 {
 }
 
 /// The fast cubic rational fit of `θ / sin θ` used by production shaders (Heitz & Hill 2017,
-/// "Real-Time Line- and Disk-Light Shading", ltc_code `IntegrateEdgeVec`). Its largest relative
-/// error against [`edge_vector`] is measured in this module's tests and reported in the docs.
+/// "Real-Time Line- and Disk-Light Shading", ltc_code `IntegrateEdgeVec`), with the obtuse
+/// branch's `sin θ` taken from the cross product instead of `√(1 − x²)`. Its largest relative
+/// error against the f64 [`edge_vector_f64`] (3e-6 over the whole range) is measured in this
+/// module's tests.
 #[inline]
 #[must_use]
 pub fn edge_vector_fast(a: Vec3, b: Vec3) -> Vec3 {
@@ -138,10 +140,15 @@ pub fn edge_vector_fast(a: Vec3, b: Vec3) -> Vec3 {
     // The fit approximates θ/(2π sin θ); ×2π puts it in the units of `edge_vector`. For x < 0,
     // θ/sin θ = π/sin θ − θ'/sin θ with θ' = π − θ, the angle whose cosine is |x|.
     let v = std::f32::consts::TAU * p / q;
-    let theta_sintheta =
-        if x > 0.0 { v } else { std::f32::consts::PI / safe_sqrt(1.0 - x * x).max(3.162_277_7e-4) - v };
     // a × (b − a), not a × b: see `edge_vector`.
-    a.cross(b - a) * theta_sintheta
+    let c = a.cross(b - a);
+    // sin θ = |c|, not √(1 − x²): near antipodal edges 1 − x² cancels to a few ulps (and the
+    // shaders clamp it at 1e-7), so π/√(1 − x²) and the length |c| it multiplies disagreed and
+    // the edge came out up to ~1.5× too long — integrals of a normalized lobe reached 1.29 (clip)
+    // and 1.41 (sphere table). With |c| the product |c|·π/|c| is π to rounding, as in
+    // `theta_over_sin_select`; max(): coincident vertices give c = 0, and 0·large = 0.
+    let theta_sintheta = if x > 0.0 { v } else { std::f32::consts::PI / c.length().max(1e-30) - v };
+    c * theta_sintheta
 }
 
 /// f64 twin of [`edge_vector`] for the reference path.
@@ -165,8 +172,9 @@ pub enum EdgeMode {
     Polynomial,
     /// [`edge_vector`]: libm's atan2, the reference.
     Exact,
-    /// [`edge_vector_fast`]: the cubic rational fit of the authors' shaders (relative error up to
-    /// 5e-3, unbounded near antipodal edges).
+    /// [`edge_vector_fast`]: the cubic rational fit of the authors' shaders, with `sin θ` from the
+    /// cross product (relative error of `θ/sin θ` ≤ 3e-6 over the whole range, measured in this
+    /// module's tests; the shaders' `√(1 − x²)` was off by 5e-3 and unbounded near antipodal edges).
     Fast,
 }
 
@@ -318,34 +326,38 @@ pub fn sphere_form_factor_quadrature(cos_theta: f64, sin2_sigma: f64, steps: usi
 mod tests {
     use super::*;
 
-    fn max_fast_rel_error(samples: usize) -> (f32, f32) {
-        // Sweep θ over (0, π) for the ratio (θ/sinθ)_fast / (θ/sinθ)_exact on unit vectors.
-        let mut worst = 0.0_f32;
-        let mut at = 0.0;
-        for i in 1..samples {
-            let theta = std::f64::consts::PI * i as f64 / samples as f64;
-            if theta > std::f64::consts::PI - 1e-2 {
-                continue; // the fit clamps 1 - x² at 1e-7: reported separately below
-            }
+    /// Largest relative error of `edge_vector_fast(x̂, b).z` against the f64 edge vector of the same
+    /// f32 inputs, over the whole range of angles: a uniform grid of θ in (0, π) plus geometric
+    /// approaches to 0 and π down to 1e-6 rad.
+    fn max_fast_rel_error(samples: usize) -> (f64, f64) {
+        let mut thetas: Vec<f64> = (1..samples).map(|i| std::f64::consts::PI * i as f64 / samples as f64).collect();
+        for k in 0..60 {
+            let t = 10f64.powf(-6.0 + 5.0 * k as f64 / 60.0);
+            thetas.push(t);
+            thetas.push(std::f64::consts::PI - t);
+        }
+        let mut worst = (0.0, 0.0);
+        for theta in thetas {
             let a = Vec3::X;
             let b = Vec3::new(theta.cos() as f32, theta.sin() as f32, 0.0);
-            let e = edge_vector(a, b).z;
-            let f = edge_vector_fast(a, b).z;
+            let e = edge_vector_f64(a.as_dvec3(), b.as_dvec3()).z;
+            let f = f64::from(edge_vector_fast(a, b).z);
             let r = ((f - e) / e).abs();
-            if r > worst {
-                worst = r;
-                at = theta as f32;
+            if r > worst.0 {
+                worst = (r, theta);
             }
         }
-        (worst, at)
+        worst
     }
 
     #[test]
     fn fast_edge_fit_relative_error() {
         let (worst, at) = max_fast_rel_error(200_000);
-        // Measured 5.2e-3 (at θ ≈ 3.0); the fit is a cubic rational with 6 coefficients.
+        // Measured 1.7e-6 (at θ ≈ 0.018), near-antipodal edges included. With sin θ from
+        // √(1 − x²) (the authors' shaders) the obtuse branch was off by 5.2e-3 at θ ≈ 3.0 and
+        // without bound closer to π, which let integrals exceed 1 (issue 12).
         eprintln!("fast edge fit: max relative error {worst:e} at θ = {at}");
-        assert!(worst < 6e-3, "{worst} at {at}");
+        assert!(worst < 3e-6, "{worst} at {at}");
     }
 
     /// Relative error of `θ/sin θ` from [`theta_over_sin_select`] (what the edges use) against f64 over the whole range
