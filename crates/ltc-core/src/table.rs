@@ -217,15 +217,20 @@ impl LtcTable {
     }
 
     /// The horizon-clipped sphere form factor for the vector form factor `f`, from the table's
-    /// sphere channel: `|f| · sphere(f.z/|f|, |f|)`.
+    /// sphere channel: `|f| · sphere(f.z/|f|, |f|)`, with `|f|` clamped at 1 (a sphere of
+    /// angular radius 90°) as [`crate::edge::sphere_form_factor`] does, so the result is at most
+    /// the channel's largest value (1).
+    ///
+    /// Twin: `ltc_sphere_form_factor_table` (WGSL).
     #[must_use]
     pub fn sphere_form_factor(&self, f: Vec3) -> f32 {
         let len = f.length();
         if !(len > 0.0) {
             return 0.0;
         }
-        let uv = Vec2::new(f.z / len * 0.5 + 0.5, len.min(1.0));
-        len * self.bilinear(&self.mag, uv)[3]
+        let sin2 = len.min(1.0);
+        let uv = Vec2::new(f.z / len * 0.5 + 0.5, sin2);
+        sin2 * self.bilinear(&self.mag, uv)[3]
     }
 
     /// Serializes (see the module docs).
@@ -369,6 +374,19 @@ mod tests {
         assert!((s.inv[3] - 4.5).abs() < 1e-4);
         // Clamped outside [0, 1].
         assert_eq!(t.sample(-1.0, 2.0), t.sample(0.0, 1.0));
+    }
+
+    #[test]
+    fn sphere_form_factor_is_clamped_like_the_analytic_one() {
+        // |F| > 1 (an over-long vector form factor from rounding or an approximate edge) is a
+        // sphere of σ = 90°: the analytic version clamps sin²σ at 1; the table's must too.
+        let t = LtcTable::identity(TableBrdf::Ggx, 64);
+        for f in [1.2 * Vec3::Z, 3.0 * Vec3::new(0.6, 0.0, 0.8), 1.0001 * Vec3::new(0.0, 0.6, -0.8)] {
+            let got = t.sphere_form_factor(f);
+            let want = crate::edge::sphere_form_factor(f);
+            assert!(got <= 1.0 && (got - want).abs() < 2.5e-2, "{f}: table {got}, analytic {want}");
+        }
+        assert_eq!(t.sphere_form_factor(1.2 * Vec3::Z), 1.0);
     }
 
     #[test]
