@@ -358,7 +358,8 @@ pub fn specular_ltc(table: &LtcTable, roughness: f32, cos_theta: f32) -> (Ltc, c
     (Ltc::try_from_inverse(inv).unwrap_or(Ltc::IDENTITY), s)
 }
 
-/// Shades one light at one point. Inputs are assumed valid (see [`try_shade`]); degenerate
+/// Shades one light at one point. Inputs are assumed valid (see [`try_shade`]; normal and view
+/// unit to within [`UNIT_TOLERANCE`]); degenerate
 /// configurations (point on the light's plane, light behind the horizon) give 0, never NaN.
 ///
 /// One kernel per light class (triangles, quads, up to 8 and up to 16 vertices), each with buffers
@@ -438,12 +439,41 @@ fn shade_class<const C1: usize, const C2: usize>(
     }
 }
 
+/// How far from 1 the squared length of a normal or view may be for [`try_shade`] to pass it to
+/// [`shade`] unchanged: f32 normalization leaves `|len² − 1|` within a few ulps; 1e-5 leaves room
+/// for vectors that went through a few more operations, while the frame's distortion stays ~1e-5.
+pub const UNIT_TOLERANCE: f32 = 1e-5;
+
+/// `v` as a unit vector for [`shade`]: unchanged if it is already unit (within
+/// [`UNIT_TOLERANCE`]), so that [`try_shade`] and [`shade`] agree bit for bit on the inputs
+/// [`shade`] accepts (re-normalizing a unit vector moved its last ulp, which flipped the facing
+/// of points near a light's plane); otherwise scaled by its largest component first, so that
+/// lengths whose squares overflow (1e20) or underflow (1e-25) f32 normalize too. `None` for a
+/// zero vector.
+#[inline]
+#[must_use]
+pub fn unit_for_shading(v: Vec3) -> Option<Vec3> {
+    let len2 = v.length_squared();
+    if (len2 - 1.0).abs() <= UNIT_TOLERANCE {
+        return Some(v);
+    }
+    let m = v.abs().max_element();
+    if !(m > 0.0) || !m.is_finite() {
+        return None;
+    }
+    (v / m).try_normalize()
+}
+
 /// [`shade`] with validation.
+///
+/// Normals and views of any finite non-zero length are accepted (see [`unit_for_shading`]); on
+/// inputs [`shade`] accepts (unit vectors) the result is [`shade`]'s, bit for bit.
 ///
 /// # Errors
 /// [`LtcError::NonFinite`] for a non-finite point, normal, view, radiance or material;
-/// [`LtcError::OutOfRange`] for a zero normal or view, a roughness or metallic outside [0, 1], or
-/// negative radiance.
+/// [`LtcError::OutOfRange`] for a zero normal or view, a roughness, metallic, dielectric F0 or
+/// base-colour channel outside [0, 1] (glTF's ranges; a negative base colour or an F0 above 1
+/// shaded negative), or negative radiance.
 pub fn try_shade(
     point: &ShadingPoint,
     light: &PolygonLight,
@@ -469,17 +499,24 @@ pub fn try_shade(
     if light.radiance.min_element() < 0.0 {
         return Err(LtcError::OutOfRange { what: "radiance", value: light.radiance.min_element(), range: "[0, ∞)" });
     }
-    for (what, value) in [("roughness", material.roughness), ("metallic", material.metallic)] {
+    let base = material.base_color;
+    let base_worst = if base.min_element() < 0.0 { base.min_element() } else { base.max_element() };
+    for (what, value) in [
+        ("roughness", material.roughness),
+        ("metallic", material.metallic),
+        ("dielectric_f0", material.dielectric_f0),
+        ("base colour", base_worst),
+    ] {
         if !(0.0..=1.0).contains(&value) {
             return Err(LtcError::OutOfRange { what, value, range: "[0, 1]" });
         }
     }
-    let n = point.normal.try_normalize().ok_or(LtcError::OutOfRange {
+    let n = unit_for_shading(point.normal).ok_or(LtcError::OutOfRange {
         what: "|normal|",
         value: point.normal.length(),
         range: "(0, ∞)",
     })?;
-    let v = point.view.try_normalize().ok_or(LtcError::OutOfRange {
+    let v = unit_for_shading(point.view).ok_or(LtcError::OutOfRange {
         what: "|view|",
         value: point.view.length(),
         range: "(0, ∞)",
