@@ -40,4 +40,15 @@ mod tests {
         assert_eq!(super::ggx().size(), 64);
         assert_eq!(super::disney_diffuse().size(), 64);
     }
+
+    /// The embedded files are in the current format, exactly as the crate's writer writes them
+    /// (they were converted from version 1 by `from_bytes` then `to_bytes`, payload unchanged;
+    /// `ltc-fit`'s bake test compares them with a fresh bake).
+    #[test]
+    fn embedded_tables_are_current_and_canonical() {
+        for (bytes, table) in [(super::GGX_BYTES, super::ggx()), (super::DISNEY_BYTES, super::disney_diffuse())] {
+            assert_eq!(u32::from_le_bytes(bytes[4..8].try_into().unwrap()), crate::table::TABLE_VERSION);
+            assert!(table.to_bytes() == bytes, "regenerate with `cargo run --release -p ltc-fit`");
+        }
+    }
 }

@@ -4,6 +4,7 @@ use thiserror::Error;
 
 /// Everything that can be wrong with the input of ltc-core.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum LtcError {
     /// A vertex, direction or parameter is NaN or infinite.
     #[error("non-finite input: {what}")]
@@ -56,6 +57,7 @@ pub enum LtcError {
 
 /// Why a serialized [`crate::LtcTable`] was rejected.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum TableError {
     /// The bytes are shorter than the header or than the header says.
     #[error("wrong size: expected {expected} bytes, got {got}")]
@@ -85,7 +87,25 @@ pub enum TableError {
         /// Over the payload.
         computed: u64,
     },
-    /// A stored value is NaN, infinite or out of range (negative norm).
+    /// A header field that must be 0 (flags, reserved) is not.
+    #[error("header field {field} is {value:#x}, expected 0")]
+    Header {
+        /// Which field.
+        field: &'static str,
+        /// Its value.
+        value: u32,
+    },
+    /// A cell's `M⁻¹` is singular, reflecting or not finite (determinant ≤
+    /// [`crate::table::MIN_INV_DET`]).
+    #[error("singular or reflecting M⁻¹ at cell {cell} (determinant {det:e})")]
+    Singular {
+        /// Cell index (t * N + a).
+        cell: usize,
+        /// Its determinant.
+        det: f32,
+    },
+    /// A stored value is NaN, infinite or outside its channel's range (see
+    /// [`crate::LtcTable::try_new`]).
     #[error("invalid value {value} at cell {cell}, channel {channel}")]
     Value {
         /// Cell index (t * N + a).

@@ -20,8 +20,12 @@
 //!
 //! # Bytes
 //! A 32-byte little-endian header — magic `LTCT`, version `u32`, BRDF id `u32`, `N` `u32`, flags
-//! `u32` (0), reserved `u32`, FNV-1a-64 checksum of the payload `u64` — then the `inv` and `mag`
-//! planes as `f32`. [`LtcTable::from_bytes`] rejects anything else with a [`TableError`].
+//! `u32` (0), reserved `u32` (0), FNV-1a-64 checksum `u64` — then the `inv` and `mag` planes as
+//! `f32`. Version 2 (written since issue 12) checksums the header's first 24 bytes and the
+//! payload; version 1 checksummed the payload only (a corrupted BRDF id, flags or reserved field
+//! went through) and is still read, with its flags and reserved fields required to be 0.
+//! [`LtcTable::from_bytes`] rejects anything else, and any value outside the ranges of
+//! [`LtcTable::try_new`], with a [`TableError`].
 
 use crate::edge::sphere_form_factor_polar;
 use crate::error::{LtcError, TableError};
@@ -58,8 +62,23 @@ impl TableBrdf {
     }
 }
 
-/// Current version of the byte format.
-pub const TABLE_VERSION: u32 = 1;
+/// Current version of the byte format (see the module docs; version 1 is still read).
+pub const TABLE_VERSION: u32 = 2;
+/// Largest `norm` and `fresnel` a table may hold. Both are albedo-like moments `∫ f cos (…)`: at
+/// most 1 for an energy-conserving BRDF, and 1.57 in the default tables (Disney diffuse's
+/// retro-reflection, and the norm renormalized by the LTC's mass above the horizon); the bound
+/// rejects garbage such as 1e30, and with it shading stays finite for any radiance below
+/// `f32::MAX / 16`.
+pub const MAX_MOMENT: f32 = 16.0;
+/// Largest magnitude of a stored `M⁻¹` entry. Normalized by its middle entry, a fit's `M⁻¹` has
+/// entries of order 1 (the default GGX table's largest is 1.73); the bound keeps `M⁻¹ v` finite
+/// for any vertex within 1e32 of the point.
+pub const MAX_INV_ENTRY: f32 = 1e6;
+/// Smallest determinant `m00·m22 − m02·m20` of a stored `M⁻¹`: invertible and orientation
+/// preserving (an LTC never reflects; a reflected lobe integrates to minus itself), the same
+/// threshold below which shading falls back to the identity (the default GGX table's smallest is
+/// 1.3e-10, near the mirror).
+pub const MIN_INV_DET: f32 = 1e-20;
 /// Header size in bytes.
 pub const HEADER_BYTES: usize = 32;
 const MAGIC: &[u8; 4] = b"LTCT";
@@ -87,8 +106,14 @@ pub struct LtcTable {
 impl LtcTable {
     /// From its two planes (`size²` cells each).
     ///
+    /// Every value must be finite, and: `M⁻¹` entries within ±[`MAX_INV_ENTRY`] with determinant
+    /// above [`MIN_INV_DET`]; `norm` and `fresnel` in [0, [`MAX_MOMENT`]]; the fit error ≥ 0; the
+    /// sphere channel in [0, 1] (`sphere_form_factor(F)/|F|` is at most 1). These ranges are what
+    /// make shading with a validated table finite and non-negative.
+    ///
     /// # Errors
-    /// [`TableError::Resolution`], [`TableError::Size`] or [`TableError::Value`].
+    /// [`TableError::Resolution`], [`TableError::Size`], [`TableError::Value`] or
+    /// [`TableError::Singular`].
     pub fn try_new(brdf: TableBrdf, size: usize, inv: Vec<[f32; 4]>, mag: Vec<[f32; 4]>) -> Result<Self, TableError> {
         if !(2..=1024).contains(&size) {
             return Err(TableError::Resolution(size as u32));
@@ -105,10 +130,22 @@ impl LtcTable {
     fn validate(&self) -> Result<(), TableError> {
         for (cell, (i, m)) in self.inv.iter().zip(&self.mag).enumerate() {
             for (channel, &value) in i.iter().chain(m.iter()).enumerate() {
-                let bad = !value.is_finite() || (channel == 4 && value < 0.0) || (channel == 7 && value < 0.0);
-                if bad {
+                // `!(a <= x && x <= b)` is also true for NaN.
+                let ok = match channel {
+                    0..=3 => value.abs() <= MAX_INV_ENTRY,
+                    4 | 5 => (0.0..=MAX_MOMENT).contains(&value),
+                    6 => (0.0..=f32::MAX).contains(&value),
+                    // The analytic channel rounds to at most 1 + a few ulps.
+                    _ => (0.0..=1.0 + 1e-6).contains(&value),
+                };
+                if !ok {
                     return Err(TableError::Value { cell, channel, value });
                 }
+            }
+            // Packed (m00, m20, m02, m22): det = m00·m22 − m20·m02, as `Lobe::from_packed`.
+            let det = i[0] * i[3] - i[1] * i[2];
+            if !(det > MIN_INV_DET) {
+                return Err(TableError::Singular { cell, det });
             }
         }
         Ok(())
@@ -161,10 +198,10 @@ impl LtcTable {
     pub fn planes_mut(&mut self) -> (&mut [[f32; 4]], &mut [[f32; 4]]) {
         (&mut self.inv, &mut self.mag)
     }
-    /// Re-checks the values after [`LtcTable::planes_mut`].
+    /// Re-checks the values after [`LtcTable::planes_mut`] (the ranges of [`LtcTable::try_new`]).
     ///
     /// # Errors
-    /// [`TableError::Value`].
+    /// [`TableError::Value`] or [`TableError::Singular`].
     pub fn revalidate(&self) -> Result<(), TableError> {
         self.validate()
     }
@@ -249,16 +286,18 @@ impl LtcTable {
         out.extend_from_slice(&(self.size as u32).to_le_bytes());
         out.extend_from_slice(&0u32.to_le_bytes());
         out.extend_from_slice(&0u32.to_le_bytes());
-        out.extend_from_slice(&fnv1a64(&payload).to_le_bytes());
+        let sum = checksum(TABLE_VERSION, &out, &payload);
+        out.extend_from_slice(&sum.to_le_bytes());
         out.extend_from_slice(&payload);
         out
     }
 
-    /// Deserializes and validates.
+    /// Deserializes and validates (versions 1 and 2, see the module docs).
     ///
     /// # Errors
-    /// Any [`TableError`]: short or long input, bad magic, unknown version or BRDF, bad size,
-    /// checksum mismatch, NaN/Inf or a negative norm.
+    /// Any [`TableError`]: short or long input, bad magic, unknown version or BRDF, non-zero
+    /// flags or reserved field, bad size, checksum mismatch, or a value outside the ranges of
+    /// [`LtcTable::try_new`].
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, LtcError> {
         if bytes.len() < HEADER_BYTES {
             return Err(TableError::Size { expected: HEADER_BYTES, got: bytes.len() }.into());
@@ -268,13 +307,19 @@ impl LtcTable {
         }
         let u32_at = |o: usize| u32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]);
         let version = u32_at(4);
-        if version != TABLE_VERSION {
+        if !(1..=TABLE_VERSION).contains(&version) {
             return Err(TableError::Version(version).into());
         }
         let brdf = TableBrdf::from_id(u32_at(8)).ok_or(TableError::Brdf(u32_at(8)))?;
         let size = u32_at(12);
         if !(2..=1024).contains(&size) {
             return Err(TableError::Resolution(size).into());
+        }
+        // Both versions write 0 in both fields; no flag is defined.
+        for (field, offset) in [("flags", 16), ("reserved", 20)] {
+            if u32_at(offset) != 0 {
+                return Err(TableError::Header { field, value: u32_at(offset) }.into());
+            }
         }
         let size = size as usize;
         let expected = HEADER_BYTES + size * size * 32;
@@ -285,7 +330,7 @@ impl LtcTable {
         sum.copy_from_slice(&bytes[24..32]);
         let stored = u64::from_le_bytes(sum);
         let payload = &bytes[HEADER_BYTES..];
-        let computed = fnv1a64(payload);
+        let computed = checksum(version, &bytes[..24], payload);
         if stored != computed {
             return Err(TableError::Checksum { stored, computed }.into());
         }
@@ -303,10 +348,16 @@ impl LtcTable {
     }
 }
 
-/// FNV-1a, 64 bit: a corruption check for table files (8 lines; not worth a dependency, and not a
-/// security measure).
-fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+/// The checksum of a table file of `version`: FNV-1a 64 of the payload (version 1), or of the
+/// header's first 24 bytes (magic to reserved) followed by the payload (version 2).
+fn checksum(version: u32, header24: &[u8], payload: &[u8]) -> u64 {
+    let start = 0xcbf2_9ce4_8422_2325;
+    if version == 1 { fnv1a64(start, payload) } else { fnv1a64(fnv1a64(start, &header24[..24]), payload) }
+}
+
+/// FNV-1a, 64 bit, continuing from the state `h`: a corruption check for table files (not worth a
+/// dependency, and not a security measure).
+fn fnv1a64(mut h: u64, bytes: &[u8]) -> u64 {
     for b in bytes {
         h ^= u64::from(*b);
         h = h.wrapping_mul(0x0000_0100_0000_01b3);
@@ -354,6 +405,72 @@ mod tests {
         let mut bad = t.clone();
         bad.planes_mut().0[3][1] = f32::NAN;
         assert!(matches!(LtcTable::from_bytes(&bad.to_bytes()), Err(LtcError::Table(TableError::Value { .. }))));
+        // Version 2 checksums the header: a flipped BRDF id (1 → 2, both valid) is caught, and
+        // the flags and reserved fields must be 0 in any version.
+        let mut k = b.clone();
+        k[8] = 2;
+        assert!(matches!(LtcTable::from_bytes(&k), Err(LtcError::Table(TableError::Checksum { .. }))));
+        for at in [16, 23] {
+            let mut f = b.clone();
+            f[at] = 1;
+            assert!(matches!(LtcTable::from_bytes(&f), Err(LtcError::Table(TableError::Header { .. }))), "{at}");
+        }
+    }
+
+    /// Version-1 bytes of `t`: the checksum covers the payload only.
+    fn v1(t: &LtcTable) -> Vec<u8> {
+        let mut b = t.to_bytes();
+        b[4..8].copy_from_slice(&1u32.to_le_bytes());
+        let sum = checksum(1, &b[..24], &b[HEADER_BYTES..]);
+        b[24..32].copy_from_slice(&sum.to_le_bytes());
+        b
+    }
+
+    #[test]
+    fn version_1_is_still_read_with_its_header_checks() {
+        let t = ramp(8);
+        let old = v1(&t);
+        assert_eq!(LtcTable::from_bytes(&old).unwrap(), t);
+        let mut f = old.clone();
+        f[17] = 4;
+        assert!(matches!(LtcTable::from_bytes(&f), Err(LtcError::Table(TableError::Header { field: "flags", .. }))));
+        let mut p = old.clone();
+        p[HEADER_BYTES + 9] ^= 1;
+        assert!(matches!(LtcTable::from_bytes(&p), Err(LtcError::Table(TableError::Checksum { .. }))));
+        // Version 3 does not exist yet.
+        let mut v = t.to_bytes();
+        v[4] = 3;
+        assert!(matches!(LtcTable::from_bytes(&v), Err(LtcError::Table(TableError::Version(3)))));
+    }
+
+    #[test]
+    fn values_outside_their_ranges_are_rejected() {
+        let t = ramp(4);
+        // (plane, channel, value): mag channels are 4 + k in the error.
+        let cases: [(usize, usize, f32); 9] = [
+            (1, 0, -1e-3), // norm < 0
+            (1, 0, 1e30),  // norm beyond MAX_MOMENT
+            (1, 1, -0.5),  // fresnel < 0
+            (1, 2, -1.0),  // fit error < 0
+            (1, 3, 1.5),   // sphere > 1
+            (1, 3, -0.1),  // sphere < 0
+            (0, 0, 1e30),  // M⁻¹ entry beyond MAX_INV_ENTRY
+            (0, 0, 0.0),   // singular: det = 0·m22 − 0·0
+            (0, 0, -1.0),  // reflecting: det < 0
+        ];
+        for (plane, ch, value) in cases {
+            let mut bad = t.clone();
+            let (inv, mag) = bad.planes_mut();
+            if plane == 0 {
+                inv[5][ch] = value
+            } else {
+                mag[5][ch] = value
+            }
+            let err = bad.revalidate().unwrap_err();
+            assert!(matches!(err, TableError::Value { cell: 5, .. } | TableError::Singular { cell: 5, .. }), "{err:?}");
+            assert!(LtcTable::from_bytes(&bad.to_bytes()).is_err());
+        }
+        assert!(LtcTable::identity(TableBrdf::Ggx, 64).revalidate().is_ok());
     }
 
     #[test]
