@@ -68,6 +68,8 @@ pub mod ground_truth;
 pub mod ltc;
 pub mod numerics;
 pub mod polygon;
+#[cfg(feature = "serde")]
+mod polygon_serde;
 pub mod rng;
 pub mod shade;
 pub mod table;

@@ -25,8 +25,15 @@ pub const MAX_ONCE_CLIPPED_VERTICES: usize = MAX_VERTICES * 3 / 2;
 /// (the glTF front-face rule). The front normal is therefore the right-hand-rule normal
 /// [`Polygon::normal`]. Simple (non-self-intersecting) polygons, convex or concave, are supported;
 /// collinear and repeated vertices are allowed.
+///
+/// With the `serde` feature it (de)serializes as `{ "vertices": [[x, y, z], …] }`, and
+/// deserializing validates through [`Polygon::try_new`] (see `polygon_serde.rs`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "crate::polygon_serde::PolygonRepr", into = "crate::polygon_serde::PolygonRepr")
+)]
 pub struct Polygon {
     vertices: [Vec3; MAX_VERTICES],
     len: usize,
@@ -101,15 +108,32 @@ impl Polygon {
     /// orthogonal), front = `axis_x × axis_y`.
     ///
     /// # Panics
-    /// If `n` is outside 3..=[`MAX_VERTICES`] or the input is degenerate.
+    /// If `n` is outside 3..=[`MAX_VERTICES`] or the input is degenerate (see
+    /// [`Polygon::try_regular`]).
     #[must_use]
     pub fn regular(center: Vec3, axis_x: Vec3, axis_y: Vec3, radius: f32, n: usize) -> Self {
+        match Self::try_regular(center, axis_x, axis_y, radius, n) {
+            Ok(p) => p,
+            Err(e) => panic!("invalid regular polygon: {e}"),
+        }
+    }
+
+    /// [`Polygon::regular`] with validation.
+    ///
+    /// # Errors
+    /// [`LtcError::VertexCount`] for `n` outside 3..=[`MAX_VERTICES`] (17 used to give a 16-gon
+    /// with one side missing), otherwise those of [`Polygon::try_new`] (a zero radius or
+    /// parallel axes are degenerate).
+    pub fn try_regular(center: Vec3, axis_x: Vec3, axis_y: Vec3, radius: f32, n: usize) -> Result<Self, LtcError> {
+        if !(3..=MAX_VERTICES).contains(&n) {
+            return Err(LtcError::VertexCount { got: n, max: MAX_VERTICES });
+        }
         let mut v = [Vec3::ZERO; MAX_VERTICES];
         for (i, vi) in v.iter_mut().enumerate().take(n) {
             let phi = std::f32::consts::TAU * i as f32 / n as f32;
             *vi = center + radius * (phi.cos() * axis_x + phi.sin() * axis_y);
         }
-        Self::new(&v[..n.min(MAX_VERTICES)])
+        Self::try_new(&v[..n])
     }
 
     /// The vertices, in order.
@@ -324,6 +348,20 @@ mod tests {
             Err(LtcError::NonPlanar { .. })
         ));
         assert!(matches!(Polygon::try_new(&[Vec3::ZERO; 17]), Err(LtcError::VertexCount { .. })));
+    }
+
+    #[test]
+    fn regular_rejects_vertex_counts_outside_the_range() {
+        for n in [0, 1, 2, 17, 100] {
+            assert!(
+                matches!(Polygon::try_regular(Vec3::ZERO, Vec3::X, Vec3::Y, 1.0, n), Err(LtcError::VertexCount { .. })),
+                "{n}"
+            );
+            let r = std::panic::catch_unwind(|| Polygon::regular(Vec3::ZERO, Vec3::X, Vec3::Y, 1.0, n));
+            assert!(r.is_err(), "regular({n}) must panic as documented, not return a different polygon");
+        }
+        assert_eq!(Polygon::try_regular(Vec3::ZERO, Vec3::X, Vec3::Y, 1.0, 16).unwrap().len(), 16);
+        assert!(matches!(Polygon::try_regular(Vec3::ZERO, Vec3::X, Vec3::Y, 0.0, 5), Err(LtcError::Degenerate { .. })));
     }
 
     #[test]
