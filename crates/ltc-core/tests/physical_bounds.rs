@@ -93,21 +93,18 @@ fn huge_light_just_above_the_point_is_lit() {
                                     .diffuse
                                     .x;
                             let err = (f64::from(got) - want).abs();
-                            // The approximations' own error (fast edges 5e-3, the sphere's
-                            // form factor of a polygon that is not a disk, the table's
-                            // bilinear sphere channel) is not what this test is about; what
-                            // it catches is 0 for a light that covers most of the hemisphere.
-                            let tol = match (horizon, edge) {
-                                (HorizonMode::Clip, EdgeMode::Fast) => 1e-2,
-                                (HorizonMode::Clip, _) => 1e-4,
-                                _ => 0.1,
-                            };
+                            // Clipping is exact up to rounding (all three edges; the measured
+                            // worst is printed); the sphere modes' own error (the form factor of
+                            // a sphere standing in for a square, the table's bilinear channel)
+                            // is not what this test is about: what it catches is 0 for a light
+                            // that covers most of the hemisphere.
+                            let tol = if horizon == HorizonMode::Clip { 1e-4 } else { 0.1 };
                             assert!(
                                 err <= tol,
                                 "half {half} h {h} up {up} offset {offset} normal {normal} {horizon:?} {edge:?}: \
                                  {got} vs exact {want}"
                             );
-                            if horizon == HorizonMode::Clip && edge != EdgeMode::Fast {
+                            if horizon == HorizonMode::Clip {
                                 worst = worst.max(err);
                             }
                             count += 1;
