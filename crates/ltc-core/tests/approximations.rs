@@ -10,9 +10,10 @@ use glam::{Mat3, Vec3};
 use ltc_core::shade::{LocalPolygon, integrate_light};
 use ltc_core::{EdgeMode, HorizonMode, Ltc, LtcTable, Polygon, ShadeOptions, TableBrdf};
 
-/// Largest relative error of the fit of θ/sin θ for θ ≤ π − 1e-2, measured by
-/// `edge::tests::fast_edge_fit_relative_error` (5.2e-3), rounded up.
-const FIT_REL: f64 = 6e-3;
+/// Largest relative error of the fit of θ/sin θ over the whole range (sin θ from the cross
+/// product since issue 12), measured by `edge::tests::fast_edge_fit_relative_error` (1.7e-6),
+/// rounded up. It was 5.2e-3 for θ ≤ π − 1e-2 and unbounded beyond with √(1 − x²).
+const FIT_REL: f64 = 3e-6;
 
 /// Every family's polygons, in the local frame, with a label.
 fn families() -> Vec<(String, Vec<Vec3>)> {
@@ -52,11 +53,9 @@ fn fast_edge_fit_against_exact_edges() {
             let err = (fast - exact).abs();
             cases += 1;
             if max_theta > std::f64::consts::PI - 1e-2 {
-                // Beyond the fit's range (it clamps 1 − x² at 1e-7): no accuracy is claimed there,
-                // only finiteness; counted and reported.
+                // Near-antipodal edges are held to the same bound now; counted and reported.
                 antipodal += 1;
                 antipodal_worst = antipodal_worst.max(err);
-                continue;
             }
             // Each edge term is off by ≤ FIT_REL of itself, so the sum is off by ≤ FIT_REL × the
             // sum of the terms' magnitudes (`mass`), plus the rounding of both f32 evaluations
@@ -71,7 +70,7 @@ fn fast_edge_fit_against_exact_edges() {
         }
     }
     eprintln!(
-        "fast_edge_fit_against_exact_edges: {cases} cases, max abs error {worst_abs:.3e}, max error/mass {worst_ratio:.3e} ({worst_at}), {antipodal} with a near-antipodal edge (not bounded; max abs error there {antipodal_worst:.3e})"
+        "fast_edge_fit_against_exact_edges: {cases} cases, max abs error {worst_abs:.3e}, max error/mass {worst_ratio:.3e} ({worst_at}), {antipodal} with a near-antipodal edge (max abs error there {antipodal_worst:.3e})"
     );
 }
 

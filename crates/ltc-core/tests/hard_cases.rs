@@ -392,7 +392,7 @@ fn shading_point_on_the_light_plane() {
                     assert!(f64::from(got.abs()) <= K * U32 * condition(l.ltc.inv_m, &v, 0.0), "{got}");
                 }
             }
-            // Just off the plane (1e-6 of the light's size, far above the 4-ulp facing threshold):
+            // Just off the plane (1e-6 of the light's size, far above the facing test's error bound):
             // finite, and the shading path agrees with the f64 reference.
             for d in [1e-6_f32, -1e-6] {
                 let moved: Vec<Vec3> = v.iter().map(|p| *p - d * front).collect();

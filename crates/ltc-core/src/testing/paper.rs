@@ -6,8 +6,9 @@
 //! Schlick through the table's norm and Fresnel moment; diffuse = the same with `M⁻¹ = I`.
 //!
 //! Differences from ltc's `shade` are deliberate and are what the benchmarks weigh: no clip at
-//! the surface's horizon (the LTC's below-horizon leak is collected), the fitted edge (relative
-//! error up to 5e-3, unbounded near antipodal edges), no facing test beyond the sign of the sum,
+//! the surface's horizon (the LTC's below-horizon leak is collected), the fitted edge with the
+//! shaders' `sin θ = √(1 − x²)` (relative error up to 5e-3, unbounded near antipodal edges; ltc's
+//! [`EdgeMode::Fast`](crate::EdgeMode::Fast) takes `sin θ` from the cross product), no facing test beyond the sign of the sum,
 //! quads only, a frame that is undefined for a view along the normal.
 
 use crate::edge::INV_TWO_PI;
