@@ -193,12 +193,14 @@ fn ltc_edge_vector_fast(a: vec3f, b: vec3f) -> vec3f {
     let p = 0.8543985 + (0.4965155 + 0.0145206 * y) * y;
     let q = 3.417594 + (4.1616724 + y) * y;
     let v = LTC_TAU * p / q;
-    // For x ≤ 0: θ/sin θ = π/sin θ − θ'/sin θ with θ' = π − θ.
+    // For x ≤ 0: θ/sin θ = π/sin θ − θ'/sin θ with θ' = π − θ, and sin θ = |c| (not √(1 − x²),
+    // which cancels near antipodal edges and made the edge up to ~1.5× too long).
+    let c = cross(a, b - a);
     var theta_sintheta = v;
     if (!(x > 0.0)) {
-        theta_sintheta = LTC_PI / max(ltc_safe_sqrt(1.0 - x * x), 3.1622777e-4) - v;
+        theta_sintheta = LTC_PI / max(length(c), 1e-30) - v;
     }
-    return cross(a, b - a) * theta_sintheta;
+    return c * theta_sintheta;
 }
 
 // Twin: ltc_core::edge::theta_over_sin (Estrin's scheme, the same order of operations).
@@ -336,9 +338,11 @@ fn ltc_sphere_form_factor_table(f: vec3f) -> f32 {
     if (!(len > 0.0)) {
         return 0.0;
     }
-    let uv = vec2f(f.z / len * 0.5 + 0.5, min(len, 1.0));
+    // |F| ≤ 1 for a form factor; rounding may exceed it (clamped as the analytic version).
+    let sin2 = min(len, 1.0);
+    let uv = vec2f(f.z / len * 0.5 + 0.5, sin2);
     let st = ltc_lut_uv(uv, textureDimensions(ltc_ggx_mag));
-    return len * textureSampleLevel(ltc_ggx_mag, ltc_lut_sampler, st, 0.0).w;
+    return sin2 * textureSampleLevel(ltc_ggx_mag, ltc_lut_sampler, st, 0.0).w;
 }
 
 // Twin: ltc_core::Ltc::inverse_from_packed: rows [[m00, 0, m02], [0, 1, 0], [m20, 0, m22]].
@@ -359,6 +363,17 @@ fn ltc_checked_inverse(m: mat3x3f) -> mat3x3f {
 // Twin: ltc_core::shade::LocalPolygon::new. Writes the vertices to `out` and returns the
 // facing (LocalPolygon's two fields; WGSL keeps them apart because naga's SPIR-V backend cannot
 // pass a pointer to a struct member). `light.normal` holds Polygon::normal() from the CPU.
+// Twin: ltc_core::shade::facing_from_nearest. The side of the light's plane (+1 in front, −1
+// behind, 0 where −n·nearest is within its rounding bound 3ε·Σ|n_i·nearest_i|).
+fn ltc_facing(normal: vec3f, nearest: vec3f) -> f32 {
+    let side = -dot(normal, nearest);
+    let terms = dot(abs(normal), abs(nearest));
+    if (abs(side) <= 3.0 * 1.1920929e-7 * terms) {
+        return 0.0;
+    }
+    return sign(side);
+}
+
 fn ltc_local_polygon(light: LtcLight, position: vec3f, to_local: mat3x3f, out: ptr<function, LtcPolygon>) -> f32 {
     let n = min(light.count, min(LTC_MAX_VERTICES, LTC_ONCE_CAPACITY));
     var nearest = vec3f(0.0);
@@ -373,13 +388,9 @@ fn ltc_local_polygon(light: LtcLight, position: vec3f, to_local: mat3x3f, out: p
         (*out).v[i] = to_local * rel;
     }
     (*out).len = n;
-    // Signed distance from the light's plane, from the nearest vertex; within 4 ulps of that
-    // vertex's distance the side is not resolvable (f32::EPSILON = 1.1920929e-7).
-    let side = -dot(light.normal.xyz, nearest);
-    if (abs(side) <= 4.0 * 1.1920929e-7 * sqrt(best)) {
-        return 0.0;
-    }
-    return sign(side);
+    // Signed distance from the light's plane, from the nearest vertex; within its own rounding
+    // bound 3ε·Σ|n_i·nearest_i| the side is not resolvable (f32::EPSILON = 1.1920929e-7).
+    return ltc_facing(light.normal.xyz, nearest);
 }
 
 // Twin: ltc_core::Ltc::integrate: transform by M⁻¹, clip to the cosine's horizon, form factor
@@ -684,12 +695,8 @@ fn ltc_shade_convex_quad(p: LtcPrepared, w: LtcQuad, normal: vec3f, radiance: ve
     if (d1 < best) { best = d1; nearest = r1; }
     if (d2 < best) { best = d2; nearest = r2; }
     if (d3 < best) { best = d3; nearest = r3; }
-    let side = -dot(normal, nearest);
-    if (abs(side) <= 4.0 * 1.1920929e-7 * sqrt(best)) {
-        return LtcShaded(vec3f(0.0), vec3f(0.0));
-    }
-    let facing = sign(side);
-    if (!two_sided && facing < 0.0) {
+    let facing = ltc_facing(normal, nearest);
+    if (facing == 0.0 || (!two_sided && facing < 0.0)) {
         return LtcShaded(vec3f(0.0), vec3f(0.0));
     }
     let local = LtcQuad(array<vec3f, 4>(p.to_local * r0, p.to_local * r1, p.to_local * r2, p.to_local * r3));
