@@ -67,6 +67,11 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     if args.width == 0 || args.height == 0 {
         return Err("--width and --height must be positive".into());
     }
+    // Before any work: a render that cannot be written is not started.
+    ltc_render::check_output_path(&args.out, &["png"])?;
+    if let Some(exr) = &args.exr {
+        ltc_render::check_output_path(exr, &["exr"])?;
+    }
     let path = args.scene.clone().unwrap_or_else(ltc_examples::default_scene_path);
     let t = Instant::now();
     let scene = Scene::load_gltf(&path)?;
@@ -100,11 +105,23 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
     };
+    // A device the renderer cannot use (WebGL2 class) falls back to the CPU like no device.
+    let setup_start = Instant::now();
+    let gpu = gpu.and_then(|gpu| match Renderer::new(&gpu.device, &gpu.queue) {
+        Ok(renderer) => Some((gpu, renderer)),
+        Err(e @ ltc_render::RenderError::Unsupported { .. }) => {
+            println!("{e}; rendering on the CPU through ltc-core instead");
+            None
+        }
+        Err(e) => {
+            println!("GPU renderer failed ({e}); rendering on the CPU through ltc-core instead");
+            None
+        }
+    });
     let (ldr, hdr) = match gpu {
-        Some(gpu) => {
+        Some((gpu, renderer)) => {
             println!("GPU: {}", gpu.describe());
-            let t = Instant::now();
-            let renderer = Renderer::new(&gpu.device, &gpu.queue);
+            let t = setup_start;
             let prepared = renderer.prepare(&scene)?;
             let setup = t.elapsed();
             let t = Instant::now();
@@ -134,7 +151,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         }
         None => {
             let t = Instant::now();
-            let hdr = ltc_render::cpu::render(&scene, args.width, args.height, &settings);
+            let hdr = ltc_render::cpu::render(&scene, args.width, args.height, &settings)?;
             println!(
                 "rendered {}×{} on the CPU (ltc-core, {} threads) in {:.1} ms",
                 args.width,

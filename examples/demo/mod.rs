@@ -27,7 +27,7 @@ use egui::{Color32, RichText, Sense, Vec2};
 use glam::Vec3;
 use light::LightParams;
 use ltc_core::{EdgeMode, HorizonMode, LtcTable, ShadeOptions, TableBrdf};
-use ltc_render::{FrameStats, GpuScene, HdrImage, PbrMaterial, RenderSettings, Renderer, Scene, Tonemap};
+use ltc_render::{FrameStats, GpuScene, HdrImage, PbrMaterial, RenderError, RenderSettings, Renderer, Scene, Tonemap};
 use reference::{ErrorStats, Images, Job, Reference};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -197,7 +197,10 @@ impl DemoApp {
         // Leave a core to the UI and to lavapipe, which renders on the CPU too.
         let reference = Reference::new(threads.saturating_sub(1).max(1), Box::new(move || ctx.request_repaint()));
         let (gpu, gpu_error) = match &cc.wgpu_render_state {
-            Some(rs) => (Some(GpuState::new(rs.clone(), ltc_core::defaults::ggx(), 0)), None),
+            Some(rs) => match GpuState::new(rs.clone(), ltc_core::defaults::ggx(), 0) {
+                Ok(g) => (Some(g), None),
+                Err(e) => (None, Some(format!("GPU renderer unavailable: {e}"))),
+            },
             None => (None, Some("eframe has no wgpu render state (not running on the wgpu renderer)".to_owned())),
         };
         let default_orbit = OrbitCamera::from_camera(&Scene::default().camera_or_default(), Vec3::ZERO);
@@ -458,12 +461,15 @@ impl DemoApp {
         let continuous = self.continuous;
         let gpu = self.gpu.as_mut()?;
         if gpu.table != table_version {
-            gpu.renderer = Renderer::with_tables(
+            match Renderer::with_tables(
                 &gpu.render_state.device,
                 &gpu.render_state.queue,
                 &table,
                 Some(ltc_core::defaults::disney_diffuse()),
-            );
+            ) {
+                Ok(r) => gpu.renderer = r,
+                Err(e) => self.prepare_error = Some(e.to_string()),
+            }
             gpu.table = table_version;
             gpu.prepared = None;
             gpu.rendered = None;
@@ -1004,7 +1010,7 @@ fn horizon_name(h: HorizonMode) -> &'static str {
 }
 
 impl GpuState {
-    fn new(render_state: egui_wgpu::RenderState, table: &LtcTable, version: u64) -> Self {
+    fn new(render_state: egui_wgpu::RenderState, table: &LtcTable, version: u64) -> Result<Self, RenderError> {
         let errors = Arc::new(Mutex::new(Vec::new()));
         let sink = Arc::clone(&errors);
         render_state.device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
@@ -1018,8 +1024,8 @@ impl GpuState {
             &render_state.queue,
             table,
             Some(ltc_core::defaults::disney_diffuse()),
-        );
-        Self { render_state, renderer, table: version, prepared: None, target: None, rendered: None, errors }
+        )?;
+        Ok(Self { render_state, renderer, table: version, prepared: None, target: None, rendered: None, errors })
     }
 
     fn ensure_target(&mut self, size: (u32, u32)) {

@@ -100,3 +100,25 @@ pub fn diff_images(a: &Image, b: &Image, threshold: u8) -> (ImageDiff, Image) {
         Image { width: a.width, height: a.height, rgba8: vis },
     )
 }
+
+/// The most precise HDR target `renderer` can render to, with the relative rounding a value
+/// read back from it carries: `Rgba32Float` (2⁻²⁴) where renderable, else `Rgba16Float`
+/// (round to nearest with an 11-bit significand: 2⁻¹¹) — wgpu's GL backend on llvmpipe has no
+/// float32 colour targets. Tests add `rounding × value` to their tolerances.
+#[must_use]
+pub fn linear_hdr(renderer: &ltc_render::Renderer) -> (ltc_render::HdrFormat, f32) {
+    use ltc_render::HdrFormat;
+    if renderer.supports_hdr_format(HdrFormat::F32) {
+        (HdrFormat::F32, 2f32.powi(-24))
+    } else {
+        (HdrFormat::F16, 2f32.powi(-11))
+    }
+}
+
+/// Mean of the RGB channels of an 8-bit image, in levels: tests that compare two renders check
+/// it too, so two black (or two blank) images cannot pass.
+#[must_use]
+pub fn mean_level(image: &Image) -> f64 {
+    let sum: u64 = image.rgba8.chunks_exact(4).map(|p| u64::from(p[0]) + u64::from(p[1]) + u64::from(p[2])).sum();
+    sum as f64 / (3 * (image.rgba8.len() / 4).max(1)) as f64
+}

@@ -20,7 +20,7 @@ use ltc_core::{
 };
 use ltc_render::conformance::{ConfCase, ConfResult};
 use ltc_render::gpu::GpuLight;
-use ltc_render::tables::TableTextures;
+use ltc_render::tables::{TableFormat, TableTextures, round_table_f16};
 use std::fmt::Write as _;
 
 /// Relative tolerance of every stage: 1e-4 of the value.
@@ -404,6 +404,43 @@ fn integrated(local: &[Vec3], inv_m: Mat3) -> (Vec<Vec3>, Vec<Vec3>) {
     (above, clip_to_horizon(&t).vertices().to_vec())
 }
 
+/// Can the GPU's facing differ from the CPU's for this case? Both compute `side = −n·nearest`
+/// within `B = 3ε·Σ|n_i·nearest_i|` of the exact value and call it 0 within `B`
+/// (`shade::facing_from_nearest`, `ltc_facing`), so their answers can differ only where the
+/// CPU's `|side| ≤ 3B` — with arithmetic that differs in the last bits (FMA contraction on GL).
+fn facing_ambiguous(inp: &Input) -> bool {
+    let p = inp.point.position;
+    let nearest = inp
+        .light
+        .polygon
+        .vertices()
+        .iter()
+        .map(|v| *v - p)
+        .min_by(|a, b| a.length_squared().total_cmp(&b.length_squared()))
+        .unwrap_or(Vec3::ZERO);
+    let n = inp.light.polygon.normal();
+    let bound = 3.0 * f32::EPSILON * n.abs().dot(nearest.abs());
+    n.dot(nearest).abs() <= 3.0 * bound
+}
+
+/// How far `shade` moves when the tangent frame of a view within 1e-4 rad of the normal turns
+/// about the normal (views 1e-5 rad off the normal in 32 directions, finer than the lobe's
+/// variation with the tangent, which is smooth and of period π): (specular, diffuse).
+fn tangent_spread(inp: &Input, cpu: &ltc_core::Shaded, tables: Tables<'_>, opts: ShadeOptions) -> (f32, f32) {
+    let n = inp.point.normal;
+    let (b1, b2) = ltc_core::numerics::orthonormal_basis(n);
+    let (mut s, mut d) = (0.0f32, 0.0f32);
+    for j in 0..32 {
+        let phi = j as f32 * std::f32::consts::TAU / 32.0;
+        let view = (n + 1e-5 * (b1 * phi.cos() + b2 * phi.sin())).normalize();
+        let p = ShadingPoint { view, ..inp.point };
+        let turned = shade(&p, &inp.light, &inp.material, tables, opts);
+        s = s.max((turned.specular - cpu.specular).length());
+        d = d.max((turned.diffuse - cpu.diffuse).length());
+    }
+    (s, d)
+}
+
 fn v3(a: [f32; 4]) -> Vec3 {
     Vec3::new(a[0], a[1], a[2])
 }
@@ -427,7 +464,7 @@ fn check(inputs: &[Input], results: &[ConfResult], ggx: &LtcTable, disney_table:
         // Stage: local polygon (with the CPU's frame).
         let local = LocalPolygon::new(&inp.light.polygon, inp.point.position, to_local);
         rep.checked += 1;
-        if res.facing[0] != local.facing {
+        if res.facing[0] != local.facing && !facing_ambiguous(inp) {
             rep.fail("local facing", k, inp, &format!("gpu {} vs cpu {}", res.facing[0], local.facing));
         }
         let scale = inp
@@ -535,11 +572,16 @@ fn check(inputs: &[Input], results: &[ConfResult], ggx: &LtcTable, disney_table:
             };
             // The GPU computes its own frame here: its rotation error (8ε/|t|) turns the lobe.
             let frame = if tlen > 1e-4 { 8.0 * eps / tlen } else { 0.0 };
+            // Within 1e-4 rad of the normal the tangent is rounding noise (a GPU that contracts
+            // or reorders the projection — GL's llvmpipe — picks another one than the CPU), and
+            // the fitted lobe is only nearly isotropic there: the CPU's spread over tangents
+            // rotated about the normal is part of the budget.
+            let (spec_turn, diff_turn) = if tlen > 1e-4 { (0.0, 0.0) } else { tangent_spread(inp, &cpu, tables, opts) };
             // With Disney diffuse the diffuse lobe has its own M⁻¹; the identity polygon bounds it
             // only roughly, so its tolerance uses the larger of the two.
             let dl = if disney { dl.max(sl) } else { dl };
-            let spec_abs = radiance * sl + frame * cpu.specular.length();
-            let diff_abs = radiance * dl + frame * cpu.diffuse.length();
+            let spec_abs = radiance * sl + frame * cpu.specular.length() + spec_turn;
+            let diff_abs = radiance * dl + frame * cpu.diffuse.length() + diff_turn;
             rep.vector(stage, k, inp, v3(spec), cpu.specular, spec_abs);
             rep.vector(stage, k, inp, v3(diff), cpu.diffuse, diff_abs);
         }
@@ -582,8 +624,12 @@ fn synthetic_table(brdf: TableBrdf) -> LtcTable {
 fn run(label: &str, ggx: &LtcTable, disney: &LtcTable, count: usize, seed: u64) {
     let Some((gpu, _lock)) = ltc_tests::gpu("conformance") else { return };
     let inputs = generate(count, seed);
-    let cases: Vec<ConfCase> = inputs.iter().map(|i| pack(i, ggx)).collect();
     let tables = TableTextures::new(&gpu.device, &gpu.queue, ggx, Some(disney));
+    // Without filterable f32 (GL, many mobile GPUs) the tables are Rgba16Float: the CPU twin
+    // then shades with the same f16-rounded values, so the comparison stays one of arithmetic.
+    let rounded = (tables.format() == TableFormat::F16).then(|| (round_table_f16(ggx), round_table_f16(disney)));
+    let (ggx, disney) = rounded.as_ref().map_or((ggx, disney), |(g, d)| (g, d));
+    let cases: Vec<ConfCase> = inputs.iter().map(|i| pack(i, ggx)).collect();
     let start = std::time::Instant::now();
     let results =
         ltc_render::conformance::run(&gpu.device, &gpu.queue, &tables, &cases).expect("conformance kernel ran");

@@ -11,8 +11,7 @@ use ltc_core::ground_truth::{lambert_form_factor, polygon_integral};
 use ltc_core::shade::shading_frame;
 use ltc_core::{Polygon, PolygonLight, ShadeOptions, ShadingPoint, Tables, shade};
 use ltc_render::{
-    AreaLight, Camera, DebugView, HdrFormat, Mesh, PbrMaterial, RenderSettings, Renderer, Scene, Tonemap, read_png,
-    write_png,
+    AreaLight, Camera, DebugView, Mesh, PbrMaterial, RenderSettings, Renderer, Scene, Tonemap, read_png, write_png,
 };
 
 const N: u32 = 64;
@@ -50,14 +49,18 @@ fn analytic_scene(material: PbrMaterial) -> Scene {
     s
 }
 
-fn linear_settings(debug_view: DebugView) -> RenderSettings {
-    RenderSettings {
+/// Linear output in the most precise HDR format `renderer` has, with that format's relative
+/// rounding (`ltc_tests::linear_hdr`: 0 for f32 in practice, 2⁻¹¹ for f16 on GL).
+fn linear_settings(renderer: &Renderer, debug_view: DebugView) -> (RenderSettings, f32) {
+    let (hdr_format, rounding) = ltc_tests::linear_hdr(renderer);
+    let settings = RenderSettings {
         tonemap: Tonemap::None,
-        hdr_format: HdrFormat::F32,
+        hdr_format,
         show_lights: false,
         debug_view,
         ..RenderSettings::default()
-    }
+    };
+    (settings, rounding)
 }
 
 /// The floor point seen through pixel (x, y), if any.
@@ -85,9 +88,10 @@ fn analytic_plane_matches_ltc_core_shade() {
         ..Default::default()
     };
     let scene = analytic_scene(material.clone());
-    let renderer = Renderer::new(&gpu.device, &gpu.queue);
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
     let prepared = renderer.prepare(&scene).unwrap();
-    let frame = renderer.render_offscreen(&prepared, N, N, &linear_settings(DebugView::Full)).unwrap();
+    let (settings, rounding) = linear_settings(&renderer, DebugView::Full);
+    let frame = renderer.render_offscreen(&prepared, N, N, &settings).unwrap();
     let cam = scene.camera.unwrap();
     let tables = Tables { ggx: ltc_core::defaults::ggx(), diffuse: None };
     let (mut worst_rel, mut worst_abs, mut n, mut fails) = (0.0f32, 0.0f32, 0, Vec::new());
@@ -103,8 +107,9 @@ fn analytic_plane_matches_ltc_core_shade() {
             let d = (g - cpu).abs().max_element();
             // Rasterized positions differ from the ray-plane intersection by f32 rounding
             // (~1e-6 m); the radiance gradient turns that into ≲1e-5 relative; the GPU's atan2
-            // adds ≲6e-5·S (conformance.rs). Bound: 2e-4 relative + 2e-4 absolute (radiance ≤ 6).
-            let tol = 2e-4 * cpu.max_element() + 2e-4;
+            // adds ≲6e-5·S (conformance.rs). Bound: 2e-4 relative + 2e-4 absolute (radiance ≤ 6),
+            // plus the HDR target's rounding.
+            let tol = (2e-4 + rounding) * cpu.max_element() + 2e-4;
             worst_abs = worst_abs.max(d);
             if cpu.max_element() > 1e-2 {
                 worst_rel = worst_rel.max(d / cpu.max_element());
@@ -128,9 +133,10 @@ fn specular_within_the_fit_error_of_monte_carlo() {
     let roughness = 0.4;
     let material = PbrMaterial { base_color: glam::Vec4::ONE, metallic: 1.0, roughness, ..Default::default() };
     let scene = analytic_scene(material);
-    let renderer = Renderer::new(&gpu.device, &gpu.queue);
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
     let prepared = renderer.prepare(&scene).unwrap();
-    let frame = renderer.render_offscreen(&prepared, N, N, &linear_settings(DebugView::Specular)).unwrap();
+    let (settings, rounding) = linear_settings(&renderer, DebugView::Specular);
+    let frame = renderer.render_offscreen(&prepared, N, N, &settings).unwrap();
     let cam = scene.camera.unwrap();
     let ggx = Ggx::from_roughness(f64::from(roughness));
     let (mut sum_err, mut sum_scale, mut worst, mut px) = (0.0, 0.0, 0.0f64, 0);
@@ -159,7 +165,7 @@ fn specular_within_the_fit_error_of_monte_carlo() {
             let err = (g - mc).abs();
             // Bound: 4σ of the estimate + 5% of the lobe (radiance × directional albedo): the
             // table's worst "lobe error" in docs/ACCURACY.md is 4.6% (grazing, exact clipping).
-            let bound = 4.0 * var.sqrt() + 0.05 * scale;
+            let bound = 4.0 * var.sqrt() + 0.05 * scale + f64::from(rounding) * g;
             worst = worst.max(err / scale.max(1e-12));
             sum_err += err;
             sum_scale += scale;
@@ -187,9 +193,10 @@ fn diffuse_matches_the_exact_lambert_form_factor() {
         ..Default::default()
     };
     let scene = analytic_scene(material);
-    let renderer = Renderer::new(&gpu.device, &gpu.queue);
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
     let prepared = renderer.prepare(&scene).unwrap();
-    let frame = renderer.render_offscreen(&prepared, N, N, &linear_settings(DebugView::Diffuse)).unwrap();
+    let (settings, rounding) = linear_settings(&renderer, DebugView::Diffuse);
+    let frame = renderer.render_offscreen(&prepared, N, N, &settings).unwrap();
     let cam = scene.camera.unwrap();
     let mut worst = 0.0f64;
     for y in (0..N).step_by(3) {
@@ -211,22 +218,28 @@ fn diffuse_matches_the_exact_lambert_form_factor() {
         }
     }
     eprintln!("diffuse vs exact f64 form factor: max relative error {worst:.3e}");
-    // Lambert is the identity LTC: exact up to f32 and the GPU's atan2 (conformance.rs).
-    assert!(worst < 1e-3, "{worst}");
+    // Lambert is the identity LTC: exact up to f32 and the GPU's atan2 (conformance.rs), plus
+    // the HDR target's rounding.
+    assert!(worst < 1e-3 + f64::from(rounding), "{worst}");
 }
 
 #[test]
 fn cpu_fallback_matches_gpu() {
     let Some((gpu, _lock)) = ltc_tests::gpu("cpu_fallback_matches_gpu") else { return };
     let scene = Scene::load_gltf(&ltc_tests::workspace_root().join("assets/scenes/default.gltf")).unwrap();
-    let renderer = Renderer::new(&gpu.device, &gpu.queue);
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
     let prepared = renderer.prepare(&scene).unwrap();
-    let settings = RenderSettings { hdr_format: HdrFormat::F32, ..RenderSettings::default() };
+    let settings = RenderSettings { hdr_format: ltc_tests::linear_hdr(&renderer).0, ..RenderSettings::default() };
     let (w, h) = (96, 54);
     let g = renderer.render_offscreen(&prepared, w, h, &settings).unwrap();
-    let c = ltc_render::cpu::render(&scene, w, h, &settings).to_ldr(settings.tonemap, settings.exposure_ev);
+    let c = ltc_render::cpu::render(&scene, w, h, &settings)
+        .expect("cpu render")
+        .to_ldr(settings.tonemap, settings.exposure_ev);
     let (d, _) = ltc_tests::diff_images(&g.ldr, &c, 8);
-    eprintln!("CPU fallback vs GPU (default scene {w}×{h}): {d:?}");
+    let (lg, lc) = (ltc_tests::mean_level(&g.ldr), ltc_tests::mean_level(&c));
+    eprintln!("CPU fallback vs GPU (default scene {w}×{h}): {d:?}, mean levels {lg:.1} / {lc:.1}");
+    // The default scene is lit (mean ≈ 20 levels): two black or blank renders cannot pass.
+    assert!(lg > 5.0 && lc > 5.0 && lg < 250.0, "mean levels {lg} / {lc}");
     // Same shading; differences are texture filtering (no mipmaps on the CPU), edge pixels
     // (rasterization vs ray casting) and 8-bit rounding.
     assert!(d.over_fraction < 0.03 && d.mean < 1.5, "{d:?}");
@@ -235,7 +248,7 @@ fn cpu_fallback_matches_gpu() {
 fn golden(name: &str, settings: RenderSettings) {
     let Some((gpu, _lock)) = ltc_tests::gpu(name) else { return };
     let scene = Scene::load_gltf(&ltc_tests::workspace_root().join("assets/scenes/default.gltf")).unwrap();
-    let renderer = Renderer::new(&gpu.device, &gpu.queue);
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
     let prepared = renderer.prepare(&scene).unwrap();
     let frame = renderer.render_offscreen(&prepared, 192, 108, &settings).unwrap();
     let path = ltc_tests::golden_path(name);
@@ -287,15 +300,16 @@ fn many_lights_use_gpu_tiles_and_match_per_draw_lists() {
         let (gx, gz) = ((i % 8) as f32 - 3.5, (i / 8) as f32 - 3.5);
         let c = Vec3::new(gx * 0.6, 0.3, gz * 0.6 - 0.5);
         let light = PolygonLight {
-            polygon: Polygon::rectangle(c, Vec3::Z * 0.08, Vec3::X * 0.08),
+            // X × Z = −Y: facing the floor (the first version faced up and rendered black).
+            polygon: Polygon::rectangle(c, Vec3::X * 0.08, Vec3::Z * 0.08),
             radiance: Vec3::new(1.0 + (i % 3) as f32, 2.0, 1.0 + (i % 5) as f32),
             two_sided: false,
         };
         scene.add_light(AreaLight { range: Some(1.0), ..AreaLight::new(light) });
     }
-    let renderer = Renderer::new(&gpu.device, &gpu.queue);
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
     let prepared = renderer.prepare(&scene).unwrap();
-    let base = linear_settings(DebugView::Full);
+    let (base, _) = linear_settings(&renderer, DebugView::Full);
     let tiled = renderer.render_offscreen(&prepared, N, N, &base).unwrap();
     assert!(tiled.stats.key.contains(ltc_render::PipelineKey::TILED), "{:?}", tiled.stats.key);
     let flat = renderer
@@ -307,7 +321,10 @@ fn many_lights_use_gpu_tiles_and_match_per_draw_lists() {
             worst = worst.max((a[k] - b[k]).abs() / b[k].abs().max(1e-2));
         }
     }
-    eprintln!("64 lights: tiled vs per-draw lists, max relative difference {worst:.3e}");
+    let lit = flat.hdr.rgba.iter().filter(|p| p[0].max(p[1]).max(p[2]) > 1e-3).count();
+    eprintln!("64 lights: tiled vs per-draw lists, max relative difference {worst:.3e}, {lit} lit pixels");
+    // Two black images would agree: most of the floor is lit by some of the 64 lights.
+    assert!(lit > (N * N / 4) as usize, "{lit} lit pixels");
     // Same lights in the same order reach each pixel (the tile pass only drops lights that
     // give exactly 0): equal up to f32 summation of zero terms.
     assert!(worst < 1e-5, "{worst}");

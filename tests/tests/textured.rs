@@ -24,8 +24,8 @@ use ltc_render::conformance::{TexConfCase, run_texture};
 use ltc_render::light_texture::{PrefilterPlan, prefilter_on_gpu};
 use ltc_render::tables::TableTextures;
 use ltc_render::{
-    AreaLight, Camera, DebugView, DiffuseModel, HdrFormat, LightImage, Mesh, PbrMaterial, PipelineKey, RenderSettings,
-    Renderer, Scene, Tonemap,
+    AreaLight, Camera, DebugView, DiffuseModel, LightImage, Mesh, PbrMaterial, PipelineKey, RenderSettings, Renderer,
+    Scene, Tonemap,
 };
 
 /// A colourful procedural texture: stripes, a checker and a gradient (every level differs).
@@ -463,15 +463,19 @@ fn textured_scene(material: PbrMaterial, constant: Option<Vec3>) -> Scene {
 
 const N: u32 = 48;
 
-fn linear(diffuse: DiffuseModel) -> RenderSettings {
-    RenderSettings {
+/// Linear output in the most precise HDR format `renderer` has, with its relative rounding
+/// (`ltc_tests::linear_hdr`).
+fn linear(renderer: &Renderer, diffuse: DiffuseModel) -> (RenderSettings, f32) {
+    let (hdr_format, rounding) = ltc_tests::linear_hdr(renderer);
+    let settings = RenderSettings {
         tonemap: Tonemap::None,
-        hdr_format: HdrFormat::F32,
+        hdr_format,
         show_lights: false,
         debug_view: DebugView::Full,
         diffuse,
         ..RenderSettings::default()
-    }
+    };
+    (settings, rounding)
 }
 
 fn floor_point(cam: &Camera, x: u32, y: u32) -> Option<ShadingPoint> {
@@ -493,7 +497,7 @@ fn textured_plane_matches_shade_textured() {
     let material =
         PbrMaterial { base_color: Vec4::new(0.7, 0.6, 0.5, 1.0), metallic: 0.2, roughness: 0.35, ..Default::default() };
     let scene = textured_scene(material.clone(), None);
-    let renderer = Renderer::new(&gpu.device, &gpu.queue);
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
     let prepared = renderer.prepare(&scene).unwrap();
     let pyramids: Vec<(LightTexture, TextureFrame)> = scene
         .lights
@@ -508,7 +512,8 @@ fn textured_plane_matches_shade_textured() {
         .collect();
     let cam = scene.camera.unwrap();
     for diffuse in [DiffuseModel::Lambert, DiffuseModel::Disney] {
-        let frame = renderer.render_offscreen(&prepared, N, N, &linear(diffuse)).unwrap();
+        let (settings, rounding) = linear(&renderer, diffuse);
+        let frame = renderer.render_offscreen(&prepared, N, N, &settings).unwrap();
         assert!(frame.stats.key.contains(PipelineKey::TEXTURED));
         let tables = Tables {
             ggx: ltc_core::defaults::ggx(),
@@ -534,7 +539,8 @@ fn textured_plane_matches_shade_textured() {
                 // gradient (~2 per texel, 32 texels per uv): 2e-3 relative. Where the fetch is
                 // ill-conditioned (grazing lobes, see the conformance test) a dim pixel may
                 // fetch a neighbouring texel: 1e-3 absolute (< 0.1% of the brightest pixel).
-                let tol = 2e-3 * cpu.max_element() + 1e-3;
+                // Plus the HDR target's rounding.
+                let tol = (2e-3 + rounding) * cpu.max_element() + 1e-3;
                 worst_abs = worst_abs.max(d);
                 if cpu.max_element() > 1e-2 {
                     worst_rel = worst_rel.max(d / cpu.max_element());
@@ -559,8 +565,8 @@ fn constant_texture_equals_untextured_image() {
     let material =
         PbrMaterial { base_color: Vec4::new(0.8, 0.7, 0.6, 1.0), metallic: 0.5, roughness: 0.5, ..Default::default() };
     let c = Vec3::new(0.4, 0.7, 1.3);
-    let renderer = Renderer::new(&gpu.device, &gpu.queue);
-    let settings = linear(DiffuseModel::Lambert);
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
+    let (settings, rounding) = linear(&renderer, DiffuseModel::Lambert);
     // The untextured twin: the same lights with radiance × c.
     let mut plain = textured_scene(material.clone(), None);
     for l in &mut plain.lights {
@@ -582,8 +588,9 @@ fn constant_texture_equals_untextured_image() {
         }
         eprintln!("constant texture ({what}) vs untextured: max relative difference {worst:.3e}");
         // Normalized convolution of a constant is the constant up to f32 rounding of the
-        // ratio blur(c·m)/blur(m) (a few ulp), and one product is reordered: 1e-5.
-        assert!(worst < 1e-5, "{what}: {worst}");
+        // ratio blur(c·m)/blur(m) (a few ulp), and one product is reordered: 1e-5; each image
+        // is then rounded to its HDR format (2 roundings apart at most).
+        assert!(worst < 1e-5 + 2.0 * rounding, "{what}: {worst}");
     };
     // (1) constant textures uploaded at prepare.
     let constant = textured_scene(material.clone(), Some(c));
@@ -639,7 +646,7 @@ fn golden_textured_scene() {
     let Some((gpu, _lock)) = ltc_tests::gpu(name) else { return };
     let scene = textured_gltf();
     assert_eq!(scene.lights.iter().filter(|l| l.texture.is_some()).count(), 2, "screen and rosette are textured");
-    let renderer = Renderer::new(&gpu.device, &gpu.queue);
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
     let prepared = renderer.prepare(&scene).unwrap();
     let frame = renderer.render_offscreen(&prepared, 192, 108, &RenderSettings::default()).unwrap();
     assert!(frame.stats.key.contains(PipelineKey::TEXTURED));
@@ -666,18 +673,24 @@ fn golden_textured_scene() {
 fn cpu_fallback_matches_gpu_with_textured_lights() {
     let Some((gpu, _lock)) = ltc_tests::gpu("cpu_fallback_matches_gpu_with_textured_lights") else { return };
     let scene = textured_gltf();
-    let renderer = Renderer::new(&gpu.device, &gpu.queue);
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
     let prepared = renderer.prepare(&scene).unwrap();
     // Specular and diffuse views: the textured lights' light without the emissive geometry, whose
     // 8-texel checker the CPU samples without mipmaps (it aliases at this size; the full image
     // looks the same, see the golden).
     for view in [DebugView::Specular, DebugView::Diffuse] {
-        let settings = RenderSettings { hdr_format: HdrFormat::F32, debug_view: view, ..RenderSettings::default() };
+        let hdr_format = ltc_tests::linear_hdr(&renderer).0;
+        let settings = RenderSettings { hdr_format, debug_view: view, ..RenderSettings::default() };
         let (w, h) = (96, 54);
         let g = renderer.render_offscreen(&prepared, w, h, &settings).unwrap();
-        let c = ltc_render::cpu::render(&scene, w, h, &settings).to_ldr(settings.tonemap, settings.exposure_ev);
+        let c = ltc_render::cpu::render(&scene, w, h, &settings)
+            .expect("cpu render")
+            .to_ldr(settings.tonemap, settings.exposure_ev);
         let (d, _) = ltc_tests::diff_images(&g.ldr, &c, 8);
-        eprintln!("CPU fallback vs GPU (textured scene {w}×{h}, {view:?}): {d:?}");
+        let (lg, lc) = (ltc_tests::mean_level(&g.ldr), ltc_tests::mean_level(&c));
+        eprintln!("CPU fallback vs GPU (textured scene {w}×{h}, {view:?}): {d:?}, mean levels {lg:.1} / {lc:.1}");
+        // Two black renders cannot pass: the textured lights light the floor in both views.
+        assert!(lg > 2.0 && lc > 2.0, "{view:?}: mean levels {lg} / {lc}");
         // As render.rs's default-scene comparison: edge pixels differ (rasterization vs ray
         // casting), 8-bit rounding.
         assert!(d.over_fraction < 0.03 && d.mean < 1.5, "{view:?}: {d:?}");

@@ -31,7 +31,13 @@ fn main() {
             return;
         }
     };
-    let renderer = Renderer::new(&gpu.device, &gpu.queue);
+    let renderer = match Renderer::new(&gpu.device, &gpu.queue) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("SKIPPED: {e}");
+            return;
+        }
+    };
     if !renderer.has_gpu_timing() {
         eprintln!("SKIPPED: the adapter has no timestamp queries");
         return;

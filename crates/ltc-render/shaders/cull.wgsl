@@ -27,7 +27,8 @@ const TILE_THREADS: u32 = 256u;
 
 @group(1) @binding(0) var<uniform> frame: Frame;
 @group(1) @binding(1) var<storage, read> lights: array<LtcLight>;
-@group(2) @binding(0) var depth: texture_depth_2d;
+// The depth prepass, read as an unfilterable float texture (GLSL cannot texelFetch a depth texture).
+@group(2) @binding(0) var depth: texture_2d<f32>;
 @group(2) @binding(1) var<storage, read_write> tile_lights: array<u32>;
 
 var<workgroup> box_min: array<vec3f, TILE_THREADS>;
@@ -61,7 +62,7 @@ fn cull_tiles(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index)
     var lo = vec3f(3.0e38);
     var hi = vec3f(-3.0e38);
     if (pixel.x < size.x && pixel.y < size.y) {
-        let d = textureLoad(depth, vec2i(pixel), 0);
+        let d = textureLoad(depth, vec2i(pixel), 0).r;
         if (d < 1.0) {
             let ndc = vec2f(
                 (f32(pixel.x) + 0.5) * frame.viewport.z * 2.0 - 1.0,

@@ -54,11 +54,17 @@ impl GpuContext {
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some("ltc-render"),
                 required_features: features,
-                required_limits: wgpu::Limits::default().using_resolution(adapter.limits()),
+                required_limits: limits_for(&adapter.limits()),
                 ..Default::default()
             })
             .await
             .map_err(|e| RenderError::RequestDevice(e.to_string()))?;
+        // ltc-render captures the errors of everything it does (error scopes, typed
+        // `RenderError`s); anything else that goes wrong on this device is reported, not a panic
+        // (wgpu's default handler panics).
+        device.on_uncaptured_error(std::sync::Arc::new(|e: wgpu::Error| {
+            eprintln!("ltc-render: uncaptured wgpu error: {e}");
+        }));
         Ok(Self { device, queue, adapter_info: adapter.get_info() })
     }
 
@@ -68,4 +74,17 @@ impl GpuContext {
         let i = &self.adapter_info;
         format!("{} ({} {}, {:?})", i.name, i.driver, i.driver_info, i.backend)
     }
+}
+
+/// The limits a headless device asks for: WebGPU's defaults where the adapter has them, else
+/// the downlevel (GLES 3.1) or WebGL2 tier, with the adapter's texture resolution either way
+/// (so large targets are possible). The renderer checks what it needs against the device's
+/// limits and returns typed errors ([`RenderError::Limit`], [`RenderError::Unsupported`]).
+#[must_use]
+pub fn limits_for(adapter: &wgpu::Limits) -> wgpu::Limits {
+    [wgpu::Limits::default(), wgpu::Limits::downlevel_defaults(), wgpu::Limits::downlevel_webgl2_defaults()]
+        .into_iter()
+        .find(|tier| tier.check_limits(adapter))
+        .unwrap_or_else(wgpu::Limits::downlevel_webgl2_defaults)
+        .using_resolution(adapter.clone())
 }

@@ -6,6 +6,7 @@
 //! [`ltc_core::texture::shade_textured`] with pyramids from
 //! [`ltc_core::texture::LightTexture::prefilter`] (the CPU twins of the GPU's).
 
+use crate::RenderError;
 use crate::image::HdrImage;
 use crate::renderer::{DebugView, DiffuseModel, RenderSettings};
 use crate::scene::{Scene, Texture};
@@ -190,10 +191,22 @@ fn sample(tex: &Texture, uv: Vec2, srgb: bool) -> Vec4 {
     top.lerp(bottom, fy)
 }
 
+/// Most pixels [`render`] makes (8192², a 1 GiB HDR image): larger requests are a
+/// [`RenderError::Limit`], not an allocation failure.
+pub const MAX_PIXELS: u64 = 1 << 26;
+
 /// Renders `scene` at `width × height` on the CPU: linear HDR radiance (apply
 /// [`HdrImage::to_ldr`] for display). Uses ltc-core's default tables.
-#[must_use]
-pub fn render(scene: &Scene, width: u32, height: u32, settings: &RenderSettings) -> HdrImage {
+///
+/// # Errors
+/// [`RenderError::Scene`] if [`Scene::validate`] fails (as [`crate::Renderer::prepare`]);
+/// [`RenderError::Settings`] for a zero size; [`RenderError::Limit`] beyond [`MAX_PIXELS`].
+pub fn render(scene: &Scene, width: u32, height: u32, settings: &RenderSettings) -> Result<HdrImage, RenderError> {
+    scene.validate()?;
+    if width == 0 || height == 0 {
+        return Err(RenderError::Settings(format!("image size {width}×{height}")));
+    }
+    crate::error::check_limit("CPU image pixels", u64::from(width) * u64::from(height), MAX_PIXELS, "cpu::MAX_PIXELS")?;
     let bvh = Bvh::new(scene);
     let camera = settings.camera.unwrap_or_else(|| scene.camera_or_default());
     let ggx = ltc_core::defaults::ggx();
@@ -213,7 +226,7 @@ pub fn render(scene: &Scene, width: u32, height: u32, settings: &RenderSettings)
                 .collect()
         })
         .collect();
-    HdrImage { width, height, rgba: rows.into_iter().flatten().collect() }
+    Ok(HdrImage { width, height, rgba: rows.into_iter().flatten().collect() })
 }
 
 /// The prefiltered texture of every textured light (`None` for the others), masked by the

@@ -15,6 +15,37 @@ pub enum RenderError {
     /// A GPU operation (buffer mapping, device loss) failed.
     #[error("GPU error: {0}")]
     Gpu(String),
+    /// wgpu reported an error (validation, out of memory, internal) while ltc-render did
+    /// `operation` — captured with an error scope instead of reaching wgpu's default handler
+    /// (which panics).
+    #[error("wgpu error in {operation}: {message}")]
+    Wgpu {
+        /// What ltc-render was doing: the pipeline's or resource's label.
+        operation: String,
+        /// wgpu's message (its first line names the call).
+        message: String,
+    },
+    /// A request exceeds a limit of the device (checked before any resource is created).
+    #[error("{what} is {value}, more than this device allows ({limit}, limit `{limit_name}`)")]
+    Limit {
+        /// What was asked for, e.g. "render target width".
+        what: String,
+        /// The value asked for.
+        value: u64,
+        /// The device's limit.
+        limit: u64,
+        /// The limit's name: a field of [`wgpu::Limits`], or [`crate::cpu::MAX_PIXELS`].
+        limit_name: &'static str,
+    },
+    /// The device lacks a capability the renderer needs (e.g. storage buffers in fragment
+    /// shaders on WebGL2-class devices); the CPU path ([`crate::cpu`]) renders the same scene.
+    #[error("the {backend} device lacks {what}")]
+    Unsupported {
+        /// The missing capability.
+        what: String,
+        /// The device's backend (Vulkan, Gl, ...).
+        backend: String,
+    },
     /// The scene could not be loaded or is invalid.
     #[error(transparent)]
     Scene(#[from] SceneError),
@@ -50,6 +81,19 @@ pub enum SceneError {
         /// What the parser said.
         reason: String,
     },
+    /// A buffer (the geometry's bytes) is missing, unreadable or shorter than declared.
+    #[error("{path}: buffer {buffer} ({uri}) could not be loaded: {reason}")]
+    MissingBuffer {
+        /// The glTF file.
+        path: PathBuf,
+        /// Buffer index in the document.
+        buffer: usize,
+        /// The file it refers to (resolved against the .gltf's directory), or `<data uri>` /
+        /// `<GLB binary chunk>`.
+        uri: String,
+        /// Why.
+        reason: String,
+    },
     /// A texture image is missing or cannot be decoded.
     #[error("{path}: image {image} ({uri}) could not be loaded: {reason}")]
     MissingTexture {
@@ -79,4 +123,28 @@ pub enum SceneError {
         /// What is wrong.
         reason: String,
     },
+}
+
+/// Runs `f` (wgpu calls on `device`) inside validation, out-of-memory and internal error scopes
+/// and returns the first error they caught as [`RenderError::Wgpu`] naming `operation`. Every
+/// resource and pipeline ltc-render creates, and every frame it records, goes through this, so
+/// no wgpu error reaches the device's uncaptured-error handler (wgpu's default one panics).
+///
+/// Scopes are per thread (wgpu's rule): `f` must make its wgpu calls on the calling thread.
+pub(crate) fn captured<T>(device: &wgpu::Device, operation: &str, f: impl FnOnce() -> T) -> Result<T, RenderError> {
+    let internal = device.push_error_scope(wgpu::ErrorFilter::Internal);
+    let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let value = f();
+    // Pop innermost first; each pop takes effect immediately, the futures only report.
+    let errors = [validation.pop(), oom.pop(), internal.pop()].map(pollster::block_on);
+    match errors.into_iter().flatten().next() {
+        None => Ok(value),
+        Some(e) => Err(RenderError::Wgpu { operation: operation.to_owned(), message: e.to_string() }),
+    }
+}
+
+/// [`RenderError::Limit`] unless `value ≤ limit`.
+pub(crate) fn check_limit(what: &str, value: u64, limit: u64, limit_name: &'static str) -> Result<(), RenderError> {
+    if value <= limit { Ok(()) } else { Err(RenderError::Limit { what: what.to_owned(), value, limit, limit_name }) }
 }

@@ -63,12 +63,32 @@ pub struct Offscreen {
 }
 
 impl Renderer {
+    /// Checks an offscreen render against the device's limits before anything is created: the
+    /// targets, and the staging buffers its readback needs.
+    fn check_offscreen_size(&self, width: u32, height: u32, settings: &RenderSettings) -> Result<(), RenderError> {
+        let max_dim = u64::from(self.device().limits().max_texture_dimension_2d);
+        crate::error::check_limit("image width", u64::from(width), max_dim, "max_texture_dimension_2d")?;
+        crate::error::check_limit("image height", u64::from(height), max_dim, "max_texture_dimension_2d")?;
+        let bytes_per_pixel = match settings.hdr_format {
+            HdrFormat::F32 => 16,
+            HdrFormat::F16 => 8,
+        };
+        let row = u64::from(width * bytes_per_pixel).next_multiple_of(u64::from(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT));
+        crate::error::check_limit(
+            "HDR readback buffer (bytes)",
+            row * u64::from(height),
+            self.device().limits().max_buffer_size,
+            "max_buffer_size",
+        )
+    }
+
     /// Renders into an internal `Rgba8UnormSrgb` texture of `width × height` and reads back both
     /// the tone-mapped image and the linear HDR target: the headless path of the example and
     /// the tests (which therefore run exactly [`Renderer::render`]).
     ///
     /// # Errors
-    /// As [`Renderer::render`], and [`RenderError::Gpu`] if readback fails.
+    /// As [`Renderer::render`]; [`RenderError::Limit`] when the image or its readback buffers
+    /// exceed the device's limits (checked first); [`RenderError::Gpu`] if readback fails.
     pub fn render_offscreen(
         &self,
         scene: &GpuScene,
@@ -79,16 +99,19 @@ impl Renderer {
         if width == 0 || height == 0 {
             return Err(RenderError::Settings(format!("image size {width}×{height}")));
         }
-        let target = self.device().create_texture(&wgpu::TextureDescriptor {
-            label: Some("ltc offscreen"),
-            size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba8UnormSrgb,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        self.check_offscreen_size(width, height, settings)?;
+        let target = crate::error::captured(self.device(), "creating the offscreen target", || {
+            self.device().create_texture(&wgpu::TextureDescriptor {
+                label: Some("ltc offscreen"),
+                size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba8UnormSrgb,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            })
+        })?;
         let view = target.create_view(&wgpu::TextureViewDescriptor::default());
         let stats = self.render(scene, &view, settings)?;
         let rgba8 = readback::read_texture(self.device(), self.queue(), &target, 4)?;
@@ -138,4 +161,64 @@ pub fn write_exr(path: &Path, image: &HdrImage) -> Result<(), RenderError> {
         (p[0], p[1], p[2], p[3])
     })
     .map_err(|e| RenderError::Output { path: path.to_owned(), reason: e.to_string() })
+}
+
+/// Checks, before any rendering, that an image can be written to `path`: its extension is one
+/// of `extensions` (case-insensitive), it is not a directory, and its directory exists and
+/// accepts a new file (tested by creating and removing a probe file beside it).
+///
+/// # Errors
+/// [`RenderError::Output`] naming the path and the reason.
+pub fn check_output_path(path: &Path, extensions: &[&str]) -> Result<(), RenderError> {
+    let fail = |reason: String| Err(RenderError::Output { path: path.to_owned(), reason });
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    if !ext.as_deref().is_some_and(|e| extensions.contains(&e)) {
+        return fail(format!("the file name must end in .{}", extensions.join(" or .")));
+    }
+    if path.is_dir() {
+        return fail("is a directory".into());
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return fail(format!("directory {} does not exist", dir.display()));
+    }
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let probe = dir.join(format!(".{name}.{}.ltc-probe", std::process::id()));
+    match std::fs::File::create(&probe) {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => fail(format!("cannot create files in {}: {e}", dir.display())),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn output_paths_are_checked_before_rendering() {
+        let dir = std::env::temp_dir();
+        assert!(check_output_path(&dir.join("o.png"), &["png"]).is_ok());
+        assert!(check_output_path(&dir.join("O.PNG"), &["png"]).is_ok());
+        assert!(check_output_path(Path::new("o.png"), &["png"]).is_ok()); // the working directory
+        for (bad, why) in [
+            (Path::new("/nonexistent/dir/o.png").to_owned(), "does not exist"),
+            (dir.join("o.jpg"), "must end in .png"),
+            (dir.join("o"), "must end in .png"),
+            (dir.clone(), "must end in .png"),
+        ] {
+            let e = check_output_path(&bad, &["png"]).expect_err("bad path accepted");
+            assert!(e.to_string().contains(why), "{}: {e}", bad.display());
+        }
+        let d = dir.join(format!("ltc-check-{}.png", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        let e = check_output_path(&d, &["png"]).expect_err("a directory accepted");
+        assert!(e.to_string().contains("is a directory"), "{e}");
+        std::fs::remove_dir(&d).unwrap();
+    }
 }

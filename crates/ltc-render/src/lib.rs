@@ -13,7 +13,7 @@
 //!
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
 //! let gpu = GpuContext::new_headless()?; // or your engine's device and queue
-//! let renderer = Renderer::new(&gpu.device, &gpu.queue);
+//! let renderer = Renderer::new(&gpu.device, &gpu.queue)?;
 //! let mut scene = Scene::load_gltf("assets/scenes/default.gltf".as_ref())?;
 //! scene.add_rect_light(Vec3::new(0.0, 2.0, 0.0), Vec3::Z * 0.5, Vec3::X * 0.5, Vec3::splat(8.0), false)?;
 //! let prepared = renderer.prepare(&scene)?;
@@ -90,7 +90,7 @@ pub mod tonemap;
 pub use context::GpuContext;
 pub use culling::TILED_LIGHT_THRESHOLD;
 pub use error::{RenderError, SceneError};
-pub use image::{HdrImage, Image, Offscreen, read_png, write_exr, write_png};
+pub use image::{HdrImage, Image, Offscreen, check_output_path, read_png, write_exr, write_png};
 pub use renderer::{DebugView, DiffuseModel, FrameStats, GpuScene, HdrFormat, LightLists, RenderSettings, Renderer};
 pub use scene::{
     AreaLight, Camera, Instance, LightImage, LightTextureRef, Mesh, PbrMaterial, PointLight, Projection, Scene, Texture,

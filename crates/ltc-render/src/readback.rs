@@ -6,7 +6,8 @@ use crate::RenderError;
 /// and returns the bytes.
 ///
 /// # Errors
-/// [`RenderError::Gpu`] if mapping fails or the device is lost.
+/// [`RenderError::Gpu`] if mapping fails or the device is lost; [`RenderError::Wgpu`] if wgpu
+/// rejects the copy (e.g. `size` beyond the buffer).
 pub fn read_buffer(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
@@ -14,14 +15,17 @@ pub fn read_buffer(
     buffer: &wgpu::Buffer,
     size: u64,
 ) -> Result<Vec<u8>, RenderError> {
-    let staging = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("ltc readback"),
-        size,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
-    queue.submit([encoder.finish()]);
+    let staging = crate::error::captured(device, "buffer readback", || {
+        let staging = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("ltc readback"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
+        queue.submit([encoder.finish()]);
+        staging
+    })?;
     map_read(device, &staging)
 }
 
@@ -46,7 +50,8 @@ pub fn map_read(device: &wgpu::Device, staging: &wgpu::Buffer) -> Result<Vec<u8>
 /// Reads back a whole 2D texture (mip 0) with `bytes_per_pixel`, returning tightly packed rows.
 ///
 /// # Errors
-/// [`RenderError::Gpu`].
+/// [`RenderError::Limit`] when the staging buffer would exceed the device's `max_buffer_size`;
+/// [`RenderError::Wgpu`] if wgpu rejects the copy; [`RenderError::Gpu`] if mapping fails.
 pub fn read_texture(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
@@ -56,6 +61,25 @@ pub fn read_texture(
     let (w, h) = (texture.width(), texture.height());
     let unpadded = w * bytes_per_pixel;
     let padded = unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    crate::error::check_limit(
+        "readback buffer (bytes)",
+        u64::from(padded) * u64::from(h),
+        device.limits().max_buffer_size,
+        "max_buffer_size",
+    )?;
+    let staging =
+        crate::error::captured(device, "texture readback", || copy_to_staging(device, queue, texture, padded))?;
+    let data = map_read(device, &staging)?;
+    let mut out = Vec::with_capacity((unpadded * h) as usize);
+    for row in 0..h as usize {
+        let s = row * padded as usize;
+        out.extend_from_slice(&data[s..s + unpadded as usize]);
+    }
+    Ok(out)
+}
+
+fn copy_to_staging(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Texture, padded: u32) -> wgpu::Buffer {
+    let (w, h) = (texture.width(), texture.height());
     let staging = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("ltc texture readback"),
         size: u64::from(padded) * u64::from(h),
@@ -77,11 +101,5 @@ pub fn read_texture(
         wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
     );
     queue.submit([enc.finish()]);
-    let data = map_read(device, &staging)?;
-    let mut out = Vec::with_capacity((unpadded * h) as usize);
-    for row in 0..h as usize {
-        let s = row * padded as usize;
-        out.extend_from_slice(&data[s..s + unpadded as usize]);
-    }
-    Ok(out)
+    staging
 }

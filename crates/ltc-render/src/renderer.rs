@@ -75,7 +75,8 @@ pub enum HdrFormat {
     /// `Rgba16Float` (the default; ~3 significant digits).
     #[default]
     F16,
-    /// `Rgba32Float` (for comparisons with the CPU).
+    /// `Rgba32Float` (for comparisons with the CPU). Not renderable on every device (wgpu's GL
+    /// backend without `EXT_color_buffer_float`): see [`Renderer::supports_hdr_format`].
     F32,
 }
 
@@ -253,7 +254,11 @@ pub struct Renderer {
     scene_modules: Mutex<HashMap<usize, wgpu::ShaderModule>>,
     lights_module: wgpu::ShaderModule,
     tonemap_module: wgpu::ShaderModule,
-    cull_pipeline: wgpu::ComputePipeline,
+    /// `None` on devices without compute shaders (GL ES 3.0 / WebGL2 class): no tile pass, the
+    /// per-draw light lists serve every scene.
+    cull_pipeline: Option<wgpu::ComputePipeline>,
+    /// Can the device render to `Rgba32Float` ([`HdrFormat::F32`])?
+    f32_targets: bool,
     scene_pipelines: Mutex<HashMap<SceneId, wgpu::RenderPipeline>>,
     depth_pipelines: Mutex<HashMap<bool, wgpu::RenderPipeline>>,
     light_pipelines: Mutex<HashMap<HdrFormat, wgpu::RenderPipeline>>,
@@ -317,6 +322,17 @@ fn texture_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGrou
     }
 }
 
+/// Storage buffers the shading pass binds in its fragment stage (frame group bindings 1–6).
+const FRAME_STORAGE_BUFFERS: u32 = 6;
+
+/// Can the device run the compute passes (tile culling: 16×16 workgroups)?
+pub(crate) fn has_compute(limits: &wgpu::Limits) -> bool {
+    limits.max_compute_invocations_per_workgroup >= 256
+        && limits.max_compute_workgroup_size_x >= TILE_SIZE
+        && limits.max_compute_workgroup_size_y >= TILE_SIZE
+        && limits.max_compute_workgroups_per_dimension > 0
+}
+
 /// Does an 8-bit target need the shader to encode sRGB (a non-sRGB unorm format)?
 fn needs_srgb_encode(format: wgpu::TextureFormat) -> bool {
     use wgpu::TextureFormat as F;
@@ -325,14 +341,77 @@ fn needs_srgb_encode(format: wgpu::TextureFormat) -> bool {
 
 impl Renderer {
     /// A renderer with ltc-core's default tables ([`ltc_core::defaults`]).
-    #[must_use]
-    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Self {
+    ///
+    /// # Errors
+    /// As [`Renderer::with_tables`].
+    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Self, RenderError> {
         Self::with_tables(device, queue, ltc_core::defaults::ggx(), Some(ltc_core::defaults::disney_diffuse()))
     }
 
     /// A renderer with given tables (`diffuse` enables [`DiffuseModel::Disney`]).
+    ///
+    /// Works on every wgpu backend whose device has storage buffers in vertex and fragment
+    /// shaders (Vulkan, Metal, DX12, desktop GL 4.3+ / GLES 3.1); without compute shaders the
+    /// GPU tile culling pass is left out and per-draw light lists serve every scene.
+    ///
+    /// # Errors
+    /// [`RenderError::Unsupported`] on a device without enough storage buffers per shader stage
+    /// (WebGL2 / GLES 3.0 class: render with [`crate::cpu`] there);
+    /// [`RenderError::Wgpu`] if wgpu rejects a shader or pipeline (never a panic).
+    pub fn with_tables(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        ggx: &LtcTable,
+        diffuse: Option<&LtcTable>,
+    ) -> Result<Self, RenderError> {
+        let limits = device.limits();
+        if limits.max_storage_buffers_per_shader_stage < FRAME_STORAGE_BUFFERS {
+            return Err(RenderError::Unsupported {
+                what: format!(
+                    "{FRAME_STORAGE_BUFFERS} storage buffers per shader stage (it has {}; WebGL2 / GLES 3.0 class)",
+                    limits.max_storage_buffers_per_shader_stage
+                ),
+                backend: format!("{:?}", device.adapter_info().backend),
+            });
+        }
+        let compute = has_compute(&limits);
+        // Whether Rgba32Float can be a render target is a per-format capability the device does
+        // not list: probe it (a failed probe is a captured error, not a panic).
+        let f32_targets = crate::error::captured(device, "probing Rgba32Float targets", || {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("ltc Rgba32Float probe"),
+                size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: HdrFormat::F32.texture_format(),
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            })
+        })
+        .is_ok();
+        let mut renderer = crate::error::captured(device, "creating the renderer", || {
+            Self::create(device, queue, ggx, diffuse, compute)
+        })?;
+        renderer.f32_targets = f32_targets;
+        Ok(renderer)
+    }
+
+    /// Can this device render with `format`? [`HdrFormat::F16`] always; [`HdrFormat::F32`] where
+    /// `Rgba32Float` is renderable (not on wgpu's GL backend without `EXT_color_buffer_float`,
+    /// e.g. llvmpipe's GL 4.5).
     #[must_use]
-    pub fn with_tables(device: &wgpu::Device, queue: &wgpu::Queue, ggx: &LtcTable, diffuse: Option<&LtcTable>) -> Self {
+    pub fn supports_hdr_format(&self, format: HdrFormat) -> bool {
+        format == HdrFormat::F16 || self.f32_targets
+    }
+
+    fn create(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        ggx: &LtcTable,
+        diffuse: Option<&LtcTable>,
+        compute: bool,
+    ) -> Self {
         let tables = TableTextures::new(device, queue, ggx, diffuse);
         let fs = wgpu::ShaderStages::FRAGMENT;
         let vf = wgpu::ShaderStages::VERTEX_FRAGMENT;
@@ -360,8 +439,10 @@ impl Renderer {
                 wgpu::BindGroupLayoutEntry {
                     binding: 0,
                     visibility: cs,
+                    // Depth read as an unfilterable float texture (`texture_2d<f32>`): GLSL has no
+                    // texelFetch of depth textures, WebGPU allows this view of depth formats.
                     ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Depth,
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
                         view_dimension: wgpu::TextureViewDimension::D2,
                         multisampled: false,
                     },
@@ -438,19 +519,21 @@ impl Renderer {
         };
         let lights_module = module("ltc lights.wgsl", lights_source());
         let tonemap_module = module("ltc tonemap.wgsl", TONEMAP_WGSL.to_owned());
-        let cull_module = module("ltc cull.wgsl", compose(CULL_WGSL));
-        let cull_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("ltc cull"),
-            bind_group_layouts: &[Some(tables.layout()), Some(&cull_frame_layout), Some(&cull_io_layout)],
-            immediate_size: 0,
-        });
-        let cull_pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("ltc cull tiles"),
-            layout: Some(&cull_pipeline_layout),
-            module: &cull_module,
-            entry_point: Some("cull_tiles"),
-            compilation_options: wgpu::PipelineCompilationOptions::default(),
-            cache: None,
+        let cull_pipeline = compute.then(|| {
+            let cull_module = module("ltc cull.wgsl", compose(CULL_WGSL));
+            let cull_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("ltc cull"),
+                bind_group_layouts: &[Some(tables.layout()), Some(&cull_frame_layout), Some(&cull_io_layout)],
+                immediate_size: 0,
+            });
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("ltc cull tiles"),
+                layout: Some(&cull_pipeline_layout),
+                module: &cull_module,
+                entry_point: Some("cull_tiles"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                cache: None,
+            })
         });
         let material_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("ltc material"),
@@ -463,8 +546,8 @@ impl Renderer {
             ..Default::default()
         });
         let one = |rgba: [u8; 4], srgb: bool| {
-            let t = upload_rgba8(device, queue, 1, 1, &rgba, "ltc default texture");
-            view_of(&t, srgb)
+            let t = upload_rgba8(device, queue, 1, 1, &rgba, srgb, "ltc default texture");
+            t.create_view(&wgpu::TextureViewDescriptor::default())
         };
         let defaults = DefaultTextures {
             white_srgb: one([255; 4], true),
@@ -500,6 +583,7 @@ impl Renderer {
             lights_module,
             tonemap_module,
             cull_pipeline,
+            f32_targets: false,
             scene_pipelines: Mutex::new(HashMap::new()),
             depth_pipelines: Mutex::new(HashMap::new()),
             light_pipelines: Mutex::new(HashMap::new()),
@@ -550,7 +634,7 @@ impl Renderer {
             key |= PipelineKey::DISNEY_DIFFUSE;
         }
         let tiled = match settings.light_lists {
-            LightLists::Auto => scene.light_count >= TILED_LIGHT_THRESHOLD,
+            LightLists::Auto => scene.light_count >= TILED_LIGHT_THRESHOLD && self.cull_pipeline.is_some(),
             LightLists::PerDraw => false,
             LightLists::Tiled => scene.light_count > 0,
         };
@@ -564,9 +648,32 @@ impl Renderer {
     /// per-draw light lists (CPU culling, see [`crate::culling`]).
     ///
     /// # Errors
-    /// [`crate::SceneError::Invalid`] if [`Scene::validate`] fails.
+    /// [`crate::SceneError::Invalid`] if [`Scene::validate`] fails; [`RenderError::Limit`] when
+    /// the lights or a texture exceed the device's limits; [`RenderError::Unsupported`] for
+    /// textured lights on a device without compute shaders (their prefilter is a compute pass);
+    /// [`RenderError::Wgpu`] for anything else wgpu rejects.
     pub fn prepare(&self, scene: &Scene) -> Result<GpuScene, RenderError> {
+        use crate::error::check_limit;
         scene.validate()?;
+        let limits = self.device.limits();
+        if scene.has_textured_lights() && !has_compute(&limits) {
+            return Err(RenderError::Unsupported {
+                what: "compute shaders (textured lights are prefiltered by a compute pass)".into(),
+                backend: format!("{:?}", self.device.adapter_info().backend),
+            });
+        }
+        let binding = limits.max_storage_buffer_binding_size;
+        let light_bytes = (scene.lights.len() * std::mem::size_of::<GpuLight>()) as u64;
+        check_limit("area light buffer (bytes)", light_bytes, binding, "max_storage_buffer_binding_size")?;
+        let max_dim = u64::from(limits.max_texture_dimension_2d);
+        for (i, t) in scene.textures.iter().enumerate() {
+            check_limit(&format!("texture {i} width"), u64::from(t.width), max_dim, "max_texture_dimension_2d")?;
+            check_limit(&format!("texture {i} height"), u64::from(t.height), max_dim, "max_texture_dimension_2d")?;
+        }
+        crate::error::captured(&self.device, "uploading the scene", || self.upload(scene))?
+    }
+
+    fn upload(&self, scene: &Scene) -> Result<GpuScene, RenderError> {
         let device = &self.device;
         let meshes = scene
             .meshes
@@ -605,11 +712,25 @@ impl Renderer {
                 }
             })
             .collect::<Vec<_>>();
-        let textures: Vec<wgpu::Texture> = scene
-            .textures
-            .iter()
-            .map(|t| upload_rgba8(device, &self.queue, t.width, t.height, &t.rgba8, &t.name))
-            .collect();
+        // Each texture is uploaded in the encoding(s) its materials read it with (sRGB for base
+        // colour and emissive, linear otherwise) — no reinterpreting views, which GL lacks.
+        let mut textures: HashMap<(usize, bool), wgpu::TextureView> = HashMap::new();
+        for m in &scene.materials {
+            for (t, srgb) in [
+                (m.base_color_texture, true),
+                (m.metallic_roughness_texture, false),
+                (m.normal_texture, false),
+                (m.emissive_texture, true),
+            ] {
+                if let Some(i) = t {
+                    textures.entry((i, srgb)).or_insert_with(|| {
+                        let t = &scene.textures[i];
+                        upload_rgba8(device, &self.queue, t.width, t.height, &t.rgba8, srgb, &t.name)
+                            .create_view(&wgpu::TextureViewDescriptor::default())
+                    });
+                }
+            }
+        }
         let materials = scene
             .materials
             .iter()
@@ -637,7 +758,7 @@ impl Renderer {
                     usage: wgpu::BufferUsages::UNIFORM,
                 });
                 let tex = |i: Option<usize>, srgb: bool, default: &wgpu::TextureView| {
-                    i.map_or_else(|| default.clone(), |i| view_of(&textures[i], srgb))
+                    i.map_or_else(|| default.clone(), |i| textures[&(i, srgb)].clone())
                 };
                 let base = tex(m.base_color_texture, true, &self.defaults.white_srgb);
                 let mr = tex(m.metallic_roughness_texture, false, &self.defaults.white_linear);
@@ -845,6 +966,13 @@ impl Renderer {
     /// Prefilters `jobs` in one compute pass; with `timing`, returns its GPU time (ms) from
     /// timestamp queries when the adapter has them (and waits for it).
     fn run_prefilter(&self, jobs: Vec<&TexturedLight>, timing: bool) -> Result<Option<f64>, RenderError> {
+        let timer = crate::error::captured(&self.device, "prefiltering light textures", || {
+            self.record_prefilter(jobs, timing)
+        })?;
+        timer.map(|t| t.read_pass_ms(&self.device, 0)).transpose()
+    }
+
+    fn record_prefilter(&self, jobs: Vec<&TexturedLight>, timing: bool) -> Option<&GpuTimer> {
         let prefilter = self.prefilter();
         let timer = if timing {
             self.prefilter_timer.get_or_init(|| GpuTimer::new(&self.device, &self.queue)).as_ref()
@@ -866,7 +994,7 @@ impl Renderer {
             t.resolve(&mut enc);
         }
         self.queue.submit([enc.finish()]);
-        timer.map(|t| t.read_pass_ms(&self.device, 0)).transpose()
+        timer
     }
 
     /// Re-prefilters every textured light of `scene` from its current source texels (what
@@ -914,28 +1042,57 @@ impl Renderer {
         self.run_prefilter(vec![t], false).map(|_| ())
     }
 
-    fn scene_module(&self, max_vertices: usize) -> wgpu::ShaderModule {
-        let class = capacity_for(max_vertices).0;
-        let mut m = self.scene_modules.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-        m.entry(class)
-            .or_insert_with(|| {
-                self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some(&format!("ltc scene.wgsl (≤ {class} vertices)")),
-                    source: wgpu::ShaderSource::Wgsl(scene_source(class).into()),
-                })
-            })
-            .clone()
+    /// `cache[key]`, made by `make` inside an error scope the first time; a failed `make` is
+    /// returned as [`RenderError::Wgpu`] naming `label` and not cached.
+    fn cached<K: Eq + std::hash::Hash, V: Clone>(
+        &self,
+        cache: &Mutex<HashMap<K, V>>,
+        key: K,
+        label: impl FnOnce() -> String,
+        make: impl FnOnce() -> Result<V, RenderError>,
+    ) -> Result<V, RenderError> {
+        let mut cache = cache.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some(v) = cache.get(&key) {
+            return Ok(v.clone());
+        }
+        let v = crate::error::captured(&self.device, &label(), make)??;
+        cache.insert(key, v.clone());
+        Ok(v)
     }
 
-    fn scene_pipeline(&self, key: PipelineKey, debug: u32, double_sided: bool, hdr: HdrFormat) -> wgpu::RenderPipeline {
-        let mut cache = self.scene_pipelines.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-        cache
-            .entry((key, debug, double_sided, hdr))
-            .or_insert_with(|| {
+    fn scene_module(&self, max_vertices: usize) -> Result<wgpu::ShaderModule, RenderError> {
+        let class = capacity_for(max_vertices).0;
+        let label = format!("ltc scene.wgsl (≤ {class} vertices)");
+        self.cached(
+            &self.scene_modules,
+            class,
+            || label.clone(),
+            || {
+                Ok(self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(&label),
+                    source: wgpu::ShaderSource::Wgsl(scene_source(class).into()),
+                }))
+            },
+        )
+    }
+
+    fn scene_pipeline(
+        &self,
+        key: PipelineKey,
+        debug: u32,
+        double_sided: bool,
+        hdr: HdrFormat,
+    ) -> Result<wgpu::RenderPipeline, RenderError> {
+        let label = format!("ltc scene {key:?}");
+        self.cached(
+            &self.scene_pipelines,
+            (key, debug, double_sided, hdr),
+            || format!("pipeline '{label}'"),
+            || {
                 let constants = key.constants(debug);
-                let module = self.scene_module(key.max_vertices());
-                self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some(&format!("ltc scene {key:?}")),
+                let module = self.scene_module(key.max_vertices())?;
+                Ok(self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some(&label),
                     layout: Some(&self.scene_pipeline_layout),
                     vertex: wgpu::VertexState {
                         module: &module,
@@ -960,18 +1117,19 @@ impl Renderer {
                     }),
                     multiview_mask: None,
                     cache: None,
-                })
-            })
-            .clone()
+                }))
+            },
+        )
     }
 
-    fn depth_pipeline(&self, double_sided: bool) -> wgpu::RenderPipeline {
-        let mut cache = self.depth_pipelines.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-        cache
-            .entry(double_sided)
-            .or_insert_with(|| {
-                let module = self.scene_module(4);
-                self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+    fn depth_pipeline(&self, double_sided: bool) -> Result<wgpu::RenderPipeline, RenderError> {
+        self.cached(
+            &self.depth_pipelines,
+            double_sided,
+            || "pipeline 'ltc depth prepass'".into(),
+            || {
+                let module = self.scene_module(4)?;
+                Ok(self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                     label: Some("ltc depth prepass"),
                     layout: Some(&self.scene_pipeline_layout),
                     vertex: wgpu::VertexState {
@@ -986,22 +1144,23 @@ impl Renderer {
                     fragment: None,
                     multiview_mask: None,
                     cache: None,
-                })
-            })
-            .clone()
+                }))
+            },
+        )
     }
 
-    fn light_pipeline(&self, hdr: HdrFormat) -> wgpu::RenderPipeline {
-        let mut cache = self.light_pipelines.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-        cache
-            .entry(hdr)
-            .or_insert_with(|| {
+    fn light_pipeline(&self, hdr: HdrFormat) -> Result<wgpu::RenderPipeline, RenderError> {
+        self.cached(
+            &self.light_pipelines,
+            hdr,
+            || "pipeline 'ltc lights'".into(),
+            || {
                 let layout = self.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                     label: Some("ltc lights"),
                     bind_group_layouts: &[Some(self.tables.layout()), Some(&self.frame_layout)],
                     immediate_size: 0,
                 });
-                self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                Ok(self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                     label: Some("ltc lights"),
                     layout: Some(&layout),
                     vertex: wgpu::VertexState {
@@ -1021,21 +1180,26 @@ impl Renderer {
                     }),
                     multiview_mask: None,
                     cache: None,
-                })
-            })
-            .clone()
+                }))
+            },
+        )
     }
 
-    fn tonemap_pipeline(&self, format: wgpu::TextureFormat, tonemap: Tonemap) -> wgpu::RenderPipeline {
-        let mut cache = self.tonemap_pipelines.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-        cache
-            .entry((format, tonemap))
-            .or_insert_with(|| {
+    fn tonemap_pipeline(
+        &self,
+        format: wgpu::TextureFormat,
+        tonemap: Tonemap,
+    ) -> Result<wgpu::RenderPipeline, RenderError> {
+        self.cached(
+            &self.tonemap_pipelines,
+            (format, tonemap),
+            || format!("pipeline 'ltc tonemap' for {format:?}"),
+            || {
                 let constants = [
                     ("TONEMAP", f64::from(tonemap.id())),
                     ("ENCODE_SRGB", if needs_srgb_encode(format) { 1.0 } else { 0.0 }),
                 ];
-                self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                Ok(self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                     label: Some("ltc tonemap"),
                     layout: Some(&self.tonemap_pipeline_layout),
                     vertex: wgpu::VertexState {
@@ -1058,12 +1222,32 @@ impl Renderer {
                     }),
                     multiview_mask: None,
                     cache: None,
-                })
-            })
-            .clone()
+                }))
+            },
+        )
     }
 
-    fn ensure_targets(&self, size: (u32, u32), hdr_format: HdrFormat, lights: usize) {
+    /// Checks a render target size against the device's limits: the HDR and depth targets and
+    /// the tile lists are created at this size.
+    fn check_target_size(&self, size: (u32, u32), lights: usize) -> Result<(), RenderError> {
+        use crate::error::check_limit;
+        let limits = self.device.limits();
+        let max = u64::from(limits.max_texture_dimension_2d);
+        check_limit("render target width", u64::from(size.0), max, "max_texture_dimension_2d")?;
+        check_limit("render target height", u64::from(size.1), max, "max_texture_dimension_2d")?;
+        let capacity = lights.clamp(1, MAX_TILE_LIGHTS) as u64;
+        let tiles = u64::from(size.0.div_ceil(TILE_SIZE)) * u64::from(size.1.div_ceil(TILE_SIZE));
+        let bytes = tiles * (capacity + 1) * 4;
+        check_limit("tile light-list buffer (bytes)", bytes, limits.max_buffer_size, "max_buffer_size")?;
+        check_limit(
+            "tile light-list binding (bytes)",
+            bytes,
+            limits.max_storage_buffer_binding_size,
+            "max_storage_buffer_binding_size",
+        )
+    }
+
+    fn ensure_targets(&self, size: (u32, u32), hdr_format: HdrFormat, lights: usize) -> Result<(), RenderError> {
         let mut t = self.targets.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
         let capacity = lights.clamp(1, MAX_TILE_LIGHTS) as u32;
         if let Some(cur) = t.as_ref()
@@ -1071,8 +1255,17 @@ impl Renderer {
             && cur.hdr_format == hdr_format
             && cur.tile_capacity >= capacity
         {
-            return;
+            return Ok(());
         }
+        self.check_target_size(size, lights)?;
+        let targets = crate::error::captured(&self.device, "creating the render targets", || {
+            self.create_targets(size, hdr_format, capacity)
+        })?;
+        *t = Some(targets);
+        Ok(())
+    }
+
+    fn create_targets(&self, size: (u32, u32), hdr_format: HdrFormat, capacity: u32) -> Targets {
         let extent = wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 };
         let hdr = self.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("ltc hdr"),
@@ -1104,7 +1297,7 @@ impl Renderer {
             usage: wgpu::BufferUsages::STORAGE,
             mapped_at_creation: false,
         });
-        *t = Some(Targets {
+        Targets {
             size,
             hdr_format,
             hdr_view: hdr.create_view(&wgpu::TextureViewDescriptor::default()),
@@ -1114,7 +1307,7 @@ impl Renderer {
             tile_capacity: capacity,
             tiles_x,
             tiles_y,
-        });
+        }
     }
 
     /// Renders `scene` into `target` (a view of mip 0 of a 2D texture; its size and format
@@ -1123,7 +1316,12 @@ impl Renderer {
     /// receive the tone-mapped linear value ([`Tonemap::None`] keeps radiance × 2^EV).
     ///
     /// # Errors
-    /// [`RenderError::Settings`] for a zero-sized target; [`RenderError::Gpu`] if timing
+    /// [`RenderError::Settings`] for a zero-sized target; [`RenderError::Limit`] for a target
+    /// larger than the device allows (checked before anything is created);
+    /// [`RenderError::Unsupported`] for [`LightLists::Tiled`] on a device without compute
+    /// shaders, or an [`HdrFormat`] the device cannot render to
+    /// ([`Renderer::supports_hdr_format`]); [`RenderError::Wgpu`] for any error wgpu reports while recording the frame
+    /// (e.g. a `target` format that cannot be rendered to); [`RenderError::Gpu`] if timing
     /// readback fails.
     pub fn render(
         &self,
@@ -1152,7 +1350,83 @@ impl Renderer {
             return Err(RenderError::Settings(format!("target size {}×{}", size.0, size.1)));
         }
         let key = self.key(scene, settings);
-        self.ensure_targets(size, settings.hdr_format, scene.light_count);
+        let tiled = key.contains(PipelineKey::TILED);
+        let cull_pipeline = match (&self.cull_pipeline, tiled) {
+            (Some(p), true) => Some(p),
+            (None, true) => {
+                return Err(RenderError::Unsupported {
+                    what: "compute shaders (LightLists::Tiled needs the tile culling pass)".into(),
+                    backend: format!("{:?}", self.device.adapter_info().backend),
+                });
+            }
+            (_, false) => None,
+        };
+        if !self.supports_hdr_format(settings.hdr_format) {
+            return Err(RenderError::Unsupported {
+                what: "Rgba32Float render targets (HdrFormat::F32; HdrFormat::F16 works everywhere)".into(),
+                backend: format!("{:?}", self.device.adapter_info().backend),
+            });
+        }
+        self.ensure_targets(size, settings.hdr_format, scene.light_count)?;
+        // Every pipeline the frame uses, made (or found) before recording.
+        let mut pipelines = HashMap::new();
+        for d in &scene.draws {
+            if scene.meshes[d.mesh].index_count == 0 {
+                continue;
+            }
+            if tiled && let std::collections::hash_map::Entry::Vacant(e) = pipelines.entry((d.double_sided, true)) {
+                e.insert(self.depth_pipeline(d.double_sided)?);
+            }
+            if let std::collections::hash_map::Entry::Vacant(e) = pipelines.entry((d.double_sided, false)) {
+                e.insert(self.scene_pipeline(key, settings.debug_view.id(), d.double_sided, settings.hdr_format)?);
+            }
+        }
+        let light_pipeline = if settings.show_lights && scene.visible_light_count > 0 {
+            Some(self.light_pipeline(settings.hdr_format)?)
+        } else {
+            None
+        };
+        let tonemap_pipeline = self.tonemap_pipeline(format, settings.tonemap)?;
+        let timing = crate::error::captured(&self.device, "recording the frame", || {
+            self.record_frame(
+                scene,
+                target,
+                size,
+                settings,
+                cull_pipeline,
+                &pipelines,
+                light_pipeline.as_ref(),
+                &tonemap_pipeline,
+            )
+        })??;
+        let cpu_ms = start.elapsed().as_secs_f64() * 1e3;
+        let gpu = match timing {
+            Some(t) => Some(t.read(&self.device, tiled)?),
+            None => None,
+        };
+        Ok(FrameStats {
+            key,
+            draws: scene.draws.len(),
+            lights: scene.light_count,
+            mean_lights_per_draw: scene.mean_lights_per_draw,
+            gpu,
+            cpu_ms,
+        })
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn record_frame(
+        &self,
+        scene: &GpuScene,
+        target: &wgpu::TextureView,
+        size: (u32, u32),
+        settings: &RenderSettings,
+        cull_pipeline: Option<&wgpu::ComputePipeline>,
+        pipelines: &HashMap<(bool, bool), wgpu::RenderPipeline>,
+        light_pipeline: Option<&wgpu::RenderPipeline>,
+        tonemap_pipeline: &wgpu::RenderPipeline,
+    ) -> Result<Option<&GpuTimer>, RenderError> {
+        let tiled = cull_pipeline.is_some();
         let guard = self.targets.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
         let targets = guard.as_ref().ok_or_else(|| RenderError::Gpu("targets missing".into()))?;
         let camera = settings.camera.unwrap_or(scene.camera);
@@ -1188,7 +1462,6 @@ impl Renderer {
                 wgpu::BindGroupEntry { binding: 6, resource: scene.light_texels.as_entire_binding() },
             ],
         });
-        let tiled = key.contains(PipelineKey::TILED);
         let timing = if settings.gpu_timing { self.timer.as_ref() } else { None };
         let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ltc frame") });
 
@@ -1202,12 +1475,7 @@ impl Renderer {
                     continue;
                 }
                 if current != Some((d.double_sided, depth_only)) {
-                    let p = if depth_only {
-                        self.depth_pipeline(d.double_sided)
-                    } else {
-                        self.scene_pipeline(key, settings.debug_view.id(), d.double_sided, settings.hdr_format)
-                    };
-                    pass.set_pipeline(&p);
+                    pass.set_pipeline(&pipelines[&(d.double_sided, depth_only)]);
                     current = Some((d.double_sided, depth_only));
                 }
                 pass.set_bind_group(2, &scene.materials[d.material], &[]);
@@ -1218,7 +1486,7 @@ impl Renderer {
             }
         };
 
-        if tiled {
+        if let Some(cull_pipeline) = cull_pipeline {
             {
                 let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("ltc depth prepass"),
@@ -1260,7 +1528,7 @@ impl Renderer {
                 label: Some("ltc cull tiles"),
                 timestamp_writes: timing.map(|t| t.compute_writes(1)),
             });
-            pass.set_pipeline(&self.cull_pipeline);
+            pass.set_pipeline(cull_pipeline);
             pass.set_bind_group(0, self.tables.bind_group(), &[]);
             pass.set_bind_group(1, &cull_frame, &[]);
             pass.set_bind_group(2, &cull_io, &[]);
@@ -1297,8 +1565,8 @@ impl Renderer {
                 multiview_mask: None,
             });
             draw_all(&mut pass, false);
-            if settings.show_lights && scene.visible_light_count > 0 {
-                pass.set_pipeline(&self.light_pipeline(settings.hdr_format));
+            if let Some(light_pipeline) = light_pipeline {
+                pass.set_pipeline(light_pipeline);
                 pass.set_bind_group(0, self.tables.bind_group(), &[]);
                 pass.set_bind_group(1, &frame_group, &[]);
                 let fan = 3 * (ltc_core::MAX_VERTICES as u32 - 2);
@@ -1333,7 +1601,7 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&self.tonemap_pipeline(format, settings.tonemap));
+            pass.set_pipeline(tonemap_pipeline);
             pass.set_bind_group(0, &tm_group, &[]);
             pass.draw(0..3, 0..1);
         }
@@ -1341,19 +1609,7 @@ impl Renderer {
             t.resolve(&mut enc);
         }
         self.queue.submit([enc.finish()]);
-        let cpu_ms = start.elapsed().as_secs_f64() * 1e3;
-        let gpu = match timing {
-            Some(t) => Some(t.read(&self.device, tiled)?),
-            None => None,
-        };
-        Ok(FrameStats {
-            key,
-            draws: scene.draws.len(),
-            lights: scene.light_count,
-            mean_lights_per_draw: scene.mean_lights_per_draw,
-            gpu,
-            cpu_ms,
-        })
+        Ok(timing)
     }
 
     /// The HDR texture of the last frame (linear radiance, before exposure), for readback.
@@ -1403,7 +1659,15 @@ fn depth_state(write: bool) -> wgpu::DepthStencilState {
 
 /// Uploads an RGBA8 image as `Rgba8Unorm` (viewable as `Rgba8UnormSrgb`) with a full mip chain
 /// made on the CPU by 2×2 box filtering of the stored (encoded) values.
-fn upload_rgba8(device: &wgpu::Device, queue: &wgpu::Queue, w: u32, h: u32, rgba: &[u8], label: &str) -> wgpu::Texture {
+fn upload_rgba8(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    w: u32,
+    h: u32,
+    rgba: &[u8],
+    srgb: bool,
+    label: &str,
+) -> wgpu::Texture {
     let levels = 32 - w.max(h).leading_zeros();
     let tex = device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
@@ -1411,9 +1675,9 @@ fn upload_rgba8(device: &wgpu::Device, queue: &wgpu::Queue, w: u32, h: u32, rgba
         mip_level_count: levels,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba8Unorm,
+        format: if srgb { wgpu::TextureFormat::Rgba8UnormSrgb } else { wgpu::TextureFormat::Rgba8Unorm },
         usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[wgpu::TextureFormat::Rgba8UnormSrgb],
+        view_formats: &[],
     });
     let mut level = rgba.to_vec();
     let (mut lw, mut lh) = (w, h);
@@ -1449,11 +1713,4 @@ fn upload_rgba8(device: &wgpu::Device, queue: &wgpu::Queue, w: u32, h: u32, rgba
         lh = nh;
     }
     tex
-}
-
-fn view_of(t: &wgpu::Texture, srgb: bool) -> wgpu::TextureView {
-    t.create_view(&wgpu::TextureViewDescriptor {
-        format: Some(if srgb { wgpu::TextureFormat::Rgba8UnormSrgb } else { wgpu::TextureFormat::Rgba8Unorm }),
-        ..Default::default()
-    })
 }

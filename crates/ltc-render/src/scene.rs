@@ -530,7 +530,7 @@ impl Scene {
             }
         }
         for (i, t) in self.textures.iter().enumerate() {
-            if t.rgba8.len() != (t.width * t.height * 4) as usize || t.width == 0 || t.height == 0 {
+            if t.rgba8.len() as u64 != u64::from(t.width) * u64::from(t.height) * 4 || t.width == 0 || t.height == 0 {
                 return bad(format!("texture {i} ({}): {} bytes for {}×{}", t.name, t.rgba8.len(), t.width, t.height));
             }
         }

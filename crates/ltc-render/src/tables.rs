@@ -10,7 +10,8 @@
 //! * [`TableFormat::F16`] (`Rgba16Float`) otherwise: every value is rounded to f16 (11-bit
 //!   significand, relative rounding error ≤ 2⁻¹¹ ≈ 4.9e-4). The effect on shading is measured by
 //!   the test `f16_table_error` in this crate (`cargo test -p ltc-render f16 -- --nocapture`);
-//!   its numbers are in `docs/ARCH-render.md`.
+//!   against Monte Carlo ground truth, its numbers are in `docs/ACCURACY.md` ("The default table
+//!   rounded to f16"). wgpu's GL backend on llvmpipe is such an adapter (it runs the GPU tests in CI).
 //!
 //! The GPU sampler's own interpolation precision is adapter dependent (some GPUs use 8-bit
 //! fractional weights); the conformance test measures it on the adapter it runs on.

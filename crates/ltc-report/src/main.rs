@@ -437,7 +437,7 @@ fn gpu_section() -> Result<String, Box<dyn std::error::Error>> {
     // The kernel bench first, on a device the renderer has not touched yet: run after the frame
     // timings, its passes read back as taking ~0 ns (not understood; see the closing note).
     let kernel = kernel_section(&gpu)?;
-    let renderer = Renderer::new(&gpu.device, &gpu.queue);
+    let renderer = Renderer::new(&gpu.device, &gpu.queue)?;
     if !renderer.has_gpu_timing() {
         return Ok(format!("The adapter ({}) has no timestamp queries.\n\n{GPU_TEXT}", gpu.describe()));
     }
