@@ -46,7 +46,8 @@ impl Scene {
     /// Loads a `.gltf` (with external or embedded buffers) or `.glb` file.
     ///
     /// # Errors
-    /// [`SceneError::Gltf`] for an unreadable or malformed file or buffer,
+    /// [`SceneError::Gltf`] for an unreadable or malformed file,
+    /// [`SceneError::MissingBuffer`] for a buffer that cannot be read or is too short (naming it),
     /// [`SceneError::MissingTexture`] for an image that cannot be read or decoded,
     /// [`SceneError::Invalid`] for bad content (accessor types, light parameters).
     pub fn load_gltf(path: &Path) -> Result<Scene, SceneError> {
@@ -54,7 +55,7 @@ impl Scene {
         let bytes = std::fs::read(path).map_err(|e| gltf_err(e.to_string()))?;
         let gltf::Gltf { document, blob } = gltf::Gltf::from_slice(&bytes).map_err(|e| gltf_err(e.to_string()))?;
         let base = path.parent().unwrap_or_else(|| Path::new("."));
-        let buffers = gltf::import_buffers(&document, Some(base), blob).map_err(|e| gltf_err(e.to_string()))?;
+        let buffers = load_buffers(path, &document, base, blob)?;
         let mut textures = Vec::new();
         for image in document.images() {
             let uri = match image.source() {
@@ -496,4 +497,35 @@ fn quad_of(p: &[Vec3], a: [u32; 3], b: [u32; 3]) -> Option<Vec<Vec3>> {
 #[must_use]
 pub fn code_path(name: &str) -> PathBuf {
     PathBuf::from(format!("<scene {name}>"))
+}
+
+/// Every buffer of `document` (as `gltf::import_buffers`, one at a time so that an error names
+/// the buffer and the file it refers to, not only the .gltf).
+fn load_buffers(
+    path: &Path,
+    document: &gltf::Document,
+    base: &Path,
+    mut blob: Option<Vec<u8>>,
+) -> Result<Vec<gltf::buffer::Data>, SceneError> {
+    let mut buffers = Vec::new();
+    for buffer in document.buffers() {
+        let uri = match buffer.source() {
+            gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => "<data uri>".to_owned(),
+            gltf::buffer::Source::Uri(uri) => base.join(uri).display().to_string(),
+            gltf::buffer::Source::Bin => "<GLB binary chunk>".to_owned(),
+        };
+        let fail = |reason: String| SceneError::MissingBuffer {
+            path: path.to_owned(),
+            buffer: buffer.index(),
+            uri: uri.clone(),
+            reason,
+        };
+        let data = gltf::buffer::Data::from_source_and_blob(buffer.source(), Some(base), &mut blob)
+            .map_err(|e| fail(e.to_string()))?;
+        if data.len() < buffer.length() {
+            return Err(fail(format!("{} bytes, the document declares {}", data.len(), buffer.length())));
+        }
+        buffers.push(data);
+    }
+    Ok(buffers)
 }

@@ -52,8 +52,18 @@ fn broken_files_are_typed_errors_naming_the_file() {
     assert!(matches!(Scene::load_gltf(&garbage), Err(SceneError::Gltf { .. })));
     let no_buffer =
         tmp("nobuf.gltf", r#"{"asset":{"version":"2.0"},"buffers":[{"uri":"missing.bin","byteLength":12}]}"#);
-    let e = Scene::load_gltf(&no_buffer).unwrap_err();
-    assert!(matches!(e, SceneError::Gltf { .. }), "{e:?}");
+    match Scene::load_gltf(&no_buffer) {
+        Err(e @ SceneError::MissingBuffer { buffer: 0, .. }) => {
+            assert!(e.to_string().contains("missing.bin"), "the message names the missing file: {e}");
+        }
+        other => panic!("{other:?}"),
+    }
+    std::fs::write(no_buffer.with_file_name("short.bin"), [0u8; 8]).unwrap();
+    let short = tmp("short.gltf", r#"{"asset":{"version":"2.0"},"buffers":[{"uri":"short.bin","byteLength":12}]}"#);
+    match Scene::load_gltf(&short) {
+        Err(e @ SceneError::MissingBuffer { .. }) => assert!(e.to_string().contains("short.bin"), "{e}"),
+        other => panic!("{other:?}"),
+    }
     let no_image = tmp("noimage.gltf", r#"{"asset":{"version":"2.0"},"images":[{"uri":"missing.png"}]}"#);
     match Scene::load_gltf(&no_image) {
         Err(SceneError::MissingTexture { image: 0, uri, .. }) => assert_eq!(uri, "missing.png"),
@@ -203,4 +213,59 @@ fn textured_light_validation() {
     });
     let e = s.validate().unwrap_err().to_string();
     assert!(e.contains("neg") && e.contains("negative"), "{e}");
+}
+
+/// Truncated and bit-flipped copies of the shipped scenes (document and buffer): each loads as a
+/// typed error or as a scene that passes [`Scene::validate`] — never a panic. Seeded;
+/// `LTC_FUZZ_GLTF=n` sets the number of mutations per scene (default 400).
+#[test]
+fn mutated_gltf_files_give_typed_errors_never_panics() {
+    use ltc_core::rng::Pcg32;
+    let n: usize = std::env::var("LTC_FUZZ_GLTF").ok().and_then(|v| v.parse().ok()).unwrap_or(400);
+    let dir = std::env::temp_dir().join(format!("ltc-render-gltf-fuzz-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for png in ["rosette.png", "roughness_gradient.png", "screen.png"] {
+        std::fs::copy(assets().join(png), dir.join(png)).unwrap();
+    }
+    let mut rng = Pcg32::new(0x6c74_635f_676c_7466, 1);
+    let (mut loaded, mut errors) = (0usize, 0usize);
+    for name in ["default", "textured"] {
+        let doc = std::fs::read(assets().join(format!("{name}.gltf"))).unwrap();
+        let bin = std::fs::read(assets().join(format!("{name}.bin"))).unwrap();
+        for k in 0..n {
+            let (mut d, mut b) = (doc.clone(), bin.clone());
+            // Alternate what is damaged: the JSON, the buffer, or both; truncate or flip bits.
+            let target: &mut Vec<u8> = if k % 3 == 1 { &mut b } else { &mut d };
+            if k % 4 == 0 {
+                let at = (rng.next_u32() as usize) % target.len();
+                target.truncate(at);
+            } else {
+                for _ in 0..1 + rng.next_u32() % 8 {
+                    let at = (rng.next_u32() as usize) % target.len();
+                    target[at] ^= 1 << (rng.next_u32() % 8);
+                }
+            }
+            if k % 3 == 2 {
+                let at = (rng.next_u32() as usize) % b.len();
+                b[at] ^= 0x80;
+            }
+            std::fs::write(dir.join(format!("{name}.gltf")), &d).unwrap();
+            std::fs::write(dir.join(format!("{name}.bin")), &b).unwrap();
+            let path = dir.join(format!("{name}.gltf"));
+            let result = std::panic::catch_unwind(|| Scene::load_gltf(&path));
+            match result {
+                Err(_) => panic!("{name} mutation {k}: load_gltf panicked"),
+                Ok(Ok(scene)) => {
+                    scene.validate().unwrap_or_else(|e| panic!("{name} mutation {k}: loaded but invalid: {e}"));
+                    loaded += 1;
+                }
+                Ok(Err(_)) => errors += 1,
+            }
+        }
+    }
+    eprintln!("glTF fuzz: {} mutations, {loaded} loaded (valid), {errors} typed errors, 0 panics", 2 * n);
+    // Most mutations of the JSON break it; bit flips in vertex data mostly load. Both must occur,
+    // or the fuzz is not exercising both outcomes.
+    assert!(loaded > 0 && errors > 0, "loaded {loaded}, errors {errors}");
+    std::fs::remove_dir_all(&dir).ok();
 }
