@@ -122,3 +122,17 @@ pub fn mean_level(image: &Image) -> f64 {
     let sum: u64 = image.rgba8.chunks_exact(4).map(|p| u64::from(p[0]) + u64::from(p[1]) + u64::from(p[2])).sum();
     sum as f64 / (3 * (image.rgba8.len() / 4).max(1)) as f64
 }
+
+/// The GPU's atan2, as a relative error, that the conformance tolerances assume. Vulkan allows
+/// far worse (4096 ulp for atan); `gpu_precision.rs` measures the adapter on a sweep (lavapipe:
+/// 2.1e-5) and fails unless this is ≥ 2.5× the sweep, because the conformance stages reach ~2×
+/// the sweep in corners it misses (near-vertex and horizon cases).
+pub const GPU_ATAN2: f32 = 6e-5;
+/// The GPU's acos, as an absolute error (radians), that the conformance tolerances assume; same
+/// policy as [`GPU_ATAN2`]. llvmpipe's acos is a polynomial approximation: its sweep error is
+/// 1.56e-4 absolute (worst near |y| = 0.3, 8e-5 relative there; Vulkan and GL alike). Before it
+/// was measured absolutely, a relative check floored at 1e-3 let an assumed 2e-6 stand.
+pub const GPU_ACOS_ABS: f32 = 4e-4;
+/// The GPU's sqrt and division, relative, assumed by the 8ε terms of the conformance
+/// tolerances (lavapipe sweep: 6e-8).
+pub const GPU_ARITHMETIC: f32 = 4.0 * f32::EPSILON;

@@ -33,17 +33,15 @@ const TOL_REL: f32 = 1e-4;
 /// * form factors and integrals: `GPU_ATAN2 × S`, with `S = Σ|edge term|/2π` the magnitude the
 ///   edge sum cancels down from: every edge term carries the GPU's atan2 error, so a polygon
 ///   whose terms nearly cancel (seen edge-on, far, or on the plane) keeps only that much
-///   absolute meaning; fast edges add `4ε/(1 − x²)` per edge for the `1/√(1 − x²)` of
-///   near-antipodal edges (the same cancellation in both twins, ±1 ulp of FMA contraction);
+///   absolute meaning; fast edges add `4ε/(1 − x²)` per edge: near-antipodal edges have
+///   θ/sin θ ≈ π/|a×(b−a)|, and the direction of that short cross product carries the rounding
+///   of its inputs amplified by `1/sin θ` (±1 ulp of FMA contraction between the twins);
 /// * sphere: its formula `((cos θ·acos y − x·s)·sin²σ + atan2(s, x))/π` cancels terms for small
 ///   σ or near the horizon; each term carries the GPU's acos/atan2 error ([`sphere_tolerance`]).
 ///
-/// The GPU's precision is measured by `gpu_precision.rs` on a sweep (lavapipe: atan2 2.1e-5
-/// relative, acos 2.8e-7 absolute, sqrt and division 6e-8); the stages show up to ~2× that in
-/// corners the sweep misses (near-vertex and horizon cases), so the bounds use 3× the sweep.
-/// Vulkan itself allows far worse (4096 ulp for atan).
-const GPU_ATAN2: f32 = 6e-5;
-const GPU_ACOS_ABS: f32 = 2e-6;
+/// The GPU's precision constants (`GPU_ATAN2`, `GPU_ACOS_ABS`) are declared once, in
+/// `ltc_tests`, where `gpu_precision.rs` checks them against the adapter.
+use ltc_tests::{GPU_ACOS_ABS, GPU_ATAN2};
 
 fn rand_unit(r: &mut Pcg32) -> Vec3 {
     loop {
@@ -377,8 +375,9 @@ fn sphere_tolerance(f: Vec3) -> f32 {
     let t1 = (c * y.acos() * sin2).abs();
     let t2 = (x * sv * sin2).abs();
     let t3 = sv.atan2(x).abs();
-    (GPU_ACOS_ABS * (c.abs() * sin2 + 1.0) + GPU_ATAN2 * (t1 + t3) + 8.0 * f32::EPSILON * (t1 + t2 + t3))
-        * std::f32::consts::FRAC_1_PI
+    // acos carries an absolute error (GPU_ACOS_ABS) scaled by its factor c·sin²σ; atan2 a
+    // relative one; every term the f32 rounding of its products.
+    (GPU_ACOS_ABS * c.abs() * sin2 + GPU_ATAN2 * t3 + 8.0 * f32::EPSILON * (t1 + t2 + t3)) * std::f32::consts::FRAC_1_PI
 }
 
 /// How much the sphere factor (analytic, or through `table`'s sphere channel) moves when its

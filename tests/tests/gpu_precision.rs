@@ -1,6 +1,6 @@
 //! Measures the adapter's f32 transcendental precision (atan2, acos, sqrt, division), which the
-//! conformance tolerances are built on (`GPU_TRANSCENDENTAL` in `conformance.rs`), and fails if
-//! the adapter is worse than those tolerances assume.
+//! conformance tolerances are built on (`ltc_tests::GPU_ATAN2`, `GPU_ACOS_ABS`,
+//! `GPU_ARITHMETIC`), and fails if the adapter is worse than those constants allow.
 
 use wgpu::util::DeviceExt;
 
@@ -16,7 +16,8 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
 }
 ";
 
-/// Largest relative error of each primitive (atan2, acos, sqrt, division) on the adapter.
+/// Largest error of each primitive on the adapter: atan2, sqrt and division relative (floored
+/// at 1e-3 of the result's magnitude), acos absolute (as conformance.rs uses it).
 pub fn measure(device: &wgpu::Device, queue: &wgpu::Queue) -> [f64; 4] {
     let n = 1 << 16;
     let mut r = ltc_core::rng::Pcg32::new(7, 3);
@@ -74,9 +75,8 @@ pub fn measure(device: &wgpu::Device, queue: &wgpu::Queue) -> [f64; 4] {
         let exact = [x.atan2(y), y.clamp(-1.0, 1.0).acos(), x.abs().sqrt(), y / x];
         for k in 0..4 {
             let e = exact[k];
-            // Relative to the magnitude of the result, floored at 1e-3 (absolute below).
-            let err = (f64::from(o[k]) - e).abs() / e.abs().max(1e-3);
-            worst[k] = worst[k].max(err);
+            let scale = if k == 1 { 1.0 } else { e.abs().max(1e-3) };
+            worst[k] = worst[k].max((f64::from(o[k]) - e).abs() / scale);
         }
     }
     worst
@@ -87,14 +87,18 @@ fn gpu_transcendentals_are_as_accurate_as_the_tolerances_assume() {
     let Some((gpu, _lock)) = ltc_tests::gpu("gpu_precision") else { return };
     let w = measure(&gpu.device, &gpu.queue);
     eprintln!(
-        "GPU f32 precision on {}: atan2 {:.2e}, acos {:.2e}, sqrt {:.2e}, division {:.2e} (max relative error)",
+        "GPU f32 precision on {}: atan2 {:.2e}, acos {:.2e} (absolute), sqrt {:.2e}, division {:.2e} (max relative error)",
         gpu.describe(),
         w[0],
         w[1],
         w[2],
         w[3]
     );
-    // conformance.rs assumes atan2 to 3e-5 relative (GPU_ATAN2) and acos to 1e-6 absolute
-    // (GPU_ACOS_ABS; the measure above floors the relative error at 1e-3, so 1e-3 relative).
-    assert!(w[0] < 3e-5 && w[1] < 1e-3 && w[2] < 1e-6 && w[3] < 1e-6, "{w:?}");
+    // The constants must cover 2.5× the sweep (see ltc_tests::GPU_ATAN2): an adapter 2.5× worse
+    // than they assume fails here instead of in a conformance stage.
+    let (atan2, acos, arith) =
+        (f64::from(ltc_tests::GPU_ATAN2), f64::from(ltc_tests::GPU_ACOS_ABS), f64::from(ltc_tests::GPU_ARITHMETIC));
+    assert!(w[0] * 2.5 <= atan2, "atan2 {:.2e}: GPU_ATAN2 {atan2:.1e} is less than 2.5× that", w[0]);
+    assert!(w[1] * 2.5 <= acos, "acos {:.2e} absolute: GPU_ACOS_ABS {acos:.1e} is less than 2.5× that", w[1]);
+    assert!(w[2] <= arith && w[3] <= arith, "sqrt {:.2e}, division {:.2e} beyond {arith:.1e}", w[2], w[3]);
 }
