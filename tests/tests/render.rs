@@ -329,3 +329,47 @@ fn many_lights_use_gpu_tiles_and_match_per_draw_lists() {
     // give exactly 0): equal up to f32 summation of zero terms.
     assert!(worst < 1e-5, "{worst}");
 }
+
+/// What used to panic inside wgpu is a typed error, and the renderer keeps working after it:
+/// a target beyond the device's limits (checked before anything is created), a target view wgpu
+/// rejects (captured by the error scopes), a malformed scene on the CPU path.
+#[test]
+fn gpu_errors_are_typed_not_panics() {
+    use ltc_render::RenderError;
+    let Some((gpu, _lock)) = ltc_tests::gpu("gpu_errors_are_typed_not_panics") else { return };
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
+    let scene = analytic_scene(PbrMaterial::default());
+    let prepared = renderer.prepare(&scene).unwrap();
+    let settings = RenderSettings::default();
+    // 100000² (the new user's --width 100000 --height 100000).
+    match renderer.render_offscreen(&prepared, 100_000, 100_000, &settings) {
+        Err(e @ RenderError::Limit { .. }) => assert!(e.to_string().contains("max_texture_dimension_2d"), "{e}"),
+        other => panic!("expected a limit error, got {:?}", other.map(|_| ())),
+    }
+    // A view of a texture that cannot be rendered to (no RENDER_ATTACHMENT usage): wgpu's
+    // validation error, captured.
+    let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("not a render target"),
+        size: wgpu::Extent3d { width: 8, height: 8, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8UnormSrgb,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING,
+        view_formats: &[],
+    });
+    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    match renderer.render(&prepared, &view, &settings) {
+        Err(e @ RenderError::Wgpu { .. }) => assert!(e.to_string().contains("recording the frame"), "{e}"),
+        other => panic!("expected a captured wgpu error, got {:?}", other.map(|_| ())),
+    }
+    // The renderer still renders, and what it renders is lit.
+    let ok = renderer.render_offscreen(&prepared, 32, 32, &settings).expect("a normal frame after the errors");
+    assert!(ltc_tests::mean_level(&ok.ldr) > 1.0, "mean level {}", ltc_tests::mean_level(&ok.ldr));
+    // The CPU path validates like prepare.
+    let mut bad = scene.clone();
+    bad.meshes[0].indices.push(9999);
+    assert!(matches!(renderer.prepare(&bad), Err(RenderError::Scene(_))));
+    assert!(matches!(ltc_render::cpu::render(&bad, 8, 8, &settings), Err(RenderError::Scene(_))));
+    assert!(matches!(ltc_render::cpu::render(&scene, 100_000, 100_000, &settings), Err(RenderError::Limit { .. })));
+}
