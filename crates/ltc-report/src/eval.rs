@@ -200,20 +200,36 @@ pub fn interpolate_loglog(points: &[(f64, f64)], x: f64) -> f64 {
 mod tests {
     use super::*;
 
+    /// The LTC method's estimate against an independent path: ltc-core's public `shade` on the
+    /// same light (radiance 1, white metal so specular = norm·∫D), which shades through its own
+    /// per-class kernels, frame and packed M⁻¹ rather than `integrate_light`.
     #[test]
-    fn ltc_method_is_the_corpus_estimate() {
+    fn ltc_method_matches_shade() {
+        use ltc_core::{Material, PolygonLight, ShadingPoint, Tables, shade};
         let ev = Evaluated::new(4, 256, 1);
         let cases = prepare(&ev);
         let table = ltc_core::defaults::ggx();
         let m = Method::Ltc { table, options: ShadeOptions::default() };
-        let mut k = 0;
-        for (_, cs, _) in &ev.cases {
-            for c in cs {
-                let a = ltc_fit::corpus::ltc_estimate(c, table, HorizonMode::Clip);
-                assert_eq!(a, m.estimate(&cases[k], 0));
-                k += 1;
-            }
+        let (mut compared, mut lit) = (0, 0);
+        for c in &cases {
+            let verts: Vec<Vec3> = c.vertices.iter().map(|v| v.as_vec3()).collect();
+            let Ok(polygon) = Polygon::try_new(&verts) else { continue };
+            let light = PolygonLight { polygon, radiance: Vec3::ONE, two_sided: false };
+            let sin = (1.0 - c.cos_theta * c.cos_theta).max(0.0).sqrt();
+            let point = ShadingPoint { position: Vec3::ZERO, normal: Vec3::Z, view: Vec3::new(sin, 0.0, c.cos_theta) };
+            let white_metal =
+                Material { base_color: Vec3::ONE, metallic: 1.0, roughness: c.roughness, ..Material::default() };
+            let tables = Tables { ggx: table, diffuse: None };
+            let s = f64::from(shade(&point, &light, &white_metal, tables, ShadeOptions::default()).specular.x);
+            let e = m.estimate(c, 0);
+            // Same f32 algorithm in another order of operations: ~1e-5 relative, plus a few ulp
+            // of the largest edge term where the sum cancels.
+            assert!((s - e).abs() <= 1e-4 * e.abs() + 1e-6, "{:?}: shade {s} vs LTC method {e}", c.family);
+            compared += 1;
+            lit += usize::from(e > 1e-3);
         }
+        // A comparison of zeros would pass: most corpus lights reflect visibly.
+        assert!(compared >= cases.len() * 9 / 10 && lit >= compared / 2, "{compared} compared, {lit} lit");
     }
 
     #[test]
