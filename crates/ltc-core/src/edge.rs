@@ -326,18 +326,24 @@ pub fn sphere_form_factor_quadrature(cos_theta: f64, sin2_sigma: f64, steps: usi
 mod tests {
     use super::*;
 
-    /// Largest relative error of `edge_vector_fast(x̂, b).z` against the f64 edge vector of the same
-    /// f32 inputs, over the whole range of angles: a uniform grid of θ in (0, π) plus geometric
-    /// approaches to 0 and π down to 1e-6 rad.
-    fn max_fast_rel_error(samples: usize) -> (f64, f64) {
+    /// Angles over the whole range (0, π): a uniform grid of `samples` plus geometric approaches
+    /// to 0 and π down to 1e-6 rad.
+    fn angles(samples: usize) -> Vec<f64> {
         let mut thetas: Vec<f64> = (1..samples).map(|i| std::f64::consts::PI * i as f64 / samples as f64).collect();
         for k in 0..60 {
             let t = 10f64.powf(-6.0 + 5.0 * k as f64 / 60.0);
             thetas.push(t);
             thetas.push(std::f64::consts::PI - t);
         }
+        thetas
+    }
+
+    /// Largest relative error of `edge_vector_fast(x̂, b).z` against the f64 edge vector of the same
+    /// f32 inputs, over the whole range of angles: a uniform grid of θ in (0, π) plus geometric
+    /// approaches to 0 and π down to 1e-6 rad.
+    fn max_fast_rel_error(samples: usize) -> (f64, f64) {
         let mut worst = (0.0, 0.0);
-        for theta in thetas {
+        for theta in angles(samples) {
             let a = Vec3::X;
             let b = Vec3::new(theta.cos() as f32, theta.sin() as f32, 0.0);
             let e = edge_vector_f64(a.as_dvec3(), b.as_dvec3()).z;
@@ -365,14 +371,8 @@ mod tests {
     /// 0 and π (down to 1e-6 rad), with f32 inputs `cos θ`, `sin θ` rounded from f64 and the
     /// reference evaluated at those rounded inputs' own angle.
     fn poly_worst_relative_error() -> (f64, f64) {
-        let mut thetas: Vec<f64> = (1..200_000).map(|i| std::f64::consts::PI * i as f64 / 200_000.0).collect();
-        for k in 0..60 {
-            let t = 10f64.powf(-6.0 + 5.0 * k as f64 / 60.0);
-            thetas.push(t);
-            thetas.push(std::f64::consts::PI - t);
-        }
         let mut worst = (0.0, 0.0);
-        for theta in thetas {
+        for theta in angles(200_000) {
             let (c, s) = (theta.cos() as f32, theta.sin() as f32);
             // The angle the f32 inputs represent (they are unit to within an ulp).
             let t = f64::from(s).atan2(f64::from(c));

@@ -6,6 +6,8 @@
 //! * The LTC integral of a normalized distribution is at most 1, in every horizon mode × edge
 //!   mode, over a seeded sweep of hard configurations (fast edges gave up to 1.48).
 
+mod common;
+use common::{log_uniform, random_unit};
 use glam::{DVec3, Vec3};
 use ltc_core::ground_truth::lambert_form_factor;
 use ltc_core::rng::Pcg32;
@@ -117,24 +119,11 @@ fn huge_light_just_above_the_point_is_lit() {
     eprintln!("huge light just above: {count} cases, worst |clip − exact| = {worst:e}");
 }
 
-/// A unit vector, uniform on the sphere.
-fn unit(r: &mut Pcg32) -> Vec3 {
-    let z = 2.0 * r.next_f32() - 1.0;
-    let phi = std::f32::consts::TAU * r.next_f32();
-    let s = (1.0 - z * z).max(0.0).sqrt();
-    Vec3::new(s * phi.cos(), s * phi.sin(), z)
-}
-
-/// `10^x` for `x` uniform in `[lo, hi]`.
-fn log_uniform(r: &mut Pcg32, lo: f32, hi: f32) -> f32 {
-    10f32.powf(lo + (hi - lo) * r.next_f32())
-}
-
 /// One hard configuration: a convex light (triangle, rectangle or trapezoid) of half-size
 /// 1e-3 … 1e5, the point within 1e-7 … 10 half-sizes of its plane, under it or near an edge or
 /// beyond it, a normal from facing the light to edge-on, a view from the normal to grazing.
 fn hard_case(r: &mut Pcg32) -> (ShadingPoint, PolygonLight, f32) {
-    let front = unit(r);
+    let front = random_unit(r);
     let (e1, e2) = ltc_core::numerics::orthonormal_basis(front);
     let half = log_uniform(r, -3.0, 5.0);
     let h = half * log_uniform(r, -7.0, 1.0);
@@ -162,7 +151,7 @@ fn hard_case(r: &mut Pcg32) -> (ShadingPoint, PolygonLight, f32) {
     let polygon = Polygon::new(&verts);
     // Normals: towards the light (−front) tilted by up to 90° (edge-on), or anything.
     let normal = if r.next_u32().is_multiple_of(4) {
-        unit(r)
+        random_unit(r)
     } else {
         let tilt = std::f32::consts::FRAC_PI_2 * r.next_f32().powf(0.5);
         let phi = std::f32::consts::TAU * r.next_f32();

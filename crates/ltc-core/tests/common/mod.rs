@@ -462,3 +462,16 @@ pub fn frame_f64(n: Vec3, v: Vec3) -> DMat3 {
     let t1 = if t.length_squared() > 1e-12 { t.normalize() } else { ltc_core::numerics::orthonormal_basis_f64(n).0 };
     DMat3::from_cols(t1, n.cross(t1), n).transpose()
 }
+
+/// A unit vector, uniform on the sphere.
+pub fn random_unit(r: &mut ltc_core::rng::Pcg32) -> Vec3 {
+    let z = 2.0 * r.next_f32() - 1.0;
+    let phi = TAU * r.next_f32();
+    let s = (1.0 - z * z).max(0.0).sqrt();
+    Vec3::new(s * phi.cos(), s * phi.sin(), z)
+}
+
+/// `10^x` for `x` uniform in `[lo, hi]`.
+pub fn log_uniform(r: &mut ltc_core::rng::Pcg32, lo: f32, hi: f32) -> f32 {
+    10f32.powf(lo + (hi - lo) * r.next_f32())
+}
