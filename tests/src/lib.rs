@@ -25,7 +25,18 @@ pub fn gpu(test: &str) -> Option<(&'static GpuContext, MutexGuard<'static, ()>)>
     static CTX: OnceLock<Result<GpuContext, String>> = OnceLock::new();
     static LOCK: Mutex<()> = Mutex::new(());
     match CTX.get_or_init(|| GpuContext::new_headless().map_err(|e| e.to_string())) {
-        Ok(c) => Some((c, LOCK.lock().unwrap_or_else(std::sync::PoisonError::into_inner))),
+        Ok(c) => {
+            // CI's second pass names its backend: make sure that is the one under test.
+            if let Ok(wanted) = std::env::var("WGPU_BACKEND") {
+                let got = format!("{:?}", c.adapter_info.backend).to_ascii_lowercase();
+                assert!(
+                    wanted.split(',').any(|w| got.starts_with(w.trim().to_ascii_lowercase().as_str())),
+                    "{test}: WGPU_BACKEND={wanted} but the adapter is {}",
+                    c.describe()
+                );
+            }
+            Some((c, LOCK.lock().unwrap_or_else(std::sync::PoisonError::into_inner)))
+        }
         Err(e) => {
             assert!(!gpu_required(), "{test}: LTC_REQUIRE_GPU=1 but no GPU adapter: {e}");
             // Written to the process's stderr directly: libtest captures `eprintln!` of passing
