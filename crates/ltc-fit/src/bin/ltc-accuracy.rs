@@ -24,6 +24,9 @@ struct Args {
     /// Where to write the report.
     #[arg(long, default_value = "docs/ACCURACY.md")]
     out: PathBuf,
+    /// The long shading-fuzz run's report to embed (written by the ltc-core fuzz test).
+    #[arg(long, default_value = "docs/fuzz.md")]
+    fuzz_report: PathBuf,
     /// A directory holding a table in the authors' layout (ltc_1.f32, ltc_2.f32) to add as a row set.
     #[arg(long)]
     reference: Option<PathBuf>,
@@ -216,6 +219,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "* f16 export: {} non-zero values underflow to 0 ({}); the f16 table's accuracy is in the table above.",
         f16_underflows(default),
         breakdown.join(", ")
+    )?;
+    // Robustness: the long fuzz run's own report (written by the fuzz test, not re-run here).
+    writeln!(md, "\n## Robustness: fuzzed `shade` / `try_shade` inputs\n")?;
+    match std::fs::read_to_string(&args.fuzz_report) {
+        Ok(report) => md += &report,
+        Err(_) => writeln!(
+            md,
+            "No report at `{}`: run `LTC_FUZZ_N=100000000 LTC_FUZZ_REPORT={} cargo test -p ltc-core --release \
+             --test fuzz shade` first.",
+            args.fuzz_report.display(),
+            args.fuzz_report.display()
+        )?,
+    }
+    writeln!(
+        md,
+        "\nThe default test run does the same with 1.2·10⁶ inputs; the table files (`from_bytes`) are fuzzed \
+         by the same test file (10⁵ corruptions, 10⁴ hostile tables with recomputed checksums) and the glTF \
+         loader by `crates/ltc-render/tests/scene.rs` (truncated and bit-flipped scenes)."
     )?;
     writeln!(md, "\nTotal run time {:.0} s.", t0.elapsed().as_secs_f64())?;
     let md = md.replacen("; it took 0 s.", &format!("; it took {:.0} s.", t0.elapsed().as_secs_f64()), 1);
