@@ -88,8 +88,18 @@ pub struct ConfResult {
 /// Runs the conformance kernel on `cases` with the given tables bound; blocks until done.
 ///
 /// # Errors
-/// [`crate::RenderError::Gpu`] if the readback fails.
+/// [`crate::RenderError::Gpu`] if the readback fails; [`crate::RenderError::Wgpu`] for any
+/// error wgpu reports (captured, never a panic).
 pub fn run(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    tables: &TableTextures,
+    cases: &[ConfCase],
+) -> Result<Vec<ConfResult>, crate::RenderError> {
+    crate::error::captured(device, "the conformance kernel", || run_uncaptured(device, queue, tables, cases))?
+}
+
+fn run_uncaptured(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     tables: &TableTextures,
@@ -205,8 +215,22 @@ pub struct TexConfResult {
 /// by `textures` (as a scene binds them); blocks until done.
 ///
 /// # Errors
-/// [`crate::RenderError::Gpu`] if the readback fails.
+/// [`crate::RenderError::Gpu`] if the readback fails; [`crate::RenderError::Wgpu`] for any
+/// error wgpu reports (captured, never a panic).
 pub fn run_texture(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    tables: &TableTextures,
+    cases: &[TexConfCase],
+    textures: &[crate::light_texture::GpuLightTexture],
+    texels: &[[f32; 4]],
+) -> Result<Vec<TexConfResult>, crate::RenderError> {
+    crate::error::captured(device, "the texture conformance kernel", || {
+        run_texture_uncaptured(device, queue, tables, cases, textures, texels)
+    })?
+}
+
+fn run_texture_uncaptured(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     tables: &TableTextures,

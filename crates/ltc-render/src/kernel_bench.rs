@@ -199,6 +199,19 @@ impl KernelBench {
         light: &ltc_core::PolygonLight,
         variants: &[KernelVariant],
     ) -> Result<Self, RenderError> {
+        crate::error::captured(device, "the kernel bench pipelines", || {
+            Self::new_uncaptured(device, queue, tables, cases, light, variants)
+        })?
+    }
+
+    fn new_uncaptured(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        tables: &TableTextures,
+        cases: &[BenchCase],
+        light: &ltc_core::PolygonLight,
+        variants: &[KernelVariant],
+    ) -> Result<Self, RenderError> {
         let timer = GpuTimer::new(device, queue)
             .ok_or_else(|| RenderError::Gpu("the adapter has no timestamp queries (TIMESTAMP_QUERY)".into()))?;
         let full = variants.iter().any(|v| matches!(v, KernelVariant::General16(..)));
@@ -271,6 +284,16 @@ impl KernelBench {
     /// # Errors
     /// [`RenderError::Gpu`] if the timestamps cannot be read back.
     pub fn time(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        tables: &TableTextures,
+        i: usize,
+    ) -> Result<f64, RenderError> {
+        crate::error::captured(device, "a kernel bench pass", || self.time_uncaptured(device, queue, tables, i))?
+    }
+
+    fn time_uncaptured(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,

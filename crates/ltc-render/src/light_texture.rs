@@ -492,8 +492,23 @@ pub struct GpuPrefilterResult {
 ///
 /// # Errors
 /// [`RenderError::Settings`] for an unusable image ([`check_image`]) or a mask of the wrong
-/// size; [`RenderError::Gpu`] if readback fails.
+/// size; [`RenderError::Gpu`] if readback fails; [`RenderError::Wgpu`] for any error wgpu
+/// reports (captured).
 pub fn prefilter_on_gpu(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    width: u32,
+    height: u32,
+    texels: &[Vec3],
+    mask: Option<&[f32]>,
+    runs: usize,
+) -> Result<GpuPrefilterResult, RenderError> {
+    crate::error::captured(device, "the GPU prefilter", || {
+        prefilter_on_gpu_uncaptured(device, queue, width, height, texels, mask, runs)
+    })?
+}
+
+fn prefilter_on_gpu_uncaptured(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     width: u32,
