@@ -373,3 +373,81 @@ fn gpu_errors_are_typed_not_panics() {
     assert!(matches!(ltc_render::cpu::render(&bad, 8, 8, &settings), Err(RenderError::Scene(_))));
     assert!(matches!(ltc_render::cpu::render(&scene, 100_000, 100_000, &settings), Err(RenderError::Limit { .. })));
 }
+
+/// A device with `limits` on the adapter the tests use (wgpu lets a device ask for less than its
+/// adapter has, so a lower tier is simulated on the same driver).
+///
+/// # Panics
+/// If the adapter or device cannot be had (the shared device exists, so they can).
+fn device_with(limits: wgpu::Limits) -> (wgpu::Device, wgpu::Queue) {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+    desc.backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL);
+    let instance = wgpu::Instance::new(desc);
+    let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default())).unwrap();
+    let required_limits = limits.using_resolution(adapter.limits());
+    // The same optional features as the shared device (f32 tables where filterable).
+    let required_features = adapter.features() & ltc_render::context::wanted_features();
+    pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        required_limits,
+        required_features,
+        ..Default::default()
+    }))
+    .unwrap()
+}
+
+/// Downlevel devices get what they can run: without compute shaders the per-draw light lists
+/// serve a 64-light scene (no tile pass) and match the tiled image of a full device; a
+/// WebGL2-class device (no storage buffers) is refused with a typed error, not a panic.
+#[test]
+fn downlevel_devices_render_or_are_refused_with_typed_errors() {
+    use ltc_render::RenderError;
+    let Some((gpu, _lock)) = ltc_tests::gpu("downlevel_devices_render_or_are_refused_with_typed_errors") else {
+        return;
+    };
+    match Renderer::new(&device_with(wgpu::Limits::downlevel_webgl2_defaults()).0, &gpu.queue) {
+        Err(e @ RenderError::Unsupported { .. }) => assert!(e.to_string().contains("storage buffers"), "{e}"),
+        other => panic!("a WebGL2-class device: {:?}", other.map(|_| ())),
+    }
+    let no_compute = wgpu::Limits {
+        max_compute_workgroup_storage_size: 0,
+        max_compute_invocations_per_workgroup: 0,
+        max_compute_workgroup_size_x: 0,
+        max_compute_workgroup_size_y: 0,
+        max_compute_workgroup_size_z: 0,
+        max_compute_workgroups_per_dimension: 0,
+        ..wgpu::Limits::default()
+    };
+    let (device, queue) = device_with(no_compute);
+    let renderer = Renderer::new(&device, &queue).expect("a renderer without compute shaders");
+    let material = PbrMaterial { base_color: glam::Vec4::ONE, roughness: 0.5, ..Default::default() };
+    let mut scene = analytic_scene(material);
+    scene.lights.clear();
+    for i in 0..64 {
+        let c = Vec3::new((i % 8) as f32 * 0.6 - 2.1, 0.3, (i / 8) as f32 * 0.6 - 2.6);
+        let polygon = Polygon::rectangle(c, Vec3::X * 0.08, Vec3::Z * 0.08);
+        scene.add_light(AreaLight {
+            range: Some(1.0),
+            ..AreaLight::new(PolygonLight { polygon, radiance: Vec3::ONE * 2.0, two_sided: false })
+        });
+    }
+    let (settings, _) = linear_settings(&renderer, DebugView::Full);
+    let frame = renderer.render_offscreen(&renderer.prepare(&scene).unwrap(), N, N, &settings).unwrap();
+    assert!(!frame.stats.key.contains(ltc_render::PipelineKey::TILED), "{:?}", frame.stats.key);
+    let tiled_request = RenderSettings { light_lists: ltc_render::LightLists::Tiled, ..settings };
+    let prepared = renderer.prepare(&scene).unwrap();
+    assert!(matches!(renderer.render_offscreen(&prepared, N, N, &tiled_request), Err(RenderError::Unsupported { .. })));
+    // The full device's tiled image of the same scene.
+    let full = Renderer::new(&gpu.device, &gpu.queue).unwrap();
+    let reference = full.render_offscreen(&full.prepare(&scene).unwrap(), N, N, &settings).unwrap();
+    assert!(reference.stats.key.contains(ltc_render::PipelineKey::TILED));
+    let mut worst = 0.0f32;
+    let mut lit = 0;
+    for (a, b) in frame.hdr.rgba.iter().zip(&reference.hdr.rgba) {
+        lit += usize::from(b[0] > 1e-3);
+        for k in 0..3 {
+            worst = worst.max((a[k] - b[k]).abs() / b[k].abs().max(1e-2));
+        }
+    }
+    eprintln!("no-compute device vs tiled: max relative difference {worst:.3e}, {lit} lit pixels");
+    assert!(lit > (N * N / 4) as usize && worst < 1e-5, "{worst}, {lit} lit");
+}
