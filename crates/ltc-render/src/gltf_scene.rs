@@ -53,7 +53,10 @@ impl Scene {
     pub fn load_gltf(path: &Path) -> Result<Scene, SceneError> {
         let gltf_err = |reason: String| SceneError::Gltf { path: path.to_owned(), reason };
         let bytes = std::fs::read(path).map_err(|e| gltf_err(e.to_string()))?;
-        let gltf::Gltf { document, blob } = gltf::Gltf::from_slice(&bytes).map_err(|e| gltf_err(e.to_string()))?;
+        let gltf::Gltf { document, blob } =
+            gltf::Gltf::from_slice_without_validation(&bytes).map_err(|e| gltf_err(e.to_string()))?;
+        check_what_gltf_assumes(document.as_json()).map_err(gltf_err)?;
+        let document = gltf::Document::from_json(document.into_json()).map_err(|e| gltf_err(e.to_string()))?;
         let base = path.parent().unwrap_or_else(|| Path::new("."));
         let buffers = load_buffers(path, &document, base, blob)?;
         let mut textures = Vec::new();
@@ -116,6 +119,8 @@ impl Scene {
                 if prim.mode() != gltf::mesh::Mode::Triangles {
                     continue; // points, lines and strips are not shaded
                 }
+                check_accessor_types(&prim)
+                    .map_err(|e| invalid(path, format!("mesh {} primitive {}: {e}", mesh.index(), prim.index())))?;
                 let reader = prim.reader(|b| buffers.get(b.index()).map(|d| d.0.as_slice()));
                 let positions: Vec<Vec3> = reader
                     .read_positions()
@@ -293,7 +298,9 @@ fn area_light(path: &Path, def: &serde_json::Value, world: Mat4, idx: usize) -> 
     };
     let polygon =
         Polygon::try_new(&vertices).map_err(|e| invalid(path, format!("EXT_lights_area light {idx}: {e}")))?;
-    debug_assert!(polygon.normal().dot(front) > 0.99);
+    // A mirroring node transform (negative determinant) reverses the winding: the light still
+    // emits towards the node's −Z (found by the mutation fuzz, which tripped an assertion here).
+    let polygon = if polygon.normal().dot(front) < 0.0 { polygon.reversed() } else { polygon };
     let name = def.get("name").and_then(|n| n.as_str()).unwrap_or("").to_owned();
     Ok(AreaLight {
         light: PolygonLight { polygon, radiance: color * intensity, two_sided: false },
@@ -497,6 +504,60 @@ fn quad_of(p: &[Vec3], a: [u32; 3], b: [u32; 3]) -> Option<Vec<Vec3>> {
 #[must_use]
 pub fn code_path(name: &str) -> PathBuf {
     PathBuf::from(format!("<scene {name}>"))
+}
+
+/// What gltf 1.4.1 assumes of a document and panics on when it is false, found by the mutation
+/// fuzz in `tests/scene.rs` (its validation does not check these): a primitive's POSITION
+/// accessor index exists (gltf-json `mesh.rs:151` indexes unchecked), and an image has a `uri`
+/// or a `bufferView` with a `mimeType` (`image.rs:124-128` unwrap). Refused as typed errors first.
+fn check_what_gltf_assumes(root: &gltf::json::Root) -> Result<(), String> {
+    for (i, image) in root.images.iter().enumerate() {
+        let ok = match (&image.uri, &image.buffer_view) {
+            (Some(_), None) => true,
+            (None, Some(_)) => image.mime_type.is_some(),
+            _ => false,
+        };
+        if !ok {
+            return Err(format!("image {i}: needs a uri, or a bufferView with a mimeType"));
+        }
+    }
+    use gltf::json::mesh::Semantic;
+    use gltf::json::validation::Checked;
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (k, prim) in mesh.primitives.iter().enumerate() {
+            if let Some(a) = prim.attributes.get(&Checked::Valid(Semantic::Positions))
+                && a.value() >= root.accessors.len()
+            {
+                return Err(format!(
+                    "mesh {m} primitive {k}: POSITION accessor {} does not exist ({} accessors)",
+                    a.value(),
+                    root.accessors.len()
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The accessor types glTF 2.0 allows for what ltc reads; gltf 1.4.1's readers hit
+/// `unreachable!()` on others (e.g. float indices), and its validation lets them through.
+fn check_accessor_types(prim: &gltf::Primitive<'_>) -> Result<(), String> {
+    use gltf::accessor::{DataType as T, Dimensions as D};
+    use gltf::mesh::Semantic;
+    let check = |what: &str, a: Option<gltf::Accessor<'_>>, types: &[T], dims: D| match a {
+        Some(a) if !types.contains(&a.data_type()) || a.dimensions() != dims => Err(format!(
+            "{what} accessor {} is {:?} {:?}, glTF allows {types:?} {dims:?}",
+            a.index(),
+            a.data_type(),
+            a.dimensions()
+        )),
+        _ => Ok(()),
+    };
+    check("POSITION", prim.get(&Semantic::Positions), &[T::F32], D::Vec3)?;
+    check("NORMAL", prim.get(&Semantic::Normals), &[T::F32], D::Vec3)?;
+    check("TANGENT", prim.get(&Semantic::Tangents), &[T::F32], D::Vec4)?;
+    check("TEXCOORD_0", prim.get(&Semantic::TexCoords(0)), &[T::F32, T::U8, T::U16], D::Vec2)?;
+    check("indices", prim.indices(), &[T::U8, T::U16, T::U32], D::Scalar)
 }
 
 /// Every buffer of `document` (as `gltf::import_buffers`, one at a time so that an error names

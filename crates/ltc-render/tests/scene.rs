@@ -64,6 +64,34 @@ fn broken_files_are_typed_errors_naming_the_file() {
         Err(e @ SceneError::MissingBuffer { .. }) => assert!(e.to_string().contains("short.bin"), "{e}"),
         other => panic!("{other:?}"),
     }
+    // A dangling POSITION accessor panicked inside gltf-json's validation (found by the fuzz).
+    let dangling_position = tmp(
+        "dangling_position.gltf",
+        r#"{"asset":{"version":"2.0"},"meshes":[{"primitives":[{"attributes":{"POSITION":7}}]}]}"#,
+    );
+    match Scene::load_gltf(&dangling_position) {
+        Err(e @ SceneError::Gltf { .. }) => assert!(e.to_string().contains("POSITION accessor 7"), "{e}"),
+        other => panic!("{other:?}"),
+    }
+    // Float indices reached gltf's `unreachable!()` (found by the fuzz): a typed error now.
+    let float_indices = tmp(
+        "float_indices.gltf",
+        r#"{"asset":{"version":"2.0"},
+            "buffers":[{"byteLength":12,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAA"}],
+            "bufferViews":[{"buffer":0,"byteLength":12}],
+            "accessors":[{"bufferView":0,"componentType":5126,"count":1,"type":"VEC3","min":[0,0,0],"max":[0,0,0]},
+                         {"bufferView":0,"componentType":5126,"count":3,"type":"SCALAR"}],
+            "meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}]}"#,
+    );
+    match Scene::load_gltf(&float_indices) {
+        Err(e @ SceneError::Invalid { .. }) => assert!(e.to_string().contains("indices accessor 1"), "{e}"),
+        other => panic!("{other:?}"),
+    }
+    let sourceless = tmp("sourceless.gltf", r#"{"asset":{"version":"2.0"},"images":[{"name":"no uri"}]}"#);
+    match Scene::load_gltf(&sourceless) {
+        Err(e @ SceneError::Gltf { .. }) => assert!(e.to_string().contains("image 0"), "{e}"),
+        other => panic!("{other:?}"),
+    }
     let no_image = tmp("noimage.gltf", r#"{"asset":{"version":"2.0"},"images":[{"uri":"missing.png"}]}"#);
     match Scene::load_gltf(&no_image) {
         Err(SceneError::MissingTexture { image: 0, uri, .. }) => assert_eq!(uri, "missing.png"),
@@ -217,7 +245,9 @@ fn textured_light_validation() {
 
 /// Truncated and bit-flipped copies of the shipped scenes (document and buffer): each loads as a
 /// typed error or as a scene that passes [`Scene::validate`] — never a panic. Seeded;
-/// `LTC_FUZZ_GLTF=n` sets the number of mutations per scene (default 400).
+/// `LTC_FUZZ_GLTF=n` sets the number of mutations per scene (default 400; `LTC_FUZZ_GLTF=40000`:
+/// 80 000 mutations, 0 panics, after what it found — three unchecked assumptions of the gltf
+/// crate and a debug assertion of ours — became typed errors or handled cases in `gltf_scene.rs`).
 #[test]
 fn mutated_gltf_files_give_typed_errors_never_panics() {
     use ltc_core::rng::Pcg32;
