@@ -96,79 +96,73 @@ pub fn run(
     tables: &TableTextures,
     cases: &[ConfCase],
 ) -> Result<Vec<ConfResult>, crate::RenderError> {
-    crate::error::captured(device, "the conformance kernel", || run_uncaptured(device, queue, tables, cases))?
-}
-
-fn run_uncaptured(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    tables: &TableTextures,
-    cases: &[ConfCase],
-) -> Result<Vec<ConfResult>, crate::RenderError> {
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("ltc conformance"),
-        source: wgpu::ShaderSource::Wgsl(compose(CONFORMANCE_WGSL).into()),
-    });
-    let io_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("ltc conformance io"),
-        entries: &[
-            crate::renderer::storage_entry(0, wgpu::ShaderStages::COMPUTE, true),
-            crate::renderer::storage_entry(1, wgpu::ShaderStages::COMPUTE, false),
-        ],
-    });
-    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("ltc conformance"),
-        bind_group_layouts: &[Some(tables.layout()), Some(&io_layout)],
-        immediate_size: 0,
-    });
-    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some("ltc conformance"),
-        layout: Some(&layout),
-        module: &module,
-        entry_point: Some("conformance"),
-        compilation_options: wgpu::PipelineCompilationOptions::default(),
-        cache: None,
-    });
-    let compiled = std::time::Instant::now();
-    device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| crate::RenderError::Gpu(e.to_string()))?;
-    if std::env::var_os("LTC_CONFORMANCE_TIMING").is_some() {
-        eprintln!("conformance pipeline ready at {:?}", compiled.elapsed());
-    }
-    let mut out = Vec::with_capacity(cases.len());
-    // Chunks keep each storage binding well under the default 128 MiB limit.
-    for chunk in cases.chunks(4096) {
-        let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("ltc conformance cases"),
-            contents: bytemuck::cast_slice(chunk),
-            usage: wgpu::BufferUsages::STORAGE,
+    crate::error::captured(device, "the conformance kernel", || {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("ltc conformance"),
+            source: wgpu::ShaderSource::Wgsl(compose(CONFORMANCE_WGSL).into()),
         });
-        let size = (chunk.len() * std::mem::size_of::<ConfResult>()) as u64;
-        let output = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("ltc conformance results"),
-            size,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        });
-        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        let io_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ltc conformance io"),
-            layout: &io_layout,
             entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: input.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: output.as_entire_binding() },
+                crate::renderer::storage_entry(0, wgpu::ShaderStages::COMPUTE, true),
+                crate::renderer::storage_entry(1, wgpu::ShaderStages::COMPUTE, false),
             ],
         });
-        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ltc conformance") });
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
-            pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, tables.bind_group(), &[]);
-            pass.set_bind_group(1, &bind, &[]);
-            pass.dispatch_workgroups((chunk.len() as u32).div_ceil(64), 1, 1);
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("ltc conformance"),
+            bind_group_layouts: &[Some(tables.layout()), Some(&io_layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("ltc conformance"),
+            layout: Some(&layout),
+            module: &module,
+            entry_point: Some("conformance"),
+            compilation_options: wgpu::PipelineCompilationOptions::default(),
+            cache: None,
+        });
+        let compiled = std::time::Instant::now();
+        device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| crate::RenderError::Gpu(e.to_string()))?;
+        if std::env::var_os("LTC_CONFORMANCE_TIMING").is_some() {
+            eprintln!("conformance pipeline ready at {:?}", compiled.elapsed());
         }
-        let bytes = crate::readback::read_buffer(device, queue, enc, &output, size)?;
-        out.extend(bytemuck::pod_collect_to_vec::<u8, ConfResult>(&bytes));
-    }
-    Ok(out)
+        let mut out = Vec::with_capacity(cases.len());
+        // Chunks keep each storage binding well under the default 128 MiB limit.
+        for chunk in cases.chunks(4096) {
+            let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("ltc conformance cases"),
+                contents: bytemuck::cast_slice(chunk),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
+            let size = (chunk.len() * std::mem::size_of::<ConfResult>()) as u64;
+            let output = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("ltc conformance results"),
+                size,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("ltc conformance io"),
+                layout: &io_layout,
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: input.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 1, resource: output.as_entire_binding() },
+                ],
+            });
+            let mut enc =
+                device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ltc conformance") });
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, tables.bind_group(), &[]);
+                pass.set_bind_group(1, &bind, &[]);
+                pass.dispatch_workgroups((chunk.len() as u32).div_ceil(64), 1, 1);
+            }
+            let bytes = crate::readback::read_buffer(device, queue, enc, &output, size)?;
+            out.extend(bytemuck::pod_collect_to_vec::<u8, ConfResult>(&bytes));
+        }
+        Ok(out)
+    })?
 }
 
 /// One textured-light conformance case. WGSL twin: `TexConfCase`.
@@ -226,85 +220,74 @@ pub fn run_texture(
     texels: &[[f32; 4]],
 ) -> Result<Vec<TexConfResult>, crate::RenderError> {
     crate::error::captured(device, "the texture conformance kernel", || {
-        run_texture_uncaptured(device, queue, tables, cases, textures, texels)
-    })?
-}
-
-fn run_texture_uncaptured(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    tables: &TableTextures,
-    cases: &[TexConfCase],
-    textures: &[crate::light_texture::GpuLightTexture],
-    texels: &[[f32; 4]],
-) -> Result<Vec<TexConfResult>, crate::RenderError> {
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("ltc texture conformance"),
-        source: wgpu::ShaderSource::Wgsl(crate::shaders::texture_conformance_source().into()),
-    });
-    let cs = wgpu::ShaderStages::COMPUTE;
-    let io_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("ltc texture conformance io"),
-        entries: &[
-            crate::renderer::storage_entry(0, cs, true),
-            crate::renderer::storage_entry(1, cs, false),
-            crate::renderer::storage_entry(5, cs, true),
-            crate::renderer::storage_entry(6, cs, true),
-        ],
-    });
-    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("ltc texture conformance"),
-        bind_group_layouts: &[Some(tables.layout()), Some(&io_layout)],
-        immediate_size: 0,
-    });
-    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some("ltc texture conformance"),
-        layout: Some(&layout),
-        module: &module,
-        entry_point: Some("texture_conformance"),
-        compilation_options: wgpu::PipelineCompilationOptions::default(),
-        cache: None,
-    });
-    let buf = |label: &str, bytes: &[u8]| {
-        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some(label),
-            contents: bytes,
-            usage: wgpu::BufferUsages::STORAGE,
-        })
-    };
-    let tex_buf = buf("ltc conformance light textures", bytemuck::cast_slice(textures));
-    let texel_buf = buf("ltc conformance light texels", bytemuck::cast_slice(texels));
-    let mut out = Vec::with_capacity(cases.len());
-    for chunk in cases.chunks(4096) {
-        let input = buf("ltc texture conformance cases", bytemuck::cast_slice(chunk));
-        let size = (chunk.len() * std::mem::size_of::<TexConfResult>()) as u64;
-        let output = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("ltc texture conformance results"),
-            size,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("ltc texture conformance"),
+            source: wgpu::ShaderSource::Wgsl(crate::shaders::texture_conformance_source().into()),
         });
-        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        let cs = wgpu::ShaderStages::COMPUTE;
+        let io_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ltc texture conformance io"),
-            layout: &io_layout,
             entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: input.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: output.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 5, resource: tex_buf.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 6, resource: texel_buf.as_entire_binding() },
+                crate::renderer::storage_entry(0, cs, true),
+                crate::renderer::storage_entry(1, cs, false),
+                crate::renderer::storage_entry(5, cs, true),
+                crate::renderer::storage_entry(6, cs, true),
             ],
         });
-        let mut enc =
-            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ltc texture conformance") });
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
-            pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, tables.bind_group(), &[]);
-            pass.set_bind_group(1, &bind, &[]);
-            pass.dispatch_workgroups((chunk.len() as u32).div_ceil(64), 1, 1);
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("ltc texture conformance"),
+            bind_group_layouts: &[Some(tables.layout()), Some(&io_layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("ltc texture conformance"),
+            layout: Some(&layout),
+            module: &module,
+            entry_point: Some("texture_conformance"),
+            compilation_options: wgpu::PipelineCompilationOptions::default(),
+            cache: None,
+        });
+        let buf = |label: &str, bytes: &[u8]| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytes,
+                usage: wgpu::BufferUsages::STORAGE,
+            })
+        };
+        let tex_buf = buf("ltc conformance light textures", bytemuck::cast_slice(textures));
+        let texel_buf = buf("ltc conformance light texels", bytemuck::cast_slice(texels));
+        let mut out = Vec::with_capacity(cases.len());
+        for chunk in cases.chunks(4096) {
+            let input = buf("ltc texture conformance cases", bytemuck::cast_slice(chunk));
+            let size = (chunk.len() * std::mem::size_of::<TexConfResult>()) as u64;
+            let output = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("ltc texture conformance results"),
+                size,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("ltc texture conformance io"),
+                layout: &io_layout,
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: input.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 1, resource: output.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 5, resource: tex_buf.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 6, resource: texel_buf.as_entire_binding() },
+                ],
+            });
+            let mut enc = device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ltc texture conformance") });
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, tables.bind_group(), &[]);
+                pass.set_bind_group(1, &bind, &[]);
+                pass.dispatch_workgroups((chunk.len() as u32).div_ceil(64), 1, 1);
+            }
+            let bytes = crate::readback::read_buffer(device, queue, enc, &output, size)?;
+            out.extend(bytemuck::pod_collect_to_vec::<u8, TexConfResult>(&bytes));
         }
-        let bytes = crate::readback::read_buffer(device, queue, enc, &output, size)?;
-        out.extend(bytemuck::pod_collect_to_vec::<u8, TexConfResult>(&bytes));
-    }
-    Ok(out)
+        Ok(out)
+    })?
 }

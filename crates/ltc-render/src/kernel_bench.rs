@@ -200,82 +200,75 @@ impl KernelBench {
         variants: &[KernelVariant],
     ) -> Result<Self, RenderError> {
         crate::error::captured(device, "the kernel bench pipelines", || {
-            Self::new_uncaptured(device, queue, tables, cases, light, variants)
+            let timer = GpuTimer::new(device, queue)
+                .ok_or_else(|| RenderError::Gpu("the adapter has no timestamp queries (TIMESTAMP_QUERY)".into()))?;
+            let full = variants.iter().any(|v| matches!(v, KernelVariant::General16(..)));
+            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("ltc kernel bench"),
+                source: wgpu::ShaderSource::Wgsl(source_for(if full { 16 } else { 4 }).into()),
+            });
+            let cs = wgpu::ShaderStages::COMPUTE;
+            let io_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("ltc kernel bench io"),
+                entries: &[
+                    crate::renderer::storage_entry(0, cs, true),
+                    crate::renderer::storage_entry(1, cs, true),
+                    crate::renderer::storage_entry(2, cs, false),
+                ],
+            });
+            let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("ltc kernel bench"),
+                bind_group_layouts: &[Some(tables.layout()), Some(&io_layout)],
+                immediate_size: 0,
+            });
+            let pipelines = variants
+                .iter()
+                .map(|v| {
+                    let constants = v.constants();
+                    let p = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                        label: Some("ltc kernel bench"),
+                        layout: Some(&layout),
+                        module: &module,
+                        entry_point: Some("bench"),
+                        compilation_options: wgpu::PipelineCompilationOptions {
+                            constants: &constants,
+                            ..Default::default()
+                        },
+                        cache: None,
+                    });
+                    (*v, p)
+                })
+                .collect();
+            let buf = |label: &str, bytes: &[u8], usage| {
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(label),
+                    contents: bytes,
+                    usage,
+                })
+            };
+            let case_buf = buf("ltc kernel bench cases", bytemuck::cast_slice(cases), wgpu::BufferUsages::STORAGE);
+            let light_buf = buf(
+                "ltc kernel bench light",
+                bytemuck::cast_slice(&[GpuLight::new(light, None)]),
+                wgpu::BufferUsages::STORAGE,
+            );
+            let out = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("ltc kernel bench out"),
+                size: (cases.len() * 16) as u64,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            });
+            let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("ltc kernel bench io"),
+                layout: &io_layout,
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: case_buf.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 1, resource: light_buf.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 2, resource: out.as_entire_binding() },
+                ],
+            });
+            Ok(Self { pipelines, bind, cases: cases.len() as u32, timer })
         })?
-    }
-
-    fn new_uncaptured(
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        tables: &TableTextures,
-        cases: &[BenchCase],
-        light: &ltc_core::PolygonLight,
-        variants: &[KernelVariant],
-    ) -> Result<Self, RenderError> {
-        let timer = GpuTimer::new(device, queue)
-            .ok_or_else(|| RenderError::Gpu("the adapter has no timestamp queries (TIMESTAMP_QUERY)".into()))?;
-        let full = variants.iter().any(|v| matches!(v, KernelVariant::General16(..)));
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("ltc kernel bench"),
-            source: wgpu::ShaderSource::Wgsl(source_for(if full { 16 } else { 4 }).into()),
-        });
-        let cs = wgpu::ShaderStages::COMPUTE;
-        let io_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("ltc kernel bench io"),
-            entries: &[
-                crate::renderer::storage_entry(0, cs, true),
-                crate::renderer::storage_entry(1, cs, true),
-                crate::renderer::storage_entry(2, cs, false),
-            ],
-        });
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("ltc kernel bench"),
-            bind_group_layouts: &[Some(tables.layout()), Some(&io_layout)],
-            immediate_size: 0,
-        });
-        let pipelines = variants
-            .iter()
-            .map(|v| {
-                let constants = v.constants();
-                let p = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some("ltc kernel bench"),
-                    layout: Some(&layout),
-                    module: &module,
-                    entry_point: Some("bench"),
-                    compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: &constants,
-                        ..Default::default()
-                    },
-                    cache: None,
-                });
-                (*v, p)
-            })
-            .collect();
-        let buf = |label: &str, bytes: &[u8], usage| {
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents: bytes, usage })
-        };
-        let case_buf = buf("ltc kernel bench cases", bytemuck::cast_slice(cases), wgpu::BufferUsages::STORAGE);
-        let light_buf = buf(
-            "ltc kernel bench light",
-            bytemuck::cast_slice(&[GpuLight::new(light, None)]),
-            wgpu::BufferUsages::STORAGE,
-        );
-        let out = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("ltc kernel bench out"),
-            size: (cases.len() * 16) as u64,
-            usage: wgpu::BufferUsages::STORAGE,
-            mapped_at_creation: false,
-        });
-        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("ltc kernel bench io"),
-            layout: &io_layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: case_buf.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: light_buf.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: out.as_entire_binding() },
-            ],
-        });
-        Ok(Self { pipelines, bind, cases: cases.len() as u32, timer })
     }
 
     /// GPU time of one pass of variant `i` (in the order given to [`KernelBench::new`]), in ns per
@@ -290,32 +283,24 @@ impl KernelBench {
         tables: &TableTextures,
         i: usize,
     ) -> Result<f64, RenderError> {
-        crate::error::captured(device, "a kernel bench pass", || self.time_uncaptured(device, queue, tables, i))?
-    }
-
-    fn time_uncaptured(
-        &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        tables: &TableTextures,
-        i: usize,
-    ) -> Result<f64, RenderError> {
-        let mut enc =
-            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ltc kernel bench") });
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("ltc kernel bench"),
-                timestamp_writes: Some(self.timer.compute_writes(0)),
-            });
-            pass.set_pipeline(&self.pipelines[i].1);
-            pass.set_bind_group(0, tables.bind_group(), &[]);
-            pass.set_bind_group(1, &self.bind, &[]);
-            pass.dispatch_workgroups(self.cases.div_ceil(64), 1, 1);
-        }
-        self.timer.resolve(&mut enc);
-        queue.submit([enc.finish()]);
-        let ms = self.timer.read_pass_ms(device, 0)?;
-        Ok(ms * 1e6 / f64::from(self.cases))
+        crate::error::captured(device, "a kernel bench pass", || {
+            let mut enc =
+                device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ltc kernel bench") });
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("ltc kernel bench"),
+                    timestamp_writes: Some(self.timer.compute_writes(0)),
+                });
+                pass.set_pipeline(&self.pipelines[i].1);
+                pass.set_bind_group(0, tables.bind_group(), &[]);
+                pass.set_bind_group(1, &self.bind, &[]);
+                pass.dispatch_workgroups(self.cases.div_ceil(64), 1, 1);
+            }
+            self.timer.resolve(&mut enc);
+            queue.submit([enc.finish()]);
+            let ms = self.timer.read_pass_ms(device, 0)?;
+            Ok(ms * 1e6 / f64::from(self.cases))
+        })?
     }
 
     /// The variants, in order.

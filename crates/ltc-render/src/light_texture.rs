@@ -504,88 +504,81 @@ pub fn prefilter_on_gpu(
     runs: usize,
 ) -> Result<GpuPrefilterResult, RenderError> {
     crate::error::captured(device, "the GPU prefilter", || {
-        prefilter_on_gpu_uncaptured(device, queue, width, height, texels, mask, runs)
+        let image = LightImage { width, height, texels: texels.to_vec(), name: "prefilter".into() };
+        check_image(&image).map_err(RenderError::Settings)?;
+        let n = texels.len();
+        if mask.is_some_and(|m| m.len() != n) {
+            return Err(RenderError::Settings("mask size differs from the texture's".into()));
+        }
+        let ones = vec![1.0f32; n];
+        let prefilter = Prefilter::new(device);
+        let plan = PrefilterPlan::new(width, height, 0);
+        let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::COPY_SRC;
+        let source = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("ltc light texture source"),
+            contents: &source_bytes(texels),
+            usage,
+        });
+        let mask_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("ltc light texture mask"),
+            contents: bytemuck::cast_slice(mask.unwrap_or(&ones)),
+            usage,
+        });
+        let work = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("ltc prefilter work"),
+            size: (plan.work_texels * 16) as u64,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        let pyramid_size = (plan.pyramid_texels() * 16) as u64;
+        let pyramid = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("ltc light pyramid"),
+            size: pyramid_size,
+            usage,
+            mapped_at_creation: false,
+        });
+        let job = prefilter.job(device, plan, &source, &mask_buf, &work, &pyramid);
+        let timer = GpuTimer::new(device, queue);
+        let mut gpu_ms = Vec::new();
+        for _ in 0..runs.max(1) {
+            let mut enc =
+                device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ltc prefilter") });
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("ltc prefilter"),
+                    timestamp_writes: timer.as_ref().map(|t| t.compute_writes(0)),
+                });
+                prefilter.encode(&mut pass, &job);
+            }
+            if let Some(t) = &timer {
+                t.resolve(&mut enc);
+            }
+            queue.submit([enc.finish()]);
+            if let Some(t) = &timer {
+                gpu_ms.push(t.read_pass_ms(device, 0)?);
+            }
+        }
+        let enc =
+            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ltc pyramid readback") });
+        let bytes = crate::readback::read_buffer(device, queue, enc, &pyramid, pyramid_size)?;
+        let texels: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes);
+        let levels = job
+            .plan
+            .levels
+            .iter()
+            .zip(&job.plan.sigmas)
+            .map(|((o, w, h), s)| Level {
+                width: *w as usize,
+                height: *h as usize,
+                texels: texels[*o as usize..(*o + *w * *h) as usize]
+                    .iter()
+                    .map(|t| Vec3::new(t[0], t[1], t[2]))
+                    .collect(),
+                sigma: *s,
+            })
+            .collect();
+        Ok(GpuPrefilterResult { levels, gpu_ms })
     })?
-}
-
-fn prefilter_on_gpu_uncaptured(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    width: u32,
-    height: u32,
-    texels: &[Vec3],
-    mask: Option<&[f32]>,
-    runs: usize,
-) -> Result<GpuPrefilterResult, RenderError> {
-    let image = LightImage { width, height, texels: texels.to_vec(), name: "prefilter".into() };
-    check_image(&image).map_err(RenderError::Settings)?;
-    let n = texels.len();
-    if mask.is_some_and(|m| m.len() != n) {
-        return Err(RenderError::Settings("mask size differs from the texture's".into()));
-    }
-    let ones = vec![1.0f32; n];
-    let prefilter = Prefilter::new(device);
-    let plan = PrefilterPlan::new(width, height, 0);
-    let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::COPY_SRC;
-    let source = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("ltc light texture source"),
-        contents: &source_bytes(texels),
-        usage,
-    });
-    let mask_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("ltc light texture mask"),
-        contents: bytemuck::cast_slice(mask.unwrap_or(&ones)),
-        usage,
-    });
-    let work = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("ltc prefilter work"),
-        size: (plan.work_texels * 16) as u64,
-        usage: wgpu::BufferUsages::STORAGE,
-        mapped_at_creation: false,
-    });
-    let pyramid_size = (plan.pyramid_texels() * 16) as u64;
-    let pyramid = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("ltc light pyramid"),
-        size: pyramid_size,
-        usage,
-        mapped_at_creation: false,
-    });
-    let job = prefilter.job(device, plan, &source, &mask_buf, &work, &pyramid);
-    let timer = GpuTimer::new(device, queue);
-    let mut gpu_ms = Vec::new();
-    for _ in 0..runs.max(1) {
-        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ltc prefilter") });
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("ltc prefilter"),
-                timestamp_writes: timer.as_ref().map(|t| t.compute_writes(0)),
-            });
-            prefilter.encode(&mut pass, &job);
-        }
-        if let Some(t) = &timer {
-            t.resolve(&mut enc);
-        }
-        queue.submit([enc.finish()]);
-        if let Some(t) = &timer {
-            gpu_ms.push(t.read_pass_ms(device, 0)?);
-        }
-    }
-    let enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ltc pyramid readback") });
-    let bytes = crate::readback::read_buffer(device, queue, enc, &pyramid, pyramid_size)?;
-    let texels: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes);
-    let levels = job
-        .plan
-        .levels
-        .iter()
-        .zip(&job.plan.sigmas)
-        .map(|((o, w, h), s)| Level {
-            width: *w as usize,
-            height: *h as usize,
-            texels: texels[*o as usize..(*o + *w * *h) as usize].iter().map(|t| Vec3::new(t[0], t[1], t[2])).collect(),
-            sigma: *s,
-        })
-        .collect();
-    Ok(GpuPrefilterResult { levels, gpu_ms })
 }
 
 #[cfg(test)]
