@@ -1,6 +1,5 @@
-//! Shared helpers for the ltc examples, and the egui demo's app ([`demo`]).
-
-pub mod demo;
+//! Shared helpers for the headless ltc examples (`render`, `make_default_scene`) and the egui
+//! demo (the `ltc-demo` package, which depends on this crate for them).
 
 use std::path::PathBuf;
 

@@ -6,11 +6,11 @@
 //! ```
 //!
 //! `--screenshot` renders the whole UI offscreen (egui_kittest's wgpu renderer, no window or
-//! display needed), writes a PNG and exits. See `ltc_examples::demo` for the controls.
+//! display needed), writes a PNG and exits. See the `ltc_demo` crate docs for the controls.
 
 use clap::{Parser, ValueEnum};
 use eframe::egui;
-use ltc_examples::demo::{DemoApp, Options, ViewMode, wgpu_setup};
+use ltc_demo::{DemoApp, Options, ViewMode, wgpu_setup};
 use std::path::PathBuf;
 use std::process::ExitCode;
 

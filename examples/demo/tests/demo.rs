@@ -10,7 +10,7 @@ use eframe::egui;
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use ltc_examples::demo::{DemoApp, Options, ViewMode, wgpu_setup};
+use ltc_demo::{DemoApp, Options, ViewMode, wgpu_setup};
 use std::io::Write as _;
 
 fn gpu_or_skip(test: &str) -> bool {

@@ -240,7 +240,7 @@ impl DemoApp {
             reference_key: None,
             reference_view: None,
         };
-        let default = crate::default_scene_path();
+        let default = ltc_examples::default_scene_path();
         let path = options.scene.unwrap_or_else(|| default.clone());
         if let Err(e) = app.load(&path) {
             // Show the error and fall back to the default scene (unless that was the one).
