@@ -11,7 +11,7 @@
 
 use clap::{Parser, ValueEnum};
 use ltc_core::HorizonMode;
-use ltc_render::{GpuContext, RenderSettings, Renderer, Scene};
+use ltc_render::{RenderSettings, Scene};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -94,51 +94,23 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         gpu_timing: true,
         ..RenderSettings::default()
     };
-    let gpu = if args.cpu {
-        None
-    } else {
-        match GpuContext::new_headless() {
-            Ok(g) => Some(g),
-            Err(e) => {
-                println!("{e}; rendering on the CPU through ltc-core instead");
-                None
-            }
-        }
-    };
-    // A device the renderer cannot use (WebGL2 class) falls back to the CPU like no device.
-    let setup_start = Instant::now();
-    let gpu = gpu.and_then(|gpu| match Renderer::new(&gpu.device, &gpu.queue) {
-        Ok(renderer) => Some((gpu, renderer)),
-        Err(e @ ltc_render::RenderError::Unsupported { .. }) => {
-            println!("{e}; rendering on the CPU through ltc-core instead");
-            None
-        }
-        Err(e) => {
-            println!("GPU renderer failed ({e}); rendering on the CPU through ltc-core instead");
-            None
-        }
-    });
-    let (ldr, hdr) = match gpu {
-        Some((gpu, renderer)) => {
-            println!("GPU: {}", gpu.describe());
-            let t = setup_start;
-            let prepared = renderer.prepare(&scene)?;
-            let setup = t.elapsed();
-            let t = Instant::now();
-            let frame = renderer.render_offscreen(&prepared, args.width, args.height, &settings)?;
-            let wall = t.elapsed();
+    let backend = ltc_examples::Backend::new(args.cpu);
+    println!("{}", backend.describe());
+    let frame = backend.render(&scene, args.width, args.height, &settings)?;
+    match (&frame.stats, backend.renderer()) {
+        (Some(stats), Some(renderer)) => {
             println!(
-                "rendered {}×{} on the GPU in {:.1} ms wall (setup + pipelines {:.1} ms), key {:?}, {} draws, {:.1} lights/draw after culling, tables {:?}",
+                "rendered {}×{} on the GPU in {:.1} ms wall (scene upload {:.1} ms before it), key {:?}, {} draws, {:.1} lights/draw after culling, tables {:?}",
                 args.width,
                 args.height,
-                wall.as_secs_f64() * 1e3,
-                setup.as_secs_f64() * 1e3,
-                frame.stats.key,
-                frame.stats.draws,
-                frame.stats.mean_lights_per_draw,
+                frame.wall.as_secs_f64() * 1e3,
+                frame.setup.as_secs_f64() * 1e3,
+                stats.key,
+                stats.draws,
+                stats.mean_lights_per_draw,
                 renderer.tables().format()
             );
-            if let Some(g) = &frame.stats.gpu {
+            if let Some(g) = &stats.gpu {
                 println!(
                     "GPU time {:.2} ms (shading {:.2} ms, tonemap {:.2} ms{})",
                     g.total_ms(),
@@ -147,21 +119,10 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
                     g.cull_ms.map_or(String::new(), |c| format!(", tile culling {c:.2} ms"))
                 );
             }
-            (frame.ldr, frame.hdr)
         }
-        None => {
-            let t = Instant::now();
-            let hdr = ltc_render::cpu::render(&scene, args.width, args.height, &settings)?;
-            println!(
-                "rendered {}×{} on the CPU (ltc-core, {} threads) in {:.1} ms",
-                args.width,
-                args.height,
-                std::thread::available_parallelism().map_or(1, |n| n.get()),
-                t.elapsed().as_secs_f64() * 1e3
-            );
-            (hdr.to_ldr(settings.tonemap, settings.exposure_ev), hdr)
-        }
-    };
+        _ => println!("rendered {}×{} on the CPU in {:.1} ms", args.width, args.height, frame.wall.as_secs_f64() * 1e3),
+    }
+    let (ldr, hdr) = (frame.ldr, frame.hdr);
     ltc_render::write_png(&args.out, &ldr)?;
     println!("wrote {}", args.out.display());
     if let Some(exr) = &args.exr {
