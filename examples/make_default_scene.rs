@@ -1,21 +1,30 @@
-//! Writes the shipped scenes reproducibly: `assets/scenes/default.gltf` (+ `.bin` and the floor's
-//! roughness-gradient texture) and `assets/scenes/textured.gltf` (textured lights, + `.bin` and
-//! two procedural light textures, `screen.png` and `rosette.png`):
+//! Writes the shipped scenes reproducibly:
 //!
 //! ```text
-//! cargo run -p ltc-examples --example make_default_scene
+//! cargo run -p ltc-examples --example make_default_scene [-- --out DIR]
 //! ```
 //!
-//! The scene: a floor whose roughness runs from 0.05 (left) to 1 (right), four spheres (rough
-//! and smooth, metal and dielectric) and a box, lit by lights of several shapes and sizes —
-//! an `EXT_lights_area` rectangle and disk, an emissive triangle (double-sided, so a two-sided
-//! light), an emissive pentagon, and a rectangle standing through the floor, straddling its
-//! horizon.
+//! The files are the same bytes on every run; `tests/shipped_scenes.rs` checks that the
+//! committed ones are what this script writes.
 //!
-//! The textured scene: a 16:9 "screen" (an emissive quad whose `emissiveTexture` is a 128² test
-//! card) and a hexagonal "rosette" (an emissive n-gon, 64² stained-glass texture) light a glossy
-//! floor and three spheres, with a dim untextured overhead rectangle; the UVs of both emissive
-//! primitives are affine, so they define the lights' texture frames exactly.
+//! * `assets/scenes/default.gltf` (+ `default.bin`, `showcase_roughness.png`, `screen.png`), the
+//!   showcase and the main job's scene: a glossy black floor whose roughness runs from 0.02 (left)
+//!   to 0.7 (right, quadratic: [`showcase_roughness`]) in its metallic-roughness texture, a matte
+//!   backdrop, and a row of lights standing at the back and facing the camera, so that their
+//!   reflections run down the floor and stretch and blur with the roughness under them — a tall
+//!   panel standing through the floor (it straddles the floor's horizon), a two-sided triangle, a
+//!   textured 16:9 "screen" (an emissive quad whose `emissiveTexture` is a 128² test card) and a
+//!   hexagon. An `EXT_lights_area` wall washer lights the backdrop and a key light above the
+//!   camera puts a rectangle into the chrome, gold and red-plastic spheres and onto a ceramic box.
+//! * `assets/scenes/classic.gltf` (+ `classic.bin`, `roughness_gradient.png`), the first default
+//!   scene, kept for its goldens: a floor whose roughness runs from 0.05 to 1, four spheres (rough
+//!   and smooth, metal and dielectric) and a box, lit by an `EXT_lights_area` rectangle and disk, an
+//!   emissive triangle (double-sided, so a two-sided light), an emissive pentagon, and a rectangle
+//!   standing through the floor.
+//! * `assets/scenes/textured.gltf` (+ `textured.bin`, `screen.png`, `rosette.png`): a 16:9 screen
+//!   and a hexagonal "rosette" (an emissive n-gon, 64² stained-glass texture) light a glossy floor
+//!   and three spheres, with a dim untextured overhead rectangle; the UVs of both emissive
+//!   primitives are affine, so they define the lights' texture frames exactly.
 
 use serde_json::{Value, json};
 use std::f32::consts::{PI, TAU};
@@ -138,9 +147,155 @@ fn ngon(points: &[[f32; 2]]) -> Geo {
     (p, n, uv, idx)
 }
 
+#[derive(clap::Parser, Debug)]
+#[command(about = "Write the shipped glTF scenes (default = the showcase, classic, textured)")]
+struct Args {
+    /// Output directory; default: the workspace's assets/scenes.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/scenes");
+    let args = <Args as clap::Parser>::parse();
+    let dir = args.out.unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/scenes"));
     std::fs::create_dir_all(&dir)?;
+    showcase_scene(&dir)?;
+    classic_scene(&dir)?;
+    textured_scene(&dir)
+}
+
+/// Quaternion `[x, y, z, w]` for a rotation of `deg` degrees about `axis`.
+fn q(axis: [f32; 3], deg: f32) -> [f32; 4] {
+    let (s, c) = (deg.to_radians() * 0.5).sin_cos();
+    [axis[0] * s, axis[1] * s, axis[2] * s, c]
+}
+
+/// `prim` with material `m`.
+fn with_material(prim: &Value, m: usize) -> Value {
+    let mut p = prim.clone();
+    p["material"] = json!(m);
+    p
+}
+
+/// The showcase floor's roughness at `t` ∈ [0, 1] across it (left to right): quadratic, so the
+/// left half runs through the near-mirror range where the reflections' shapes stay sharp.
+fn showcase_roughness(t: f32) -> f32 {
+    0.02 + 0.68 * t * t
+}
+
+/// `assets/scenes/default.gltf` (see the module docs): the showcase.
+fn showcase_scene(dir: &std::path::Path) -> Result<(), Box<dyn std::error::Error>> {
+    let mut b = Builder::default();
+    let square = ngon(&[[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]);
+    let square_prim = b.geometry(&square.0, &square.1, &square.2, &square.3);
+    let sph = sphere(32, 56);
+    let sphere_prim = b.geometry(&sph.0, &sph.1, &sph.2, &sph.3);
+    let cb = cube();
+    let cube_prim = b.geometry(&cb.0, &cb.1, &cb.2, &cb.3);
+    let tri = ngon(&[[-0.5, -0.45], [0.5, -0.45], [0.0, 0.55]]);
+    let tri_prim = b.geometry(&tri.0, &tri.1, &tri.2, &tri.3);
+    let hex: Vec<[f32; 2]> = (0..6).map(|i| (TAU * i as f32 / 6.0 + PI / 2.0).sin_cos()).map(|(s, c)| [c, s]).collect();
+    let hex_geo = ngon(&hex);
+    let hex_prim = b.geometry(&hex_geo.0, &hex_geo.1, &hex_geo.2, &hex_geo.3);
+
+    // Floor roughness across u (G channel, linear), metallic 0 (B).
+    let (tw, th) = (256u32, 4u32);
+    let mut px = Vec::with_capacity((tw * th * 4) as usize);
+    for _ in 0..th {
+        for x in 0..tw {
+            let r = showcase_roughness(x as f32 / (tw - 1) as f32);
+            px.extend_from_slice(&[0, (r * 255.0).round() as u8, 0, 255]);
+        }
+    }
+    ltc_render::write_png(
+        &dir.join("showcase_roughness.png"),
+        &ltc_render::Image { width: tw, height: th, rgba8: px },
+    )?;
+    ltc_render::write_png(&dir.join("screen.png"), &screen_texture())?;
+
+    let materials = json!([
+        {"name": "floor, glossy black (roughness 0.02 left → 0.7 right)", "pbrMetallicRoughness": {
+            "baseColorFactor": [0.04, 0.04, 0.045, 1.0], "metallicFactor": 1.0, "roughnessFactor": 1.0,
+            "metallicRoughnessTexture": {"index": 0}}},
+        {"name": "backdrop, matte", "pbrMetallicRoughness": {"baseColorFactor": [0.55, 0.55, 0.58, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.85}},
+        {"name": "chrome, mirror-like", "pbrMetallicRoughness": {"baseColorFactor": [0.95, 0.95, 0.95, 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.04}},
+        {"name": "gold, brushed", "pbrMetallicRoughness": {"baseColorFactor": [1.0, 0.78, 0.34, 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.3}},
+        {"name": "red plastic, glossy", "pbrMetallicRoughness": {"baseColorFactor": [0.7, 0.06, 0.05, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.12}},
+        {"name": "white ceramic box", "pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.8, 0.78, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.35}},
+        {"name": "panel light (through the floor)", "emissiveFactor": [1.0, 0.93, 0.82],
+            "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 9.0}},
+            "pbrMetallicRoughness": {"baseColorFactor": [0.0, 0.0, 0.0, 1.0], "metallicFactor": 0.0}},
+        {"name": "triangle light (two-sided)", "doubleSided": true, "emissiveFactor": [0.25, 0.85, 1.0],
+            "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 7.0}},
+            "pbrMetallicRoughness": {"baseColorFactor": [0.0, 0.0, 0.0, 1.0], "metallicFactor": 0.0}},
+        {"name": "screen (textured light)", "emissiveFactor": [1.0, 1.0, 1.0], "emissiveTexture": {"index": 1},
+            "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 5.0}},
+            "pbrMetallicRoughness": {"baseColorFactor": [0.0, 0.0, 0.0, 1.0], "metallicFactor": 0.0}},
+        {"name": "hexagon light", "emissiveFactor": [1.0, 0.3, 0.6],
+            "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 7.0}},
+            "pbrMetallicRoughness": {"baseColorFactor": [0.0, 0.0, 0.0, 1.0], "metallicFactor": 0.0}}
+    ]);
+    let meshes = json!([
+        {"name": "floor", "primitives": [with_material(&square_prim, 0)]},
+        {"name": "backdrop", "primitives": [with_material(&square_prim, 1)]},
+        {"name": "sphere chrome", "primitives": [with_material(&sphere_prim, 2)]},
+        {"name": "sphere gold", "primitives": [with_material(&sphere_prim, 3)]},
+        {"name": "sphere plastic", "primitives": [with_material(&sphere_prim, 4)]},
+        {"name": "box", "primitives": [with_material(&cube_prim, 5)]},
+        {"name": "panel light", "primitives": [with_material(&square_prim, 6)]},
+        {"name": "triangle light", "primitives": [with_material(&tri_prim, 7)]},
+        {"name": "screen light", "primitives": [with_material(&square_prim, 8)]},
+        {"name": "hexagon light", "primitives": [with_material(&hex_prim, 9)]}
+    ]);
+    // The lights stand in a row at z = −2.4 facing the camera, so their reflections run down the
+    // floor towards it, each over a different roughness: sharp on the left, blurred on the right.
+    let nodes = json!([
+        {"name": "floor", "mesh": 0, "rotation": q([1.0, 0.0, 0.0], -90.0), "translation": [0.0, 0.0, -0.5], "scale": [5.5, 4.5, 1.0]},
+        {"name": "backdrop", "mesh": 1, "translation": [0.0, 1.6, -4.0], "scale": [5.5, 1.6, 1.0]},
+        {"name": "chrome sphere", "mesh": 2, "translation": [-1.9, 0.42, -0.6], "scale": [0.42, 0.42, 0.42]},
+        {"name": "gold sphere", "mesh": 3, "translation": [1.75, 0.42, -0.4], "scale": [0.42, 0.42, 0.42]},
+        {"name": "plastic sphere", "mesh": 4, "translation": [-0.15, 0.32, 0.3], "scale": [0.32, 0.32, 0.32]},
+        {"name": "box", "mesh": 5, "translation": [3.3, 0.3, -1.2], "rotation": q([0.0, 1.0, 0.0], 25.0), "scale": [0.3, 0.3, 0.3]},
+        {"name": "panel light (straddles the floor's horizon)", "mesh": 6, "translation": [-3.4, 0.8, -2.4],
+            "rotation": q([0.0, 1.0, 0.0], 20.0), "scale": [0.22, 1.0, 1.0]},
+        {"name": "triangle light (two-sided)", "mesh": 7, "translation": [-1.6, 0.85, -2.6], "scale": [0.9, 0.9, 0.9]},
+        {"name": "screen light (textured quad)", "mesh": 8, "translation": [0.45, 0.8, -2.6], "scale": [0.9, 0.50625, 1.0]},
+        {"name": "hexagon light", "mesh": 9, "translation": [2.6, 0.9, -2.4], "rotation": q([0.0, 1.0, 0.0], -15.0), "scale": [0.45, 0.45, 0.45]},
+        {"name": "wall washer", "translation": [0.0, 3.4, -3.3], "rotation": q([1.0, 0.0, 0.0], -130.0),
+            "extensions": {"EXT_lights_area": {"light": 0}}},
+        {"name": "key light (over the camera)", "translation": [0.8, 2.8, 2.2], "rotation": q([1.0, 0.0, 0.0], -70.0),
+            "extensions": {"EXT_lights_area": {"light": 1}}},
+        {"name": "camera", "translation": [0.0, 1.25, 5.2], "rotation": q([1.0, 0.0, 0.0], -9.0), "camera": 0}
+    ]);
+    let doc = json!({
+        "asset": {"version": "2.0", "generator": "ltc make_default_scene"},
+        "extensionsUsed": ["EXT_lights_area", "KHR_materials_emissive_strength"],
+        "extensions": {"EXT_lights_area": {"lights": [
+            {"name": "wall washer", "type": "rect", "color": [1.0, 0.96, 0.9], "intensity": 3.0, "size": 0.6, "rect": {"aspect": 6.0}},
+            {"name": "key", "type": "rect", "color": [1.0, 1.0, 1.0], "intensity": 3.0, "size": 1.1, "rect": {"aspect": 1.5}}
+        ]}},
+        "scene": 0,
+        "scenes": [{"nodes": (0..13).collect::<Vec<_>>()}],
+        "nodes": nodes,
+        "meshes": meshes,
+        "materials": materials,
+        "textures": [{"source": 0, "sampler": 0}, {"source": 1, "sampler": 0}],
+        "samplers": [{"magFilter": 9729, "minFilter": 9987, "wrapS": 33071, "wrapT": 33071}],
+        "images": [{"uri": "showcase_roughness.png"}, {"uri": "screen.png"}],
+        "cameras": [{"type": "perspective", "perspective": {"yfov": 0.72, "znear": 0.05}}],
+        "buffers": [{"uri": "default.bin", "byteLength": b.bin.len()}],
+        "bufferViews": b.views,
+        "accessors": b.accessors,
+    });
+    std::fs::write(dir.join("default.bin"), &b.bin)?;
+    std::fs::write(dir.join("default.gltf"), serde_json::to_string_pretty(&doc)?)?;
+    println!("wrote {} ({} bytes of geometry)", dir.join("default.gltf").display(), b.bin.len());
+    Ok(())
+}
+
+/// `assets/scenes/classic.gltf` (see the module docs): the first default scene, kept for its
+/// goldens and tests.
+fn classic_scene(dir: &std::path::Path) -> Result<(), Box<dyn std::error::Error>> {
     let mut b = Builder::default();
 
     // Geometry.
@@ -171,11 +326,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &ltc_render::Image { width: tw, height: th, rgba8: px },
     )?;
 
-    let with_material = |prim: &Value, m: usize| {
-        let mut p = prim.clone();
-        p["material"] = json!(m);
-        p
-    };
     let materials = json!([
         {"name": "floor (roughness gradient)", "pbrMetallicRoughness": {"baseColorFactor": [0.6, 0.6, 0.62, 1.0],
             "metallicFactor": 1.0, "roughnessFactor": 1.0, "metallicRoughnessTexture": {"index": 0}}},
@@ -201,11 +351,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         {"name": "triangle light", "primitives": [with_material(&tri_prim, 6)]},
         {"name": "pentagon light", "primitives": [with_material(&pent_prim, 7)]}
     ]);
-    // Quaternion [x, y, z, w] for a rotation of `deg` about `axis`.
-    let q = |axis: [f32; 3], deg: f32| {
-        let (s, c) = (deg.to_radians() * 0.5).sin_cos();
-        [axis[0] * s, axis[1] * s, axis[2] * s, c]
-    };
     let nodes = json!([
         {"name": "floor", "mesh": 0, "rotation": q([1.0, 0.0, 0.0], -90.0), "scale": [4.0, 3.0, 1.0]},
         {"name": "gold sphere", "mesh": 1, "translation": [-1.5, 0.45, 0.3], "scale": [0.45, 0.45, 0.45]},
@@ -241,14 +386,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "samplers": [{"magFilter": 9729, "minFilter": 9987, "wrapS": 33071, "wrapT": 33071}],
         "images": [{"uri": "roughness_gradient.png"}],
         "cameras": [{"type": "perspective", "perspective": {"yfov": 0.75, "znear": 0.05}}],
-        "buffers": [{"uri": "default.bin", "byteLength": b.bin.len()}],
+        "buffers": [{"uri": "classic.bin", "byteLength": b.bin.len()}],
         "bufferViews": b.views,
         "accessors": b.accessors,
     });
-    std::fs::write(dir.join("default.bin"), &b.bin)?;
-    std::fs::write(dir.join("default.gltf"), serde_json::to_string_pretty(&doc)?)?;
-    println!("wrote {} ({} bytes of geometry)", dir.join("default.gltf").display(), b.bin.len());
-    textured_scene(&dir)
+    std::fs::write(dir.join("classic.bin"), &b.bin)?;
+    std::fs::write(dir.join("classic.gltf"), serde_json::to_string_pretty(&doc)?)?;
+    println!("wrote {} ({} bytes of geometry)", dir.join("classic.gltf").display(), b.bin.len());
+    Ok(())
 }
 
 /// A 128² test card: seven colour bars over a grey ramp and a checker strip (sRGB bytes).
@@ -307,11 +452,6 @@ fn textured_scene(dir: &std::path::Path) -> Result<(), Box<dyn std::error::Error
     let hex_prim = b.geometry(&hex_geo.0, &hex_geo.1, &hex_geo.2, &hex_geo.3);
     ltc_render::write_png(&dir.join("screen.png"), &screen_texture())?;
     ltc_render::write_png(&dir.join("rosette.png"), &rosette_texture())?;
-    let with_material = |prim: &Value, m: usize| {
-        let mut p = prim.clone();
-        p["material"] = json!(m);
-        p
-    };
     let materials = json!([
         {"name": "floor, glossy", "pbrMetallicRoughness": {"baseColorFactor": [0.5, 0.5, 0.52, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.25}},
         {"name": "chrome", "pbrMetallicRoughness": {"baseColorFactor": [0.95, 0.95, 0.95, 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.08}},
@@ -332,10 +472,6 @@ fn textured_scene(dir: &std::path::Path) -> Result<(), Box<dyn std::error::Error
         {"name": "screen", "primitives": [with_material(&square_prim, 4)]},
         {"name": "rosette", "primitives": [with_material(&hex_prim, 5)]}
     ]);
-    let q = |axis: [f32; 3], deg: f32| {
-        let (s, c) = (deg.to_radians() * 0.5).sin_cos();
-        [axis[0] * s, axis[1] * s, axis[2] * s, c]
-    };
     let nodes = json!([
         {"name": "floor", "mesh": 0, "rotation": q([1.0, 0.0, 0.0], -90.0), "scale": [4.0, 3.0, 1.0]},
         {"name": "chrome sphere", "mesh": 1, "translation": [-0.9, 0.4, 0.2], "scale": [0.4, 0.4, 0.4]},

@@ -98,6 +98,13 @@ fn adapt(command: &str, mut args: Vec<String>, tmp: &Path) -> Result<Vec<String>
         set(&mut args, "--out", tmp_s("out.png"));
         set(&mut args, "--width", "64".into());
         set(&mut args, "--height", "36".into());
+    } else if command.contains("--example roughness_strip") {
+        set(&mut args, "--out", tmp_s("roughness.png"));
+        set(&mut args, "--width", "32".into());
+        set(&mut args, "--height", "36".into());
+    } else if command.contains("--example make_default_scene") {
+        // Writes the shipped scenes: into `tmp` here (`shipped_scenes.rs` compares them).
+        set(&mut args, "--out", tmp_s("scenes"));
     } else if command.contains("--example demo") && command.contains("--screenshot") {
         set(&mut args, "--screenshot", tmp_s("demo.png"));
         set(&mut args, "--size", "320x200".into());

@@ -226,28 +226,42 @@ fn diffuse_matches_the_exact_lambert_form_factor() {
 #[test]
 fn cpu_fallback_matches_gpu() {
     let Some((gpu, _lock)) = ltc_tests::gpu("cpu_fallback_matches_gpu") else { return };
-    let scene = Scene::load_gltf(&ltc_tests::workspace_root().join("assets/scenes/default.gltf")).unwrap();
     let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
-    let prepared = renderer.prepare(&scene).unwrap();
     let settings = RenderSettings { hdr_format: ltc_tests::linear_hdr(&renderer).0, ..RenderSettings::default() };
     let (w, h) = (96, 54);
-    let g = renderer.render_offscreen(&prepared, w, h, &settings).unwrap();
-    let c = ltc_render::cpu::render(&scene, w, h, &settings)
-        .expect("cpu render")
-        .to_ldr(settings.tonemap, settings.exposure_ev);
-    let (d, _) = ltc_tests::diff_images(&g.ldr, &c, 8);
-    let (lg, lc) = (ltc_tests::mean_level(&g.ldr), ltc_tests::mean_level(&c));
-    eprintln!("CPU fallback vs GPU (default scene {w}×{h}): {d:?}, mean levels {lg:.1} / {lc:.1}");
-    // The default scene is lit (mean ≈ 20 levels): two black or blank renders cannot pass.
-    assert!(lg > 5.0 && lc > 5.0 && lg < 250.0, "mean levels {lg} / {lc}");
-    // Same shading; differences are texture filtering (no mipmaps on the CPU), edge pixels
-    // (rasterization vs ray casting) and 8-bit rounding.
-    assert!(d.over_fraction < 0.03 && d.mean < 1.5, "{d:?}");
+    // The showcase has a textured light, prefiltered on the GPU and on the CPU alike. The screen's
+    // own surface is drawn flat here: its 128² emissive texture minified to ~20 px aliases
+    // differently with (GPU) and without (CPU) mipmaps, which is not what this test is about;
+    // the light's texture (`light_images`) stays and lights the floor in both renders.
+    for file in ["default.gltf", "classic.gltf"] {
+        let mut scene = shipped_scene(file);
+        for m in &mut scene.materials {
+            m.emissive_texture = None;
+        }
+        let prepared = renderer.prepare(&scene).unwrap();
+        let g = renderer.render_offscreen(&prepared, w, h, &settings).unwrap();
+        let c = ltc_render::cpu::render(&scene, w, h, &settings)
+            .expect("cpu render")
+            .to_ldr(settings.tonemap, settings.exposure_ev);
+        let (d, _) = ltc_tests::diff_images(&g.ldr, &c, 8);
+        let (lg, lc) = (ltc_tests::mean_level(&g.ldr), ltc_tests::mean_level(&c));
+        eprintln!("CPU fallback vs GPU ({file} {w}×{h}): {d:?}, mean levels {lg:.1} / {lc:.1}");
+        // Both scenes are lit (mean ≈ 20 levels): two black or blank renders cannot pass.
+        assert!(lg > 5.0 && lc > 5.0 && lg < 250.0, "{file}: mean levels {lg} / {lc}");
+        // Same shading; differences are texture filtering (no mipmaps on the CPU), edge pixels
+        // (rasterization vs ray casting) and 8-bit rounding.
+        assert!(d.over_fraction < 0.03 && d.mean < 1.5, "{file}: {d:?}");
+    }
 }
 
-fn golden(name: &str, settings: RenderSettings) {
+fn shipped_scene(file: &str) -> Scene {
+    Scene::load_gltf(&ltc_tests::workspace_root().join("assets/scenes").join(file)).unwrap()
+}
+
+/// Renders `scene_file` at 192×108 and compares it with `tests/goldens/<name>.png`.
+fn golden(name: &str, scene_file: &str, settings: RenderSettings) {
     let Some((gpu, _lock)) = ltc_tests::gpu(name) else { return };
-    let scene = Scene::load_gltf(&ltc_tests::workspace_root().join("assets/scenes/default.gltf")).unwrap();
+    let scene = shipped_scene(scene_file);
     let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
     let prepared = renderer.prepare(&scene).unwrap();
     let frame = renderer.render_offscreen(&prepared, 192, 108, &settings).unwrap();
@@ -271,15 +285,24 @@ fn golden(name: &str, settings: RenderSettings) {
     }
 }
 
+/// The showcase (the main job's scene; textured, two-sided, straddling, convex-quad and general
+/// lights in one frame).
 #[test]
 fn golden_default_scene() {
-    golden("default", RenderSettings::default());
+    golden("default", "default.gltf", RenderSettings::default());
+}
+
+/// The first default scene, kept with its goldens (unchanged pictures since it was the default).
+#[test]
+fn golden_classic_scene() {
+    golden("classic", "classic.gltf", RenderSettings::default());
 }
 
 #[test]
-fn golden_default_scene_sphere_horizon() {
+fn golden_classic_scene_sphere_horizon() {
     golden(
-        "default-sphere",
+        "classic-sphere",
+        "classic.gltf",
         RenderSettings { horizon: ltc_core::HorizonMode::SphereTable, ..RenderSettings::default() },
     );
 }

@@ -17,8 +17,8 @@ fn tmp(name: &str, contents: &str) -> PathBuf {
 }
 
 #[test]
-fn default_scene_loads_with_every_light_kind() {
-    let s = Scene::load_gltf(&assets().join("default.gltf")).unwrap();
+fn classic_scene_loads_with_every_light_kind() {
+    let s = Scene::load_gltf(&assets().join("classic.gltf")).unwrap();
     assert!(s.camera.is_some());
     let counts: Vec<usize> = s.lights.iter().map(|l| l.light.polygon.len()).collect();
     // rect, disk (octagon), straddling rect from EXT_lights_area; triangle and pentagon from
@@ -39,6 +39,47 @@ fn default_scene_loads_with_every_light_kind() {
     let tri = s.lights.iter().find(|l| l.light.polygon.len() == 3).unwrap();
     assert!((tri.light.radiance - Vec3::new(6.0, 2.7, 0.6)).length() < 1e-4);
     assert!(!tri.visible);
+}
+
+/// The showcase (`assets/scenes/default.gltf`) has what the README and the scene script say it
+/// has: a floor whose roughness spans mirror-like to rough, a backdrop, quad, triangle, hexagon
+/// and textured lights, one of them straddling the floor's horizon, one two-sided, and both
+/// metallic and dielectric objects in view.
+#[test]
+fn showcase_scene_has_what_it_promises() {
+    let s = Scene::load_gltf(&assets().join("default.gltf")).unwrap();
+    let camera = s.camera.expect("the scene has a camera");
+    let counts: Vec<usize> = s.lights.iter().map(|l| l.light.polygon.len()).collect();
+    for n in [3, 4, 6] {
+        assert!(counts.contains(&n), "no {n}-gon light in {counts:?}");
+    }
+    assert!(s.lights.iter().any(|l| l.light.two_sided), "a two-sided light");
+    let textured: Vec<_> = s.lights.iter().filter(|l| l.texture.is_some()).collect();
+    assert_eq!(textured.len(), 1, "the screen is the one textured light");
+    assert_eq!(textured[0].light.polygon.len(), 4);
+    // The floor is y = 0; some light reaches below it and above it.
+    let straddles = s.lights.iter().any(|l| {
+        let ys: Vec<f32> = l.light.polygon.vertices().iter().map(|v| v.y).collect();
+        ys.iter().any(|y| *y < -0.05) && ys.iter().any(|y| *y > 0.05)
+    });
+    assert!(straddles, "no light straddles the floor's horizon");
+    // The floor's roughness comes from its metallic-roughness texture (G, linear): from below
+    // 0.05 to above 0.6 across it.
+    let floor = s.materials.iter().find(|m| m.name.starts_with("floor")).expect("a floor material");
+    let tex = &s.textures[floor.metallic_roughness_texture.expect("the floor's roughness is a texture")];
+    let g: Vec<f32> = tex.rgba8.chunks_exact(4).map(|p| f32::from(p[1]) / 255.0 * floor.roughness).collect();
+    let (lo, hi) = g.iter().fold((1.0f32, 0.0f32), |(lo, hi), r| (lo.min(*r), hi.max(*r)));
+    assert!(lo < 0.05 && hi > 0.6, "floor roughness spans {lo}..{hi}");
+    // Metallic and dielectric objects, and every light in front of the camera.
+    let non_emissive = s.materials.iter().filter(|m| m.emissive == Vec3::ZERO);
+    let (metals, dielectrics): (Vec<_>, Vec<_>) =
+        non_emissive.partition(|m| m.metallic > 0.5 && m.metallic_roughness_texture.is_none());
+    assert!(metals.len() >= 2 && dielectrics.len() >= 3, "{} metals, {} dielectrics", metals.len(), dielectrics.len());
+    let forward = camera.world_from_camera.transform_vector3(-Vec3::Z);
+    for l in &s.lights {
+        let to = l.light.polygon.centroid() - camera.position();
+        assert!(to.dot(forward) > 0.0, "{} is behind the camera", l.name);
+    }
 }
 
 #[test]

@@ -1,0 +1,71 @@
+//! The shipped scenes are what their script writes, and the headless main job's dependency tree
+//! holds no GUI crate.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// `target/<profile>/examples/<name>` of this test build.
+fn example(name: &str) -> PathBuf {
+    let exe = std::env::current_exe().expect("test executable path");
+    exe.parent().and_then(Path::parent).expect("target/<profile>/deps").join("examples").join(name)
+}
+
+#[test]
+fn assets_are_what_make_default_scene_writes() {
+    let bin = example("make_default_scene");
+    assert!(bin.exists(), "{} missing: `cargo test --workspace` builds the examples", bin.display());
+    let tmp = std::env::temp_dir().join(format!("ltc-scenes-{}", std::process::id()));
+    let out = Command::new(&bin).arg("--out").arg(&tmp).output().expect("spawn make_default_scene");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let mut written: Vec<_> = std::fs::read_dir(&tmp).unwrap().map(|e| e.unwrap().file_name()).collect();
+    written.sort();
+    // Every scene and every file it references, the showcase among them.
+    for f in ["default.gltf", "default.bin", "classic.gltf", "textured.gltf", "showcase_roughness.png", "screen.png"] {
+        assert!(written.iter().any(|w| w == f), "the script wrote no {f}: {written:?}");
+    }
+    for name in &written {
+        let fresh = std::fs::read(tmp.join(name)).unwrap();
+        let shipped = std::fs::read(root().join("assets/scenes").join(name))
+            .unwrap_or_else(|e| panic!("assets/scenes/{}: {e}", name.to_string_lossy()));
+        assert!(
+            fresh == shipped,
+            "assets/scenes/{} differs from what make_default_scene writes: run `cargo run -p ltc-examples --example make_default_scene`",
+            name.to_string_lossy()
+        );
+    }
+    std::fs::remove_dir_all(&tmp).ok();
+}
+
+/// The crates `cargo tree -e normal -p <package>` lists.
+fn normal_tree(package: &str) -> Vec<String> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = Command::new(cargo)
+        .args(["tree", "--offline", "--locked", "-e", "normal", "--prefix", "none", "-p", package])
+        .current_dir(root())
+        .output()
+        .expect("spawn cargo tree");
+    assert!(out.status.success(), "cargo tree -p {package}: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter_map(|l| l.split_whitespace().next().map(str::to_owned))
+        .collect()
+}
+
+const GUI: [&str; 8] = ["eframe", "egui", "egui-wgpu", "egui_plot", "egui_kittest", "winit", "zbus", "vello_cpu"];
+
+#[test]
+fn the_main_job_compiles_no_gui_crate() {
+    let render = normal_tree("ltc-examples");
+    assert!(render.iter().any(|c| c == "ltc-render") && render.iter().any(|c| c == "wgpu"), "{render:?}");
+    let gui: Vec<_> = render.iter().filter(|c| GUI.contains(&c.as_str())).collect();
+    assert!(gui.is_empty(), "the render example's dependency tree has GUI crates: {gui:?}");
+    // The check sees GUI crates where they are: the demo's tree has them.
+    let demo = normal_tree("ltc-demo");
+    for c in ["eframe", "egui", "winit"] {
+        assert!(demo.iter().any(|d| d == c), "ltc-demo's tree has no {c}?");
+    }
+}
