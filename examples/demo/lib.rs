@@ -19,6 +19,7 @@
 
 pub mod camera;
 pub mod light;
+pub mod pick;
 pub mod reference;
 
 use camera::OrbitCamera;
