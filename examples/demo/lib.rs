@@ -5,14 +5,27 @@
 //!
 //! * Camera: drag = orbit, right/middle drag or shift+drag = pan, scroll = zoom, double-click =
 //!   back to the scene's camera.
+//! * Lights: a click on a light's polygon (one of the scene's, or the demo light) selects it: it
+//!   is outlined, and the side panel and the status line name it. Dragging a light moves it in
+//!   the horizontal plane (world XZ) through the point grabbed, which stays under the pointer;
+//!   ctrl+drag (⌘ on macOS) moves it vertically instead (switchable mid-drag); shift+drag
+//!   still pans. A light made from emissive geometry moves with its mesh; a textured light's
+//!   texture moves with it. The light must be visible to be picked (a light behind geometry is
+//!   not), and drawn: emissive geometry always is, `EXT_lights_area` lights and the demo light
+//!   with "draw light polygons". The side panel's "reset position" puts it back. Picking uses
+//!   [`ltc_render::Camera::ray`] and [`pick::ray_polygon`].
 //! * Views: LTC (GPU); Monte Carlo ground truth, accumulated progressively on the CPU at a
 //!   reduced resolution ([`reference`](mod@reference)); relative error of the LTC (its Rust twin at the same
 //!   points) against it, false colour with a colour bar and the mean and max.
-//! * Side panel: material (roughness, metallic, base colour, F0), the demo light (size,
+//! * Side panel: material (it opens on the scene's first material; its roughness and metallic
+//!   factors, and where a metallic-roughness texture multiplies them, the range of the
+//!   effective values; "all materials" shows "mixed" and the range where they differ, and a
+//!   slider moved there sets every material), the demo light (size,
 //!   rotation, position, colour, intensity, vertex count, one/two-sided), horizon mode, table
 //!   size (bake 16²/32²/64² with `ltc_fit::bake` in a background thread) and precision (f32, or
-//!   values rounded to f16), a plot of the table's channels at the current roughness, the GPU
-//!   frame time (timestamp queries).
+//!   values rounded to f16), a plot of the table's channels at the current roughness, the frame
+//!   time with the resolution and the light count (GPU timestamp queries where the adapter has
+//!   them, else the CPU side of the frame), as in every view's status line.
 //!
 //! Errors (a broken glTF, a degenerate light, a GPU validation error) are shown in the UI; none
 //! panics. The offscreen target follows the panel's size and is skipped at 0×0 (minimized).
@@ -25,11 +38,15 @@ pub mod reference;
 use camera::OrbitCamera;
 use eframe::egui;
 use egui::{Color32, RichText, Sense, Vec2};
-use glam::Vec3;
+use glam::{Mat4, Vec3};
 use light::LightParams;
 use ltc_core::{EdgeMode, HorizonMode, LtcTable, ShadeOptions, TableBrdf};
-use ltc_render::{FrameStats, GpuScene, HdrImage, PbrMaterial, RenderError, RenderSettings, Renderer, Scene, Tonemap};
-use reference::{ErrorStats, Images, Job, Reference};
+use ltc_render::{
+    AreaLight, Camera, FrameStats, GpuScene, HdrImage, PbrMaterial, RenderError, RenderSettings, Renderer, Scene,
+    Tonemap,
+};
+use pick::LightId;
+use reference::{Bvh, ErrorStats, Images, Job, Reference};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
@@ -74,6 +91,10 @@ pub struct Options {
     pub scene: Option<PathBuf>,
     /// Initial view.
     pub view: Option<ViewMode>,
+    /// Monte Carlo passes after which the reference stops (default: [`reference::MAX_PASSES`]).
+    pub max_passes: Option<u32>,
+    /// Reference resolution divisor (the panel's pixels ÷ this; default 6).
+    pub reference_divisor: Option<u32>,
 }
 
 /// The wgpu setup of the demo: egui-wgpu's defaults plus the optional features ltc-render
@@ -105,6 +126,38 @@ struct SceneKey {
     materials: Vec<PbrMaterial>,
     light: LightParams,
     scene_lights: bool,
+    /// Translation of each [`Emitter`] (moved in the viewport).
+    offsets: Vec<Vec3>,
+}
+
+/// What moves together when a scene light is dragged: one `EXT_lights_area` light, or every
+/// light made from one emissive instance together with that instance (its geometry draws the
+/// light, so it must follow).
+#[derive(Clone, Debug, PartialEq)]
+struct Emitter {
+    lights: Vec<usize>,
+    instance: Option<usize>,
+}
+
+/// A light being dragged: the constraint in use and where it started.
+#[derive(Clone, Copy, Debug)]
+struct Grab {
+    light: LightId,
+    /// Along world Y (ctrl+drag), else in the horizontal plane.
+    vertical: bool,
+    /// The grabbed point when this constraint started (the light's position was `start`).
+    anchor: Vec3,
+    /// What the constraint gave for the pointer at that moment.
+    base: Vec3,
+    start: Vec3,
+}
+
+/// Min and max of a metallic-roughness texture's G (roughness) and B (metallic) channels, in
+/// 0..=1 (the texture is linear, glTF 2.0 §3.9.2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ChannelRange {
+    roughness: (f32, f32),
+    metallic: (f32, f32),
 }
 
 /// Everything the reference images depend on.
@@ -158,7 +211,23 @@ pub struct DemoApp {
     materials: Vec<PbrMaterial>,
     /// `None` = edit all materials.
     material: Option<usize>,
+    /// Per material: the range of its metallic-roughness texture, if it has one.
+    mr_ranges: Vec<Option<ChannelRange>>,
     scene_lights: bool,
+    emitters: Vec<Emitter>,
+    /// Scene light → its emitter.
+    emitter_of: Vec<usize>,
+    /// Per emitter: its translation.
+    offsets: Vec<Vec3>,
+    selected: Option<LightId>,
+    hovered: Option<LightId>,
+    grab: Option<Grab>,
+    /// The scene's triangles, for picking (what hides a light), with the key they were built for.
+    pick_bvh: Option<(SceneKey, Bvh)>,
+    viewport_rect: egui::Rect,
+    max_passes: u32,
+    /// Lights of the scene the reference traces.
+    reference_lights: usize,
     light: LightParams,
     light_images: Vec<ltc_render::scene::LightImage>,
     scene_error: Option<String>,
@@ -212,7 +281,18 @@ impl DemoApp {
             load: 0,
             materials: Vec::new(),
             material: None,
+            mr_ranges: Vec::new(),
             scene_lights: true,
+            emitters: Vec::new(),
+            emitter_of: Vec::new(),
+            offsets: Vec::new(),
+            selected: None,
+            hovered: None,
+            grab: None,
+            pick_bvh: None,
+            viewport_rect: egui::Rect::NOTHING,
+            max_passes: options.max_passes.unwrap_or(reference::MAX_PASSES),
+            reference_lights: 0,
             light: LightParams::new(Vec3::new(0.0, 2.0, 0.0), 1.0),
             light_images: light::light_images(),
             scene_error: None,
@@ -222,7 +302,7 @@ impl DemoApp {
             settings: RenderSettings { gpu_timing: true, ..RenderSettings::default() },
             view: options.view.unwrap_or(ViewMode::Ltc),
             error_range: 0.1,
-            reference_divisor: 6,
+            reference_divisor: options.reference_divisor.unwrap_or(6).clamp(1, 16),
             continuous: false,
             render_scale: 1.0,
             table_source: TableSource::Shipped,
@@ -266,7 +346,20 @@ impl DemoApp {
                 self.scene_path = path.to_owned();
                 self.path_input = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_owned()).display().to_string();
                 self.materials = scene.materials.clone();
-                self.material = None;
+                // The first material, named, with its own values: not "all materials" showing
+                // material 0's factors as if they were everyone's.
+                self.material = (!scene.materials.is_empty()).then_some(0);
+                self.mr_ranges = scene
+                    .materials
+                    .iter()
+                    .map(|m| m.metallic_roughness_texture.and_then(|t| scene.textures.get(t)).and_then(channel_range))
+                    .collect();
+                (self.emitters, self.emitter_of) = emitters(&scene);
+                self.offsets = vec![Vec3::ZERO; self.emitters.len()];
+                self.selected = None;
+                self.hovered = None;
+                self.grab = None;
+                self.pick_bvh = None;
                 let (lo, hi) = scene.bounds();
                 let c = 0.5 * (lo + hi);
                 let size = (hi - lo).length().max(1e-3);
@@ -317,10 +410,154 @@ impl DemoApp {
         self.viewport_px
     }
 
-    /// The roughness of the first edited material.
+    /// The roughness factor of the material being edited (material 0 when editing all).
     #[must_use]
     pub fn roughness(&self) -> Option<f32> {
         self.materials.get(self.material.unwrap_or(0)).map(|m| m.roughness)
+    }
+
+    /// The material the panel edits (`None` = all of them).
+    #[must_use]
+    pub fn selected_material(&self) -> Option<usize> {
+        self.material
+    }
+
+    /// Chooses the material the panel edits (`None` = all of them; an index past the last is
+    /// ignored).
+    pub fn set_selected_material(&mut self, material: Option<usize>) {
+        if material.is_none_or(|i| i < self.materials.len()) {
+            self.material = material;
+        }
+    }
+
+    /// The materials as edited.
+    #[must_use]
+    pub fn materials(&self) -> &[PbrMaterial] {
+        &self.materials
+    }
+
+    /// The light picked in the viewport, if any.
+    #[must_use]
+    pub fn selected_light(&self) -> Option<LightId> {
+        self.selected
+    }
+
+    /// The camera the viewport renders with.
+    #[must_use]
+    pub fn camera(&self) -> Camera {
+        self.orbit.camera()
+    }
+
+    /// The viewport's rectangle in points (where the image is drawn; pointer events there
+    /// orbit the camera or move lights).
+    #[must_use]
+    pub fn viewport_rect(&self) -> egui::Rect {
+        self.viewport_rect
+    }
+
+    /// The scene as rendered: the loaded one with the material edits, the moved lights (and
+    /// their emissive geometry) and the demo light (last, when enabled).
+    ///
+    /// # Errors
+    /// When the demo light is degenerate, or a moved light lost its polygon to rounding.
+    pub fn rendered_scene(&self) -> Result<Scene, String> {
+        self.build_scene()
+    }
+
+    /// A light's name as the UI shows it.
+    #[must_use]
+    pub fn light_name(&self, id: LightId) -> String {
+        match id {
+            LightId::Demo => "demo light".to_owned(),
+            LightId::Scene(i) => match self.base.lights.get(i) {
+                Some(l) if !l.name.is_empty() => l.name.clone(),
+                _ => format!("light {i}"),
+            },
+        }
+    }
+
+    /// The light under a pointer position (points), nearest first; `None` when the nearest
+    /// polygon is hidden by geometry, or nothing drawn is there. See the crate docs for what
+    /// can be picked.
+    pub fn pick(&mut self, pos: egui::Pos2) -> Option<LightId> {
+        let (o, d) = self.pointer_ray(pos)?;
+        let lights = self.pickable_lights();
+        let (id, t) = pick::nearest(o, d, lights.iter().map(|(id, l)| (*id, &l.light.polygon)))?;
+        let key = self.scene_key();
+        if self.pick_bvh.as_ref().is_none_or(|(k, _)| *k != key) {
+            let scene = self.build_scene().ok()?;
+            self.pick_bvh = Some((key, Bvh::new(&scene)));
+        }
+        let bvh = &self.pick_bvh.as_ref()?.1;
+        // Emissive geometry is coplanar with its own light: a tie is the light's.
+        let hidden = bvh.first_hit(o, d).is_some_and(|g| g < t * (1.0 - 1e-4) - 1e-5);
+        (!hidden).then_some(id)
+    }
+
+    /// The primary ray through a pointer position (points) of the viewport.
+    fn pointer_ray(&self, pos: egui::Pos2) -> Option<(Vec3, Vec3)> {
+        let (w, h) = self.viewport_px;
+        let r = self.viewport_rect;
+        if w == 0 || h == 0 || !r.is_positive() {
+            return None;
+        }
+        let px = glam::Vec2::new((pos.x - r.min.x) / r.width() * w as f32, (pos.y - r.min.y) / r.height() * h as f32);
+        Some(self.orbit.camera().ray(px, w, h))
+    }
+
+    /// The lights as rendered that the viewport can pick: drawn ones (emissive geometry draws
+    /// itself; the others need "draw light polygons").
+    fn pickable_lights(&self) -> Vec<(LightId, AreaLight)> {
+        let mut out = Vec::new();
+        if self.scene_lights {
+            for (i, l) in self.base.lights.iter().enumerate() {
+                if !l.visible || self.settings.show_lights {
+                    let off = self.emitter_of.get(i).and_then(|&g| self.offsets.get(g)).copied().unwrap_or(Vec3::ZERO);
+                    if let Ok(moved) = pick::translated(l, off) {
+                        out.push((LightId::Scene(i), moved));
+                    }
+                }
+            }
+        }
+        if self.light.enabled
+            && self.settings.show_lights
+            && let Ok(l) = self.light.area_light()
+        {
+            out.push((LightId::Demo, l));
+        }
+        out
+    }
+
+    /// Where a light is: the demo light's centre, or a scene light's translation.
+    fn light_position(&self, id: LightId) -> Vec3 {
+        match id {
+            LightId::Demo => self.light.position,
+            LightId::Scene(i) => {
+                self.emitter_of.get(i).and_then(|&g| self.offsets.get(g)).copied().unwrap_or(Vec3::ZERO)
+            }
+        }
+    }
+
+    fn set_light_position(&mut self, id: LightId, p: Vec3) {
+        match id {
+            LightId::Demo => self.light.position = p,
+            LightId::Scene(i) => {
+                if let Some(o) = self.emitter_of.get(i).and_then(|&g| self.offsets.get_mut(g)) {
+                    *o = p;
+                }
+            }
+        }
+    }
+
+    /// The moved light's polygon as rendered.
+    fn light_polygon(&self, id: LightId) -> Option<ltc_core::Polygon> {
+        match id {
+            LightId::Demo => self.light.area_light().ok().map(|l| l.light.polygon),
+            LightId::Scene(i) => {
+                let l = self.base.lights.get(i)?;
+                pick::translated(l, self.light_position(id)).ok().map(|l| l.light.polygon)
+            }
+        }
     }
 
     /// Sets the view mode.
@@ -383,12 +620,26 @@ impl DemoApp {
             materials: self.materials.clone(),
             light: self.light,
             scene_lights: self.scene_lights,
+            offsets: self.offsets.clone(),
         }
     }
 
     fn build_scene(&self) -> Result<Scene, String> {
         let mut s = self.base.clone();
         s.materials.clone_from(&self.materials);
+        for (e, &off) in self.emitters.iter().zip(&self.offsets) {
+            if off == Vec3::ZERO {
+                continue;
+            }
+            for &i in &e.lights {
+                let name = self.light_name(LightId::Scene(i));
+                s.lights[i] =
+                    pick::translated(&s.lights[i], off).map_err(|err| format!("moved light {name}: {err}"))?;
+            }
+            if let Some(inst) = e.instance.and_then(|k| s.instances.get_mut(k)) {
+                inst.transform = Mat4::from_translation(off) * inst.transform;
+            }
+        }
         if !self.scene_lights {
             s.lights.clear();
         }
@@ -519,6 +770,7 @@ impl DemoApp {
             ReferenceKey { scene: self.scene_key(), table: self.table_version, settings: self.render_settings(), size };
         if self.reference_key.as_ref() != Some(&key) {
             if let Ok(scene) = self.build_scene() {
+                self.reference_lights = scene.lights.len();
                 self.reference.submit(Job {
                     scene: Arc::new(scene),
                     camera: self.orbit.camera(),
@@ -528,6 +780,7 @@ impl DemoApp {
                     table: Arc::clone(&self.table),
                     show_lights: self.settings.show_lights,
                     background: self.settings.background,
+                    max_passes: self.max_passes,
                 });
                 self.reference_view = None;
             }
@@ -572,11 +825,12 @@ impl DemoApp {
     fn viewport(&mut self, ui: &mut egui::Ui) {
         let rect = ui.max_rect();
         let response = ui.allocate_rect(rect, Sense::click_and_drag());
-        self.camera_input(ui, &response, rect.height());
         let ppp = ui.ctx().pixels_per_point();
         let k = ppp * self.render_scale;
         let size = ((rect.width() * k).round().max(0.0) as u32, (rect.height() * k).round().max(0.0) as u32);
         self.viewport_px = size;
+        self.viewport_rect = rect;
+        self.pointer_input(ui, &response, rect.height());
         let painter = ui.painter_at(rect);
         painter.rect_filled(rect, 0.0, Color32::BLACK);
         let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
@@ -606,7 +860,28 @@ impl DemoApp {
                 }
             }
         }
+        self.draw_light_outlines(&painter, rect);
+        if response.hovered() {
+            let hint = "drag a light: move it in XZ · ctrl+drag: up/down · drag elsewhere: orbit · \
+                        shift/right drag: pan · scroll: zoom · double-click: reset view";
+            let galley = painter.layout(
+                hint.to_owned(),
+                egui::FontId::proportional(11.0),
+                Color32::from_gray(200),
+                rect.width() - 16.0,
+            );
+            let at = egui::pos2(rect.left() + 8.0, rect.bottom() - 8.0 - galley.size().y);
+            painter.rect_filled(
+                egui::Rect::from_min_size(at, galley.size()).expand(3.0),
+                3.0,
+                Color32::from_black_alpha(150),
+            );
+            painter.galley(at, galley, Color32::from_gray(200));
+        }
         let mut lines = vec![self.status_line()];
+        if let Some(id) = self.selected {
+            lines[0] += &format!("\nselected: {}", self.light_name(id));
+        }
         lines.extend(self.scene_error.iter().map(|e| format!("scene: {e}")));
         lines.extend(self.prepare_error.iter().map(|e| format!("render: {e}")));
         lines.extend(self.gpu_error.iter().cloned());
@@ -617,7 +892,8 @@ impl DemoApp {
         let mut pos = rect.left_top() + Vec2::new(8.0, 6.0);
         for (i, l) in lines.iter().enumerate() {
             let color = if i == 0 { Color32::from_gray(230) } else { Color32::from_rgb(255, 110, 100) };
-            let galley = painter.layout(l.clone(), egui::FontId::monospace(12.0), color, rect.width() - 16.0);
+            let text = drawable(ui.ctx(), &egui::FontFamily::Monospace, l);
+            let galley = painter.layout(text, egui::FontId::monospace(12.0), color, rect.width() - 16.0);
             let r = egui::Rect::from_min_size(pos, galley.size()).expand(3.0);
             painter.rect_filled(r, 3.0, Color32::from_black_alpha(160));
             pos.y += galley.size().y + 8.0;
@@ -625,49 +901,56 @@ impl DemoApp {
         }
     }
 
+    /// The LTC frame: resolution, lights, and its time (GPU timestamps, else the CPU side).
+    fn frame_summary(&self) -> String {
+        let (w, h) = self.viewport_px;
+        let Some(s) = &self.stats else { return format!("{w}×{h} · no frame yet") };
+        let time = match &s.gpu {
+            Some(g) => format!(
+                "GPU {:.2} ms (shading {:.2}, tone map {:.2}) · CPU {:.2} ms",
+                g.total_ms(),
+                g.shading_ms,
+                g.tonemap_ms,
+                s.cpu_ms
+            ),
+            None => format!("CPU {:.2} ms (no GPU timestamps)", s.cpu_ms),
+        };
+        format!("{w}×{h} · {} lights · {time}", s.lights)
+    }
+
     fn status_line(&self) -> String {
         match self.view {
-            ViewMode::Ltc => {
-                let (w, h) = self.viewport_px;
-                let gpu = self.stats.as_ref().and_then(|s| s.gpu.as_ref()).map_or_else(
-                    || "GPU time n/a".to_owned(),
-                    |g| {
-                        format!(
-                            "GPU {:.2} ms (shading {:.2}, tone map {:.2})",
-                            g.total_ms(),
-                            g.shading_ms,
-                            g.tonemap_ms
-                        )
-                    },
-                );
-                let lights = self.stats.as_ref().map_or(0, |s| s.lights);
-                format!("LTC · {w}×{h} · {lights} lights · {gpu}")
-            }
-            ViewMode::GroundTruth | ViewMode::Error => match &self.reference_view {
-                Some(v) => {
-                    let i = &v.images;
-                    let head = if self.view == ViewMode::GroundTruth { "Monte Carlo" } else { "LTC vs Monte Carlo" };
-                    let mut s = format!(
-                        "{head} · {}×{} · {} samples/pixel/light ({} passes, {:.0} ms/pass)",
-                        i.width,
-                        i.height,
-                        i.samples(),
-                        i.passes,
-                        i.pass_ms
-                    );
-                    if self.view == ViewMode::Error {
-                        s += &format!(
-                            "\nrelative error: mean {:.2}%, max {:.1}% over {} px{}",
-                            100.0 * v.stats.mean,
-                            100.0 * v.stats.max,
-                            v.stats.pixels,
-                            v.stats.noise.map_or(String::new(), |n| format!(" · MC noise ±{:.2}%", 100.0 * n))
+            ViewMode::Ltc => format!("LTC · {}", self.frame_summary()),
+            ViewMode::GroundTruth | ViewMode::Error => {
+                let head = match &self.reference_view {
+                    Some(v) => {
+                        let i = &v.images;
+                        let what =
+                            if self.view == ViewMode::GroundTruth { "Monte Carlo" } else { "LTC vs Monte Carlo" };
+                        let lights = self.reference_lights;
+                        let mut s = format!(
+                            "{what} · {}×{} · {lights} lights · {} samples/pixel/light ({} passes, {:.0} ms/pass)",
+                            i.width,
+                            i.height,
+                            i.samples(),
+                            i.passes,
+                            i.pass_ms
                         );
+                        if self.view == ViewMode::Error {
+                            s += &format!(
+                                "\nrelative error: mean {:.2}%, max {:.1}% over {} px{}",
+                                100.0 * v.stats.mean,
+                                100.0 * v.stats.max,
+                                v.stats.pixels,
+                                v.stats.noise.map_or(String::new(), |n| format!(" · MC noise ±{:.2}%", 100.0 * n))
+                            );
+                        }
+                        s
                     }
-                    s
-                }
-                None => "Monte Carlo: tracing…".to_owned(),
-            },
+                    None => "Monte Carlo: tracing…".to_owned(),
+                };
+                format!("{head}\nLTC frame {}", self.frame_summary())
+            }
         }
     }
 
@@ -703,6 +986,132 @@ impl DemoApp {
             egui::FontId::proportional(11.0),
             Color32::LIGHT_GRAY,
         );
+    }
+
+    /// Pointer input of the viewport: picking and dragging lights, else the camera.
+    fn pointer_input(&mut self, ui: &egui::Ui, response: &egui::Response, height: f32) {
+        let (pressed, down, origin, latest, mods) = ui.input(|i| {
+            (
+                i.pointer.primary_pressed(),
+                i.pointer.primary_down(),
+                i.pointer.press_origin(),
+                i.pointer.latest_pos(),
+                i.modifiers,
+            )
+        });
+        let vertical = mods.command || mods.ctrl;
+        if pressed && response.hovered() && !mods.shift {
+            self.grab = None;
+            if let Some(p) = origin
+                && let Some(id) = self.pick(p)
+            {
+                self.selected = Some(id);
+                self.grab = self.start_grab(id, p, vertical);
+            }
+        }
+        if let Some(g) = self.grab {
+            // Also on the release frame: the release's position is the drag's last.
+            if let Some(p) = latest {
+                self.drag_light(g, p, vertical);
+            }
+            if !down {
+                self.grab = None;
+            }
+            ui.ctx().set_cursor_icon(egui::CursorIcon::Grabbing);
+            return;
+        }
+        if response.clicked() && origin.is_some_and(|p| self.pick(p).is_none()) {
+            self.selected = None; // a click on nothing
+        }
+        self.hovered = None;
+        if response.hovered()
+            && !down
+            && let Some(p) = latest
+        {
+            self.hovered = self.pick(p);
+            if self.hovered.is_some() {
+                ui.ctx().set_cursor_icon(egui::CursorIcon::Grab);
+            }
+        }
+        self.camera_input(ui, response, height);
+    }
+
+    /// Starts dragging `id` grabbed at the pointer position `p`.
+    fn start_grab(&self, id: LightId, p: egui::Pos2, vertical: bool) -> Option<Grab> {
+        let (o, d) = self.pointer_ray(p)?;
+        let polygon = self.light_polygon(id)?;
+        let t = pick::ray_polygon(o, d, &polygon)?;
+        let anchor = o + t * d;
+        let start = self.light_position(id);
+        let base = Self::constrained(o, d, anchor, vertical)?;
+        Some(Grab { light: id, vertical, anchor, base, start })
+    }
+
+    /// The point a constraint gives for a pointer ray: on the horizontal plane through
+    /// `anchor`, or on the vertical line through it.
+    fn constrained(o: Vec3, d: Vec3, anchor: Vec3, vertical: bool) -> Option<Vec3> {
+        if vertical {
+            pick::ray_vertical_line(o, d, anchor).map(|y| Vec3::new(anchor.x, y, anchor.z))
+        } else {
+            pick::ray_horizontal_plane(o, d, anchor.y)
+        }
+    }
+
+    /// Moves the grabbed light so that the grabbed point follows the pointer at `p`.
+    fn drag_light(&mut self, g: Grab, p: egui::Pos2, vertical: bool) {
+        let Some((o, d)) = self.pointer_ray(p) else { return };
+        let mut g = g;
+        if vertical != g.vertical {
+            // Ctrl went down or up mid-drag: carry on from here with the other constraint.
+            let moved = self.light_position(g.light) - g.start;
+            let anchor = g.anchor + moved;
+            match Self::constrained(o, d, anchor, vertical) {
+                Some(base) => {
+                    g = Grab { light: g.light, vertical, anchor, base, start: self.light_position(g.light) };
+                    self.grab = Some(g);
+                }
+                None => return,
+            }
+        }
+        // Grazing rays are ignored, and a move is bounded by a few scene sizes (a ray close
+        // to the plane's horizon would fling the light away).
+        let Some(q) = Self::constrained(o, d, g.anchor, g.vertical) else { return };
+        let (lo, hi) = self.base.bounds();
+        let limit = 4.0 * (hi - lo).length().max(1.0);
+        let delta = (q - g.base).clamp_length_max(limit);
+        self.set_light_position(g.light, g.start + delta);
+    }
+
+    /// Outlines the selected light (and, thinner, the one under the pointer).
+    fn draw_light_outlines(&self, painter: &egui::Painter, rect: egui::Rect) {
+        let (w, h) = self.viewport_px;
+        if w == 0 || h == 0 {
+            return;
+        }
+        let vp = self.orbit.camera().view_proj(w as f32 / h as f32);
+        let outline = |id: LightId, stroke: egui::Stroke| {
+            let Some(polygon) = self.light_polygon(id) else { return };
+            let mut pts = Vec::with_capacity(polygon.len());
+            for v in polygon.vertices() {
+                let c = vp * v.extend(1.0);
+                if c.w <= 1e-4 {
+                    return; // a vertex behind the eye: no outline rather than a wrong one
+                }
+                let n = c.truncate() / c.w;
+                pts.push(egui::pos2(
+                    rect.min.x + 0.5 * (n.x + 1.0) * rect.width(),
+                    rect.min.y + 0.5 * (1.0 - n.y) * rect.height(),
+                ));
+            }
+            painter.add(egui::Shape::closed_line(pts.clone(), egui::Stroke::new(stroke.width + 2.0, Color32::BLACK)));
+            painter.add(egui::Shape::closed_line(pts, stroke));
+        };
+        if let Some(id) = self.hovered.filter(|h| Some(*h) != self.selected) {
+            outline(id, egui::Stroke::new(1.0, Color32::from_gray(220)));
+        }
+        if let Some(id) = self.selected {
+            outline(id, egui::Stroke::new(2.0, Color32::from_rgb(255, 200, 40)));
+        }
     }
 
     fn camera_input(&mut self, ui: &egui::Ui, response: &egui::Response, height: f32) {
@@ -749,15 +1158,16 @@ impl DemoApp {
             }
         });
         let s = &self.base;
+        let p = &egui::FontFamily::Proportional;
         ui.label(format!(
             "{}: {} instances, {} materials, {} lights",
-            s.name,
+            drawable(ui.ctx(), p, &s.name),
             s.instances.len(),
             s.materials.len(),
             s.lights.len()
         ));
         if let Some(e) = &self.scene_error {
-            ui.colored_label(Color32::from_rgb(255, 110, 100), e);
+            ui.colored_label(Color32::from_rgb(255, 110, 100), drawable(ui.ctx(), p, e));
         }
     }
 
@@ -809,8 +1219,12 @@ impl DemoApp {
         ui.add_enabled(timing, egui::Checkbox::new(&mut self.settings.gpu_timing, "GPU timestamps"))
             .on_disabled_hover_text("the adapter has no timestamp queries");
         if let Some(s) = &self.stats {
+            let (w, h) = self.viewport_px;
             let t = s.gpu.as_ref().map_or_else(|| "n/a".to_owned(), |g| format!("{:.2} ms", g.total_ms()));
-            ui.label(format!("GPU frame {t} · CPU {:.2} ms · {} draws", s.cpu_ms, s.draws));
+            ui.label(format!(
+                "frame {w}×{h} · {} lights · GPU {t} · CPU {:.2} ms · {} draws",
+                s.lights, s.cpu_ms, s.draws
+            ));
         }
         if self.continuous {
             ui.ctx().request_repaint();
@@ -822,9 +1236,10 @@ impl DemoApp {
             ui.label("the scene has no materials");
             return;
         }
+        let ctx = ui.ctx().clone();
         let name = |m: Option<usize>, mats: &[PbrMaterial]| match m {
-            None => "all materials".to_owned(),
-            Some(i) => format!("{i}: {}", mats[i].name),
+            None => format!("all materials ({})", mats.len()),
+            Some(i) => format!("{i}: {}", drawable(&ctx, &egui::FontFamily::Proportional, &mats[i].name)),
         };
         egui::ComboBox::from_label("edit").selected_text(name(self.material, &self.materials)).show_ui(ui, |ui| {
             ui.selectable_value(&mut self.material, None, name(None, &self.materials));
@@ -832,46 +1247,97 @@ impl DemoApp {
                 ui.selectable_value(&mut self.material, Some(i), name(Some(i), &self.materials));
             }
         });
-        let index = self.material.unwrap_or(0).min(self.materials.len() - 1);
-        let before = self.materials[index].clone();
-        let mut m = before.clone();
-        ui.add(egui::Slider::new(&mut m.roughness, 0.0..=1.0).text("roughness"));
-        ui.add(egui::Slider::new(&mut m.metallic, 0.0..=1.0).text("metallic"));
-        let mut rgb = [m.base_color.x, m.base_color.y, m.base_color.z];
-        ui.horizontal(|ui| {
-            ui.color_edit_button_rgb(&mut rgb);
-            ui.label("base colour (linear)");
-        });
-        m.base_color = glam::Vec4::new(rgb[0], rgb[1], rgb[2], m.base_color.w);
-        ui.add(egui::Slider::new(&mut m.dielectric_f0, 0.0..=0.2).text("dielectric F0"));
-        if m.metallic_roughness_texture.is_some() {
-            ui.label(RichText::new("× its metallic-roughness texture").small());
-        }
-        if m != before {
-            // Apply only the fields that changed, to one or all materials.
-            let targets: Vec<usize> = match self.material {
-                Some(i) => vec![i],
-                None => (0..self.materials.len()).collect(),
-            };
-            for i in targets {
-                let t = &mut self.materials[i];
-                if m.roughness != before.roughness {
-                    t.roughness = m.roughness;
-                }
-                if m.metallic != before.metallic {
-                    t.metallic = m.metallic;
-                }
-                if m.base_color != before.base_color {
-                    t.base_color = m.base_color;
-                }
-                if m.dielectric_f0 != before.dielectric_f0 {
-                    t.dielectric_f0 = m.dielectric_f0;
-                }
+        let targets: Vec<usize> = match self.material {
+            Some(i) if i < self.materials.len() => vec![i],
+            _ => (0..self.materials.len()).collect(),
+        };
+        let values =
+            |f: &dyn Fn(&PbrMaterial) -> f32| -> Vec<f32> { targets.iter().map(|&i| f(&self.materials[i])).collect() };
+        let roughness = factor_slider(ui, "roughness", &values(&|m| m.roughness), 0.0..=1.0);
+        let metallic = factor_slider(ui, "metallic", &values(&|m| m.metallic), 0.0..=1.0);
+        let f0 = factor_slider(ui, "dielectric F0", &values(&|m| m.dielectric_f0), 0.0..=0.2);
+        // Base colour: the common one, or the mean where they differ (and say so).
+        let colors: Vec<glam::Vec4> = targets.iter().map(|&i| self.materials[i].base_color).collect();
+        let mean = colors.iter().copied().sum::<glam::Vec4>() / colors.len() as f32;
+        let mixed_color = colors.iter().any(|c| *c != colors[0]);
+        let shown = if mixed_color { mean } else { colors[0] };
+        let mut rgb = [shown.x, shown.y, shown.z];
+        let color = ui
+            .horizontal(|ui| {
+                let changed = ui.color_edit_button_rgb(&mut rgb).changed();
+                ui.label(if mixed_color { "base colour (linear; mixed, mean shown)" } else { "base colour (linear)" });
+                changed
+            })
+            .inner;
+        for &i in &targets {
+            let m = &mut self.materials[i];
+            if let Some(v) = roughness {
+                m.roughness = v;
             }
+            if let Some(v) = metallic {
+                m.metallic = v;
+            }
+            if let Some(v) = f0 {
+                m.dielectric_f0 = v;
+            }
+            if color {
+                m.base_color = glam::Vec4::new(rgb[0], rgb[1], rgb[2], m.base_color.w);
+            }
+        }
+        // What the shading sees: factor × texture where there is one (glTF 2.0 §3.9.2).
+        let textured: Vec<usize> = targets.iter().copied().filter(|&i| self.mr_ranges[i].is_some()).collect();
+        let effective = |f: &EffectiveRange<'_>| {
+            let ranges: Vec<(f32, f32)> = targets.iter().map(|&i| f(&self.materials[i], self.mr_ranges[i])).collect();
+            let lo = ranges.iter().map(|r| r.0).fold(f32::INFINITY, f32::min);
+            let hi = ranges.iter().map(|r| r.1).fold(f32::NEG_INFINITY, f32::max);
+            range_text((lo, hi))
+        };
+        let scaled = |f: f32, (lo, hi): (f32, f32)| ((f * lo).clamp(0.0, 1.0), (f * hi).clamp(0.0, 1.0));
+        let rough = effective(&|m, r| r.map_or((m.roughness, m.roughness), |r| scaled(m.roughness, r.roughness)));
+        let metal = effective(&|m, r| r.map_or((m.metallic, m.metallic), |r| scaled(m.metallic, r.metallic)));
+        let note = if textured.is_empty() {
+            (targets.len() > 1)
+                .then(|| format!("roughness {rough} · metallic {metal} over {} materials", targets.len()))
+        } else if targets.len() == 1 {
+            Some(format!(
+                "factors × its metallic-roughness texture (G = roughness, B = metallic):\n\
+                 effective roughness {rough} · metallic {metal}"
+            ))
+        } else {
+            Some(format!(
+                "effective roughness {rough} · metallic {metal} over {} materials ({} with a \
+                 metallic-roughness texture, which the factors multiply)",
+                targets.len(),
+                textured.len()
+            ))
+        };
+        if let Some(n) = note {
+            ui.label(RichText::new(n).small());
         }
     }
 
     fn light_section(&mut self, ui: &mut egui::Ui) {
+        match self.selected {
+            Some(id) => {
+                let name = drawable(ui.ctx(), &egui::FontFamily::Proportional, &self.light_name(id));
+                ui.label(RichText::new(format!("selected: {name}")).strong());
+                let p = self.light_position(id);
+                let what = if id == LightId::Demo { "centre" } else { "moved by" };
+                ui.label(RichText::new(format!("{what} ({:.2}, {:.2}, {:.2})", p.x, p.y, p.z)).small());
+                ui.horizontal(|ui| {
+                    if id != LightId::Demo && ui.button("reset position").clicked() {
+                        self.set_light_position(id, Vec3::ZERO);
+                    }
+                    if ui.button("deselect").clicked() {
+                        self.selected = None;
+                    }
+                });
+            }
+            None => {
+                ui.label(RichText::new("click a light in the viewport to select it").small());
+            }
+        }
+        ui.label(RichText::new("drag a light: move it in XZ · ctrl+drag: up/down").small());
         ui.checkbox(&mut self.scene_lights, format!("the scene's {} lights", self.base.lights.len()));
         ui.checkbox(&mut self.light.enabled, "demo light");
         let l = &mut self.light;
@@ -1000,6 +1466,115 @@ impl DemoApp {
                 p.line(channel("fresnel", &|s| s.fresnel));
             });
     }
+}
+
+/// The emitters of a scene (see [`Emitter`]) and each light's emitter. A light made from
+/// emissive geometry is found by making the instance's lights again with the loader's
+/// [`ltc_render::gltf_scene::emissive_lights`] and matching polygons exactly (the same f32
+/// computation gives the same vertices).
+fn emitters(scene: &Scene) -> (Vec<Emitter>, Vec<usize>) {
+    let mut owner: Vec<Option<usize>> = vec![None; scene.lights.len()];
+    for (k, inst) in scene.instances.iter().enumerate() {
+        let (Some(mat), Some(mesh)) = (scene.materials.get(inst.material), scene.meshes.get(inst.mesh)) else {
+            continue;
+        };
+        if mat.emissive.max_element() <= 0.0 || mat.emissive.is_nan() {
+            continue;
+        }
+        for pl in ltc_render::gltf_scene::emissive_lights(mesh, inst.transform, mat.emissive, mat.double_sided) {
+            let found = scene
+                .lights
+                .iter()
+                .enumerate()
+                .position(|(i, l)| owner[i].is_none() && !l.visible && l.light.polygon == pl.polygon);
+            if let Some(i) = found {
+                owner[i] = Some(k);
+            }
+        }
+    }
+    let mut emitters: Vec<Emitter> = Vec::new();
+    let mut of_instance = std::collections::HashMap::new();
+    let emitter_of = owner
+        .iter()
+        .map(|o| match o {
+            Some(k) => *of_instance.entry(*k).or_insert_with(|| {
+                emitters.push(Emitter { lights: Vec::new(), instance: Some(*k) });
+                emitters.len() - 1
+            }),
+            None => {
+                emitters.push(Emitter { lights: Vec::new(), instance: None });
+                emitters.len() - 1
+            }
+        })
+        .collect::<Vec<usize>>();
+    for (i, &e) in emitter_of.iter().enumerate() {
+        emitters[e].lights.push(i);
+    }
+    (emitters, emitter_of)
+}
+
+/// A material's effective range of one factor, given its texture's channel ranges.
+type EffectiveRange<'a> = dyn Fn(&PbrMaterial, Option<ChannelRange>) -> (f32, f32) + 'a;
+
+/// The G and B ranges of a metallic-roughness texture (`None` if it has no pixels).
+fn channel_range(t: &ltc_render::Texture) -> Option<ChannelRange> {
+    let mut r = (u8::MAX, u8::MIN);
+    let mut m = (u8::MAX, u8::MIN);
+    for p in t.rgba8.chunks_exact(4) {
+        r = (r.0.min(p[1]), r.1.max(p[1]));
+        m = (m.0.min(p[2]), m.1.max(p[2]));
+    }
+    let unit = |(lo, hi): (u8, u8)| (f32::from(lo) / 255.0, f32::from(hi) / 255.0);
+    (r.0 <= r.1).then(|| ChannelRange { roughness: unit(r), metallic: unit(m) })
+}
+
+/// A factor slider over one or many materials' values: shows the common value, or "mixed" (at
+/// their mean) when they differ; returns the new value when it was moved.
+fn factor_slider(ui: &mut egui::Ui, label: &str, values: &[f32], range: std::ops::RangeInclusive<f32>) -> Option<f32> {
+    let (lo, hi) = min_max(values.iter().copied())?;
+    let mixed = hi > lo;
+    let shown = if mixed { values.iter().sum::<f32>() / values.len() as f32 } else { lo };
+    let mut v = shown;
+    let slider = egui::Slider::new(&mut v, range).text(label).custom_formatter(move |x, _| {
+        if mixed && (x as f32 - shown).abs() < 1e-6 { "mixed".to_owned() } else { format!("{x:.3}") }
+    });
+    let changed = ui.add(slider).changed() && v != shown;
+    changed.then_some(v)
+}
+
+fn min_max(values: impl Iterator<Item = f32>) -> Option<(f32, f32)> {
+    values.fold(None, |acc, v| Some(acc.map_or((v, v), |(lo, hi): (f32, f32)| (lo.min(v), hi.max(v)))))
+}
+
+fn range_text((lo, hi): (f32, f32)) -> String {
+    if hi - lo < 5e-4 { format!("{lo:.3}") } else { format!("{lo:.3}–{hi:.3}") }
+}
+
+/// `s` with the characters the UI's fonts cannot draw replaced (names and messages come from
+/// glTF files: egui would draw tofu, or panic under egui_kittest's test policy).
+fn drawable(ctx: &egui::Context, family: &egui::FontFamily, s: &str) -> String {
+    let font = egui::FontId::new(12.0, family.clone());
+    ctx.fonts_mut(|f| {
+        if f.has_glyphs(&font, s) {
+            return s.to_owned();
+        }
+        let mut out = String::with_capacity(s.len());
+        for c in s.chars() {
+            if c.is_control() || f.has_glyph(&font, c) {
+                out.push(c);
+            } else {
+                out.push_str(match c {
+                    '→' | '⇒' => "->",
+                    '←' | '⇐' => "<-",
+                    '↔' => "<->",
+                    '—' | '–' | '−' => "-",
+                    '…' => "...",
+                    _ => "?",
+                });
+            }
+        }
+        out
+    })
 }
 
 fn horizon_name(h: HorizonMode) -> &'static str {

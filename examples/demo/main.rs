@@ -63,7 +63,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         View::GroundTruth => ViewMode::GroundTruth,
         View::Error => ViewMode::Error,
     };
-    let options = Options { scene: args.scene.clone(), view: Some(view) };
+    let options = Options { scene: args.scene.clone(), view: Some(view), ..Options::default() };
     if let Some(out) = &args.screenshot {
         return screenshot(out, egui::vec2(w, h), options, args.passes);
     }

@@ -56,6 +56,8 @@ pub struct Job {
     pub show_lights: bool,
     /// Background radiance.
     pub background: Vec3,
+    /// Passes after which the accumulation stops (at most [`MAX_PASSES`]).
+    pub max_passes: u32,
 }
 
 /// The accumulated reference images (linear radiance, rows top to bottom).
@@ -339,7 +341,9 @@ fn run(shared: &Shared, notify: &(dyn Fn() + Send + Sync)) {
                 }
                 match &st.job {
                     Some((g, job)) if current.as_ref().is_none_or(|c| c.0 != *g) => break Some((*g, Arc::clone(job))),
-                    Some(_) if current.as_ref().is_some_and(|c| c.3.passes < MAX_PASSES) => break None,
+                    Some(_) if current.as_ref().is_some_and(|c| c.3.passes < c.1.max_passes.min(MAX_PASSES)) => {
+                        break None;
+                    }
                     _ => {
                         st.running = false;
                         st = shared.wake.wait(st).unwrap_or_else(PoisonError::into_inner);
@@ -397,9 +401,11 @@ fn run(shared: &Shared, notify: &(dyn Fn() + Send + Sync)) {
 
 fn publish(shared: &Shared, generation: u64, images: &Images) {
     let mut st = shared.state.lock().unwrap_or_else(PoisonError::into_inner);
-    if st.job.as_ref().is_some_and(|(g, _)| *g == generation) {
+    if let Some((g, job)) = &st.job
+        && *g == generation
+    {
+        st.running = images.passes < job.max_passes.min(MAX_PASSES);
         st.output = Some((generation, Arc::new(images.clone())));
-        st.running = images.passes < MAX_PASSES;
     }
 }
 
@@ -572,13 +578,16 @@ struct Hit {
 }
 
 /// A median-split bounding-volume hierarchy of the scene's world-space triangles.
-struct Bvh {
+/// The scene's triangles in a bounding volume hierarchy (the reference's tracer; the viewport's
+/// picking asks it what hides a light).
+pub(crate) struct Bvh {
     tris: Vec<Tri>,
     nodes: Vec<Node>,
 }
 
 impl Bvh {
-    fn new(scene: &Scene) -> Self {
+    /// Every instance's triangles, in world space.
+    pub(crate) fn new(scene: &Scene) -> Self {
         let mut tris = Vec::new();
         for inst in &scene.instances {
             let Some(m) = scene.meshes.get(inst.mesh) else { continue };
@@ -624,6 +633,11 @@ impl Bvh {
         self.nodes[node].count = 0;
         self.split(left);
         self.split(left + 1);
+    }
+
+    /// The ray parameter of the first triangle the ray `o + t·d` hits (either face).
+    pub(crate) fn first_hit(&self, o: Vec3, d: Vec3) -> Option<f32> {
+        self.intersect(o, d).map(|h| h.t)
     }
 
     fn intersect(&self, o: Vec3, d: Vec3) -> Option<Hit> {
@@ -730,6 +744,7 @@ mod tests {
             table: Arc::new(ltc_core::defaults::ggx().clone()),
             show_lights: true,
             background: Vec3::ZERO,
+            max_passes: MAX_PASSES,
         };
         let ((surfaces, textures), mut images) = setup(&job);
         for pass in 0..16 {
@@ -786,6 +801,7 @@ mod tests {
             table: Arc::new(ltc_core::defaults::ggx().clone()),
             show_lights: true,
             background: Vec3::ZERO,
+            max_passes: MAX_PASSES,
         };
         let (plain, textured) = (job(scene), job(textured));
         let ((sp, tp), ip) = setup(&plain);

@@ -1,7 +1,11 @@
 //! The egui demo on lavapipe, headless (egui_kittest's wgpu renderer, no display): it starts on
-//! the default scene, moving the roughness slider changes the rendered viewport and keeps it
-//! finite, resizes and a zero-sized viewport are survived, a broken glTF shows an error, and the
-//! error view produces finite statistics.
+//! the default scene with the first material selected, moving the roughness slider changes the
+//! rendered viewport and keeps it finite ("all materials" sets every material), resizes and a
+//! zero-sized viewport are survived, a broken glTF shows an error, a scene light is picked by
+//! a click and moved by dragging (in XZ, and vertically with ctrl) while a drag elsewhere
+//! orbits, and the error view produces finite statistics.
+//!
+//! Nothing here knows the default scene's layout: lights and materials come from `app.scene()`.
 //!
 //! GPU policy (as `ltc-tests`): with `LTC_REQUIRE_GPU=1` a missing adapter fails; without it
 //! the test prints a SKIPPED line and passes.
@@ -10,6 +14,8 @@ use eframe::egui;
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
+use glam::{Vec2, Vec3};
+use ltc_demo::pick::{LightId, ray_polygon};
 use ltc_demo::{DemoApp, Options, ViewMode, wgpu_setup};
 use std::io::Write as _;
 
@@ -62,7 +68,21 @@ fn demo_starts_and_roughness_slider_changes_the_viewport() {
         t.elapsed().as_secs_f64()
     );
 
-    // Move the roughness slider (all materials) through accesskit, as a screen reader would.
+    // The material panel opens on the first material, with its own values: where a
+    // metallic-roughness texture multiplies the factors, it says so and shows the effective range.
+    let app = h.state();
+    assert_eq!(app.selected_material(), Some(0), "the panel edits the first material");
+    let m0 = &app.scene().materials[0];
+    assert!(
+        app.scene().instances.iter().any(|i| i.material == 0),
+        "material 0 ({}) draws nothing: the roughness check below could not see it",
+        m0.name
+    );
+    if m0.metallic_roughness_texture.is_some() {
+        assert!(h.query_by_label_contains("effective roughness").is_some(), "no effective range shown for {}", m0.name);
+    }
+
+    // Move the roughness slider (the first material) through accesskit, as a screen reader would.
     let before = h.state().roughness().expect("a material");
     h.get_by_role_and_label(Role::Slider, "roughness").set_value_accesskit(0.3);
     h.run_steps(2);
@@ -72,6 +92,17 @@ fn demo_starts_and_roughness_slider_changes_the_viewport() {
     assert!(hdr1.rgba.iter().all(|p| p.iter().all(|c| c.is_finite())), "non-finite HDR pixel after the change");
     let d = mean_abs_diff(&ldr0.rgba8, &ldr1.rgba8);
     assert!(d > 0.5, "the viewport did not change when the roughness moved (mean |Δ| = {d:.3} levels)");
+    let others: Vec<f32> = h.state().materials().iter().skip(1).map(|m| m.roughness).collect();
+    let originals: Vec<f32> = h.state().scene().materials.iter().skip(1).map(|m| m.roughness).collect();
+    assert_eq!(others, originals, "editing material 0 changed others");
+
+    // "All materials": one slider move sets every material's factor.
+    h.state_mut().set_selected_material(None);
+    h.run_steps(1);
+    h.get_by_role_and_label(Role::Slider, "roughness").set_value_accesskit(0.55);
+    h.run_steps(2);
+    let all: Vec<f32> = h.state().materials().iter().map(|m| m.roughness).collect();
+    assert!(all.iter().all(|r| (r - 0.55).abs() < 1e-3), "all materials: {all:?}");
     eprintln!(
         "roughness {before:.2} → {after:.2}: mean |Δ| {d:.2} levels, GPU {:?}",
         h.state().frame_stats().and_then(|s| s.gpu.clone())
@@ -130,6 +161,148 @@ fn demo_starts_and_roughness_slider_changes_the_viewport() {
     assert_eq!(h.state().scene().lights.len(), lights);
     std::fs::remove_dir_all(&dir).ok();
     eprintln!("demo test: {:.2} s", t.elapsed().as_secs_f64());
+}
+
+/// Where a world point lands in the viewport (points), by the camera's own projection.
+fn project(app: &DemoApp, p: Vec3) -> Option<egui::Pos2> {
+    let (w, h) = app.viewport_px();
+    let r = app.viewport_rect();
+    let c = app.camera().view_proj(w as f32 / h as f32) * p.extend(1.0);
+    (c.w > 1e-3).then(|| {
+        let n = c.truncate() / c.w;
+        egui::pos2(r.min.x + 0.5 * (n.x + 1.0) * r.width(), r.min.y + 0.5 * (1.0 - n.y) * r.height())
+    })
+}
+
+/// The primary ray through a viewport position (points).
+fn ray(app: &DemoApp, p: egui::Pos2) -> (Vec3, Vec3) {
+    let (w, h) = app.viewport_px();
+    let r = app.viewport_rect();
+    let px = Vec2::new((p.x - r.min.x) / r.width() * w as f32, (p.y - r.min.y) / r.height() * h as f32);
+    app.camera().ray(px, w, h)
+}
+
+/// Press at `from`, move to `to` in `steps` pointer moves, release there.
+fn drag(h: &mut Harness<'static, DemoApp>, from: egui::Pos2, to: egui::Pos2, modifiers: egui::Modifiers) {
+    h.event(egui::Event::ModifiersChanged(modifiers));
+    h.event(egui::Event::PointerMoved(from));
+    h.event(egui::Event::PointerButton { pos: from, button: egui::PointerButton::Primary, pressed: true, modifiers });
+    let steps = 4;
+    for k in 1..=steps {
+        h.event(egui::Event::PointerMoved(from + (to - from) * (k as f32 / steps as f32)));
+    }
+    h.event(egui::Event::PointerButton { pos: to, button: egui::PointerButton::Primary, pressed: false, modifiers });
+    h.event(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
+    h.event(egui::Event::PointerGone);
+    h.run_steps(2);
+}
+
+fn centroids(app: &DemoApp) -> Vec<Vec3> {
+    app.rendered_scene().expect("scene").lights.iter().map(|l| l.light.polygon.centroid()).collect()
+}
+
+#[test]
+fn lights_are_picked_and_dragged_and_empty_space_still_orbits() {
+    if !gpu_or_skip("lights_are_picked_and_dragged_and_empty_space_still_orbits") {
+        return;
+    }
+    let t = std::time::Instant::now();
+    let mut h = harness(egui::vec2(760.0, 480.0), Options::default());
+    h.run_steps(2);
+    // The scene's lights are the subject: the demo light (last in the rendered scene) goes.
+    h.get_by_label("demo light").click_accesskit();
+    h.run_steps(2);
+    let app = h.state();
+    let n = app.scene().lights.len();
+    assert_eq!(app.rendered_scene().unwrap().lights.len(), n, "the demo light is off");
+    let rect = app.viewport_rect();
+    let inner = rect.shrink(100.0);
+    // The light that covers most of the screen with its centroid well inside the viewport.
+    let area = |pts: &[egui::Pos2]| {
+        0.5 * (0..pts.len())
+            .map(|k| {
+                let (a, b) = (pts[k], pts[(k + 1) % pts.len()]);
+                a.x * b.y - b.x * a.y
+            })
+            .sum::<f32>()
+            .abs()
+    };
+    let (i, p0) = (0..n)
+        .filter_map(|i| {
+            let l = &app.scene().lights[i].light.polygon;
+            let c = project(app, l.centroid()).filter(|p| inner.contains(*p))?;
+            let pts: Option<Vec<egui::Pos2>> = l.vertices().iter().map(|v| project(app, *v)).collect();
+            Some((i, c, area(&pts?)))
+        })
+        .max_by(|a, b| a.2.total_cmp(&b.2))
+        .map(|(i, c, _)| (i, c))
+        .expect("a scene light whose centroid is inside the viewport");
+    let name = app.light_name(LightId::Scene(i));
+    let c0 = centroids(app);
+    let cam0 = app.camera();
+    let (ldr0, _) = app.read_viewport().expect("first frame");
+
+    // Drag it right and down the screen: it moves in the horizontal plane through the grabbed
+    // point (the centroid), which follows the pointer.
+    let p1 = p0 + egui::vec2(70.0, 12.0);
+    drag(&mut h, p0, p1, egui::Modifiers::NONE);
+    let app = h.state();
+    assert_eq!(app.selected_light(), Some(LightId::Scene(i)), "clicking {name}'s centroid at {p0:?}");
+    assert_eq!(app.camera(), cam0, "dragging a light orbited the camera");
+    let hit = |p| {
+        let (o, d) = ray(app, p);
+        let t = (c0[i].y - o.y) / d.y;
+        assert!(t > 0.0, "the plane through {name} is behind the eye");
+        o + t * d
+    };
+    let expected = hit(p1) - hit(p0);
+    let c1 = centroids(app);
+    let moved = c1[i] - c0[i];
+    eprintln!("dragged {name} by {moved} (expected {expected})");
+    assert!(expected.length() > 0.05, "a 71-point drag should move {name} visibly: {expected}");
+    assert!(moved.y.abs() < 1e-4, "{name} left its horizontal plane: {moved}");
+    assert!(
+        (moved - expected).length() < 0.02 * expected.length() + 1e-3,
+        "{name} moved by {moved}, expected {expected}"
+    );
+    // Every other light stays, or moves with it (lights of the same emissive mesh).
+    for j in (0..n).filter(|&j| j != i) {
+        let d = c1[j] - c0[j];
+        assert!(d.length() < 1e-5 || (d - moved).length() < 1e-4, "light {j} moved by {d}");
+    }
+    let (ldr1, hdr1) = app.read_viewport().expect("frame after the drag");
+    assert!(hdr1.rgba.iter().all(|p| p.iter().all(|c| c.is_finite())), "non-finite HDR pixel after the drag");
+    let d = mean_abs_diff(&ldr0.rgba8, &ldr1.rgba8);
+    assert!(d > 0.2, "moving {name} did not change the viewport (mean |Δ| = {d:.3} levels)");
+
+    // Ctrl+drag up: straight up, x and z stay.
+    let p2 = project(app, c1[i]).expect("the moved light is in front");
+    drag(&mut h, p2, p2 - egui::vec2(0.0, 40.0), egui::Modifiers::COMMAND);
+    let app = h.state();
+    let c2 = centroids(app);
+    let up = c2[i] - c1[i];
+    eprintln!("ctrl+dragged {name} by {up}");
+    assert!(up.y > 0.05 && up.x.abs() < 1e-4 && up.z.abs() < 1e-4, "ctrl+drag moved {name} by {up}");
+
+    // A drag on empty space orbits: find a point no light covers, low in the viewport.
+    let lights = app.rendered_scene().unwrap().lights;
+    let empty = (1..8)
+        .flat_map(|k| (1..8).map(move |m| (k, m)))
+        .map(|(k, m)| {
+            egui::pos2(rect.left() + rect.width() * k as f32 / 8.0, rect.bottom() - rect.height() * m as f32 / 16.0)
+        })
+        .find(|p| {
+            let (o, d) = ray(app, *p);
+            lights.iter().all(|l| ray_polygon(o, d, &l.light.polygon).is_none())
+        })
+        .expect("a point of the viewport without lights");
+    let cam2 = app.camera();
+    drag(&mut h, empty, empty + egui::vec2(80.0, 0.0), egui::Modifiers::NONE);
+    let app = h.state();
+    assert_ne!(app.camera(), cam2, "a drag on empty space did not orbit");
+    assert_eq!(centroids(app), c2, "a drag on empty space moved a light");
+    assert_eq!(app.selected_light(), Some(LightId::Scene(i)), "a drag is not a click: the selection stays");
+    eprintln!("pick and drag test: {:.2} s", t.elapsed().as_secs_f64());
 }
 
 #[test]
