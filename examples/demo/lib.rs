@@ -1241,7 +1241,12 @@ impl DemoApp {
             None => format!("all materials ({})", mats.len()),
             Some(i) => format!("{i}: {}", drawable(&ctx, &egui::FontFamily::Proportional, &mats[i].name)),
         };
-        egui::ComboBox::from_label("edit").selected_text(name(self.material, &self.materials)).show_ui(ui, |ui| {
+        // Long glTF names are shortened in the button (the list shows them whole), which would
+        // otherwise squeeze the label into a column of letters.
+        let full = name(self.material, &self.materials);
+        let short =
+            if full.chars().count() > 34 { format!("{}…", full.chars().take(33).collect::<String>()) } else { full };
+        egui::ComboBox::from_label("edit").selected_text(short).show_ui(ui, |ui| {
             ui.selectable_value(&mut self.material, None, name(None, &self.materials));
             for i in 0..self.materials.len() {
                 ui.selectable_value(&mut self.material, Some(i), name(Some(i), &self.materials));
