@@ -1,5 +1,5 @@
-// cull.wgsl — tiled light culling (compute), composed after ltc.wgsl. Used when a scene has many
-// lights (the "many" light class of the pipeline key). One 16×16 workgroup per screen tile:
+// cull.wgsl — tiled light culling (compute), composed after ltc.wgsl and frame.wgsl. Used when
+// a scene has many lights (the "many" light class of the pipeline key). One 16×16 workgroup per screen tile:
 // 1. every thread reconstructs its pixel's world position from the depth prepass;
 // 2. a tree reduction gives the tile's world-space bounding box (of the visible surface);
 // 3. the lights are tested 256 at a time, one per thread, and thread 0 appends the survivors in
@@ -7,26 +7,9 @@
 // A light survives unless it is beyond its range from the box, or one-sided with the whole box
 // on or behind its plane. The fragment shader refines with the per-point tests (light_in_range, then each path's tangent-plane test).
 
-struct Frame {
-    view_proj: mat4x4f,
-    inv_view_proj: mat4x4f,
-    camera_position: vec4f,
-    viewport: vec4f,
-    area_light_count: u32,
-    point_light_count: u32,
-    tile_size: u32,
-    tiles_x: u32,
-    tiles_y: u32,
-    tile_capacity: u32,
-    _pad0: u32,
-    _pad1: u32,
-}
-
 const TILE: u32 = 16u;
 const TILE_THREADS: u32 = 256u;
 
-@group(1) @binding(0) var<uniform> frame: Frame;
-@group(1) @binding(1) var<storage, read> lights: array<LtcLight>;
 // The depth prepass, read as an unfilterable float texture (GLSL cannot texelFetch a depth texture).
 @group(2) @binding(0) var depth: texture_2d<f32>;
 @group(2) @binding(1) var<storage, read_write> tile_lights: array<u32>;

@@ -1,26 +1,8 @@
 // lights.wgsl — draws the polygon lights themselves (their radiance) into the HDR target,
-// composed after ltc.wgsl and light_texture.wgsl (a textured light shows its finest level).
-// One instance per light, a triangle fan of up to 14 triangles pulled
-// from the light buffer; unused fan triangles collapse to a point and rasterize nothing.
+// composed after ltc.wgsl, light_texture.wgsl and frame.wgsl (a textured light shows its finest
+// level). One instance per light, a triangle fan of up to 14 triangles pulled from the light
+// buffer; unused fan triangles collapse to a point and rasterize nothing.
 // The back of a one-sided light is drawn black: it is an opaque panel that emits nothing there.
-
-struct Frame {
-    view_proj: mat4x4f,
-    inv_view_proj: mat4x4f,
-    camera_position: vec4f,
-    viewport: vec4f,
-    area_light_count: u32,
-    point_light_count: u32,
-    tile_size: u32,
-    tiles_x: u32,
-    tiles_y: u32,
-    tile_capacity: u32,
-    _pad0: u32,
-    _pad1: u32,
-}
-
-@group(1) @binding(0) var<uniform> frame: Frame;
-@group(1) @binding(1) var<storage, read> lights: array<LtcLight>;
 
 struct LightOut {
     @builtin(position) clip: vec4f,

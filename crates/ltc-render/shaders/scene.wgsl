@@ -1,4 +1,5 @@
-// scene.wgsl — the forward shading pass, composed after ltc.wgsl and light_texture.wgsl.
+// scene.wgsl — the forward shading pass, composed after ltc.wgsl, light_texture.wgsl and
+// frame.wgsl (Frame, frame, lights).
 //
 // Pipeline specialization (ltc_render::PipelineKey → these override constants; the driver
 // compiles one pipeline per key and drops the branches a constant disables):
@@ -13,22 +14,6 @@ override LTC_POINT_LIGHTS: bool = false; // the scene has point lights
 override LTC_CONVEX_QUADS: bool = true;  // some light takes the convex-quad path (LTC_LIGHT_CONVEX_QUAD)
 override LTC_GENERAL_LIGHTS: bool = true; // some light takes the general path
 override LTC_DEBUG_VIEW: u32 = 0u;      // 0 full, 1 specular, 2 diffuse, 3 normal, 4 light count
-
-// Twin: ltc_render::gpu::GpuFrame.
-struct Frame {
-    view_proj: mat4x4f,
-    inv_view_proj: mat4x4f,
-    camera_position: vec4f,
-    viewport: vec4f,
-    area_light_count: u32,
-    point_light_count: u32,
-    tile_size: u32,
-    tiles_x: u32,
-    tiles_y: u32,
-    tile_capacity: u32,
-    _pad0: u32,
-    _pad1: u32,
-}
 
 // Twin: ltc_render::gpu::GpuPointLight.
 struct PointLight {
@@ -63,8 +48,6 @@ struct Draw {
 const MATERIAL_NORMAL_MAP: u32 = 1u;
 const MATERIAL_DOUBLE_SIDED: u32 = 2u;
 
-@group(1) @binding(0) var<uniform> frame: Frame;
-@group(1) @binding(1) var<storage, read> lights: array<LtcLight>;
 // Per-draw light lists (CPU culling), indexed by draw.light_offset.
 @group(1) @binding(2) var<storage, read> light_indices: array<u32>;
 // Per-tile light lists (GPU culling, cull.wgsl): tile t holds its count at t·(capacity+1),

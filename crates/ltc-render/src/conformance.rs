@@ -3,10 +3,11 @@
 //! builds the cases with ltc-core and compares stage by stage.
 
 use crate::gpu::GpuLight;
-use crate::shaders::{CONFORMANCE_WGSL, compose};
+use crate::shaders::{CONFORMANCE_WGSL, LIGHT_TEXTURES, compose};
 use crate::tables::TableTextures;
 use bytemuck::{Pod, Zeroable};
 use ltc_core::{MAX_CLIPPED_VERTICES, MAX_VERTICES};
+use ltc_wgsl::LIGHT_TEXTURE_BINDINGS;
 use wgpu::util::DeviceExt;
 
 /// One conformance case. WGSL twin: `ConfCase`.
@@ -227,12 +228,10 @@ pub fn run_texture(
         let cs = wgpu::ShaderStages::COMPUTE;
         let io_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ltc texture conformance io"),
-            entries: &[
-                crate::renderer::storage_entry(0, cs, true),
-                crate::renderer::storage_entry(1, cs, false),
-                crate::renderer::storage_entry(5, cs, true),
-                crate::renderer::storage_entry(6, cs, true),
-            ],
+            entries: &[crate::renderer::storage_entry(0, cs, true), crate::renderer::storage_entry(1, cs, false)]
+                .into_iter()
+                .chain(crate::bindings::layout_entries(&LIGHT_TEXTURE_BINDINGS, LIGHT_TEXTURES, cs))
+                .collect::<Vec<_>>(),
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("ltc texture conformance"),
@@ -272,8 +271,18 @@ pub fn run_texture(
                 entries: &[
                     wgpu::BindGroupEntry { binding: 0, resource: input.as_entire_binding() },
                     wgpu::BindGroupEntry { binding: 1, resource: output.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 5, resource: tex_buf.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 6, resource: texel_buf.as_entire_binding() },
+                    wgpu::BindGroupEntry {
+                        binding: crate::bindings::binding(
+                            &LIGHT_TEXTURE_BINDINGS,
+                            LIGHT_TEXTURES,
+                            "ltc_light_textures",
+                        ),
+                        resource: tex_buf.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: crate::bindings::binding(&LIGHT_TEXTURE_BINDINGS, LIGHT_TEXTURES, "ltc_light_texels"),
+                        resource: texel_buf.as_entire_binding(),
+                    },
                 ],
             });
             let mut enc = device

@@ -69,6 +69,7 @@
 #![warn(missing_docs)]
 
 pub mod bench;
+pub mod bindings;
 pub mod conformance;
 pub mod context;
 pub mod cpu;

@@ -28,8 +28,6 @@ use wgpu::util::DeviceExt;
 
 /// `prefilter.wgsl`: the compute prefilter (standalone).
 pub const PREFILTER_WGSL: &str = include_str!("../shaders/prefilter.wgsl");
-/// `light_texture.wgsl`: pyramid bindings and the textured shading (composed after `ltc.wgsl`).
-pub const LIGHT_TEXTURE_WGSL: &str = include_str!("../shaders/light_texture.wgsl");
 
 /// Most levels a pyramid may have. WGSL twin: `LTC_MAX_TEXTURE_LEVELS`.
 pub const MAX_LEVELS: usize = 12;

@@ -8,7 +8,7 @@ use crate::gpu::{
 };
 use crate::light_texture::{GpuLightTexture, Prefilter, PrefilterJob, PrefilterPlan, source_bytes};
 use crate::scene::{Camera, Scene};
-use crate::shaders::{CULL_WGSL, PipelineKey, TONEMAP_WGSL, capacity_for, compose, lights_source, scene_source};
+use crate::shaders::{PipelineKey, TONEMAP_WGSL, capacity_for, cull_source, lights_source, scene_source};
 use crate::tables::TableTextures;
 use crate::timing::{GpuTimer, PassTimings};
 use crate::tonemap::{Tonemap, exposure_scale};
@@ -424,10 +424,15 @@ impl Renderer {
                 storage_entry(2, fs, true),
                 storage_entry(3, fs, true),
                 storage_entry(4, fs, true),
-                // Textured lights (light_texture.wgsl): descriptors and pyramid texels.
-                storage_entry(5, fs, true),
-                storage_entry(6, fs, true),
-            ],
+            ]
+            .into_iter()
+            // Textured lights (ltc-wgsl's light_texture.wgsl): descriptors and pyramid texels.
+            .chain(crate::bindings::layout_entries(
+                &ltc_wgsl::LIGHT_TEXTURE_BINDINGS,
+                crate::shaders::LIGHT_TEXTURES,
+                fs,
+            ))
+            .collect::<Vec<_>>(),
         });
         let cull_frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ltc cull frame"),
@@ -520,7 +525,7 @@ impl Renderer {
         let lights_module = module("ltc lights.wgsl", lights_source());
         let tonemap_module = module("ltc tonemap.wgsl", TONEMAP_WGSL.to_owned());
         let cull_pipeline = compute.then(|| {
-            let cull_module = module("ltc cull.wgsl", compose(CULL_WGSL));
+            let cull_module = module("ltc cull.wgsl", cull_source());
             let cull_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("ltc cull"),
                 bind_group_layouts: &[Some(tables.layout()), Some(&cull_frame_layout), Some(&cull_io_layout)],
@@ -1449,6 +1454,10 @@ impl Renderer {
         let post = GpuPost { exposure: exposure_scale(settings.exposure_ev), _pad: [0.0; 3] };
         self.queue.write_buffer(&self.post_buffer, 0, bytemuck::bytes_of(&post));
 
+        let texture_binding =
+            |name| crate::bindings::binding(&ltc_wgsl::LIGHT_TEXTURE_BINDINGS, crate::shaders::LIGHT_TEXTURES, name);
+        let (light_textures, light_texels) =
+            (texture_binding("ltc_light_textures"), texture_binding("ltc_light_texels"));
         let frame_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("ltc frame"),
             layout: &self.frame_layout,
@@ -1458,8 +1467,8 @@ impl Renderer {
                 wgpu::BindGroupEntry { binding: 2, resource: scene.light_indices.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 3, resource: targets.tiles.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 4, resource: scene.point_lights.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 5, resource: scene.light_textures.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 6, resource: scene.light_texels.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: light_textures, resource: scene.light_textures.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: light_texels, resource: scene.light_texels.as_entire_binding() },
             ],
         });
         let timing = if settings.gpu_timing { self.timer.as_ref() } else { None };

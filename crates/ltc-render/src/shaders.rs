@@ -1,17 +1,28 @@
 //! The WGSL sources, their composition and the pipeline key that specializes them.
 //!
-//! `ltc.wgsl` is a library (the twin of ltc-core's evaluation); every other shader is composed
-//! as `ltc.wgsl` followed by the stage file ([`compose`]), the whole "composer"; the stages that
-//! shade or draw lights put `light_texture.wgsl` (textured lights) in between
-//! ([`scene_source`], [`lights_source`]). Features are
-//! switched by WGSL `override` constants ([`PipelineKey::constants`]), so one source yields one
-//! specialized pipeline per key, and the backend compiler removes what a key disables.
+//! The LTC library and the textured-light library live in `ltc-wgsl` (wgpu-free, with their
+//! binding declarations generated for a [`Slot`]); ltc-render places them at [`TABLES`] and
+//! [`LIGHT_TEXTURES`]. Every other shader is composed as the LTC library followed by the stage
+//! file ([`compose`]), the whole "composer"; the stages that shade or draw lights put the
+//! textured-light library and [`FRAME_WGSL`] (the renderer's frame uniform and light buffer,
+//! declared once) in between ([`scene_source`], [`lights_source`], [`cull_source`]). Features
+//! are switched by WGSL `override` constants ([`PipelineKey::constants`]), so one source yields
+//! one specialized pipeline per key, and the backend compiler removes what a key disables.
 
 use bitflags::bitflags;
 use ltc_core::{EdgeMode, HorizonMode};
+pub use ltc_wgsl::Slot;
 
-/// `ltc.wgsl`: the WGSL twin of ltc-core.
-pub const LTC_WGSL: &str = include_str!("../shaders/ltc.wgsl");
+/// `ltc.wgsl` (from ltc-wgsl): the WGSL twin of ltc-core, without its table declarations.
+pub const LTC_WGSL: &str = ltc_wgsl::LTC_WGSL;
+/// Where ltc-render binds the tables: group 0, bindings 0..=4 ([`ltc_wgsl::TABLE_BINDINGS`]).
+pub const TABLES: Slot = Slot::new(0, 0);
+/// Where ltc-render binds the light-texture pyramids: group 1, bindings 5 and 6
+/// ([`ltc_wgsl::LIGHT_TEXTURE_BINDINGS`]), after the frame's own four.
+pub const LIGHT_TEXTURES: Slot = Slot::new(1, 5);
+/// `frame.wgsl`: the renderer's `Frame` uniform (group 1, binding 0) and light buffer (binding
+/// 1), declared once for the stages that use them.
+pub const FRAME_WGSL: &str = include_str!("../shaders/frame.wgsl");
 /// `scene.wgsl`: the forward shading pass (vertex + fragment).
 pub const SCENE_WGSL: &str = include_str!("../shaders/scene.wgsl");
 /// `lights.wgsl`: draws the light polygons.
@@ -22,32 +33,42 @@ pub const CULL_WGSL: &str = include_str!("../shaders/cull.wgsl");
 pub const TONEMAP_WGSL: &str = include_str!("../shaders/tonemap.wgsl");
 /// `conformance.wgsl`: the conformance kernel (test support).
 pub const CONFORMANCE_WGSL: &str = include_str!("../shaders/conformance.wgsl");
-/// `light_texture.wgsl`: the textured-light library (pyramid bindings, trilinear fetch, textured
-/// shading), composed between `ltc.wgsl` and the stages that shade or draw lights.
-pub const LIGHT_TEXTURE_WGSL: &str = crate::light_texture::LIGHT_TEXTURE_WGSL;
 /// `prefilter.wgsl`: the light-texture prefilter (compute, standalone).
 pub const PREFILTER_WGSL: &str = crate::light_texture::PREFILTER_WGSL;
 /// `texture_conformance.wgsl`: the textured-light conformance kernel (test support).
 pub const TEXTURE_CONFORMANCE_WGSL: &str = include_str!("../shaders/texture_conformance.wgsl");
 
-/// `light_texture.wgsl` + `stage`: a stage that uses the textured-light library (compose the
-/// result with [`compose`] or [`compose_for`]).
+/// The textured-light library at [`LIGHT_TEXTURES`] + `stage`: a stage that uses it (compose
+/// the result with [`compose`] or [`compose_for`]).
 #[must_use]
 pub fn with_light_textures(stage: &str) -> String {
-    format!("{LIGHT_TEXTURE_WGSL}\n{stage}")
+    format!("{}\n{stage}", ltc_wgsl::light_texture_source(LIGHT_TEXTURES))
 }
 
-/// The composed forward-shading source for lights of at most `max_vertices` vertices:
-/// `ltc.wgsl + light_texture.wgsl + scene.wgsl` with the polygon buffers of that class.
+/// [`FRAME_WGSL`] + `stage`.
+fn with_frame(stage: &str) -> String {
+    format!("{FRAME_WGSL}\n{stage}")
+}
+
+/// The composed forward-shading source for lights of at most `max_vertices` vertices: the LTC
+/// library, the textured-light library, `frame.wgsl` and `scene.wgsl`, with the polygon buffers
+/// of that class.
 #[must_use]
 pub fn scene_source(max_vertices: usize) -> String {
-    compose_for(&with_light_textures(SCENE_WGSL), max_vertices)
+    compose_for(&with_light_textures(&with_frame(SCENE_WGSL)), max_vertices)
 }
 
-/// The composed light-polygon source: `ltc.wgsl + light_texture.wgsl + lights.wgsl`.
+/// The composed light-polygon source: the LTC and textured-light libraries, `frame.wgsl`,
+/// `lights.wgsl`.
 #[must_use]
 pub fn lights_source() -> String {
-    compose(&with_light_textures(LIGHTS_WGSL))
+    compose(&with_light_textures(&with_frame(LIGHTS_WGSL)))
+}
+
+/// The composed tile-culling source: the LTC library, `frame.wgsl`, `cull.wgsl`.
+#[must_use]
+pub fn cull_source() -> String {
+    compose(&with_frame(CULL_WGSL))
 }
 
 /// The composed textured-light conformance kernel.
@@ -56,47 +77,26 @@ pub fn texture_conformance_source() -> String {
     compose(&with_light_textures(TEXTURE_CONFORMANCE_WGSL))
 }
 
-/// `ltc.wgsl` + `stage`: the composed source of a shader that uses the LTC library.
+/// The LTC library with its tables at [`TABLES`], then `stage`: the composed source of a shader
+/// that uses it.
 #[must_use]
 pub fn compose(stage: &str) -> String {
-    let mut s = String::with_capacity(LTC_WGSL.len() + stage.len() + 1);
-    s.push_str(LTC_WGSL);
-    s.push('\n');
-    s.push_str(stage);
-    s
+    format!("{}\n{stage}", ltc_wgsl::ltc_source(TABLES))
 }
 
 /// Largest light vertex count a capacity class covers, and its `(LTC_CAPACITY,
-/// LTC_ONCE_CAPACITY)` = `(⌈9n/4⌉, 3n/2)`.
+/// LTC_ONCE_CAPACITY)` = `(⌈9n/4⌉, 3n/2)` ([`ltc_wgsl::Capacity`]).
 #[must_use]
 pub fn capacity_for(max_vertices: usize) -> (usize, usize, usize) {
-    let n = if max_vertices <= 4 {
-        4
-    } else if max_vertices <= 8 {
-        8
-    } else {
-        ltc_core::MAX_VERTICES
-    };
-    (n, (9 * n).div_ceil(4), 3 * n / 2)
+    let c = ltc_wgsl::Capacity::for_vertices(max_vertices);
+    (c.max_vertices, c.capacity, c.once_capacity)
 }
 
-/// [`compose`] specialized to lights of at most `max_vertices` vertices: the polygon buffers of
-/// `ltc.wgsl` shrink to the class's capacity ([`capacity_for`]). With 16 this is [`compose`].
-///
-/// # Panics
-/// If `ltc.wgsl` lost its capacity lines (a test guards this).
+/// [`compose`] specialized to lights of at most `max_vertices` vertices
+/// ([`ltc_wgsl::with_capacity`]). With 16 this is [`compose`].
 #[must_use]
 pub fn compose_for(stage: &str, max_vertices: usize) -> String {
-    let (n, cap, once) = capacity_for(max_vertices);
-    let src = compose(stage);
-    if n == ltc_core::MAX_VERTICES {
-        return src;
-    }
-    let a = "const LTC_CAPACITY: u32 = LTC_MAX_CLIPPED_VERTICES;";
-    let b = "const LTC_ONCE_CAPACITY: u32 = LTC_MAX_ONCE_CLIPPED_VERTICES;";
-    assert!(src.contains(a) && src.contains(b), "ltc.wgsl capacity lines changed");
-    src.replace(a, &format!("const LTC_CAPACITY: u32 = {cap}u;"))
-        .replace(b, &format!("const LTC_ONCE_CAPACITY: u32 = {once}u;"))
+    ltc_wgsl::with_capacity(&compose(stage), max_vertices)
 }
 
 /// Every composed shader module, by name (for validation and for building pipelines).
@@ -107,7 +107,7 @@ pub fn all_sources() -> Vec<(&'static str, String)> {
         ("scene (≤ 4 vertices)", scene_source(4)),
         ("scene (≤ 8 vertices)", scene_source(8)),
         ("lights", lights_source()),
-        ("cull", compose(CULL_WGSL)),
+        ("cull", cull_source()),
         ("conformance", compose(CONFORMANCE_WGSL)),
         ("texture conformance", texture_conformance_source()),
         ("kernel bench", crate::kernel_bench::source()),

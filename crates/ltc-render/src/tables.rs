@@ -132,47 +132,34 @@ impl TableTextures {
             mipmap_filter: wgpu::MipmapFilterMode::Nearest,
             ..Default::default()
         });
+        let entry = |name, resource| wgpu::BindGroupEntry {
+            binding: crate::bindings::binding(&ltc_wgsl::TABLE_BINDINGS, crate::shaders::TABLES, name),
+            resource,
+        };
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("ltc tables"),
             layout: &layout,
             entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&gi) },
-                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&gm) },
-                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&di) },
-                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&dm) },
-                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::Sampler(&sampler) },
+                entry("ltc_ggx_inv", wgpu::BindingResource::TextureView(&gi)),
+                entry("ltc_ggx_mag", wgpu::BindingResource::TextureView(&gm)),
+                entry("ltc_diffuse_inv", wgpu::BindingResource::TextureView(&di)),
+                entry("ltc_diffuse_mag", wgpu::BindingResource::TextureView(&dm)),
+                entry("ltc_lut_sampler", wgpu::BindingResource::Sampler(&sampler)),
             ],
         });
         Self { format, layout, bind_group, has_diffuse: diffuse.is_some(), size: ggx.size() as u32 }
     }
 
-    /// The layout of group 0.
+    /// The layout of group 0 ([`ltc_wgsl::TABLE_BINDINGS`] at [`crate::shaders::TABLES`]).
     #[must_use]
     pub fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-        let tex = |binding| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-            count: None,
-        };
         device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ltc tables"),
-            entries: &[
-                tex(0),
-                tex(1),
-                tex(2),
-                tex(3),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 4,
-                    visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
-            ],
+            entries: &crate::bindings::layout_entries(
+                &ltc_wgsl::TABLE_BINDINGS,
+                crate::shaders::TABLES,
+                wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
+            ),
         })
     }
 

@@ -191,9 +191,7 @@ fn struct_layouts_match_rust() {
             ("u_axis", offset_of!(GpuLightTexture, u_axis)),
             ("v_axis", offset_of!(GpuLightTexture, v_axis)),
             ("level_count", offset_of!(GpuLightTexture, level_count)),
-            ("_pad0", offset_of!(GpuLightTexture, _pad)),
-            ("_pad1", offset_of!(GpuLightTexture, _pad) + 4),
-            ("_pad2", offset_of!(GpuLightTexture, _pad) + 8),
+            ("_pad", offset_of!(GpuLightTexture, _pad)),
             ("levels", offset_of!(GpuLightTexture, levels)),
         ],
     );
@@ -225,8 +223,12 @@ fn struct_layouts_match_rust() {
         size_of::<ltc_render::kernel_bench::BenchCase>(),
         offsets!(ltc_render::kernel_bench::BenchCase; position, normal, view, base_color),
     );
-    // Every composed shader that redeclares Frame must agree with scene.wgsl's.
-    for src in [shaders::lights_source(), shaders::compose(shaders::CULL_WGSL)] {
+    // Frame is declared once (frame.wgsl), composed into every stage that uses it.
+    for stage in [shaders::SCENE_WGSL, shaders::LIGHTS_WGSL, shaders::CULL_WGSL] {
+        assert!(!stage.contains("struct Frame"), "a stage redeclares Frame");
+    }
+    for src in [shaders::lights_source(), shaders::cull_source()] {
+        assert_eq!(src.matches("struct Frame {").count(), 1);
         let m = naga::front::wgsl::parse_str(&src).unwrap();
         let (_, members, span) = find_struct(&m, "Frame");
         assert_eq!(span as usize, size_of::<GpuFrame>());
@@ -259,7 +261,7 @@ fn constant(module: &naga::Module, name: &str) -> naga::Literal {
 
 #[test]
 fn wgsl_constants_match_ltc_core() {
-    let m = naga::front::wgsl::parse_str(shaders::LTC_WGSL).unwrap();
+    let m = naga::front::wgsl::parse_str(&shaders::compose("")).unwrap();
     assert_eq!(constant(&m, "LTC_MAX_VERTICES"), naga::Literal::U32(ltc_core::MAX_VERTICES as u32));
     assert_eq!(constant(&m, "LTC_MAX_CLIPPED_VERTICES"), naga::Literal::U32(ltc_core::MAX_CLIPPED_VERTICES as u32));
     assert_eq!(
@@ -290,7 +292,7 @@ fn wgsl_constants_match_ltc_core() {
     assert_eq!(constant(&m, "LTC_LN_LEVEL_GROWTH"), naga::Literal::F32(ltc_core::texture::LEVEL_GROWTH.ln()));
     assert_eq!(constant(&m, "LTC_DEFAULT_FOOTPRINT"), naga::Literal::F32(ltc_core::texture::DEFAULT_FOOTPRINT));
     assert_eq!(constant(&m, "LTC_F32_MIN_POSITIVE"), naga::Literal::F32(f32::MIN_POSITIVE));
-    let t = naga::front::wgsl::parse_str(&shaders::compose(shaders::LIGHT_TEXTURE_WGSL)).unwrap();
+    let t = naga::front::wgsl::parse_str(&shaders::compose(&shaders::with_light_textures(""))).unwrap();
     assert_eq!(
         constant(&t, "LTC_MAX_TEXTURE_LEVELS"),
         naga::Literal::U32(ltc_render::light_texture::MAX_LEVELS as u32)
@@ -303,7 +305,7 @@ fn wgsl_constants_match_ltc_core() {
 #[test]
 fn every_twin_function_exists() {
     // The names the style guide promises (ltc_ + the Rust name).
-    let m = naga::front::wgsl::parse_str(shaders::LTC_WGSL).unwrap();
+    let m = naga::front::wgsl::parse_str(&shaders::compose("")).unwrap();
     for f in [
         "ltc_clip_to_horizon",
         "ltc_edge_vector",
@@ -328,8 +330,52 @@ fn every_twin_function_exists() {
         assert!(m.functions.iter().any(|(_, x)| x.name.as_deref() == Some(f)), "{f} missing from ltc.wgsl");
     }
     // Twins of ltc_core::texture's sampling and shading in light_texture.wgsl.
-    let t = naga::front::wgsl::parse_str(&shaders::compose(shaders::LIGHT_TEXTURE_WGSL)).unwrap();
+    let t = naga::front::wgsl::parse_str(&shaders::compose(&shaders::with_light_textures(""))).unwrap();
     for f in ["ltc_texture_bilinear", "ltc_texture_sample", "ltc_fetch_textured", "ltc_shade_textured_light"] {
         assert!(t.functions.iter().any(|(_, x)| x.name.as_deref() == Some(f)), "{f} missing from light_texture.wgsl");
+    }
+}
+
+/// The layouts ltc-render creates for ltc-wgsl's bindings (`bindings::layout_entries`) match
+/// what the composed shaders declare: same group and binding, same resource class.
+#[test]
+fn ltc_wgsl_bindings_match_the_rust_layouts() {
+    use ltc_render::shaders::{LIGHT_TEXTURES, TABLES};
+    let module = naga::front::wgsl::parse_str(&shaders::scene_source(16)).unwrap();
+    for (slot, set) in
+        [(TABLES, &ltc_wgsl::TABLE_BINDINGS[..]), (LIGHT_TEXTURES, &ltc_wgsl::LIGHT_TEXTURE_BINDINGS[..])]
+    {
+        let entries = ltc_render::bindings::layout_entries(set, slot, wgpu::ShaderStages::FRAGMENT);
+        assert_eq!(entries.len(), set.len());
+        for (entry, b) in entries.iter().zip(set) {
+            let (_, g) = module
+                .global_variables
+                .iter()
+                .find(|(_, g)| g.name.as_deref() == Some(b.name))
+                .unwrap_or_else(|| panic!("{} not declared", b.name));
+            let rb = g.binding.as_ref().expect("bound");
+            assert_eq!((rb.group, rb.binding), (slot.group, entry.binding), "{}", b.name);
+            let ty = &module.types[g.ty].inner;
+            let ok = match (entry.ty, ty) {
+                (
+                    wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true }, ..
+                    },
+                    naga::TypeInner::Image {
+                        class: naga::ImageClass::Sampled { kind: naga::ScalarKind::Float, .. },
+                        ..
+                    },
+                ) => true,
+                (
+                    wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    naga::TypeInner::Sampler { comparison: false },
+                ) => true,
+                (wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: true }, .. }, _) => {
+                    g.space == naga::AddressSpace::Storage { access: naga::StorageAccess::LOAD }
+                }
+                _ => false,
+            };
+            assert!(ok, "{}: layout {:?} vs WGSL {ty:?}", b.name, entry.ty);
+        }
     }
 }

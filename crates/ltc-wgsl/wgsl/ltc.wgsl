@@ -2,16 +2,18 @@
 //
 // Every function here has a Rust twin in crates/ltc-core with the same name minus the `ltc_`
 // prefix, the same constants and the same order of operations; each comment names its twin.
-// The conformance kernel (tests/tests/gpu.rs) runs these functions on the GPU and compares them
-// stage by stage with the Rust twins; the naga test (crates/ltc-render/tests/naga.rs) checks the
-// constants and struct layouts below against the Rust side.
+// The conformance kernel (tests/tests/conformance.rs) runs these functions on the GPU and compares
+// them stage by stage with the Rust twins; the naga tests (crates/ltc-render/tests/naga.rs,
+// crates/ltc-wgsl/tests/) check the constants and struct layouts below against the Rust side.
 //
 // Conventions (ltc-core crate docs): right-handed local frame (T1, T2, N), T1 = view projected
 // on the tangent plane; directions point away from the surface; a polygon light emits from its
 // front, the side from which its vertices are counter-clockwise; roughness is perceptual √α.
 //
-// This file is a library: it declares the table bindings (group 0) and no entry points. The
-// shaders that use it are composed as `ltc.wgsl + <stage>.wgsl` (see `shaders.rs`).
+// This file is a library without entry points and without binding declarations: the table
+// bindings it reads (ltc_ggx_inv, ltc_ggx_mag, ltc_diffuse_inv, ltc_diffuse_mag, ltc_lut_sampler)
+// are generated for the caller's group and first binding by ltc_wgsl::declarations from
+// ltc_wgsl::TABLE_BINDINGS, the one table that knows them (ltc_wgsl::ltc_source composes both).
 
 // Twin: ltc_core::MAX_VERTICES.
 const LTC_MAX_VERTICES: u32 = 16u;
@@ -54,16 +56,12 @@ const LTC_LIGHT_TEXTURED: u32 = 2u;
 const LTC_LIGHT_HIDDEN: u32 = 4u;  // renderer only: not drawn by lights.wgsl
 const LTC_LIGHT_CONVEX_QUAD: u32 = 8u;  // convex, ≤ 4 vertices: ltc_shade_convex_quad applies
 
-// The lookup tables (ltc_core::LtcTable planes): RGBA textures, N×N, bilinear, clamp to edge.
-// u = roughness, v = √(1 − cos θ) (ltc_core::LtcTable::coords).
-@group(0) @binding(0) var ltc_ggx_inv: texture_2d<f32>;
-@group(0) @binding(1) var ltc_ggx_mag: texture_2d<f32>;
-@group(0) @binding(2) var ltc_diffuse_inv: texture_2d<f32>;
-@group(0) @binding(3) var ltc_diffuse_mag: texture_2d<f32>;
-@group(0) @binding(4) var ltc_lut_sampler: sampler;
+// The lookup tables (ltc_core::LtcTable planes) are RGBA textures, N×N, bilinear, clamp to
+// edge; u = roughness, v = √(1 − cos θ) (ltc_core::LtcTable::coords). Their declarations are
+// generated (ltc_wgsl::TABLE_BINDINGS).
 
 // Capacity of LtcPolygon and the largest input of one clip. These two lines are the only ones
-// the composer (ltc_render::shaders::compose_for) rewrites: a scene whose lights have at most
+// the composer (ltc_wgsl::with_capacity) rewrites: a scene whose lights have at most
 // 4 or 8 vertices gets (9, 6) or (18, 12) instead of (36, 24) — private arrays are the main cost
 // of this shader on CPU-based drivers (lavapipe: 2.8× faster at 9 than at 36).
 const LTC_CAPACITY: u32 = LTC_MAX_CLIPPED_VERTICES;
@@ -101,12 +99,14 @@ struct LtcFrame {
 }
 
 
-// Twin: ltc_core::Material.
+// Twin: ltc_core::Material; f0_dielectric is Material::dielectric_f0 (struct members here never
+// end in a digit: naga's writers append `_` to such names, and naga_oil refuses a module whose
+// members they would rename).
 struct LtcMaterial {
     base_color: vec3f,
     metallic: f32,
     roughness: f32,
-    dielectric_f0: f32,
+    f0_dielectric: f32,
 }
 
 // Twin: ltc_core::Shaded.
@@ -467,7 +467,7 @@ fn ltc_prepare(position: vec3f, normal: vec3f, view: vec3f, roughness_in: f32, d
 
 // Twin: ltc_core::Material::f0 (glam lerp: a·(1 − s) + b·s).
 fn ltc_material_f0(m: LtcMaterial) -> vec3f {
-    return vec3f(m.dielectric_f0) * (1.0 - m.metallic) + m.base_color * m.metallic;
+    return vec3f(m.f0_dielectric) * (1.0 - m.metallic) + m.base_color * m.metallic;
 }
 
 // The clip-mode body of ltc_integrate_light for a light already clipped at the surface's

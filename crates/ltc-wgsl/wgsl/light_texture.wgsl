@@ -1,6 +1,8 @@
 // light_texture.wgsl — prefiltered light textures (Heitz et al. 2016 §5.3), composed after
 // ltc.wgsl by the shaders that shade or draw textured lights (scene.wgsl, lights.wgsl, the
-// texture conformance kernel). Declares the pyramid bindings (group 1, bindings 5 and 6).
+// texture conformance kernel). The two pyramid bindings it reads (ltc_light_textures,
+// ltc_light_texels) are generated for the caller's group and first binding from
+// ltc_wgsl::LIGHT_TEXTURE_BINDINGS (ltc_wgsl::light_texture_source composes both).
 //
 // The pyramid of every textured light lives in one storage buffer of vec4f texels (rgb; w is
 // the prefilter's coverage flag): level k of a light is `width × height` texels from `offset`,
@@ -21,15 +23,10 @@ struct LtcLightTexture {
     // v_axis (xyz); w unused.
     v_axis: vec4f,
     level_count: u32,
-    _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
+    _pad: array<u32, 3>,
     // Per level: x = first texel in ltc_light_texels, y = width, z = height, w unused.
     levels: array<vec4u, LTC_MAX_TEXTURE_LEVELS>,
 }
-
-@group(1) @binding(5) var<storage, read> ltc_light_textures: array<LtcLightTexture>;
-@group(1) @binding(6) var<storage, read> ltc_light_texels: array<vec4f>;
 
 fn ltc_texel(level: vec4u, x: u32, y: u32) -> vec3f {
     return ltc_light_texels[level.x + y * level.y + x].xyz;

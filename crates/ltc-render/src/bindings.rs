@@ -1,0 +1,39 @@
+//! wgpu layouts for ltc-wgsl's binding tables: the Rust side of the declarations
+//! [`ltc_wgsl::declarations`] generates, built from the same [`ltc_wgsl::Binding`] lists so the
+//! two cannot drift (`tests/naga.rs` checks the composed shaders against these entries).
+
+use ltc_wgsl::{Binding, Resource, Slot};
+
+/// The layout entry of one ltc-wgsl binding at binding number `binding`.
+#[must_use]
+pub fn layout_entry(binding: u32, b: &Binding, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+    let ty = match b.resource {
+        Resource::FilterableTexture2d => wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: true },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        Resource::FilteringSampler => wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+        Resource::ReadOnlyStorage(_) => wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: true },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+    };
+    wgpu::BindGroupLayoutEntry { binding, visibility, ty, count: None }
+}
+
+/// The layout entries of `set` placed at `slot` (its group is the caller's to create).
+#[must_use]
+pub fn layout_entries(set: &[Binding], slot: Slot, visibility: wgpu::ShaderStages) -> Vec<wgpu::BindGroupLayoutEntry> {
+    slot.bindings(set).map(|(n, b)| layout_entry(n, b, visibility)).collect()
+}
+
+/// The binding number of `name` in `set` at `slot`.
+///
+/// # Panics
+/// If `name` is not in `set` (a typo in ltc-render, caught by every test that builds a pipeline).
+#[must_use]
+pub fn binding(set: &[Binding], slot: Slot, name: &str) -> u32 {
+    slot.binding_of(set, name).unwrap_or_else(|| panic!("{name} is not an ltc-wgsl binding"))
+}

@@ -1,0 +1,298 @@
+//! ltc's WGSL: the shading functions (the `ltc_` twins of ltc-core's evaluation, same names
+//! minus the prefix, same order of operations) and the declarations of the resources they read,
+//! generated for the group and first binding the caller chooses.
+//!
+//! This crate has no dependencies — no wgpu, no naga — so an engine on any wgpu/naga version
+//! can use ltc's shaders with ltc-core's tables: by plain string composition ([`ltc_source`],
+//! [`light_texture_source`]) or as a naga_oil module ([`naga_oil_module`], the composer Bevy
+//! uses). [`TABLE_BINDINGS`] and [`LIGHT_TEXTURE_BINDINGS`] are the one place that knows which
+//! resources the functions bind and in which order; ltc-render builds its bind group layouts
+//! from them.
+//!
+//! # Composing
+//!
+//! ```
+//! use ltc_wgsl::{Slot, ltc_source};
+//!
+//! // The engine keeps groups 0 (view) and 1 (mesh) for itself; ltc's tables go in group 2.
+//! let tables = Slot::new(2, 0);
+//! let shader = format!(
+//!     "{}\n{}",
+//!     ltc_source(tables),
+//!     r"
+//! @fragment fn fs(@location(0) p: vec3f, @location(1) n: vec3f) -> @location(0) vec4f {
+//!     let prep = ltc_prepare(p, n, vec3f(0.0, 0.0, 1.0), 0.4, false);
+//!     return vec4f(prep.norm, prep.fresnel, prep.diff_norm, 1.0);
+//! }"
+//! );
+//! assert!(shader.contains("@group(2) @binding(0) var ltc_ggx_inv: texture_2d<f32>;"));
+//! assert_eq!(tables.binding_of(&ltc_wgsl::TABLE_BINDINGS, "ltc_lut_sampler"), Some(4));
+//! ```
+//!
+//! # What the caller binds
+//!
+//! * The tables ([`TABLE_BINDINGS`]): ltc-core's [`LtcTable`] planes as `N × N` RGBA float
+//!   textures (`inv` = the packed inverse matrix, `mag` = norm, Fresnel, 0, sphere factor; u =
+//!   roughness, v = √(1 − cos θ)), and a linear, clamp-to-edge sampler. Without a Disney-diffuse
+//!   table, bind the GGX planes twice and pass `disney = false`.
+//! * Lights: `LtcLight` values (320 bytes each, layout in `wgsl/ltc.wgsl`), from any buffer the
+//!   caller declares — the functions take the light by value.
+//! * Textured lights ([`LIGHT_TEXTURE_BINDINGS`], only with [`light_texture_source`]): the
+//!   prefiltered pyramids ltc-render's prefilter writes.
+//!
+//! [`LtcTable`]: https://docs.rs/ltc-core/latest/ltc_core/struct.LtcTable.html
+
+/// `wgsl/ltc.wgsl` as written: the LTC library without binding declarations (compose it with
+/// [`ltc_source`], which adds them).
+pub const LTC_WGSL: &str = include_str!("../wgsl/ltc.wgsl");
+
+/// `wgsl/light_texture.wgsl` as written: the textured-light library (pyramid fetch, trilinear
+/// sampling, textured shading) without binding declarations; it needs [`LTC_WGSL`] too.
+pub const LIGHT_TEXTURE_WGSL: &str = include_str!("../wgsl/light_texture.wgsl");
+
+/// The kind of resource a binding holds, as the shaders declare it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Resource {
+    /// `texture_2d<f32>`, sampled with a filtering sampler (filterable float).
+    FilterableTexture2d,
+    /// `sampler` (filtering).
+    FilteringSampler,
+    /// `var<storage, read>` of the given WGSL type.
+    ReadOnlyStorage(&'static str),
+}
+
+impl Resource {
+    /// The declaration's `var` and type: `var name: T;` or `var<storage, read> name: T;`.
+    fn declare(self, name: &str) -> String {
+        match self {
+            Self::FilterableTexture2d => format!("var {name}: texture_2d<f32>;"),
+            Self::FilteringSampler => format!("var {name}: sampler;"),
+            Self::ReadOnlyStorage(ty) => format!("var<storage, read> {name}: {ty};"),
+        }
+    }
+}
+
+/// One resource the shading functions read: its WGSL name, its kind, and what it holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Binding {
+    /// The module-scope variable's name in WGSL.
+    pub name: &'static str,
+    /// What it is.
+    pub resource: Resource,
+    /// What it holds, for documentation.
+    pub doc: &'static str,
+}
+
+/// The lookup tables [`LTC_WGSL`] samples, in binding order (relative to the slot's first
+/// binding).
+pub const TABLE_BINDINGS: [Binding; 5] = [
+    Binding {
+        name: "ltc_ggx_inv",
+        resource: Resource::FilterableTexture2d,
+        doc: "GGX table, packed inverse matrix (m00, m20, m02, m22)",
+    },
+    Binding {
+        name: "ltc_ggx_mag",
+        resource: Resource::FilterableTexture2d,
+        doc: "GGX table, (norm, Fresnel, 0, sphere factor)",
+    },
+    Binding {
+        name: "ltc_diffuse_inv",
+        resource: Resource::FilterableTexture2d,
+        doc: "Disney-diffuse table, packed inverse matrix (the GGX plane when unused)",
+    },
+    Binding {
+        name: "ltc_diffuse_mag",
+        resource: Resource::FilterableTexture2d,
+        doc: "Disney-diffuse table, (norm, 0, 0, sphere factor) (the GGX plane when unused)",
+    },
+    Binding {
+        name: "ltc_lut_sampler",
+        resource: Resource::FilteringSampler,
+        doc: "linear, clamp-to-edge sampler for the four planes",
+    },
+];
+
+/// The prefiltered light-texture pyramids [`LIGHT_TEXTURE_WGSL`] reads, in binding order.
+pub const LIGHT_TEXTURE_BINDINGS: [Binding; 2] = [
+    Binding {
+        name: "ltc_light_textures",
+        resource: Resource::ReadOnlyStorage("array<LtcLightTexture>"),
+        doc: "one LtcLightTexture (frame and level table, 256 bytes) per textured light",
+    },
+    Binding {
+        name: "ltc_light_texels",
+        resource: Resource::ReadOnlyStorage("array<vec4f>"),
+        doc: "every pyramid's texels (rgb, w = coverage), levels at LtcLightTexture::levels[k].x",
+    },
+];
+
+/// Where a set of bindings goes: a bind group and the binding number of its first entry (the
+/// others follow consecutively).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Slot {
+    /// `@group(…)`.
+    pub group: u32,
+    /// `@binding(…)` of the set's first entry.
+    pub first_binding: u32,
+}
+
+impl Slot {
+    /// Group `group`, starting at binding `first_binding`.
+    #[must_use]
+    pub const fn new(group: u32, first_binding: u32) -> Self {
+        Self { group, first_binding }
+    }
+
+    /// The binding number of `name` in `set` placed at this slot.
+    #[must_use]
+    pub fn binding_of(&self, set: &[Binding], name: &str) -> Option<u32> {
+        set.iter().position(|b| b.name == name).map(|i| self.first_binding + i as u32)
+    }
+
+    /// `(binding number, binding)` of every entry of `set` placed at this slot.
+    pub fn bindings<'a>(&self, set: &'a [Binding]) -> impl Iterator<Item = (u32, &'a Binding)> + 'a {
+        let first = self.first_binding;
+        set.iter().enumerate().map(move |(i, b)| (first + i as u32, b))
+    }
+}
+
+/// The WGSL declarations of `set` at `slot`, one per line, each with its doc as a comment.
+#[must_use]
+pub fn declarations(set: &[Binding], slot: Slot) -> String {
+    let mut s = String::new();
+    for (binding, b) in slot.bindings(set) {
+        s.push_str(&format!(
+            "// {}\n@group({}) @binding({binding}) {}\n",
+            b.doc,
+            slot.group,
+            b.resource.declare(b.name)
+        ));
+    }
+    s
+}
+
+/// The LTC library with its table bindings at `tables`: [`declarations`] of [`TABLE_BINDINGS`]
+/// followed by [`LTC_WGSL`]. Append the caller's entry points (WGSL declarations may come in
+/// any order).
+#[must_use]
+pub fn ltc_source(tables: Slot) -> String {
+    format!("{}\n{LTC_WGSL}", declarations(&TABLE_BINDINGS, tables))
+}
+
+/// The textured-light library with its pyramid bindings at `textures`: compose it after
+/// [`ltc_source`].
+#[must_use]
+pub fn light_texture_source(textures: Slot) -> String {
+    format!("{}\n{LIGHT_TEXTURE_WGSL}", declarations(&LIGHT_TEXTURE_BINDINGS, textures))
+}
+
+/// The import path of [`naga_oil_module`].
+pub const NAGA_OIL_IMPORT_PATH: &str = "ltc::lighting";
+
+/// [`ltc_source`] (and, with `textures`, [`light_texture_source`]) as a naga_oil composable
+/// module: `#define_import_path ltc::lighting`, imported with e.g.
+/// `#import ltc::lighting::{ltc_prepare, ltc_shade_light, LtcLight, LtcMaterial}`.
+#[must_use]
+pub fn naga_oil_module(tables: Slot, textures: Option<Slot>) -> String {
+    let mut s = format!("#define_import_path {NAGA_OIL_IMPORT_PATH}\n\n{}", ltc_source(tables));
+    if let Some(t) = textures {
+        s.push('\n');
+        s.push_str(&light_texture_source(t));
+    }
+    s
+}
+
+/// The vertex-count class of a scene's lights: the largest vertex count it covers `n`, and the
+/// capacities `(⌈9n/4⌉, 3n/2)` of the shading polygon and of one clip's input.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Capacity {
+    /// Largest light vertex count the class covers (4, 8 or 16).
+    pub max_vertices: usize,
+    /// `LTC_CAPACITY`: vertices of a twice-clipped polygon.
+    pub capacity: usize,
+    /// `LTC_ONCE_CAPACITY`: vertices of a once-clipped polygon.
+    pub once_capacity: usize,
+}
+
+/// Largest vertex count of a light (ltc-core's `MAX_VERTICES`; `LTC_MAX_VERTICES` in WGSL).
+pub const MAX_VERTICES: usize = 16;
+
+impl Capacity {
+    /// The smallest class holding lights of `max_vertices` vertices.
+    #[must_use]
+    pub const fn for_vertices(max_vertices: usize) -> Self {
+        let n = if max_vertices <= 4 {
+            4
+        } else if max_vertices <= 8 {
+            8
+        } else {
+            MAX_VERTICES
+        };
+        Self { max_vertices: n, capacity: (9 * n).div_ceil(4), once_capacity: 3 * n / 2 }
+    }
+}
+
+/// The two lines of [`LTC_WGSL`] that [`with_capacity`] rewrites.
+const CAPACITY_LINES: [&str; 2] = [
+    "const LTC_CAPACITY: u32 = LTC_MAX_CLIPPED_VERTICES;",
+    "const LTC_ONCE_CAPACITY: u32 = LTC_MAX_ONCE_CLIPPED_VERTICES;",
+];
+
+/// `source` (containing [`LTC_WGSL`]) specialized to lights of at most `max_vertices` vertices:
+/// the function-local polygon arrays shrink to the class's [`Capacity`] — private arrays are the
+/// main cost of the shader on CPU drivers (lavapipe: 2.8× faster at 9 than at 36). With 16 the
+/// source is unchanged.
+///
+/// # Panics
+/// If `source` does not contain `LTC_WGSL`'s capacity lines (a test guards them).
+#[must_use]
+pub fn with_capacity(source: &str, max_vertices: usize) -> String {
+    let c = Capacity::for_vertices(max_vertices);
+    if c.max_vertices == MAX_VERTICES {
+        return source.to_owned();
+    }
+    assert!(CAPACITY_LINES.iter().all(|l| source.contains(l)), "ltc.wgsl capacity lines changed");
+    source
+        .replace(CAPACITY_LINES[0], &format!("const LTC_CAPACITY: u32 = {}u;", c.capacity))
+        .replace(CAPACITY_LINES[1], &format!("const LTC_ONCE_CAPACITY: u32 = {}u;", c.once_capacity))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn declarations_follow_the_slot() {
+        let d = declarations(&TABLE_BINDINGS, Slot::new(3, 7));
+        assert!(d.contains("@group(3) @binding(7) var ltc_ggx_inv: texture_2d<f32>;"), "{d}");
+        assert!(d.contains("@group(3) @binding(11) var ltc_lut_sampler: sampler;"), "{d}");
+        let t = declarations(&LIGHT_TEXTURE_BINDINGS, Slot::new(1, 5));
+        assert!(t.contains("@group(1) @binding(6) var<storage, read> ltc_light_texels: array<vec4f>;"), "{t}");
+        assert_eq!(d.matches("@group").count(), TABLE_BINDINGS.len());
+    }
+
+    #[test]
+    fn the_libraries_declare_no_bindings_themselves() {
+        // Every binding comes from the tables above, so a slot moves all of them.
+        for src in [LTC_WGSL, LIGHT_TEXTURE_WGSL] {
+            assert!(!src.contains("@group") && !src.contains("@binding"));
+        }
+        for b in TABLE_BINDINGS {
+            assert!(LTC_WGSL.contains(b.name), "ltc.wgsl does not use {}", b.name);
+        }
+        for b in LIGHT_TEXTURE_BINDINGS {
+            assert!(LIGHT_TEXTURE_WGSL.contains(b.name), "light_texture.wgsl does not use {}", b.name);
+        }
+    }
+
+    #[test]
+    fn capacity_classes() {
+        assert_eq!(Capacity::for_vertices(3), Capacity { max_vertices: 4, capacity: 9, once_capacity: 6 });
+        assert_eq!(Capacity::for_vertices(8), Capacity { max_vertices: 8, capacity: 18, once_capacity: 12 });
+        assert_eq!(Capacity::for_vertices(9), Capacity { max_vertices: 16, capacity: 36, once_capacity: 24 });
+        let src = with_capacity(LTC_WGSL, 4);
+        assert!(src.contains("const LTC_CAPACITY: u32 = 9u;") && src.contains("const LTC_ONCE_CAPACITY: u32 = 6u;"));
+        assert_eq!(with_capacity(LTC_WGSL, 16), LTC_WGSL);
+    }
+}

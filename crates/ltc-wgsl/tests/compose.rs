@@ -1,0 +1,138 @@
+//! ltc-wgsl composed into someone else's shader: ltc's bindings in group 2 (groups 0 and 1 are
+//! the engine's, as in Bevy), validated by the workspace's naga (30) and, as a module imported
+//! through naga_oil 0.22 on naga 29 (Bevy 0.19's composer), by that naga.
+
+use ltc_wgsl::{LIGHT_TEXTURE_BINDINGS, Slot, TABLE_BINDINGS};
+
+const TABLES: Slot = Slot::new(2, 0);
+const TEXTURES: Slot = Slot::new(2, 5);
+
+/// An engine's fragment shader: its own view uniform (group 0) and light buffer (group 1), ltc's
+/// functions for the shading. Uses plain and textured lights, the convex-quad path and the
+/// general one, so every binding is reachable.
+const ENGINE_FRAGMENT: &str = r"
+struct View { position: vec4f, light_count: u32, _pad0: u32, _pad1: u32, _pad2: u32 }
+@group(0) @binding(0) var<uniform> view: View;
+@group(1) @binding(0) var<storage, read> engine_lights: array<LtcLight>;
+
+@fragment
+fn fs_main(@location(0) world: vec3f, @location(1) normal: vec3f) -> @location(0) vec4f {
+    let n = normalize(normal);
+    let v = normalize(view.position.xyz - world);
+    let m = LtcMaterial(vec3f(0.8), 0.0, 0.4, 0.04);
+    let prep = ltc_prepare(world, n, v, m.roughness, false);
+    var color = vec3f(0.0);
+    for (var i = 0u; i < min(view.light_count, arrayLength(&engine_lights)); i++) {
+        let light = engine_lights[i];
+        var s: LtcShaded;
+        if ((light.flags & LTC_LIGHT_TEXTURED) != 0u) {
+            s = ltc_shade_textured_light(prep, light, ltc_light_textures[light.texture], m, LTC_HORIZON_CLIP, LTC_EDGE_POLYNOMIAL, false, true);
+        } else if ((light.flags & LTC_LIGHT_CONVEX_QUAD) != 0u) {
+            let q = LtcQuad(array<vec3f, 4>(light.vertices[0].xyz, light.vertices[1].xyz, light.vertices[2].xyz, light.vertices[3].xyz));
+            s = ltc_shade_convex_quad(prep, q, light.normal.xyz, light.radiance.xyz, false, m, LTC_HORIZON_CLIP, LTC_EDGE_POLYNOMIAL, false);
+        } else {
+            s = ltc_shade_light(prep, light, m, LTC_HORIZON_SPHERE_TABLE, LTC_EDGE_POLYNOMIAL, false, true);
+        }
+        color += s.specular + s.diffuse;
+    }
+    return vec4f(color, 1.0);
+}
+";
+
+/// `(name, group, binding)` of every bound global variable (naga 30).
+fn bindings(module: &naga::Module) -> Vec<(String, u32, u32)> {
+    module
+        .global_variables
+        .iter()
+        .filter_map(|(_, g)| g.binding.as_ref().map(|b| (g.name.clone().unwrap_or_default(), b.group, b.binding)))
+        .collect()
+}
+
+#[test]
+fn composed_at_group_2_validates_with_naga_30() {
+    let src =
+        format!("{}\n{}\n{ENGINE_FRAGMENT}", ltc_wgsl::ltc_source(TABLES), ltc_wgsl::light_texture_source(TEXTURES));
+    let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty())
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+    let b = bindings(&module);
+    for (slot, set) in [(TABLES, &TABLE_BINDINGS[..]), (TEXTURES, &LIGHT_TEXTURE_BINDINGS[..])] {
+        for (n, binding) in slot.bindings(set) {
+            assert!(b.contains(&(binding.name.to_owned(), 2, n)), "{} not at (2, {n}): {b:?}", binding.name);
+        }
+    }
+    // Nothing of ltc's in the engine's groups: only its own two variables are there.
+    let engine: Vec<_> = b.iter().filter(|(_, g, _)| *g < 2).map(|(n, _, _)| n.as_str()).collect();
+    assert_eq!(engine, ["view", "engine_lights"]);
+}
+
+#[test]
+fn every_capacity_class_validates() {
+    for n in [3, 4, 5, 8, 16] {
+        let src = format!(
+            "{}\n{ENGINE_FRAGMENT}",
+            ltc_wgsl::with_capacity(
+                &format!("{}\n{}", ltc_wgsl::ltc_source(TABLES), ltc_wgsl::light_texture_source(TEXTURES)),
+                n
+            )
+        );
+        let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{n}: {}", e.emit_to_string(&src)));
+        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty())
+            .validate(&module)
+            .unwrap_or_else(|e| panic!("{n}: {}", e.emit_to_string(&src)));
+    }
+}
+
+#[test]
+fn imported_through_naga_oil_validates_with_naga_29() {
+    use naga_oil::compose::{ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderLanguage, ShaderType};
+    let module_src = ltc_wgsl::naga_oil_module(TABLES, Some(TEXTURES));
+    // Composer::default() validates the final module (naga 29's validator).
+    let mut composer = Composer::default();
+    let added = composer.add_composable_module(ComposableModuleDescriptor {
+        source: &module_src,
+        file_path: "ltc_lighting.wgsl",
+        language: ShaderLanguage::Wgsl,
+        ..Default::default()
+    });
+    if let Err(e) = added {
+        panic!("{}", e.emit_to_string(&composer));
+    }
+    let engine = format!(
+        "#import {}::{{ltc_prepare, ltc_shade_light, ltc_shade_convex_quad, ltc_shade_textured_light, ltc_light_textures, \
+         LtcLight, LtcMaterial, LtcShaded, LtcQuad, LTC_LIGHT_TEXTURED, LTC_LIGHT_CONVEX_QUAD, LTC_HORIZON_CLIP, \
+         LTC_HORIZON_SPHERE_TABLE, LTC_EDGE_POLYNOMIAL}}\n{ENGINE_FRAGMENT}",
+        ltc_wgsl::NAGA_OIL_IMPORT_PATH
+    );
+    let module = composer
+        .make_naga_module(NagaModuleDescriptor {
+            source: &engine,
+            file_path: "engine.wgsl",
+            shader_type: ShaderType::Wgsl,
+            ..Default::default()
+        })
+        .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&composer)));
+    // naga_oil mangles imported names; the bindings keep their numbers.
+    let mut tables = 0;
+    for (_, g) in module.global_variables.iter() {
+        let Some(b) = &g.binding else { continue };
+        let name = g.name.clone().unwrap_or_default();
+        if let Some(i) = TABLE_BINDINGS.iter().position(|t| name.contains(t.name)) {
+            assert_eq!((b.group, b.binding), (2, i as u32), "{name}");
+            tables += 1;
+        } else if let Some(i) = LIGHT_TEXTURE_BINDINGS.iter().position(|t| name.contains(t.name)) {
+            assert_eq!((b.group, b.binding), (2, 5 + i as u32), "{name}");
+        } else {
+            assert!(b.group < 2, "{name} at group {}", b.group);
+        }
+    }
+    assert_eq!(tables, TABLE_BINDINGS.len(), "the tables are bound in the composed module");
+}
+
+#[test]
+fn constants_match_ltc_core() {
+    assert_eq!(ltc_wgsl::MAX_VERTICES, ltc_core::MAX_VERTICES);
+    let c = ltc_wgsl::Capacity::for_vertices(16);
+    assert_eq!((c.capacity, c.once_capacity), (ltc_core::MAX_CLIPPED_VERTICES, ltc_core::MAX_ONCE_CLIPPED_VERTICES));
+}
