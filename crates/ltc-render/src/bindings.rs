@@ -19,6 +19,11 @@ pub fn layout_entry(binding: u32, b: &Binding, visibility: wgpu::ShaderStages) -
             has_dynamic_offset: false,
             min_binding_size: None,
         },
+        Resource::Uniform(_) => wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
     };
     wgpu::BindGroupLayoutEntry { binding, visibility, ty, count: None }
 }

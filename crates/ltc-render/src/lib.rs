@@ -80,6 +80,7 @@ pub mod gpu;
 pub mod image;
 pub mod kernel_bench;
 pub mod light_texture;
+pub mod lighting;
 pub mod readback;
 pub mod renderer;
 pub mod scene;
@@ -92,6 +93,7 @@ pub use context::GpuContext;
 pub use culling::TILED_LIGHT_THRESHOLD;
 pub use error::{RenderError, SceneError};
 pub use image::{HdrImage, Image, Offscreen, check_output_path, read_png, write_exr, write_png};
+pub use lighting::{LightingOptions, LtcLighting};
 pub use renderer::{DebugView, DiffuseModel, FrameStats, GpuScene, HdrFormat, LightLists, RenderSettings, Renderer};
 pub use scene::{
     AreaLight, Camera, Instance, LightImage, LightTextureRef, Mesh, PbrMaterial, PointLight, Projection, Scene, Texture,

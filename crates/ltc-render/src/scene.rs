@@ -534,26 +534,7 @@ impl Scene {
                 return bad(format!("texture {i} ({}): {} bytes for {}×{}", t.name, t.rgba8.len(), t.width, t.height));
             }
         }
-        for (i, l) in self.lights.iter().enumerate() {
-            if !l.light.radiance.is_finite() || l.light.radiance.min_element() < 0.0 {
-                return bad(format!("light {i} ({}): radiance {} must be finite and ≥ 0", l.name, l.light.radiance));
-            }
-            if let Some(t) = &l.texture {
-                if t.image >= self.light_images.len() {
-                    return bad(format!("light {i} ({}): light image {} out of range", l.name, t.image));
-                }
-                let f = t.frame;
-                let det = f.u_axis.cross(f.v_axis).length_squared();
-                if !(f.origin.is_finite() && f.u_axis.is_finite() && f.v_axis.is_finite() && det > 0.0) {
-                    return bad(format!("light {i} ({}): degenerate texture frame {f:?}", l.name));
-                }
-            }
-        }
-        for (i, im) in self.light_images.iter().enumerate() {
-            if let Err(reason) = crate::light_texture::check_image(im) {
-                return bad(format!("light image {i} ({}): {reason}", im.name));
-            }
-        }
+        validate_lights(&self.name, &self.lights, &self.light_images)?;
         Ok(())
     }
 
@@ -562,6 +543,34 @@ impl Scene {
     pub fn has_two_sided_lights(&self) -> bool {
         self.lights.iter().any(|l| l.light.two_sided)
     }
+}
+
+/// The lights' and light images' part of [`Scene::validate`] (also `LtcLighting`'s check):
+/// finite, non-negative radiance, texture references in range, non-degenerate texture frames,
+/// usable images.
+pub(crate) fn validate_lights(name: &str, lights: &[AreaLight], images: &[LightImage]) -> Result<(), SceneError> {
+    let bad = |reason: String| Err(SceneError::Invalid { path: PathBuf::from(format!("<scene {name}>")), reason });
+    for (i, l) in lights.iter().enumerate() {
+        if !l.light.radiance.is_finite() || l.light.radiance.min_element() < 0.0 {
+            return bad(format!("light {i} ({}): radiance {} must be finite and ≥ 0", l.name, l.light.radiance));
+        }
+        if let Some(t) = &l.texture {
+            if t.image >= images.len() {
+                return bad(format!("light {i} ({}): light image {} out of range", l.name, t.image));
+            }
+            let f = t.frame;
+            let det = f.u_axis.cross(f.v_axis).length_squared();
+            if !(f.origin.is_finite() && f.u_axis.is_finite() && f.v_axis.is_finite() && det > 0.0) {
+                return bad(format!("light {i} ({}): degenerate texture frame {f:?}", l.name));
+            }
+        }
+    }
+    for (i, im) in images.iter().enumerate() {
+        if let Err(reason) = crate::light_texture::check_image(im) {
+            return bad(format!("light image {i} ({}): {reason}", im.name));
+        }
+    }
+    Ok(())
 }
 
 /// Vertices of the regular `segments`-gon (3..=16) with the area of the disk of `radius`,

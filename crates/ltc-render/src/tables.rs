@@ -60,24 +60,28 @@ pub fn round_table_f16(t: &LtcTable) -> LtcTable {
         .expect("f16-rounded table stays finite")
 }
 
-/// The GGX and diffuse tables as textures, with their bind group (group 0 of every composed
-/// shader: `ltc_ggx_inv`, `ltc_ggx_mag`, `ltc_diffuse_inv`, `ltc_diffuse_mag`, `ltc_lut_sampler`).
+/// The four table planes on the GPU and their sampler: what [`ltc_wgsl::TABLE_BINDINGS`] binds,
+/// for any group ([`TableTextures`] puts them in group 0, `LtcLighting` in its own group).
 #[derive(Debug)]
-pub struct TableTextures {
-    format: TableFormat,
-    layout: wgpu::BindGroupLayout,
-    bind_group: wgpu::BindGroup,
-    has_diffuse: bool,
-    size: u32,
+pub struct TablePlanes {
+    /// `ltc_ggx_inv`, `ltc_ggx_mag`, `ltc_diffuse_inv`, `ltc_diffuse_mag`, in binding order.
+    pub views: [wgpu::TextureView; 4],
+    /// `ltc_lut_sampler`: bilinear, clamp to edge.
+    pub sampler: wgpu::Sampler,
+    /// The texel format in use.
+    pub format: TableFormat,
+    /// Whether a diffuse (Disney) table is bound (else the GGX planes are, twice).
+    pub has_diffuse: bool,
+    /// `N` of the GGX table.
+    pub size: u32,
 }
 
-impl TableTextures {
+impl TablePlanes {
     /// Uploads `ggx` and, if given, a diffuse table (else the GGX table is bound in its slots and
     /// the shaders use Lambert).
     #[must_use]
-    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, ggx: &LtcTable, diffuse: Option<&LtcTable>) -> Self {
+    pub fn upload(device: &wgpu::Device, queue: &wgpu::Queue, ggx: &LtcTable, diffuse: Option<&LtcTable>) -> Self {
         let format = TableFormat::for_device(device);
-        let layout = Self::bind_group_layout(device);
         let upload = |plane: &[[f32; 4]], n: usize, label: &str| -> wgpu::TextureView {
             let tex = device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
@@ -132,22 +136,53 @@ impl TableTextures {
             mipmap_filter: wgpu::MipmapFilterMode::Nearest,
             ..Default::default()
         });
-        let entry = |name, resource| wgpu::BindGroupEntry {
-            binding: crate::bindings::binding(&ltc_wgsl::TABLE_BINDINGS, crate::shaders::TABLES, name),
-            resource,
-        };
+        Self { views: [gi, gm, di, dm], sampler, format, has_diffuse: diffuse.is_some(), size: ggx.size() as u32 }
+    }
+
+    /// The bind group entries of the planes at `slot` ([`ltc_wgsl::TABLE_BINDINGS`]' order).
+    #[must_use]
+    pub fn entries(&self, slot: ltc_wgsl::Slot) -> Vec<wgpu::BindGroupEntry<'_>> {
+        let mut out: Vec<wgpu::BindGroupEntry<'_>> = self
+            .views
+            .iter()
+            .enumerate()
+            .map(|(i, v)| wgpu::BindGroupEntry {
+                binding: slot.first_binding + i as u32,
+                resource: wgpu::BindingResource::TextureView(v),
+            })
+            .collect();
+        out.push(wgpu::BindGroupEntry {
+            binding: crate::bindings::binding(&ltc_wgsl::TABLE_BINDINGS, slot, "ltc_lut_sampler"),
+            resource: wgpu::BindingResource::Sampler(&self.sampler),
+        });
+        out
+    }
+}
+
+/// The GGX and diffuse tables as textures, with their bind group (group 0 of every composed
+/// shader: `ltc_ggx_inv`, `ltc_ggx_mag`, `ltc_diffuse_inv`, `ltc_diffuse_mag`, `ltc_lut_sampler`).
+#[derive(Debug)]
+pub struct TableTextures {
+    format: TableFormat,
+    layout: wgpu::BindGroupLayout,
+    bind_group: wgpu::BindGroup,
+    has_diffuse: bool,
+    size: u32,
+}
+
+impl TableTextures {
+    /// Uploads `ggx` and, if given, a diffuse table (else the GGX table is bound in its slots and
+    /// the shaders use Lambert).
+    #[must_use]
+    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, ggx: &LtcTable, diffuse: Option<&LtcTable>) -> Self {
+        let layout = Self::bind_group_layout(device);
+        let planes = TablePlanes::upload(device, queue, ggx, diffuse);
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("ltc tables"),
             layout: &layout,
-            entries: &[
-                entry("ltc_ggx_inv", wgpu::BindingResource::TextureView(&gi)),
-                entry("ltc_ggx_mag", wgpu::BindingResource::TextureView(&gm)),
-                entry("ltc_diffuse_inv", wgpu::BindingResource::TextureView(&di)),
-                entry("ltc_diffuse_mag", wgpu::BindingResource::TextureView(&dm)),
-                entry("ltc_lut_sampler", wgpu::BindingResource::Sampler(&sampler)),
-            ],
+            entries: &planes.entries(crate::shaders::TABLES),
         });
-        Self { format, layout, bind_group, has_diffuse: diffuse.is_some(), size: ggx.size() as u32 }
+        Self { format: planes.format, layout, bind_group, has_diffuse: planes.has_diffuse, size: planes.size }
     }
 
     /// The layout of group 0 ([`ltc_wgsl::TABLE_BINDINGS`] at [`crate::shaders::TABLES`]).

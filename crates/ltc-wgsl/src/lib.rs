@@ -50,6 +50,10 @@ pub const LTC_WGSL: &str = include_str!("../wgsl/ltc.wgsl");
 /// sampling, textured shading) without binding declarations; it needs [`LTC_WGSL`] too.
 pub const LIGHT_TEXTURE_WGSL: &str = include_str!("../wgsl/light_texture.wgsl");
 
+/// `wgsl/lighting.wgsl` as written: [`ltc_shade_lights`](LIGHTING_WGSL) over a layer's light
+/// buffer; it needs [`LTC_WGSL`] and [`LIGHT_TEXTURE_WGSL`] (compose with [`lighting_source`]).
+pub const LIGHTING_WGSL: &str = include_str!("../wgsl/lighting.wgsl");
+
 /// The kind of resource a binding holds, as the shaders declare it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Resource {
@@ -59,6 +63,8 @@ pub enum Resource {
     FilteringSampler,
     /// `var<storage, read>` of the given WGSL type.
     ReadOnlyStorage(&'static str),
+    /// `var<uniform>` of the given WGSL type.
+    Uniform(&'static str),
 }
 
 impl Resource {
@@ -68,6 +74,7 @@ impl Resource {
             Self::FilterableTexture2d => format!("var {name}: texture_2d<f32>;"),
             Self::FilteringSampler => format!("var {name}: sampler;"),
             Self::ReadOnlyStorage(ty) => format!("var<storage, read> {name}: {ty};"),
+            Self::Uniform(ty) => format!("var<uniform> {name}: {ty};"),
         }
     }
 }
@@ -124,6 +131,29 @@ pub const LIGHT_TEXTURE_BINDINGS: [Binding; 2] = [
         name: "ltc_light_texels",
         resource: Resource::ReadOnlyStorage("array<vec4f>"),
         doc: "every pyramid's texels (rgb, w = coverage), levels at LtcLightTexture::levels[k].x",
+    },
+];
+
+/// One group holding everything [`LIGHTING_WGSL`] reads, in binding order: the tables
+/// (first + 0..=4), the light-texture pyramids (+ 5, 6), the lights (+ 7) and the layer's
+/// parameters (+ 8). ltc-render's `LtcLighting` creates exactly this group.
+pub const LIGHTING_BINDINGS: [Binding; 9] = [
+    TABLE_BINDINGS[0],
+    TABLE_BINDINGS[1],
+    TABLE_BINDINGS[2],
+    TABLE_BINDINGS[3],
+    TABLE_BINDINGS[4],
+    LIGHT_TEXTURE_BINDINGS[0],
+    LIGHT_TEXTURE_BINDINGS[1],
+    Binding {
+        name: "ltc_lights",
+        resource: Resource::ReadOnlyStorage("array<LtcLight>"),
+        doc: "the layer's lights (LtcLight, 320 bytes each; the first ltc_lighting.light_count are shaded)",
+    },
+    Binding {
+        name: "ltc_lighting",
+        resource: Resource::Uniform("LtcLightingParams"),
+        doc: "light count, horizon mode, edge mode, Disney diffuse",
     },
 ];
 
@@ -187,7 +217,18 @@ pub fn light_texture_source(textures: Slot) -> String {
     format!("{}\n{LIGHT_TEXTURE_WGSL}", declarations(&LIGHT_TEXTURE_BINDINGS, textures))
 }
 
-/// The import path of [`naga_oil_module`].
+/// Everything [`LIGHTING_BINDINGS`] needs, with its bindings in `group` from binding 0: the
+/// declarations, [`LTC_WGSL`], [`LIGHT_TEXTURE_WGSL`] and [`LIGHTING_WGSL`]. An engine's
+/// fragment shader appended to it calls `ltc_shade_lights(position, normal, view, material)`.
+#[must_use]
+pub fn lighting_source(group: u32) -> String {
+    format!(
+        "{}\n{LTC_WGSL}\n{LIGHT_TEXTURE_WGSL}\n{LIGHTING_WGSL}",
+        declarations(&LIGHTING_BINDINGS, Slot::new(group, 0))
+    )
+}
+
+/// The import path of [`naga_oil_module`] and [`naga_oil_lighting_module`].
 pub const NAGA_OIL_IMPORT_PATH: &str = "ltc::lighting";
 
 /// [`ltc_source`] (and, with `textures`, [`light_texture_source`]) as a naga_oil composable
@@ -201,6 +242,13 @@ pub fn naga_oil_module(tables: Slot, textures: Option<Slot>) -> String {
         s.push_str(&light_texture_source(t));
     }
     s
+}
+
+/// [`lighting_source`] as a naga_oil composable module (`#define_import_path ltc::lighting`):
+/// an engine imports e.g. `ltc::lighting::{ltc_shade_lights, LtcMaterial}`.
+#[must_use]
+pub fn naga_oil_lighting_module(group: u32) -> String {
+    format!("#define_import_path {NAGA_OIL_IMPORT_PATH}\n\n{}", lighting_source(group))
 }
 
 /// The vertex-count class of a scene's lights: the largest vertex count it covers `n`, and the
@@ -283,6 +331,10 @@ mod tests {
         }
         for b in LIGHT_TEXTURE_BINDINGS {
             assert!(LIGHT_TEXTURE_WGSL.contains(b.name), "light_texture.wgsl does not use {}", b.name);
+        }
+        assert!(!LIGHTING_WGSL.contains("@group") && !LIGHTING_WGSL.contains("@binding"));
+        for b in &LIGHTING_BINDINGS[7..] {
+            assert!(LIGHTING_WGSL.contains(b.name), "lighting.wgsl does not use {}", b.name);
         }
     }
 

@@ -136,3 +136,63 @@ fn constants_match_ltc_core() {
     let c = ltc_wgsl::Capacity::for_vertices(16);
     assert_eq!((c.capacity, c.once_capacity), (ltc_core::MAX_CLIPPED_VERTICES, ltc_core::MAX_ONCE_CLIPPED_VERTICES));
 }
+
+/// An engine's fragment shader on the layer: ltc's whole group at 2, ltc_shade_lights in a few
+/// lines.
+const LAYER_FRAGMENT: &str = r"
+struct View { position: vec4f }
+@group(0) @binding(0) var<uniform> view: View;
+
+@fragment
+fn fs_main(@location(0) world: vec3f, @location(1) normal: vec3f) -> @location(0) vec4f {
+    let n = normalize(normal);
+    let s = ltc_shade_lights(world, n, normalize(view.position.xyz - world), LtcMaterial(vec3f(0.8), 0.0, 0.4, 0.04));
+    return vec4f(s.specular + s.diffuse, 1.0);
+}
+";
+
+#[test]
+fn the_lighting_layer_validates_in_any_group_with_naga_30_and_29() {
+    for group in [0, 2, 3] {
+        let src = format!("{}\n{}", ltc_wgsl::lighting_source(group), LAYER_FRAGMENT.replace("@group(0)", "@group(7)"));
+        let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty())
+            .validate(&module)
+            .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+        let b = bindings(&module);
+        for (i, binding) in ltc_wgsl::LIGHTING_BINDINGS.iter().enumerate() {
+            assert!(
+                b.contains(&(binding.name.to_owned(), group, i as u32)),
+                "{} not at ({group}, {i}): {b:?}",
+                binding.name
+            );
+        }
+    }
+    use naga_oil::compose::{ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderLanguage, ShaderType};
+    let module_src = ltc_wgsl::naga_oil_lighting_module(2);
+    let mut composer = Composer::default();
+    let added = composer.add_composable_module(ComposableModuleDescriptor {
+        source: &module_src,
+        file_path: "ltc_lighting.wgsl",
+        language: ShaderLanguage::Wgsl,
+        ..Default::default()
+    });
+    if let Err(e) = added {
+        panic!("{}", e.emit_to_string(&composer));
+    }
+    let engine =
+        format!("#import {}::{{ltc_shade_lights, LtcMaterial}}\n{LAYER_FRAGMENT}", ltc_wgsl::NAGA_OIL_IMPORT_PATH);
+    let module = composer
+        .make_naga_module(NagaModuleDescriptor {
+            source: &engine,
+            file_path: "engine.wgsl",
+            shader_type: ShaderType::Wgsl,
+            ..Default::default()
+        })
+        .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&composer)));
+    let bound: Vec<(u32, u32)> =
+        module.global_variables.iter().filter_map(|(_, g)| g.binding.as_ref().map(|b| (b.group, b.binding))).collect();
+    for i in 0..ltc_wgsl::LIGHTING_BINDINGS.len() as u32 {
+        assert!(bound.contains(&(2, i)), "binding (2, {i}) missing after naga_oil: {bound:?}");
+    }
+}
