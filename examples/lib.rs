@@ -1,6 +1,8 @@
 //! Shared helpers for the headless ltc examples (`render`, `roughness_strip`,
-//! `make_default_scene`) and the egui demo (the `ltc-demo` package, which depends on this crate
+//! `make_default_scene`, `byo_pipeline` — whose app is [`byo`]) and the egui demo (the `ltc-demo` package, which depends on this crate
 //! for [`default_scene_path`]).
+
+pub mod byo;
 
 use ltc_render::{FrameStats, GpuContext, HdrImage, Image, RenderError, RenderSettings, Renderer, Scene};
 use std::path::PathBuf;
