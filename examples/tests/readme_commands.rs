@@ -105,6 +105,14 @@ fn adapt(command: &str, mut args: Vec<String>, tmp: &Path) -> Result<Vec<String>
     } else if command.contains("--example make_default_scene") {
         // Writes the shipped scenes: into `tmp` here (`shipped_scenes.rs` compares them).
         set(&mut args, "--out", tmp_s("scenes"));
+    } else if command.contains("--example byo_pipeline") {
+        set(&mut args, "--out", tmp_s("byo.png"));
+        set(&mut args, "--width", "64".into());
+        set(&mut args, "--height", "36".into());
+    } else if command.contains("--example demo") && command.contains("--compare") {
+        set(&mut args, "--compare", tmp_s("compare.png"));
+        set(&mut args, "--panel", "160x120".into());
+        set(&mut args, "--passes", "1".into());
     } else if command.contains("--example demo") && command.contains("--screenshot") {
         set(&mut args, "--screenshot", tmp_s("demo.png"));
         set(&mut args, "--size", "320x200".into());
@@ -183,7 +191,16 @@ fn every_readme_command_runs_as_written() {
         }
     }
     // The outputs the commands promise exist.
-    for f in ["out.png", "demo.png", "tables/ltc_1.f32", "ACCURACY.md"] {
+    for f in [
+        "out.png",
+        "demo.png",
+        "compare.png",
+        "roughness.png",
+        "byo.png",
+        "scenes/default.gltf",
+        "tables/ltc_1.f32",
+        "ACCURACY.md",
+    ] {
         if !tmp.join(f).exists() {
             failures.push(format!("no {f} written"));
         }

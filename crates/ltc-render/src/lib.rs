@@ -28,6 +28,12 @@
 //! ```
 //! Without a GPU, [`cpu::render`] produces the same images through ltc-core (rayon).
 //!
+//! ## In an engine's own pipeline
+//! [`LtcLighting`] is the layer without the renderer: the tables, the lights and their textures
+//! in one bind group for whatever group index the engine has free; the engine's fragment shader
+//! calls `ltc_shade_lights(position, normal, view, material)` from [`LtcLighting::wgsl`]. See
+//! [`lighting`] and the `byo_pipeline` example.
+//!
 //! ## Conventions
 //! ltc-core's: right-handed, metres, linear RGB radiance, directions away from the surface; a
 //! polygon light emits from the side its vertices are counter-clockwise from (glTF's
@@ -37,7 +43,7 @@
 //! * **Tables** ([`tables`]): the GGX (and Disney-diffuse) [`ltc_core::LtcTable`]s as RGBA
 //!   textures, `Rgba32Float` where the adapter filters f32, else `Rgba16Float`; bilinear,
 //!   clamp-to-edge, sampled exactly where [`ltc_core::LtcTable::sample`] looks.
-//! * **Shaders** ([`shaders`]): `shaders/ltc.wgsl` is the line-by-line twin of ltc-core
+//! * **Shaders** ([`shaders`]): ltc-wgsl's `ltc.wgsl` is the line-by-line twin of ltc-core
 //!   (`ltc_clip_to_horizon` ⇔ `clip_to_horizon`, ...); a conformance kernel ([`conformance`])
 //!   checks it stage by stage on the GPU; a naga test validates every variant and the struct
 //!   layouts of [`gpu`].

@@ -7,7 +7,7 @@
 //! level, each level at ⅓ of the resolution, uncovered texels filled from the next coarser
 //! level). `shaders/prefilter.wgsl` is its twin, one dispatch per step of the Rust loop
 //! ([`PrefilterPlan`]); the kernel weights are computed here with the Rust twin's arithmetic, so
-//! both sides sum the same f32 weights in the same order. `shaders/light_texture.wgsl` samples the
+//! both sides sum the same f32 weights in the same order. ltc-wgsl's `light_texture.wgsl` samples the
 //! pyramid (twin of [`ltc_core::texture::LightTexture::sample`]) where `ltc_fetch_point` (twin of
 //! [`ltc_core::texture::fetch_point`]) says.
 //!
