@@ -79,8 +79,9 @@ pub struct GpuLightingParams {
     pub disney: u32,
 }
 
-/// What a textured light's pyramid was built from: rebuilt when this changes.
-#[derive(Clone, Debug, PartialEq)]
+/// What a textured light's pyramid was built from: rebuilt when this changes
+/// ([`PyramidKey::same_pyramid`]).
+#[derive(Clone, Debug)]
 struct PyramidKey {
     light: usize,
     image: usize,
@@ -88,6 +89,19 @@ struct PyramidKey {
     /// The light's polygon in its texture's uv space (the prefilter's mask): unchanged when the
     /// light and its frame move together.
     uv: Vec<Vec2>,
+}
+
+impl PyramidKey {
+    /// Whether `other` gives the same pyramid: same light, image and size, and the polygon in uv
+    /// space within 1e-5 — a light moved with its frame maps to the same uv up to f32 rounding
+    /// (`(v + d) − (o + d)` ≠ `v − o` in the last bits), far below a texel of the mask (≥ 1/8192).
+    fn same_pyramid(&self, other: &Self) -> bool {
+        self.light == other.light
+            && self.image == other.image
+            && self.size == other.size
+            && self.uv.len() == other.uv.len()
+            && self.uv.iter().zip(&other.uv).all(|(a, b)| (*a - *b).abs().max_element() <= 1e-5)
+    }
 }
 
 /// Resources of the textured lights: descriptors, pyramids, and what they were built from.
@@ -259,7 +273,9 @@ impl LtcLighting {
                     Some(PyramidKey { light: i, image: t.image, size: (im.width, im.height), uv })
                 })
                 .collect();
-            if keys != self.pyramids.keys {
+            let same = keys.len() == self.pyramids.keys.len()
+                && keys.iter().zip(&self.pyramids.keys).all(|(a, b)| a.same_pyramid(b));
+            if !same {
                 self.build_pyramids(queue, lights, images, keys)?;
             }
             // Descriptors follow the lights' current frames; indices follow the key order.
