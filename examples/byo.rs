@@ -61,18 +61,7 @@ struct Vertex {
 #[must_use]
 pub fn scene() -> Scene {
     let mut s = Scene::new("bring your own pipeline");
-    let mut floor = Mesh {
-        positions: vec![
-            Vec3::new(-4.0, 0.0, 4.0),
-            Vec3::new(4.0, 0.0, 4.0),
-            Vec3::new(4.0, 0.0, -4.0),
-            Vec3::new(-4.0, 0.0, -4.0),
-        ],
-        normals: vec![Vec3::Y; 4],
-        uvs: vec![Vec2::ZERO; 4],
-        tangents: None,
-        indices: vec![0, 1, 2, 0, 2, 3],
-    };
+    let mut floor = Mesh::floor(4.0);
     // A UV sphere of radius 0.5 at (0.9, 0.5, -0.3), merged into the same mesh.
     let (rings, segs) = (16u32, 24u32);
     let base = floor.positions.len() as u32;

@@ -8,6 +8,29 @@ use ltc_render::{FrameStats, GpuContext, HdrImage, Image, RenderError, RenderSet
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
+/// The examples' `main`: `run`'s error printed as `error: …` (no backtrace), exit status 1.
+#[must_use]
+pub fn exit_code(run: Result<(), Box<dyn std::error::Error>>) -> std::process::ExitCode {
+    match run {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+/// `Err` unless both sides of an image are positive (the examples' `--width`/`--height`).
+///
+/// # Errors
+/// A message naming the flags.
+pub fn check_size(width: u32, height: u32) -> Result<(), Box<dyn std::error::Error>> {
+    if width == 0 || height == 0 {
+        return Err("--width and --height must be positive".into());
+    }
+    Ok(())
+}
+
 /// The shipped default scene, `assets/scenes/default.gltf`.
 #[must_use]
 pub fn default_scene_path() -> PathBuf {

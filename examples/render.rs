@@ -53,20 +53,12 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    ltc_examples::exit_code(run())
 }
 
 fn run() -> Result<(), Box<dyn std::error::Error>> {
     let args = Args::parse();
-    if args.width == 0 || args.height == 0 {
-        return Err("--width and --height must be positive".into());
-    }
+    ltc_examples::check_size(args.width, args.height)?;
     // Before any work: a render that cannot be written is not started.
     ltc_render::check_output_path(&args.out, &["png"])?;
     if let Some(exr) = &args.exr {

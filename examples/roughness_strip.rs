@@ -13,7 +13,7 @@
 //! CPU path (ltc-core) without an adapter, as `render`.
 
 use clap::Parser;
-use glam::{Mat4, Vec2, Vec3};
+use glam::{Mat4, Vec3};
 use ltc_render::{Camera, Mesh, PbrMaterial, RenderSettings, Scene};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -41,18 +41,7 @@ struct Args {
 /// The strip's scene with the floor at `roughness`.
 fn scene(roughness: f32) -> Result<Scene, ltc_core::LtcError> {
     let mut s = Scene::new(&format!("roughness {roughness}"));
-    let floor = Mesh {
-        positions: vec![
-            Vec3::new(-6.0, 0.0, 6.0),
-            Vec3::new(6.0, 0.0, 6.0),
-            Vec3::new(6.0, 0.0, -6.0),
-            Vec3::new(-6.0, 0.0, -6.0),
-        ],
-        normals: vec![Vec3::Y; 4],
-        uvs: vec![Vec2::ZERO; 4],
-        tangents: None,
-        indices: vec![0, 1, 2, 0, 2, 3],
-    };
+    let floor = Mesh::floor(6.0);
     let mesh = s.add_mesh(floor);
     let material =
         s.add_material(PbrMaterial { name: "floor".into(), ..PbrMaterial::new(Vec3::splat(0.03), 0.0, roughness) });
@@ -65,20 +54,12 @@ fn scene(roughness: f32) -> Result<Scene, ltc_core::LtcError> {
 }
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    ltc_examples::exit_code(run())
 }
 
 fn run() -> Result<(), Box<dyn std::error::Error>> {
     let args = Args::parse();
-    if args.width == 0 || args.height == 0 {
-        return Err("--width and --height must be positive".into());
-    }
+    ltc_examples::check_size(args.width, args.height)?;
     if args.roughness.is_empty() || args.roughness.iter().any(|r| !(0.0..=1.0).contains(r)) {
         return Err("--roughness takes values in [0, 1], comma-separated".into());
     }

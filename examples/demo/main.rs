@@ -65,13 +65,7 @@ fn parse_size(s: &str, what: &str) -> Result<egui::Vec2, String> {
 }
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    ltc_examples::exit_code(run())
 }
 
 fn run() -> Result<(), Box<dyn std::error::Error>> {

@@ -20,18 +20,7 @@ const N: u32 = 64;
 /// standing through the floor (straddling every floor point's horizon).
 fn analytic_scene(material: PbrMaterial) -> Scene {
     let mut s = Scene::new("analytic plane");
-    let floor = Mesh {
-        positions: vec![
-            Vec3::new(-5.0, 0.0, 5.0),
-            Vec3::new(5.0, 0.0, 5.0),
-            Vec3::new(5.0, 0.0, -5.0),
-            Vec3::new(-5.0, 0.0, -5.0),
-        ],
-        normals: vec![Vec3::Y; 4],
-        uvs: vec![Vec2::ZERO; 4],
-        tangents: None,
-        indices: vec![0, 1, 2, 0, 2, 3],
-    };
+    let floor = Mesh::floor(5.0);
     let m = s.add_mesh(floor);
     let mat = s.add_material(material);
     s.add_instance(m, mat, glam::Mat4::IDENTITY);

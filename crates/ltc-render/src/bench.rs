@@ -3,7 +3,7 @@
 //! light can cost), every light reaching every pixel, timed with GPU timestamp queries.
 
 use crate::{AreaLight, Camera, Mesh, PbrMaterial, RenderError, RenderSettings, Renderer, Scene};
-use glam::{Mat4, Vec2, Vec3};
+use glam::{Mat4, Vec3};
 use ltc_core::{Polygon, PolygonLight};
 
 /// A floor lit by a grid of `lights` 0.4 m quads 1.5 m above it (or point lights at their
@@ -11,18 +11,7 @@ use ltc_core::{Polygon, PolygonLight};
 #[must_use]
 pub fn light_grid_scene(lights: usize, point: bool) -> Scene {
     let mut s = Scene::new("bench");
-    let floor = Mesh {
-        positions: vec![
-            Vec3::new(-4.0, 0.0, 4.0),
-            Vec3::new(4.0, 0.0, 4.0),
-            Vec3::new(4.0, 0.0, -4.0),
-            Vec3::new(-4.0, 0.0, -4.0),
-        ],
-        normals: vec![Vec3::Y; 4],
-        uvs: vec![Vec2::ZERO; 4],
-        tangents: None,
-        indices: vec![0, 1, 2, 0, 2, 3],
-    };
+    let floor = Mesh::floor(4.0);
     let m = s.add_mesh(floor);
     let mat = s.add_material(PbrMaterial::new(Vec3::splat(0.7), 0.5, 0.4));
     s.add_instance(m, mat, Mat4::IDENTITY);

@@ -27,6 +27,24 @@ pub struct Mesh {
 }
 
 impl Mesh {
+    /// The square `[−half, half]²` of the plane y = 0, facing +Y (two triangles, uv 0): the
+    /// floor of the benches, the tests and the examples' built scenes.
+    #[must_use]
+    pub fn floor(half: f32) -> Self {
+        Self {
+            positions: vec![
+                Vec3::new(-half, 0.0, half),
+                Vec3::new(half, 0.0, half),
+                Vec3::new(half, 0.0, -half),
+                Vec3::new(-half, 0.0, -half),
+            ],
+            normals: vec![Vec3::Y; 4],
+            uvs: vec![Vec2::ZERO; 4],
+            tangents: None,
+            indices: vec![0, 1, 2, 0, 2, 3],
+        }
+    }
+
     /// Object-space bounds `(min, max)`.
     #[must_use]
     pub fn bounds(&self) -> (Vec3, Vec3) {

@@ -48,6 +48,30 @@ fn bindings(module: &naga::Module) -> Vec<(String, u32, u32)> {
         .collect()
 }
 
+/// `engine` (which imports ltc's module) composed by naga_oil 0.22 with `module` added; the
+/// composer validates the result with naga 29's validator (`Composer::default()`).
+fn naga_oil_compose(module: &str, engine: &str) -> naga29::Module {
+    use naga_oil::compose::{ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderLanguage, ShaderType};
+    let mut composer = Composer::default();
+    let added = composer.add_composable_module(ComposableModuleDescriptor {
+        source: module,
+        file_path: "ltc_lighting.wgsl",
+        language: ShaderLanguage::Wgsl,
+        ..Default::default()
+    });
+    if let Err(e) = added {
+        panic!("{}", e.emit_to_string(&composer));
+    }
+    composer
+        .make_naga_module(NagaModuleDescriptor {
+            source: engine,
+            file_path: "engine.wgsl",
+            shader_type: ShaderType::Wgsl,
+            ..Default::default()
+        })
+        .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&composer)))
+}
+
 #[test]
 fn composed_at_group_2_validates_with_naga_30() {
     let src =
@@ -86,33 +110,14 @@ fn every_capacity_class_validates() {
 
 #[test]
 fn imported_through_naga_oil_validates_with_naga_29() {
-    use naga_oil::compose::{ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderLanguage, ShaderType};
     let module_src = ltc_wgsl::naga_oil_module(TABLES, Some(TEXTURES));
-    // Composer::default() validates the final module (naga 29's validator).
-    let mut composer = Composer::default();
-    let added = composer.add_composable_module(ComposableModuleDescriptor {
-        source: &module_src,
-        file_path: "ltc_lighting.wgsl",
-        language: ShaderLanguage::Wgsl,
-        ..Default::default()
-    });
-    if let Err(e) = added {
-        panic!("{}", e.emit_to_string(&composer));
-    }
     let engine = format!(
         "#import {}::{{ltc_prepare, ltc_shade_light, ltc_shade_convex_quad, ltc_shade_textured_light, ltc_light_textures, \
          LtcLight, LtcMaterial, LtcShaded, LtcQuad, LTC_LIGHT_TEXTURED, LTC_LIGHT_CONVEX_QUAD, LTC_HORIZON_CLIP, \
          LTC_HORIZON_SPHERE_TABLE, LTC_EDGE_POLYNOMIAL}}\n{ENGINE_FRAGMENT}",
         ltc_wgsl::NAGA_OIL_IMPORT_PATH
     );
-    let module = composer
-        .make_naga_module(NagaModuleDescriptor {
-            source: &engine,
-            file_path: "engine.wgsl",
-            shader_type: ShaderType::Wgsl,
-            ..Default::default()
-        })
-        .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&composer)));
+    let module = naga_oil_compose(&module_src, &engine);
     // naga_oil mangles imported names; the bindings keep their numbers.
     let mut tables = 0;
     for (_, g) in module.global_variables.iter() {
@@ -168,28 +173,9 @@ fn the_lighting_layer_validates_in_any_group_with_naga_30_and_29() {
             );
         }
     }
-    use naga_oil::compose::{ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderLanguage, ShaderType};
-    let module_src = ltc_wgsl::naga_oil_lighting_module(2);
-    let mut composer = Composer::default();
-    let added = composer.add_composable_module(ComposableModuleDescriptor {
-        source: &module_src,
-        file_path: "ltc_lighting.wgsl",
-        language: ShaderLanguage::Wgsl,
-        ..Default::default()
-    });
-    if let Err(e) = added {
-        panic!("{}", e.emit_to_string(&composer));
-    }
     let engine =
         format!("#import {}::{{ltc_shade_lights, LtcMaterial}}\n{LAYER_FRAGMENT}", ltc_wgsl::NAGA_OIL_IMPORT_PATH);
-    let module = composer
-        .make_naga_module(NagaModuleDescriptor {
-            source: &engine,
-            file_path: "engine.wgsl",
-            shader_type: ShaderType::Wgsl,
-            ..Default::default()
-        })
-        .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&composer)));
+    let module = naga_oil_compose(&ltc_wgsl::naga_oil_lighting_module(2), &engine);
     let bound: Vec<(u32, u32)> =
         module.global_variables.iter().filter_map(|(_, g)| g.binding.as_ref().map(|b| (b.group, b.binding))).collect();
     for i in 0..ltc_wgsl::LIGHTING_BINDINGS.len() as u32 {
