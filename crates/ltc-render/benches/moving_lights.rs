@@ -7,7 +7,8 @@
 //! cargo bench -p ltc-render --bench moving_lights
 //! ```
 //!
-//! At the end it prints the ratio from interleaved rounds in this run (the machine's load drifts).
+//! At the end it prints the ratio from interleaved rounds in this run (the machine's load drifts),
+//! with and without the submit + wait round trip every frame pays whether lights move or not.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::Vec3;
@@ -106,12 +107,15 @@ fn bench(c: &mut Criterion) {
     };
     let (p, u, f) = (median(&mut prepare), median(&mut update), median(&mut floor));
     println!(
-        "\nmoving 64 lights (update_lights, CPU + GPU): {:.1} µs = {:.3}% of a full prepare of the default scene ({:.2} ms); \
-         of which an empty submit + wait is {:.1} µs; {}",
+        "\nmoving 64 lights (update_lights + submit + wait): {:.1} µs = {:.3}% of a full prepare of the default scene \
+         ({:.2} ms); an empty submit + wait is {:.1} µs, so what moving adds to a frame the engine submits anyway is \
+         {:.1} µs = {:.3}%; {}",
         u * 1e6,
         100.0 * u / p,
         p * 1e3,
         f * 1e6,
+        (u - f) * 1e6,
+        100.0 * (u - f) / p,
         gpu.describe()
     );
 }
