@@ -40,11 +40,12 @@ fn assets_are_what_make_default_scene_writes() {
     std::fs::remove_dir_all(&tmp).ok();
 }
 
-/// The crates `cargo tree -e normal -p <package>` lists.
-fn normal_tree(package: &str) -> Vec<String> {
+/// The crates `cargo tree -e normal -p <package> [extra]` lists.
+fn normal_tree_with(package: &str, extra: &[&str]) -> Vec<String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = Command::new(cargo)
         .args(["tree", "--offline", "--locked", "-e", "normal", "--prefix", "none", "-p", package])
+        .args(extra)
         .current_dir(root())
         .output()
         .expect("spawn cargo tree");
@@ -53,6 +54,10 @@ fn normal_tree(package: &str) -> Vec<String> {
         .lines()
         .filter_map(|l| l.split_whitespace().next().map(str::to_owned))
         .collect()
+}
+
+fn normal_tree(package: &str) -> Vec<String> {
+    normal_tree_with(package, &[])
 }
 
 const GUI: [&str; 8] = ["eframe", "egui", "egui-wgpu", "egui_plot", "egui_kittest", "winit", "zbus", "vello_cpu"];
@@ -67,5 +72,20 @@ fn the_main_job_compiles_no_gui_crate() {
     let demo = normal_tree("ltc-demo");
     for c in ["eframe", "egui", "winit"] {
         assert!(demo.iter().any(|d| d == c), "ltc-demo's tree has no {c}?");
+    }
+}
+
+/// An engine embedding ltc-render without its default features compiles no glTF loader, image
+/// codec or rayon (`.ci/run` also checks that this configuration builds).
+#[test]
+fn ltc_render_without_default_features_is_wgpu_and_ltc_only() {
+    let full = normal_tree("ltc-render");
+    let lean = normal_tree_with("ltc-render", &["--no-default-features"]);
+    for c in ["gltf", "image", "exr", "rayon"] {
+        assert!(full.iter().any(|d| d == c), "the default ltc-render has no {c}?");
+        assert!(!lean.iter().any(|d| d == c), "ltc-render without default features still pulls {c}");
+    }
+    for c in ["wgpu", "ltc-core", "ltc-wgsl"] {
+        assert!(lean.iter().any(|d| d == c), "{c} missing: {lean:?}");
     }
 }

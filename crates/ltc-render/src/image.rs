@@ -135,6 +135,7 @@ impl Renderer {
 ///
 /// # Errors
 /// [`RenderError::Output`].
+#[cfg(feature = "image-io")]
 pub fn write_png(path: &Path, image: &Image) -> Result<(), RenderError> {
     image::save_buffer(path, &image.rgba8, image.width, image.height, image::ExtendedColorType::Rgba8)
         .map_err(|e| RenderError::Output { path: path.to_owned(), reason: e.to_string() })
@@ -144,6 +145,7 @@ pub fn write_png(path: &Path, image: &Image) -> Result<(), RenderError> {
 ///
 /// # Errors
 /// [`RenderError::Input`] (naming the file) if it cannot be read or decoded.
+#[cfg(feature = "image-io")]
 pub fn read_png(path: &Path) -> Result<Image, RenderError> {
     let img = image::open(path).map_err(|e| RenderError::Input { path: path.to_owned(), reason: e.to_string() })?;
     let rgba = img.to_rgba8();
@@ -154,6 +156,7 @@ pub fn read_png(path: &Path) -> Result<Image, RenderError> {
 ///
 /// # Errors
 /// [`RenderError::Output`].
+#[cfg(feature = "image-io")]
 pub fn write_exr(path: &Path, image: &HdrImage) -> Result<(), RenderError> {
     let w = image.width as usize;
     exr::prelude::write_rgba_file(path, w, image.height as usize, |x, y| {

@@ -72,18 +72,30 @@
 //! ltc-core's `shade` (points behind a one-sided light, lights wholly below the tangent plane,
 //! which `shade` clips away), plus an optional user range (a hard cut).
 
+//! ## Features
+//! `gltf` (glTF loading, [`Scene::load_gltf`]), `image-io` (PNG/JPEG/EXR/HDR files:
+//! [`write_png`], [`write_exr`], [`read_png`], [`scene::LightImage::load`]) and `cpu-fallback`
+//! ([`cpu::render`], rayon) are on by default; an engine that brings its own scenes and images
+//! can leave them out (`default-features = false`: wgpu, glam, ltc-core and ltc-wgsl remain).
+//! `testing` adds the conformance kernels and bench support the tests use.
+
 #![warn(missing_docs)]
 
+#[cfg(feature = "testing")]
 pub mod bench;
 pub mod bindings;
+#[cfg(feature = "testing")]
 pub mod conformance;
 pub mod context;
+#[cfg(feature = "cpu-fallback")]
 pub mod cpu;
 pub mod culling;
 pub mod error;
+#[cfg(feature = "gltf")]
 pub mod gltf_scene;
 pub mod gpu;
 pub mod image;
+#[cfg(feature = "testing")]
 pub mod kernel_bench;
 pub mod light_texture;
 pub mod lighting;
@@ -98,7 +110,9 @@ pub mod tonemap;
 pub use context::GpuContext;
 pub use culling::TILED_LIGHT_THRESHOLD;
 pub use error::{RenderError, SceneError};
-pub use image::{HdrImage, Image, Offscreen, check_output_path, read_png, write_exr, write_png};
+pub use image::{HdrImage, Image, Offscreen, check_output_path};
+#[cfg(feature = "image-io")]
+pub use image::{read_png, write_exr, write_png};
 pub use lighting::{LightingOptions, LtcLighting};
 pub use renderer::{DebugView, DiffuseModel, FrameStats, GpuScene, HdrFormat, LightLists, RenderSettings, Renderer};
 pub use scene::{

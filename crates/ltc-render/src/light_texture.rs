@@ -17,12 +17,14 @@
 //! bilinear arithmetic then equals the CPU's instead of a sampler's 8-bit weights.
 
 use crate::RenderError;
+#[cfg(feature = "image-io")]
 use crate::SceneError;
 use crate::scene::LightImage;
 use crate::timing::GpuTimer;
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 use ltc_core::texture::{LEVEL_GROWTH, Level};
+#[cfg(feature = "image-io")]
 use std::path::Path;
 use wgpu::util::DeviceExt;
 
@@ -285,6 +287,7 @@ impl LightImage {
     /// # Errors
     /// [`SceneError::LightTexture`] naming the file when it is missing, cannot be decoded or is
     /// unusable ([`check_image`]).
+    #[cfg(feature = "image-io")]
     pub fn load(path: &Path) -> Result<Self, SceneError> {
         let fail = |reason: String| SceneError::LightTexture { path: path.to_owned(), reason };
         let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();

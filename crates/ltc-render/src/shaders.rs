@@ -110,6 +110,7 @@ pub fn all_sources() -> Vec<(&'static str, String)> {
         ("cull", cull_source()),
         ("conformance", compose(CONFORMANCE_WGSL)),
         ("texture conformance", texture_conformance_source()),
+        #[cfg(feature = "testing")]
         ("kernel bench", crate::kernel_bench::source()),
         ("prefilter", PREFILTER_WGSL.to_owned()),
         ("tonemap", TONEMAP_WGSL.to_owned()),
