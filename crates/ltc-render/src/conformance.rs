@@ -123,7 +123,7 @@ pub fn run(
             cache: None,
         });
         let compiled = std::time::Instant::now();
-        device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| crate::RenderError::Gpu(e.to_string()))?;
+        device.poll(wgpu::PollType::wait_indefinitely())?;
         if std::env::var_os("LTC_CONFORMANCE_TIMING").is_some() {
             eprintln!("conformance pipeline ready at {:?}", compiled.elapsed());
         }

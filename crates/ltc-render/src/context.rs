@@ -48,7 +48,7 @@ impl GpuContext {
                 ..Default::default()
             })
             .await
-            .map_err(|e| RenderError::NoAdapter(e.to_string()))?;
+            .map_err(RenderError::NoAdapter)?;
         let features = adapter.features() & wanted_features();
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
@@ -58,7 +58,7 @@ impl GpuContext {
                 ..Default::default()
             })
             .await
-            .map_err(|e| RenderError::RequestDevice(e.to_string()))?;
+            .map_err(RenderError::RequestDevice)?;
         // ltc-render captures the errors of everything it does (error scopes, typed
         // `RenderError`s); anything else that goes wrong on this device is reported, not a panic
         // (wgpu's default handler panics).

@@ -1,20 +1,34 @@
 //! Typed errors.
 
+use glam::Vec3;
 use std::path::PathBuf;
 use thiserror::Error;
 
+/// The cause of an I/O failure: the image codec's, the file system's, or a check's.
+pub type BoxError = Box<dyn std::error::Error + Send + Sync + 'static>;
+
 /// Everything that can go wrong rendering.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum RenderError {
     /// No GPU adapter is available (no driver, or none that wgpu's enabled backends can use).
     #[error("no GPU adapter available: {0}")]
-    NoAdapter(String),
+    NoAdapter(#[from] wgpu::RequestAdapterError),
     /// The adapter refused to create a device.
     #[error("could not create a GPU device: {0}")]
-    RequestDevice(String),
-    /// A GPU operation (buffer mapping, device loss) failed.
-    #[error("GPU error: {0}")]
-    Gpu(String),
+    RequestDevice(#[from] wgpu::RequestDeviceError),
+    /// Waiting for the GPU failed (device lost, timeout).
+    #[error("waiting for the GPU failed: {0}")]
+    Poll(#[from] wgpu::PollError),
+    /// Mapping a readback buffer failed.
+    #[error("mapping a GPU buffer failed: {0}")]
+    Map(#[from] wgpu::BufferAsyncError),
+    /// Reading a mapped buffer failed.
+    #[error("reading a mapped GPU buffer failed: {0}")]
+    MapRange(#[from] wgpu::MapRangeError),
+    /// A state ltc-render's own logic rules out was reached (a bug: please report it).
+    #[error("internal error in ltc-render: {0}")]
+    Internal(&'static str),
     /// wgpu reported an error (validation, out of memory, internal) while ltc-render did
     /// `operation` — captured with an error scope instead of reaching wgpu's default handler
     /// (which panics).
@@ -52,26 +66,68 @@ pub enum RenderError {
     /// The render settings are invalid (e.g. a zero-sized target).
     #[error("invalid render settings: {0}")]
     Settings(String),
+    /// A light image handed to the GPU prefilter cannot be a light texture.
+    #[error("light image: {0}")]
+    LightImage(#[from] LightImageError),
     /// Reading an image failed.
-    #[error("could not read {path}: {reason}")]
+    #[error("could not read {path}: {source}")]
     Input {
         /// The file.
         path: PathBuf,
-        /// Why.
-        reason: String,
+        /// Why: the decoder's or the file system's error.
+        #[source]
+        source: BoxError,
     },
-    /// Writing an image failed.
-    #[error("could not write {path}: {reason}")]
+    /// Writing an image failed, or its path cannot be written ([`crate::check_output_path`]).
+    #[error("could not write {path}: {source}")]
     Output {
         /// The file.
         path: PathBuf,
-        /// Why.
-        reason: String,
+        /// Why: the encoder's or the file system's error.
+        #[source]
+        source: BoxError,
+    },
+}
+
+/// Why an image cannot be a light texture ([`crate::light_texture::check_image`]).
+#[derive(Clone, Debug, Error, PartialEq)]
+#[non_exhaustive]
+pub enum LightImageError {
+    /// Empty, or the texel count is not `width × height`.
+    #[error("{texels} texels for {width}×{height}")]
+    Size {
+        /// Texels given.
+        texels: usize,
+        /// Width.
+        width: u32,
+        /// Height.
+        height: u32,
+    },
+    /// Beyond [`crate::light_texture::MAX_TEXELS`] or [`crate::light_texture::MAX_SIDE`].
+    #[error("{width}×{height} exceeds {max_texels} texels or {max_side} per side")]
+    TooLarge {
+        /// Width.
+        width: u32,
+        /// Height.
+        height: u32,
+        /// The texel limit.
+        max_texels: usize,
+        /// The side limit.
+        max_side: u32,
+    },
+    /// A texel is NaN, infinite or negative.
+    #[error("texel {index} is {value}: NaN, infinite or negative (texels must be finite and ≥ 0)")]
+    Texel {
+        /// Its index (row-major).
+        index: usize,
+        /// Its value.
+        value: Vec3,
     },
 }
 
 /// A scene file could not be loaded, or a scene description is invalid.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum SceneError {
     /// The glTF document or its buffers could not be read or parsed.
     #[error("{path}: not a readable glTF 2.0 file: {reason}")]
@@ -108,12 +164,13 @@ pub enum SceneError {
     },
     /// A light texture (PNG, JPEG, EXR, HDR) is missing, cannot be decoded, or is unusable
     /// (too large, NaN/negative texels).
-    #[error("light texture {path}: {reason}")]
+    #[error("light texture {path}: {source}")]
     LightTexture {
         /// The image file (or the glTF image's URI / name).
         path: PathBuf,
-        /// Why.
-        reason: String,
+        /// Why: the decoder's error, or a [`LightImageError`].
+        #[source]
+        source: BoxError,
     },
     /// The document is readable but its content is invalid (bad accessor, bad light, ...).
     #[error("{path}: {reason}")]

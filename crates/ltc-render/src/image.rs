@@ -115,7 +115,7 @@ impl Renderer {
         let view = target.create_view(&wgpu::TextureViewDescriptor::default());
         let stats = self.render(scene, &view, settings)?;
         let rgba8 = readback::read_texture(self.device(), self.queue(), &target, 4)?;
-        let hdr_tex = self.hdr_texture().ok_or_else(|| RenderError::Gpu("no HDR target".into()))?;
+        let hdr_tex = self.hdr_texture().ok_or(RenderError::Internal("no HDR target after a frame"))?;
         let rgba = match settings.hdr_format {
             HdrFormat::F32 => {
                 let b = readback::read_texture(self.device(), self.queue(), &hdr_tex, 16)?;
@@ -138,7 +138,7 @@ impl Renderer {
 #[cfg(feature = "image-io")]
 pub fn write_png(path: &Path, image: &Image) -> Result<(), RenderError> {
     image::save_buffer(path, &image.rgba8, image.width, image.height, image::ExtendedColorType::Rgba8)
-        .map_err(|e| RenderError::Output { path: path.to_owned(), reason: e.to_string() })
+        .map_err(|e| RenderError::Output { path: path.to_owned(), source: e.into() })
 }
 
 /// Reads a PNG as RGBA8.
@@ -147,7 +147,7 @@ pub fn write_png(path: &Path, image: &Image) -> Result<(), RenderError> {
 /// [`RenderError::Input`] (naming the file) if it cannot be read or decoded.
 #[cfg(feature = "image-io")]
 pub fn read_png(path: &Path) -> Result<Image, RenderError> {
-    let img = image::open(path).map_err(|e| RenderError::Input { path: path.to_owned(), reason: e.to_string() })?;
+    let img = image::open(path).map_err(|e| RenderError::Input { path: path.to_owned(), source: e.into() })?;
     let rgba = img.to_rgba8();
     Ok(Image { width: rgba.width(), height: rgba.height(), rgba8: rgba.into_raw() })
 }
@@ -163,7 +163,7 @@ pub fn write_exr(path: &Path, image: &HdrImage) -> Result<(), RenderError> {
         let p = image.rgba[y * w + x];
         (p[0], p[1], p[2], p[3])
     })
-    .map_err(|e| RenderError::Output { path: path.to_owned(), reason: e.to_string() })
+    .map_err(|e| RenderError::Output { path: path.to_owned(), source: e.into() })
 }
 
 /// Checks, before any rendering, that an image can be written to `path`: its extension is one
@@ -173,7 +173,7 @@ pub fn write_exr(path: &Path, image: &HdrImage) -> Result<(), RenderError> {
 /// # Errors
 /// [`RenderError::Output`] naming the path and the reason.
 pub fn check_output_path(path: &Path, extensions: &[&str]) -> Result<(), RenderError> {
-    let fail = |reason: String| Err(RenderError::Output { path: path.to_owned(), reason });
+    let fail = |reason: String| Err(RenderError::Output { path: path.to_owned(), source: reason.into() });
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     if !ext.as_deref().is_some_and(|e| extensions.contains(&e)) {
         return fail(format!("the file name must end in .{}", extensions.join(" or .")));
@@ -195,7 +195,7 @@ pub fn check_output_path(path: &Path, extensions: &[&str]) -> Result<(), RenderE
             let _ = std::fs::remove_file(&probe);
             Ok(())
         }
-        Err(e) => fail(format!("cannot create files in {}: {e}", dir.display())),
+        Err(e) => Err(RenderError::Output { path: path.to_owned(), source: e.into() }),
     }
 }
 

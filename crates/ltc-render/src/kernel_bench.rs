@@ -200,8 +200,10 @@ impl KernelBench {
         variants: &[KernelVariant],
     ) -> Result<Self, RenderError> {
         crate::error::captured(device, "the kernel bench pipelines", || {
-            let timer = GpuTimer::new(device, queue)
-                .ok_or_else(|| RenderError::Gpu("the adapter has no timestamp queries (TIMESTAMP_QUERY)".into()))?;
+            let timer = GpuTimer::new(device, queue).ok_or_else(|| RenderError::Unsupported {
+                what: "timestamp queries (TIMESTAMP_QUERY)".into(),
+                backend: format!("{:?}", device.adapter_info().backend),
+            })?;
             let full = variants.iter().any(|v| matches!(v, KernelVariant::General16(..)));
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("ltc kernel bench"),

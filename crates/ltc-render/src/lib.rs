@@ -109,7 +109,7 @@ pub mod tonemap;
 
 pub use context::GpuContext;
 pub use culling::TILED_LIGHT_THRESHOLD;
-pub use error::{RenderError, SceneError};
+pub use error::{LightImageError, RenderError, SceneError};
 pub use image::{HdrImage, Image, Offscreen, check_output_path};
 #[cfg(feature = "image-io")]
 pub use image::{read_png, write_exr, write_png};

@@ -19,6 +19,7 @@
 use crate::RenderError;
 #[cfg(feature = "image-io")]
 use crate::SceneError;
+use crate::error::LightImageError;
 use crate::scene::LightImage;
 use crate::timing::GpuTimer;
 use bytemuck::{Pod, Zeroable};
@@ -264,18 +265,23 @@ impl PrefilterPlan {
 /// Why an image cannot be a light texture, if it cannot.
 ///
 /// # Errors
-/// A message: empty, too large (see [`MAX_TEXELS`], [`MAX_SIDE`]), size mismatch, NaN/∞ or
-/// negative texels.
-pub fn check_image(im: &LightImage) -> Result<(), String> {
+/// [`LightImageError`]: empty or size mismatch, too large (see [`MAX_TEXELS`], [`MAX_SIDE`]),
+/// a NaN, infinite or negative texel.
+pub fn check_image(im: &LightImage) -> Result<(), LightImageError> {
     let n = im.width as usize * im.height as usize;
     if n == 0 || im.texels.len() != n {
-        return Err(format!("{} texels for {}×{}", im.texels.len(), im.width, im.height));
+        return Err(LightImageError::Size { texels: im.texels.len(), width: im.width, height: im.height });
     }
     if n > MAX_TEXELS || im.width > MAX_SIDE || im.height > MAX_SIDE {
-        return Err(format!("{}×{} exceeds {MAX_TEXELS} texels or {MAX_SIDE} per side", im.width, im.height));
+        return Err(LightImageError::TooLarge {
+            width: im.width,
+            height: im.height,
+            max_texels: MAX_TEXELS,
+            max_side: MAX_SIDE,
+        });
     }
-    if im.texels.iter().any(|t| !t.is_finite() || t.min_element() < 0.0) {
-        return Err("NaN, infinite or negative texels".into());
+    if let Some(index) = im.texels.iter().position(|t| !t.is_finite() || t.min_element() < 0.0) {
+        return Err(LightImageError::Texel { index, value: im.texels[index] });
     }
     Ok(())
 }
@@ -289,7 +295,7 @@ impl LightImage {
     /// unusable ([`check_image`]).
     #[cfg(feature = "image-io")]
     pub fn load(path: &Path) -> Result<Self, SceneError> {
-        let fail = |reason: String| SceneError::LightTexture { path: path.to_owned(), reason };
+        let fail = |e: crate::error::BoxError| SceneError::LightTexture { path: path.to_owned(), source: e };
         let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
         let name = path.display().to_string();
         let image = if ext == "exr" {
@@ -305,23 +311,23 @@ impl LightImage {
                     px.2[pos.y() * w + pos.x()] = Vec3::new(r, g, b);
                 },
             )
-            .map_err(|e| fail(e.to_string()))?;
+            .map_err(|e| fail(e.into()))?;
             let (w, h, texels) = img.layer_data.channel_data.pixels;
             Self { width: w as u32, height: h as u32, texels, name }
         } else {
             let dynamic = image::ImageReader::open(path)
-                .map_err(|e| fail(e.to_string()))?
+                .map_err(|e| fail(e.into()))?
                 .with_guessed_format()
-                .map_err(|e| fail(e.to_string()))?
+                .map_err(|e| fail(e.into()))?
                 .decode()
-                .map_err(|e| fail(e.to_string()))?;
+                .map_err(|e| fail(e.into()))?;
             let linear = matches!(dynamic, image::DynamicImage::ImageRgb32F(_) | image::DynamicImage::ImageRgba32F(_));
             let rgb = dynamic.to_rgb32f();
             let decode = |v: f32| if linear { v } else { crate::tonemap::decode_srgb(v) };
             let texels = rgb.pixels().map(|p| Vec3::new(decode(p.0[0]), decode(p.0[1]), decode(p.0[2]))).collect();
             Self { width: rgb.width(), height: rgb.height(), texels, name }
         };
-        check_image(&image).map_err(fail)?;
+        check_image(&image).map_err(|e| fail(e.into()))?;
         Ok(image)
     }
 
@@ -506,7 +512,7 @@ pub fn prefilter_on_gpu(
 ) -> Result<GpuPrefilterResult, RenderError> {
     crate::error::captured(device, "the GPU prefilter", || {
         let image = LightImage { width, height, texels: texels.to_vec(), name: "prefilter".into() };
-        check_image(&image).map_err(RenderError::Settings)?;
+        check_image(&image)?;
         let n = texels.len();
         if mask.is_some_and(|m| m.len() != n) {
             return Err(RenderError::Settings("mask size differs from the texture's".into()));

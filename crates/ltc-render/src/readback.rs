@@ -32,17 +32,16 @@ pub fn read_buffer(
 /// Maps a `MAP_READ` buffer, waits, copies it out and unmaps.
 ///
 /// # Errors
-/// [`RenderError::Gpu`] if mapping fails or the device is lost.
+/// [`RenderError::Poll`], [`RenderError::Map`] or [`RenderError::MapRange`] if waiting or mapping fails
+/// (the device is lost).
 pub fn map_read(device: &wgpu::Device, staging: &wgpu::Buffer) -> Result<Vec<u8>, RenderError> {
     let (tx, rx) = std::sync::mpsc::channel();
     staging.map_async(wgpu::MapMode::Read, .., move |r| {
         let _ = tx.send(r);
     });
-    device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Gpu(e.to_string()))?;
-    rx.recv()
-        .map_err(|e| RenderError::Gpu(e.to_string()))?
-        .map_err(|e| RenderError::Gpu(format!("buffer mapping failed: {e}")))?;
-    let data = staging.get_mapped_range(..).map_err(|e| RenderError::Gpu(e.to_string()))?.to_vec();
+    device.poll(wgpu::PollType::wait_indefinitely())?;
+    rx.recv().map_err(|_| RenderError::Internal("the buffer-mapping callback was dropped"))??;
+    let data = staging.get_mapped_range(..)?.to_vec();
     staging.unmap();
     Ok(data)
 }

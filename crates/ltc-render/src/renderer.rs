@@ -141,6 +141,7 @@ impl Default for RenderSettings {
 
 /// What a frame did.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct FrameStats {
     /// The pipeline key used.
     pub key: PipelineKey,
@@ -1036,10 +1037,10 @@ impl Renderer {
                 t.texels
             )));
         }
-        if texels.iter().any(|v| !v.is_finite() || v.min_element() < 0.0) {
+        if let Some(index) = texels.iter().position(|v| !v.is_finite() || v.min_element() < 0.0) {
             return Err(crate::SceneError::LightTexture {
                 path: format!("<light {light} update>").into(),
-                reason: "NaN, infinite or negative texels".into(),
+                source: crate::LightImageError::Texel { index, value: texels[index] }.into(),
             }
             .into());
         }
@@ -1433,7 +1434,7 @@ impl Renderer {
     ) -> Result<Option<&GpuTimer>, RenderError> {
         let tiled = cull_pipeline.is_some();
         let guard = self.targets.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-        let targets = guard.as_ref().ok_or_else(|| RenderError::Gpu("targets missing".into()))?;
+        let targets = guard.as_ref().ok_or(RenderError::Internal("render targets missing after ensure_targets"))?;
         let camera = settings.camera.unwrap_or(scene.camera);
         let aspect = size.0 as f32 / size.1 as f32;
         let vp = camera.view_proj(aspect);
@@ -1633,7 +1634,7 @@ impl Renderer {
     /// # Errors
     /// [`RenderError::Gpu`] on device loss.
     pub fn wait_idle(&self) -> Result<(), RenderError> {
-        self.device.poll(wgpu::PollType::wait_indefinitely()).map(|_| ()).map_err(|e| RenderError::Gpu(e.to_string()))
+        self.device.poll(wgpu::PollType::wait_indefinitely()).map(|_| ()).map_err(RenderError::from)
     }
 }
 

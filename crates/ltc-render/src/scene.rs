@@ -584,8 +584,8 @@ pub(crate) fn validate_lights(name: &str, lights: &[AreaLight], images: &[LightI
         }
     }
     for (i, im) in images.iter().enumerate() {
-        if let Err(reason) = crate::light_texture::check_image(im) {
-            return bad(format!("light image {i} ({}): {reason}", im.name));
+        if let Err(e) = crate::light_texture::check_image(im) {
+            return bad(format!("light image {i} ({}): {e}", im.name));
         }
     }
     Ok(())

@@ -4,6 +4,7 @@ use crate::RenderError;
 
 /// Pass times of one frame, milliseconds.
 #[derive(Clone, Debug, Default, PartialEq)]
+#[non_exhaustive]
 pub struct PassTimings {
     /// Depth prepass (tiled light lists only).
     pub depth_prepass_ms: Option<f64>,
