@@ -89,7 +89,7 @@ pub struct ConfResult {
 /// Runs the conformance kernel on `cases` with the given tables bound; blocks until done.
 ///
 /// # Errors
-/// [`crate::RenderError::Gpu`] if the readback fails; [`crate::RenderError::Wgpu`] for any
+/// [`crate::RenderError::Poll`] or [`crate::RenderError::Map`] if the readback fails; [`crate::RenderError::Wgpu`] for any
 /// error wgpu reports (captured, never a panic).
 pub fn run(
     device: &wgpu::Device,
@@ -210,7 +210,7 @@ pub struct TexConfResult {
 /// by `textures` (as a scene binds them); blocks until done.
 ///
 /// # Errors
-/// [`crate::RenderError::Gpu`] if the readback fails; [`crate::RenderError::Wgpu`] for any
+/// [`crate::RenderError::Poll`] or [`crate::RenderError::Map`] if the readback fails; [`crate::RenderError::Wgpu`] for any
 /// error wgpu reports (captured, never a panic).
 pub fn run_texture(
     device: &wgpu::Device,

@@ -88,7 +88,7 @@ impl Renderer {
     ///
     /// # Errors
     /// As [`Renderer::render`]; [`RenderError::Limit`] when the image or its readback buffers
-    /// exceed the device's limits (checked first); [`RenderError::Gpu`] if readback fails.
+    /// exceed the device's limits (checked first); [`RenderError::Poll`] or [`RenderError::Map`] if readback fails.
     pub fn render_offscreen(
         &self,
         scene: &GpuScene,

@@ -190,7 +190,7 @@ impl KernelBench {
     /// [`KernelVariant::General16`] among them sizes every general-path variant's buffers at 16).
     ///
     /// # Errors
-    /// [`RenderError::Gpu`] without timestamp queries.
+    /// [`RenderError::Unsupported`] without timestamp queries.
     pub fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
@@ -277,7 +277,7 @@ impl KernelBench {
     /// case.
     ///
     /// # Errors
-    /// [`RenderError::Gpu`] if the timestamps cannot be read back.
+    /// [`RenderError::Poll`] or [`RenderError::Map`] if the timestamps cannot be read back.
     pub fn time(
         &self,
         device: &wgpu::Device,

@@ -499,7 +499,7 @@ pub struct GpuPrefilterResult {
 ///
 /// # Errors
 /// [`RenderError::Settings`] for an unusable image ([`check_image`]) or a mask of the wrong
-/// size; [`RenderError::Gpu`] if readback fails; [`RenderError::Wgpu`] for any error wgpu
+/// size; [`RenderError::Poll`] or [`RenderError::Map`] if readback fails; [`RenderError::Wgpu`] for any error wgpu
 /// reports (captured).
 pub fn prefilter_on_gpu(
     device: &wgpu::Device,

@@ -6,7 +6,7 @@ use crate::RenderError;
 /// and returns the bytes.
 ///
 /// # Errors
-/// [`RenderError::Gpu`] if mapping fails or the device is lost; [`RenderError::Wgpu`] if wgpu
+/// [`RenderError::Poll`] or [`RenderError::Map`] if mapping fails or the device is lost; [`RenderError::Wgpu`] if wgpu
 /// rejects the copy (e.g. `size` beyond the buffer).
 pub fn read_buffer(
     device: &wgpu::Device,
@@ -50,7 +50,7 @@ pub fn map_read(device: &wgpu::Device, staging: &wgpu::Buffer) -> Result<Vec<u8>
 ///
 /// # Errors
 /// [`RenderError::Limit`] when the staging buffer would exceed the device's `max_buffer_size`;
-/// [`RenderError::Wgpu`] if wgpu rejects the copy; [`RenderError::Gpu`] if mapping fails.
+/// [`RenderError::Wgpu`] if wgpu rejects the copy; [`RenderError::Poll`] or [`RenderError::Map`] if mapping fails.
 pub fn read_texture(
     device: &wgpu::Device,
     queue: &wgpu::Queue,

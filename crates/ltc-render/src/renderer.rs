@@ -1008,7 +1008,7 @@ impl Renderer {
     /// the compute pass's GPU time in ms (`None` without timestamp queries).
     ///
     /// # Errors
-    /// [`RenderError::Gpu`] if the timing readback fails.
+    /// [`RenderError::Poll`] or [`RenderError::Map`] if the timing readback fails.
     pub fn prefilter_light_textures(&self, scene: &GpuScene, gpu_timing: bool) -> Result<Option<f64>, RenderError> {
         if scene.textured.is_empty() {
             return Ok(None);
@@ -1327,7 +1327,7 @@ impl Renderer {
     /// [`RenderError::Unsupported`] for [`LightLists::Tiled`] on a device without compute
     /// shaders, or an [`HdrFormat`] the device cannot render to
     /// ([`Renderer::supports_hdr_format`]); [`RenderError::Wgpu`] for any error wgpu reports while recording the frame
-    /// (e.g. a `target` format that cannot be rendered to); [`RenderError::Gpu`] if timing
+    /// (e.g. a `target` format that cannot be rendered to); [`RenderError::Poll`] or [`RenderError::Map`] if timing
     /// readback fails.
     pub fn render(
         &self,
