@@ -1632,7 +1632,7 @@ impl Renderer {
     /// Waits until the GPU is idle.
     ///
     /// # Errors
-    /// [`RenderError::Gpu`] on device loss.
+    /// [`RenderError::Poll`] on device loss.
     pub fn wait_idle(&self) -> Result<(), RenderError> {
         self.device.poll(wgpu::PollType::wait_indefinitely()).map(|_| ()).map_err(RenderError::from)
     }
