@@ -42,3 +42,18 @@ pub fn layout_entries(set: &[Binding], slot: Slot, visibility: wgpu::ShaderStage
 pub fn binding(set: &[Binding], slot: Slot, name: &str) -> u32 {
     slot.binding_of(set, name).unwrap_or_else(|| panic!("{name} is not an ltc-wgsl binding"))
 }
+
+/// A storage-buffer entry (the renderer's own bindings and the prefilter's).
+#[must_use]
+pub fn storage_entry(binding: u32, visibility: wgpu::ShaderStages, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}

@@ -105,8 +105,8 @@ pub fn run(
         let io_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ltc conformance io"),
             entries: &[
-                crate::renderer::storage_entry(0, wgpu::ShaderStages::COMPUTE, true),
-                crate::renderer::storage_entry(1, wgpu::ShaderStages::COMPUTE, false),
+                crate::bindings::storage_entry(0, wgpu::ShaderStages::COMPUTE, true),
+                crate::bindings::storage_entry(1, wgpu::ShaderStages::COMPUTE, false),
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -228,7 +228,7 @@ pub fn run_texture(
         let cs = wgpu::ShaderStages::COMPUTE;
         let io_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ltc texture conformance io"),
-            entries: &[crate::renderer::storage_entry(0, cs, true), crate::renderer::storage_entry(1, cs, false)]
+            entries: &[crate::bindings::storage_entry(0, cs, true), crate::bindings::storage_entry(1, cs, false)]
                 .into_iter()
                 .chain(crate::bindings::layout_entries(&LIGHT_TEXTURE_BINDINGS, LIGHT_TEXTURES, cs))
                 .collect::<Vec<_>>(),

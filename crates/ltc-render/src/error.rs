@@ -89,7 +89,7 @@ pub enum RenderError {
     },
 }
 
-/// Why an image cannot be a light texture ([`crate::light_texture::check_image`]).
+/// Why an image cannot be a light texture ([`crate::light_image::check_image`]).
 #[derive(Clone, Debug, Error, PartialEq)]
 #[non_exhaustive]
 pub enum LightImageError {
@@ -103,7 +103,7 @@ pub enum LightImageError {
         /// Height.
         height: u32,
     },
-    /// Beyond [`crate::light_texture::MAX_TEXELS`] or [`crate::light_texture::MAX_SIDE`].
+    /// Beyond [`crate::light_image::MAX_TEXELS`] or [`crate::light_image::MAX_SIDE`].
     #[error("{width}×{height} exceeds {max_texels} texels or {max_side} per side")]
     TooLarge {
         /// Width.

@@ -225,7 +225,8 @@ impl Scene {
                 .collect();
             let image = mat.emissive_texture.map(|t| {
                 *light_image_of.entry(t).or_insert_with(|| {
-                    scene.light_images.push(LightImage::from_srgb8(&scene.textures[t]));
+                    let tex = &scene.textures[t];
+                    scene.light_images.push(LightImage::from_srgb8(tex.width, tex.height, &tex.rgba8, &tex.name));
                     scene.light_images.len() - 1
                 })
             });

@@ -213,9 +213,9 @@ impl KernelBench {
             let io_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("ltc kernel bench io"),
                 entries: &[
-                    crate::renderer::storage_entry(0, cs, true),
-                    crate::renderer::storage_entry(1, cs, true),
-                    crate::renderer::storage_entry(2, cs, false),
+                    crate::bindings::storage_entry(0, cs, true),
+                    crate::bindings::storage_entry(1, cs, true),
+                    crate::bindings::storage_entry(2, cs, false),
                 ],
             });
             let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

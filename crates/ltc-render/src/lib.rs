@@ -97,6 +97,7 @@ pub mod gpu;
 pub mod image;
 #[cfg(feature = "testing")]
 pub mod kernel_bench;
+pub mod light_image;
 pub mod light_texture;
 pub mod lighting;
 pub mod readback;

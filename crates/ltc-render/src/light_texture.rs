@@ -1,6 +1,7 @@
-//! Textured polygon lights on the GPU (Heitz et al. 2016 §5.3): loading light textures, the
-//! compute prefilter that builds their pyramids (fast enough to redo every frame, for video or
-//! animated screens), and the packing the shaders read.
+//! Textured polygon lights on the GPU (Heitz et al. 2016 §5.3): the compute prefilter that
+//! builds their pyramids (fast enough to redo every frame, for video or animated screens) and
+//! the packing the shaders read. Loading and checking the images is the scene side's
+//! ([`crate::light_image`]).
 //!
 //! The pyramid is exactly [`ltc_core::texture::LightTexture::prefilter`]'s (normalized
 //! convolution `blur(L·m)/blur(m)` with the light's mask `m`, mirrored borders, σ growing 3× per
@@ -17,16 +18,11 @@
 //! bilinear arithmetic then equals the CPU's instead of a sampler's 8-bit weights.
 
 use crate::RenderError;
-#[cfg(feature = "image-io")]
-use crate::SceneError;
-use crate::error::LightImageError;
 use crate::scene::LightImage;
 use crate::timing::GpuTimer;
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 use ltc_core::texture::{LEVEL_GROWTH, Level};
-#[cfg(feature = "image-io")]
-use std::path::Path;
 use wgpu::util::DeviceExt;
 
 /// `prefilter.wgsl`: the compute prefilter (standalone).
@@ -34,11 +30,7 @@ pub const PREFILTER_WGSL: &str = include_str!("../shaders/prefilter.wgsl");
 
 /// Most levels a pyramid may have. WGSL twin: `LTC_MAX_TEXTURE_LEVELS`.
 pub const MAX_LEVELS: usize = 12;
-/// Largest light texture, in texels (2048²): the prefilter's two ping-pong images of `vec4f`
-/// then fit wgpu's default 128 MiB storage binding.
-pub const MAX_TEXELS: usize = 2048 * 2048;
-/// Largest side (8192 → 10 levels ≤ [`MAX_LEVELS`]).
-pub const MAX_SIDE: u32 = 8192;
+pub use crate::light_image::{MAX_SIDE, MAX_TEXELS, check_image};
 
 /// One textured light's texture as the shaders see it. WGSL twin: `LtcLightTexture` (256 bytes).
 #[repr(C)]
@@ -262,90 +254,6 @@ impl PrefilterPlan {
     }
 }
 
-/// Why an image cannot be a light texture, if it cannot.
-///
-/// # Errors
-/// [`LightImageError`]: empty or size mismatch, too large (see [`MAX_TEXELS`], [`MAX_SIDE`]),
-/// a NaN, infinite or negative texel.
-pub fn check_image(im: &LightImage) -> Result<(), LightImageError> {
-    let n = im.width as usize * im.height as usize;
-    if n == 0 || im.texels.len() != n {
-        return Err(LightImageError::Size { texels: im.texels.len(), width: im.width, height: im.height });
-    }
-    if n > MAX_TEXELS || im.width > MAX_SIDE || im.height > MAX_SIDE {
-        return Err(LightImageError::TooLarge {
-            width: im.width,
-            height: im.height,
-            max_texels: MAX_TEXELS,
-            max_side: MAX_SIDE,
-        });
-    }
-    if let Some(index) = im.texels.iter().position(|t| !t.is_finite() || t.min_element() < 0.0) {
-        return Err(LightImageError::Texel { index, value: im.texels[index] });
-    }
-    Ok(())
-}
-
-impl LightImage {
-    /// Loads a light texture: PNG and JPEG (sRGB-encoded, decoded to linear), OpenEXR and
-    /// Radiance HDR (linear). Alpha is ignored.
-    ///
-    /// # Errors
-    /// [`SceneError::LightTexture`] naming the file when it is missing, cannot be decoded or is
-    /// unusable ([`check_image`]).
-    #[cfg(feature = "image-io")]
-    pub fn load(path: &Path) -> Result<Self, SceneError> {
-        let fail = |e: crate::error::BoxError| SceneError::LightTexture { path: path.to_owned(), source: e };
-        let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
-        let name = path.display().to_string();
-        let image = if ext == "exr" {
-            let img = exr::prelude::read_first_rgba_layer_from_file(
-                path,
-                |res: exr::prelude::Vec2<usize>, _: &exr::prelude::RgbaChannels| {
-                    (res.width(), res.height(), vec![Vec3::ZERO; res.width() * res.height()])
-                },
-                |px: &mut (usize, usize, Vec<Vec3>),
-                 pos: exr::prelude::Vec2<usize>,
-                 (r, g, b, _a): (f32, f32, f32, f32)| {
-                    let w = px.0;
-                    px.2[pos.y() * w + pos.x()] = Vec3::new(r, g, b);
-                },
-            )
-            .map_err(|e| fail(e.into()))?;
-            let (w, h, texels) = img.layer_data.channel_data.pixels;
-            Self { width: w as u32, height: h as u32, texels, name }
-        } else {
-            let dynamic = image::ImageReader::open(path)
-                .map_err(|e| fail(e.into()))?
-                .with_guessed_format()
-                .map_err(|e| fail(e.into()))?
-                .decode()
-                .map_err(|e| fail(e.into()))?;
-            let linear = matches!(dynamic, image::DynamicImage::ImageRgb32F(_) | image::DynamicImage::ImageRgba32F(_));
-            let rgb = dynamic.to_rgb32f();
-            let decode = |v: f32| if linear { v } else { crate::tonemap::decode_srgb(v) };
-            let texels = rgb.pixels().map(|p| Vec3::new(decode(p.0[0]), decode(p.0[1]), decode(p.0[2]))).collect();
-            Self { width: rgb.width(), height: rgb.height(), texels, name }
-        };
-        check_image(&image).map_err(|e| fail(e.into()))?;
-        Ok(image)
-    }
-
-    /// A light image from an sRGB-encoded RGBA8 [`crate::Texture`] (a glTF emissive texture).
-    #[must_use]
-    pub fn from_srgb8(t: &crate::Texture) -> Self {
-        let texels = t
-            .rgba8
-            .chunks_exact(4)
-            .map(|c| {
-                Vec3::new(f32::from(c[0]), f32::from(c[1]), f32::from(c[2]))
-                    .map(|v| crate::tonemap::decode_srgb(v / 255.0))
-            })
-            .collect();
-        Self { width: t.width, height: t.height, texels, name: t.name.clone() }
-    }
-}
-
 /// The compute pipelines of `prefilter.wgsl` and their bind-group layout.
 pub struct Prefilter {
     layout: wgpu::BindGroupLayout,
@@ -369,7 +277,7 @@ impl PrefilterJob {
 }
 
 fn storage(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
-    crate::renderer::storage_entry(binding, wgpu::ShaderStages::COMPUTE, read_only)
+    crate::bindings::storage_entry(binding, wgpu::ShaderStages::COMPUTE, read_only)
 }
 
 impl Prefilter {

@@ -1,6 +1,7 @@
 //! The renderer: "render this scene into this texture view".
 
 use crate::RenderError;
+use crate::bindings::storage_entry;
 use crate::culling::{DrawBounds, MAX_TILE_LIGHTS, TILE_SIZE, TILED_LIGHT_THRESHOLD, light_may_reach};
 use crate::gpu::{
     DRAW_STRIDE, GpuDraw, GpuFrame, GpuLight, GpuMaterial, GpuPointLight, GpuPost, GpuVertex, LIGHT_HIDDEN,
@@ -278,23 +279,6 @@ struct DefaultTextures {
     white_srgb: wgpu::TextureView,
     white_linear: wgpu::TextureView,
     flat_normal: wgpu::TextureView,
-}
-
-pub(crate) fn storage_entry(
-    binding: u32,
-    visibility: wgpu::ShaderStages,
-    read_only: bool,
-) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
 }
 
 fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages, dynamic: bool) -> wgpu::BindGroupLayoutEntry {

@@ -194,20 +194,7 @@ pub struct Instance {
     pub transform: Mat4,
 }
 
-/// A light texture: linear RGB radiance multipliers (row 0 at `v = 0`, as glTF images and
-/// [`ltc_core::texture::LightTexture`]), prefiltered on the GPU ([`crate::light_texture`]) for
-/// every light that uses it. Load one with [`LightImage::load`] (PNG, JPEG, EXR, Radiance HDR).
-#[derive(Clone, Debug, PartialEq)]
-pub struct LightImage {
-    /// Width in texels.
-    pub width: u32,
-    /// Height in texels.
-    pub height: u32,
-    /// `width × height` linear RGB texels, row-major, finite and ≥ 0.
-    pub texels: Vec<Vec3>,
-    /// Name or path, for messages.
-    pub name: String,
-}
+pub use crate::light_image::LightImage;
 
 /// How a light uses a [`LightImage`]: its emitted radiance at a point is
 /// `light.radiance × image(uv)`, `uv` from `frame` (an affine map of the light's plane,
@@ -584,7 +571,7 @@ pub(crate) fn validate_lights(name: &str, lights: &[AreaLight], images: &[LightI
         }
     }
     for (i, im) in images.iter().enumerate() {
-        if let Err(e) = crate::light_texture::check_image(im) {
+        if let Err(e) = crate::light_image::check_image(im) {
             return bad(format!("light image {i} ({}): {e}", im.name));
         }
     }

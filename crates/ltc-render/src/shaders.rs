@@ -99,7 +99,8 @@ pub fn compose_for(stage: &str, max_vertices: usize) -> String {
     ltc_wgsl::with_capacity(&compose(stage), max_vertices)
 }
 
-/// Every composed shader module, by name (for validation and for building pipelines).
+/// Every composed shader module of the renderer, by name (for validation and for building
+/// pipelines; the kernel bench's, with the `testing` feature, is `kernel_bench::source`).
 #[must_use]
 pub fn all_sources() -> Vec<(&'static str, String)> {
     vec![
@@ -110,8 +111,6 @@ pub fn all_sources() -> Vec<(&'static str, String)> {
         ("cull", cull_source()),
         ("conformance", compose(CONFORMANCE_WGSL)),
         ("texture conformance", texture_conformance_source()),
-        #[cfg(feature = "testing")]
-        ("kernel bench", crate::kernel_bench::source()),
         ("prefilter", PREFILTER_WGSL.to_owned()),
         ("tonemap", TONEMAP_WGSL.to_owned()),
     ]

@@ -31,7 +31,8 @@ fn specialize(name: &str, module: &naga::Module, info: &naga::valid::ModuleInfo,
 
 #[test]
 fn every_shader_and_variant_validates() {
-    let sources = shaders::all_sources();
+    let mut sources = shaders::all_sources();
+    sources.push(("kernel bench", ltc_render::kernel_bench::source()));
     for (name, src) in &sources {
         let (module, info) = parse(name, src);
         match *name {
