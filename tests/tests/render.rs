@@ -463,3 +463,38 @@ fn downlevel_devices_render_or_are_refused_with_typed_errors() {
     eprintln!("no-compute device vs tiled: max relative difference {worst:.3e}, {lit} lit pixels");
     assert!(lit > (N * N / 4) as usize && worst < 1e-5, "{worst}, {lit} lit");
 }
+
+/// `Renderer::update` (lights and instance transforms moved in place) renders exactly what a
+/// fresh `prepare` of the moved scene renders, on the showcase (textured, two-sided, quad and
+/// general lights); a scene with another light count is refused with a typed error.
+#[test]
+fn update_moves_lights_and_instances_like_prepare() {
+    let Some((gpu, _lock)) = ltc_tests::gpu("update_moves_lights_and_instances_like_prepare") else { return };
+    let scene = shipped_scene("default.gltf");
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
+    let mut prepared = renderer.prepare(&scene).unwrap();
+    let mut moved = scene.clone();
+    let offset = Vec3::new(0.35, 0.1, 0.25);
+    for l in &mut moved.lights {
+        let v: Vec<Vec3> = l.light.polygon.vertices().iter().map(|p| *p + offset).collect();
+        l.light.polygon = ltc_core::Polygon::new(&v);
+        if let Some(t) = &mut l.texture {
+            t.frame.origin += offset;
+        }
+    }
+    moved.instances[2].transform =
+        glam::Mat4::from_translation(Vec3::new(0.0, 0.3, 0.0)) * moved.instances[2].transform;
+    let settings = RenderSettings { hdr_format: ltc_tests::linear_hdr(&renderer).0, ..RenderSettings::default() };
+    let (w, h) = (160, 90);
+    let before = renderer.render_offscreen(&prepared, w, h, &settings).unwrap();
+    renderer.update(&mut prepared, &moved).expect("update");
+    let updated = renderer.render_offscreen(&prepared, w, h, &settings).unwrap();
+    let fresh = renderer.render_offscreen(&renderer.prepare(&moved).unwrap(), w, h, &settings).unwrap();
+    let changed = before.hdr.rgba.iter().zip(&updated.hdr.rgba).filter(|(a, b)| a != b).count();
+    assert!(changed > (w * h / 10) as usize, "the update changed only {changed} pixels");
+    let differ = updated.hdr.rgba.iter().zip(&fresh.hdr.rgba).filter(|(a, b)| a != b).count();
+    assert_eq!(differ, 0, "update and prepare differ in {differ} pixels");
+    let mut other = moved.clone();
+    other.lights.pop();
+    assert!(matches!(renderer.update(&mut prepared, &other), Err(ltc_render::RenderError::Settings(_))));
+}

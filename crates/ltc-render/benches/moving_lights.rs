@@ -1,7 +1,7 @@
 //! What moving lights costs: `LtcLighting::update_lights` for 64 lights (and for the default
-//! scene's six, one of them textured, moved with its frame) against a full `Renderer::prepare`
-//! of the default scene — the only way to move a light through `Renderer` — each timed to
-//! completion on the GPU (submit + wait):
+//! scene's six, one of them textured, moved with its frame) and `Renderer::update` of the
+//! default scene's lights, against a full `Renderer::prepare` of the default scene, each timed
+//! to completion on the GPU (submit + wait):
 //!
 //! ```text
 //! cargo bench -p ltc-render --bench moving_lights
@@ -83,6 +83,23 @@ fn bench(c: &mut Criterion) {
             wait(&gpu);
         });
     });
+    // Through the renderer: the default scene's lights moved in its prepared scene.
+    let mut prepared = renderer.prepare(&scene).expect("prepare");
+    let moved_scenes: Vec<Scene> = scenes
+        .iter()
+        .map(|lights| {
+            let mut s = scene.clone();
+            s.lights.clone_from(lights);
+            s
+        })
+        .collect();
+    g.bench_function("renderer_update_default_scene", |b| {
+        b.iter(|| {
+            k += 1;
+            renderer.update(&mut prepared, &moved_scenes[k % moved_scenes.len()]).expect("update");
+            wait(&gpu);
+        });
+    });
     g.finish();
 
     // Interleaved rounds: the ratio this run measured.
@@ -95,11 +112,13 @@ fn bench(c: &mut Criterion) {
         let p = renderer.prepare(&scene).expect("prepare");
         wait(&gpu);
         prepare.push(t.elapsed().as_secs_f64());
-        drop(p);
         let t = Instant::now();
         lighting.update_lights(&gpu.queue, &grids[round % grids.len()], &[]).expect("update");
         wait(&gpu);
         update.push(t.elapsed().as_secs_f64());
+        // Dropped after the update's timing: freeing a scene's buffers is work for the next wait.
+        drop(p);
+        wait(&gpu);
     }
     let median = |v: &mut Vec<f64>| {
         v.sort_by(f64::total_cmp);

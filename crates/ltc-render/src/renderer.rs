@@ -176,7 +176,7 @@ pub struct GpuScene {
     meshes: Vec<GpuMesh>,
     materials: Vec<wgpu::BindGroup>,
     draws: Vec<DrawItem>,
-    _draw_buffer: wgpu::Buffer,
+    draw_buffer: wgpu::Buffer,
     draw_bind_group: wgpu::BindGroup,
     lights: wgpu::Buffer,
     light_indices: wgpu::Buffer,
@@ -196,6 +196,8 @@ pub struct GpuScene {
 struct TexturedLight {
     light: usize,
     texels: usize,
+    /// The light's polygon in its texture's uv space when its mask was made.
+    uv: Vec<glam::Vec2>,
     source: wgpu::Buffer,
     _mask: wgpu::Buffer,
     job: PrefilterJob,
@@ -309,6 +311,94 @@ fn texture_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGrou
 
 /// Storage buffers the shading pass binds in its fragment stage (frame group bindings 1–6).
 const FRAME_STORAGE_BUFFERS: u32 = 6;
+
+/// The scene's lights as the shaders store them (without the textured flags: [`Renderer::prepare`]
+/// and [`Renderer::update`] add those).
+fn pack_lights(scene: &Scene) -> Vec<GpuLight> {
+    scene
+        .lights
+        .iter()
+        .map(|l| {
+            let mut g = GpuLight::new(&l.light, l.range);
+            if !l.visible {
+                g.flags |= LIGHT_HIDDEN;
+            }
+            g
+        })
+        .collect()
+}
+
+/// A textured light's polygon in its texture's uv space (what its prefilter mask depends on).
+fn texture_uv(light: &crate::scene::AreaLight) -> Vec<glam::Vec2> {
+    light
+        .texture
+        .as_ref()
+        .map_or_else(Vec::new, |t| light.light.polygon.vertices().iter().map(|v| t.frame.uv(*v)).collect())
+}
+
+/// The per-draw light lists (CPU culling): the indices, the draws, their uniforms (one
+/// [`DRAW_STRIDE`] slot each) and the mean list length.
+fn light_lists(scene: &Scene) -> (Vec<u32>, Vec<DrawItem>, Vec<u8>, f32) {
+    let mut indices: Vec<u32> = Vec::new();
+    let mut draws = Vec::with_capacity(scene.instances.len());
+    let mut draw_data = Vec::with_capacity(scene.instances.len() * DRAW_STRIDE as usize);
+    for (k, inst) in scene.instances.iter().enumerate() {
+        let mesh = &scene.meshes[inst.mesh];
+        let mat = &scene.materials[inst.material];
+        let bounds = DrawBounds::new(&mesh.positions, &mesh.normals, inst.transform, !mat.double_sided);
+        let offset = indices.len() as u32;
+        for (i, l) in scene.lights.iter().enumerate() {
+            if light_may_reach(&l.light, l.range, &bounds) {
+                indices.push(i as u32);
+            }
+        }
+        let count = indices.len() as u32 - offset;
+        let d = GpuDraw::new(inst.transform, offset, count);
+        let mut bytes = bytemuck::bytes_of(&d).to_vec();
+        bytes.resize(DRAW_STRIDE as usize, 0);
+        draw_data.extend_from_slice(&bytes);
+        draws.push(DrawItem {
+            mesh: inst.mesh,
+            material: inst.material,
+            offset: (k as u64 * DRAW_STRIDE) as u32,
+            double_sided: mat.double_sided,
+        });
+    }
+    let mean_lights_per_draw = if draws.is_empty() { 0.0 } else { indices.len() as f32 / draws.len() as f32 };
+    if draw_data.is_empty() {
+        draw_data.resize(DRAW_STRIDE as usize, 0);
+    }
+    (indices, draws, draw_data, mean_lights_per_draw)
+}
+
+/// The key bits a scene implies: which lights, which light classes, sidedness, vertex class.
+fn scene_features(scene: &Scene) -> PipelineKey {
+    let mut features = PipelineKey::empty();
+    if scene.has_textured_lights() {
+        features |= PipelineKey::TEXTURED;
+    }
+    if !scene.lights.is_empty() {
+        features |= PipelineKey::AREA_LIGHTS;
+    }
+    if !scene.point_lights.is_empty() {
+        features |= PipelineKey::POINT_LIGHTS;
+    }
+    if scene.has_two_sided_lights() {
+        features |= PipelineKey::TWO_SIDED;
+    }
+    // Light classes: untextured convex triangles and quads take the register-resident path,
+    // every other light the general one; each path is compiled in only if some light needs it.
+    let quad_path = |l: &crate::scene::AreaLight| l.texture.is_none() && crate::gpu::is_convex_quad(&l.light.polygon);
+    if scene.lights.iter().any(quad_path) {
+        features |= PipelineKey::CONVEX_QUADS;
+    }
+    if scene.lights.iter().any(|l| !quad_path(l)) {
+        features |= PipelineKey::GENERAL_LIGHTS;
+    }
+    let max_vertices = scene.lights.iter().filter(|l| !quad_path(l)).map(|l| l.light.polygon.len()).max().unwrap_or(0);
+    features |= PipelineKey::from_max_vertices(max_vertices);
+    features
+}
 
 /// Can the device run the compute passes (tile culling: 16×16 workgroups)?
 pub(crate) fn has_compute(limits: &wgpu::Limits) -> bool {
@@ -773,17 +863,7 @@ impl Renderer {
             .collect();
 
         // Lights and per-draw lists.
-        let mut gpu_lights: Vec<GpuLight> = scene
-            .lights
-            .iter()
-            .map(|l| {
-                let mut g = GpuLight::new(&l.light, l.range);
-                if !l.visible {
-                    g.flags |= LIGHT_HIDDEN;
-                }
-                g
-            })
-            .collect();
+        let mut gpu_lights = pack_lights(scene);
         // Textured lights: one pyramid per light, all in one buffer (light_texture.wgsl).
         let mut tex_descs: Vec<GpuLightTexture> = Vec::new();
         let mut planned = Vec::new();
@@ -801,39 +881,11 @@ impl Renderer {
                 ltc_core::texture::polygon_mask(&l.light.polygon, &t.frame, im.width as usize, im.height as usize);
             planned.push((i, plan, mask, t.image));
         }
-        let mut indices: Vec<u32> = Vec::new();
-        let mut draws = Vec::with_capacity(scene.instances.len());
-        let mut draw_data = Vec::with_capacity(scene.instances.len() * DRAW_STRIDE as usize);
-        for (k, inst) in scene.instances.iter().enumerate() {
-            let mesh = &scene.meshes[inst.mesh];
-            let mat = &scene.materials[inst.material];
-            let bounds = DrawBounds::new(&mesh.positions, &mesh.normals, inst.transform, !mat.double_sided);
-            let offset = indices.len() as u32;
-            for (i, l) in scene.lights.iter().enumerate() {
-                if light_may_reach(&l.light, l.range, &bounds) {
-                    indices.push(i as u32);
-                }
-            }
-            let count = indices.len() as u32 - offset;
-            let d = GpuDraw::new(inst.transform, offset, count);
-            let mut bytes = bytemuck::bytes_of(&d).to_vec();
-            bytes.resize(DRAW_STRIDE as usize, 0);
-            draw_data.extend_from_slice(&bytes);
-            draws.push(DrawItem {
-                mesh: inst.mesh,
-                material: inst.material,
-                offset: (k as u64 * DRAW_STRIDE) as u32,
-                double_sided: mat.double_sided,
-            });
-        }
-        let mean_lights_per_draw = if draws.is_empty() { 0.0 } else { indices.len() as f32 / draws.len() as f32 };
-        if draw_data.is_empty() {
-            draw_data.resize(DRAW_STRIDE as usize, 0);
-        }
+        let (indices, draws, draw_data, mean_lights_per_draw) = light_lists(scene);
         let draw_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("ltc draws"),
             contents: &draw_data,
-            usage: wgpu::BufferUsages::UNIFORM,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
         let draw_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("ltc draws"),
@@ -852,10 +904,11 @@ impl Renderer {
             if v.len() < min {
                 v.resize(min, 0); // bindings may not be empty
             }
+            // COPY_DST: Renderer::update rewrites them in place.
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some(label),
                 contents: &v,
-                usage: wgpu::BufferUsages::STORAGE,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             })
         };
         let lights = storage("ltc lights", bytemuck::cast_slice(&gpu_lights), std::mem::size_of::<GpuLight>());
@@ -898,41 +951,17 @@ impl Renderer {
                     usage: wgpu::BufferUsages::STORAGE,
                 });
                 let job = prefilter.job(device, plan, &source, &mask, &work, &light_texels);
-                textured.push(TexturedLight { light, texels: im.texels.len(), source, _mask: mask, job });
+                let uv = texture_uv(&scene.lights[light]);
+                textured.push(TexturedLight { light, texels: im.texels.len(), uv, source, _mask: mask, job });
             }
             self.run_prefilter(textured.iter().collect(), false)?;
         }
-        let mut features = PipelineKey::empty();
-        if scene.has_textured_lights() {
-            features |= PipelineKey::TEXTURED;
-        }
-        if !scene.lights.is_empty() {
-            features |= PipelineKey::AREA_LIGHTS;
-        }
-        if !scene.point_lights.is_empty() {
-            features |= PipelineKey::POINT_LIGHTS;
-        }
-        if scene.has_two_sided_lights() {
-            features |= PipelineKey::TWO_SIDED;
-        }
-        // Light classes: untextured convex triangles and quads take the register-resident path,
-        // every other light the general one; each path is compiled in only if some light needs it.
-        let quad_path =
-            |l: &crate::scene::AreaLight| l.texture.is_none() && crate::gpu::is_convex_quad(&l.light.polygon);
-        if scene.lights.iter().any(quad_path) {
-            features |= PipelineKey::CONVEX_QUADS;
-        }
-        if scene.lights.iter().any(|l| !quad_path(l)) {
-            features |= PipelineKey::GENERAL_LIGHTS;
-        }
-        let max_vertices =
-            scene.lights.iter().filter(|l| !quad_path(l)).map(|l| l.light.polygon.len()).max().unwrap_or(0);
-        features |= PipelineKey::from_max_vertices(max_vertices);
+        let features = scene_features(scene);
         Ok(GpuScene {
             meshes,
             materials,
             draws,
-            _draw_buffer: draw_buffer,
+            draw_buffer,
             draw_bind_group,
             lights,
             light_indices,
@@ -946,6 +975,71 @@ impl Renderer {
             light_textures,
             light_texels,
             textured,
+        })
+    }
+
+    /// Moves what moves without preparing the scene again: the lights (positions, shapes,
+    /// radiance, texture frames) and the instances' transforms of `scene`, which must otherwise
+    /// be the scene `prepared` was made from — the same meshes, materials, textures and light
+    /// images, the same number of lights, instances and point lights, and the same lights
+    /// textured. Rewrites the light buffer, the textured lights' descriptors, the per-draw light
+    /// lists and the draw uniforms (culling bounds are recomputed: O(vertices)); meshes, material
+    /// textures and light-texture pyramids stay. A textured light keeps its pyramid while its
+    /// polygon stays put in its texture's uv space (it moves with its frame).
+    ///
+    /// # Errors
+    /// [`RenderError::Settings`] when `scene` differs from the prepared one in more than that
+    /// (prepare it again), [`RenderError::Scene`] for an invalid scene, [`RenderError::Wgpu`].
+    pub fn update(&self, prepared: &mut GpuScene, scene: &Scene) -> Result<(), RenderError> {
+        scene.validate()?;
+        let textured: Vec<usize> = (0..scene.lights.len()).filter(|i| scene.lights[*i].texture.is_some()).collect();
+        let differs = scene.lights.len() != prepared.light_count
+            || scene.instances.len() != prepared.draws.len()
+            || scene.point_lights.len() != prepared.point_light_count
+            || textured != prepared.textured_lights()
+            || prepared.textured.iter().any(|t| {
+                let uv = texture_uv(&scene.lights[t.light]);
+                uv.len() != t.uv.len() || uv.iter().zip(&t.uv).any(|(a, b)| (*a - *b).abs().max_element() > 1e-5)
+            })
+            || scene.instances.iter().zip(&prepared.draws).any(|(i, d)| i.mesh != d.mesh || i.material != d.material);
+        if differs {
+            return Err(RenderError::Settings(
+                "Renderer::update moves lights and instances; this scene differs in more than that: prepare it".into(),
+            ));
+        }
+        crate::error::captured(&self.device, "Renderer::update", || {
+            let mut gpu_lights = pack_lights(scene);
+            let mut descriptors = Vec::with_capacity(prepared.textured.len());
+            for (k, t) in prepared.textured.iter().enumerate() {
+                let Some(tex) = &scene.lights[t.light].texture else { continue };
+                gpu_lights[t.light].flags |= LIGHT_TEXTURED;
+                gpu_lights[t.light].texture = k as u32;
+                descriptors.push(t.job.plan().descriptor(&tex.frame));
+            }
+            if !gpu_lights.is_empty() {
+                self.queue.write_buffer(&prepared.lights, 0, bytemuck::cast_slice(&gpu_lights));
+            }
+            if !descriptors.is_empty() {
+                self.queue.write_buffer(&prepared.light_textures, 0, bytemuck::cast_slice(&descriptors));
+            }
+            let (indices, draws, draw_data, mean) = light_lists(scene);
+            let bytes: &[u8] = bytemuck::cast_slice(&indices);
+            if bytes.len() as u64 > prepared.light_indices.size() {
+                prepared.light_indices = self.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("ltc light lists"),
+                    size: (bytes.len() as u64).next_power_of_two(),
+                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+            }
+            if !bytes.is_empty() {
+                self.queue.write_buffer(&prepared.light_indices, 0, bytes);
+            }
+            self.queue.write_buffer(&prepared.draw_buffer, 0, &draw_data);
+            prepared.draws = draws;
+            prepared.mean_lights_per_draw = mean;
+            prepared.visible_light_count = scene.lights.iter().filter(|l| l.visible).count();
+            prepared.features = scene_features(scene);
         })
     }
 
