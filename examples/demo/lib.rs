@@ -130,6 +130,20 @@ struct SceneKey {
     offsets: Vec<Vec3>,
 }
 
+impl SceneKey {
+    /// Whether `other` differs from this key only in where things are (light drags): then
+    /// `Renderer::update` moves them in the prepared scene instead of a new `prepare`.
+    fn same_but_positions(&self, other: &Self) -> bool {
+        let mut a = self.light;
+        a.position = other.light.position;
+        self.load == other.load
+            && self.materials == other.materials
+            && self.scene_lights == other.scene_lights
+            && self.offsets.len() == other.offsets.len()
+            && a == other.light
+    }
+}
+
 /// What moves together when a scene light is dragged: one `EXT_lights_area` light, or every
 /// light made from one emissive instance together with that instance (its geometry draws the
 /// light, so it must follow).
@@ -727,13 +741,27 @@ impl DemoApp {
             gpu.rendered = None;
         }
         match scene {
-            Some(Ok(scene)) => match gpu.renderer.prepare(&scene) {
-                Ok(p) => {
-                    gpu.prepared = Some((key.clone(), p));
+            Some(Ok(scene)) => {
+                // A drag moves lights and instances: update the prepared scene in place (no mesh,
+                // material or pyramid upload); anything else prepares it again.
+                let moved = match &mut gpu.prepared {
+                    Some((k, p)) if k.same_but_positions(&key) => {
+                        gpu.renderer.update(p, &scene).is_ok().then(|| *k = key.clone()).is_some()
+                    }
+                    _ => false,
+                };
+                if moved {
                     self.prepare_error = None;
+                } else {
+                    match gpu.renderer.prepare(&scene) {
+                        Ok(p) => {
+                            gpu.prepared = Some((key.clone(), p));
+                            self.prepare_error = None;
+                        }
+                        Err(e) => self.prepare_error = Some(e.to_string()),
+                    }
                 }
-                Err(e) => self.prepare_error = Some(e.to_string()),
-            },
+            }
             Some(Err(e)) => self.prepare_error = Some(e),
             None => {}
         }
