@@ -8,8 +8,8 @@
 
 use crate::RenderError;
 use crate::image::HdrImage;
-use crate::renderer::{DebugView, DiffuseModel, RenderSettings};
 use crate::scene::{Scene, Texture};
+use crate::settings::{DebugView, DiffuseModel, RenderSettings};
 use crate::tonemap::decode_srgb;
 use glam::{Vec2, Vec3, Vec4};
 use ltc_core::texture::{LightTexture, TextureFrame, polygon_mask, shade_textured};

@@ -1,6 +1,8 @@
 //! Image buffers, readback of a frame, and PNG (sRGB) / EXR (linear) output.
 
-use crate::renderer::{FrameStats, GpuScene, HdrFormat, RenderSettings, Renderer};
+use crate::gpu_scene::GpuScene;
+use crate::renderer::{FrameStats, Renderer};
+use crate::settings::{HdrFormat, RenderSettings};
 use crate::{RenderError, readback};
 use glam::Vec3;
 use std::path::Path;

@@ -94,6 +94,7 @@ pub mod error;
 #[cfg(feature = "gltf")]
 pub mod gltf_scene;
 pub mod gpu;
+pub mod gpu_scene;
 pub mod image;
 #[cfg(feature = "testing")]
 pub mod kernel_bench;
@@ -103,6 +104,7 @@ pub mod lighting;
 pub mod readback;
 pub mod renderer;
 pub mod scene;
+pub mod settings;
 pub mod shaders;
 pub mod tables;
 pub mod timing;
@@ -111,14 +113,16 @@ pub mod tonemap;
 pub use context::GpuContext;
 pub use culling::TILED_LIGHT_THRESHOLD;
 pub use error::{LightImageError, RenderError, SceneError};
+pub use gpu_scene::GpuScene;
 pub use image::{HdrImage, Image, Offscreen, check_output_path};
 #[cfg(feature = "image-io")]
 pub use image::{read_png, write_exr, write_png};
 pub use lighting::{LightingOptions, LtcLighting};
-pub use renderer::{DebugView, DiffuseModel, FrameStats, GpuScene, HdrFormat, LightLists, RenderSettings, Renderer};
+pub use renderer::{FrameStats, Renderer};
 pub use scene::{
     AreaLight, Camera, Instance, LightImage, LightTextureRef, Mesh, PbrMaterial, PointLight, Projection, Scene, Texture,
 };
+pub use settings::{DebugView, DiffuseModel, HdrFormat, LightLists, RenderSettings};
 pub use shaders::PipelineKey;
 pub use timing::PassTimings;
 pub use tonemap::Tonemap;

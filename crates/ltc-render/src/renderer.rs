@@ -1,144 +1,27 @@
 //! The renderer: "render this scene into this texture view".
 
 use crate::RenderError;
-use crate::bindings::storage_entry;
-use crate::culling::{DrawBounds, MAX_TILE_LIGHTS, TILE_SIZE, TILED_LIGHT_THRESHOLD, light_may_reach};
+use crate::bindings::{storage_entry, texture_entry, uniform_entry};
+use crate::culling::{MAX_TILE_LIGHTS, TILE_SIZE, TILED_LIGHT_THRESHOLD};
 use crate::gpu::{
-    DRAW_STRIDE, GpuDraw, GpuFrame, GpuLight, GpuMaterial, GpuPointLight, GpuPost, GpuVertex, LIGHT_HIDDEN,
-    LIGHT_TEXTURED, MATERIAL_DOUBLE_SIDED, MATERIAL_NORMAL_MAP, v4,
+    GpuDraw, GpuFrame, GpuLight, GpuMaterial, GpuPointLight, GpuPost, GpuVertex, LIGHT_TEXTURED, MATERIAL_DOUBLE_SIDED,
+    MATERIAL_NORMAL_MAP, v4,
 };
-use crate::light_texture::{GpuLightTexture, Prefilter, PrefilterJob, PrefilterPlan, source_bytes};
-use crate::scene::{Camera, Scene};
+pub use crate::gpu_scene::GpuScene;
+use crate::gpu_scene::{GpuMesh, TexturedLight, light_lists, pack_lights, scene_features, texture_uv};
+use crate::light_texture::{GpuLightTexture, Prefilter, PrefilterPlan, source_bytes};
+use crate::scene::Scene;
+pub use crate::settings::{DebugView, DiffuseModel, HdrFormat, LightLists, RenderSettings};
 use crate::shaders::{PipelineKey, TONEMAP_WGSL, capacity_for, cull_source, lights_source, scene_source};
 use crate::tables::TableTextures;
 use crate::timing::{GpuTimer, PassTimings};
 use crate::tonemap::{Tonemap, exposure_scale};
 use glam::Vec3;
-use ltc_core::{EdgeMode, HorizonMode, LtcTable};
+use ltc_core::LtcTable;
 use std::collections::HashMap;
 use std::sync::{Mutex, OnceLock};
 use std::time::Instant;
 use wgpu::util::DeviceExt;
-
-/// Diffuse model.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum DiffuseModel {
-    /// Lambert (the identity LTC, exact).
-    #[default]
-    Lambert,
-    /// Disney/Burley diffuse through its LTC table (needs one: [`Renderer::with_tables`]).
-    Disney,
-}
-
-/// What the shading pass outputs.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum DebugView {
-    /// Specular + diffuse + emission.
-    #[default]
-    Full,
-    /// Specular only.
-    Specular,
-    /// Diffuse only.
-    Diffuse,
-    /// The shading normal, `n/2 + 1/2`.
-    Normal,
-    /// Lights shaded per pixel after culling, over the scene's light count.
-    LightCount,
-}
-
-impl DebugView {
-    fn id(self) -> u32 {
-        match self {
-            Self::Full => 0,
-            Self::Specular => 1,
-            Self::Diffuse => 2,
-            Self::Normal => 3,
-            Self::LightCount => 4,
-        }
-    }
-}
-
-/// Which light lists the shading pass reads (the light-count class of the pipeline key).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum LightLists {
-    /// Per-draw lists below [`TILED_LIGHT_THRESHOLD`] lights, GPU tiles from there on.
-    #[default]
-    Auto,
-    /// Always per-draw lists (CPU culling only).
-    PerDraw,
-    /// Always GPU tiles (depth prepass + culling compute pass).
-    Tiled,
-}
-
-/// Precision of the HDR target the shading pass writes.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum HdrFormat {
-    /// `Rgba16Float` (the default; ~3 significant digits).
-    #[default]
-    F16,
-    /// `Rgba32Float` (for comparisons with the CPU). Not renderable on every device (wgpu's GL
-    /// backend without `EXT_color_buffer_float`): see [`Renderer::supports_hdr_format`].
-    F32,
-}
-
-impl HdrFormat {
-    /// The wgpu format.
-    #[must_use]
-    pub fn texture_format(self) -> wgpu::TextureFormat {
-        match self {
-            Self::F16 => wgpu::TextureFormat::Rgba16Float,
-            Self::F32 => wgpu::TextureFormat::Rgba32Float,
-        }
-    }
-}
-
-/// Per-frame settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RenderSettings {
-    /// Overrides the scene's camera.
-    pub camera: Option<Camera>,
-    /// Exposure in EV stops (the HDR value is scaled by `2^ev` before tone mapping).
-    pub exposure_ev: f32,
-    /// Tone curve.
-    pub tonemap: Tonemap,
-    /// Horizon handling ([`HorizonMode::Clip`] exact, or the sphere approximations).
-    pub horizon: HorizonMode,
-    /// Edge integral.
-    pub edge: EdgeMode,
-    /// Diffuse model.
-    pub diffuse: DiffuseModel,
-    /// Output.
-    pub debug_view: DebugView,
-    /// Draw the light polygons.
-    pub show_lights: bool,
-    /// Background radiance (linear RGB).
-    pub background: Vec3,
-    /// Light-list source.
-    pub light_lists: LightLists,
-    /// HDR target precision.
-    pub hdr_format: HdrFormat,
-    /// Measure GPU pass times with timestamp queries (blocks until the frame is done).
-    pub gpu_timing: bool,
-}
-
-impl Default for RenderSettings {
-    fn default() -> Self {
-        Self {
-            camera: None,
-            exposure_ev: 0.0,
-            tonemap: Tonemap::Aces,
-            horizon: HorizonMode::Clip,
-            edge: EdgeMode::Polynomial,
-            diffuse: DiffuseModel::Lambert,
-            debug_view: DebugView::Full,
-            show_lights: true,
-            background: Vec3::ZERO,
-            light_lists: LightLists::Auto,
-            hdr_format: HdrFormat::F16,
-            gpu_timing: false,
-        }
-    }
-}
 
 /// What a frame did.
 #[derive(Clone, Debug, PartialEq)]
@@ -156,75 +39,6 @@ pub struct FrameStats {
     pub gpu: Option<PassTimings>,
     /// CPU time to record and submit.
     pub cpu_ms: f64,
-}
-
-struct GpuMesh {
-    vertices: wgpu::Buffer,
-    indices: wgpu::Buffer,
-    index_count: u32,
-}
-
-struct DrawItem {
-    mesh: usize,
-    material: usize,
-    offset: u32,
-    double_sided: bool,
-}
-
-/// A scene uploaded for one [`Renderer`] ([`Renderer::prepare`]).
-pub struct GpuScene {
-    meshes: Vec<GpuMesh>,
-    materials: Vec<wgpu::BindGroup>,
-    draws: Vec<DrawItem>,
-    draw_buffer: wgpu::Buffer,
-    draw_bind_group: wgpu::BindGroup,
-    lights: wgpu::Buffer,
-    light_indices: wgpu::Buffer,
-    point_lights: wgpu::Buffer,
-    light_count: usize,
-    visible_light_count: usize,
-    point_light_count: usize,
-    features: PipelineKey,
-    camera: Camera,
-    mean_lights_per_draw: f32,
-    light_textures: wgpu::Buffer,
-    light_texels: wgpu::Buffer,
-    textured: Vec<TexturedLight>,
-}
-
-/// The GPU side of one textured light: its source texels, mask and prefilter job.
-struct TexturedLight {
-    light: usize,
-    texels: usize,
-    /// The light's polygon in its texture's uv space when its mask was made.
-    uv: Vec<glam::Vec2>,
-    source: wgpu::Buffer,
-    _mask: wgpu::Buffer,
-    job: PrefilterJob,
-}
-
-impl GpuScene {
-    /// The camera used when the settings give none.
-    #[must_use]
-    pub fn camera(&self) -> Camera {
-        self.camera
-    }
-    /// The key bits the scene itself implies (lights, sidedness).
-    #[must_use]
-    pub fn features(&self) -> PipelineKey {
-        self.features
-    }
-    /// Polygon lights.
-    #[must_use]
-    pub fn light_count(&self) -> usize {
-        self.light_count
-    }
-    /// Indices (into [`Scene::lights`]) of the textured lights, whose textures
-    /// [`Renderer::update_light_texture`] can replace.
-    #[must_use]
-    pub fn textured_lights(&self) -> Vec<usize> {
-        self.textured.iter().map(|t| t.light).collect()
-    }
 }
 
 struct Targets {
@@ -283,122 +97,8 @@ struct DefaultTextures {
     flat_normal: wgpu::TextureView,
 }
 
-fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages, dynamic: bool) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: dynamic,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
-fn texture_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Float { filterable: true },
-            view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled: false,
-        },
-        count: None,
-    }
-}
-
 /// Storage buffers the shading pass binds in its fragment stage (frame group bindings 1–6).
 const FRAME_STORAGE_BUFFERS: u32 = 6;
-
-/// The scene's lights as the shaders store them (without the textured flags: [`Renderer::prepare`]
-/// and [`Renderer::update`] add those).
-fn pack_lights(scene: &Scene) -> Vec<GpuLight> {
-    scene
-        .lights
-        .iter()
-        .map(|l| {
-            let mut g = GpuLight::new(&l.light, l.range);
-            if !l.visible {
-                g.flags |= LIGHT_HIDDEN;
-            }
-            g
-        })
-        .collect()
-}
-
-/// A textured light's polygon in its texture's uv space (what its prefilter mask depends on).
-fn texture_uv(light: &crate::scene::AreaLight) -> Vec<glam::Vec2> {
-    light
-        .texture
-        .as_ref()
-        .map_or_else(Vec::new, |t| light.light.polygon.vertices().iter().map(|v| t.frame.uv(*v)).collect())
-}
-
-/// The per-draw light lists (CPU culling): the indices, the draws, their uniforms (one
-/// [`DRAW_STRIDE`] slot each) and the mean list length.
-fn light_lists(scene: &Scene) -> (Vec<u32>, Vec<DrawItem>, Vec<u8>, f32) {
-    let mut indices: Vec<u32> = Vec::new();
-    let mut draws = Vec::with_capacity(scene.instances.len());
-    let mut draw_data = Vec::with_capacity(scene.instances.len() * DRAW_STRIDE as usize);
-    for (k, inst) in scene.instances.iter().enumerate() {
-        let mesh = &scene.meshes[inst.mesh];
-        let mat = &scene.materials[inst.material];
-        let bounds = DrawBounds::new(&mesh.positions, &mesh.normals, inst.transform, !mat.double_sided);
-        let offset = indices.len() as u32;
-        for (i, l) in scene.lights.iter().enumerate() {
-            if light_may_reach(&l.light, l.range, &bounds) {
-                indices.push(i as u32);
-            }
-        }
-        let count = indices.len() as u32 - offset;
-        let d = GpuDraw::new(inst.transform, offset, count);
-        let mut bytes = bytemuck::bytes_of(&d).to_vec();
-        bytes.resize(DRAW_STRIDE as usize, 0);
-        draw_data.extend_from_slice(&bytes);
-        draws.push(DrawItem {
-            mesh: inst.mesh,
-            material: inst.material,
-            offset: (k as u64 * DRAW_STRIDE) as u32,
-            double_sided: mat.double_sided,
-        });
-    }
-    let mean_lights_per_draw = if draws.is_empty() { 0.0 } else { indices.len() as f32 / draws.len() as f32 };
-    if draw_data.is_empty() {
-        draw_data.resize(DRAW_STRIDE as usize, 0);
-    }
-    (indices, draws, draw_data, mean_lights_per_draw)
-}
-
-/// The key bits a scene implies: which lights, which light classes, sidedness, vertex class.
-fn scene_features(scene: &Scene) -> PipelineKey {
-    let mut features = PipelineKey::empty();
-    if scene.has_textured_lights() {
-        features |= PipelineKey::TEXTURED;
-    }
-    if !scene.lights.is_empty() {
-        features |= PipelineKey::AREA_LIGHTS;
-    }
-    if !scene.point_lights.is_empty() {
-        features |= PipelineKey::POINT_LIGHTS;
-    }
-    if scene.has_two_sided_lights() {
-        features |= PipelineKey::TWO_SIDED;
-    }
-    // Light classes: untextured convex triangles and quads take the register-resident path,
-    // every other light the general one; each path is compiled in only if some light needs it.
-    let quad_path = |l: &crate::scene::AreaLight| l.texture.is_none() && crate::gpu::is_convex_quad(&l.light.polygon);
-    if scene.lights.iter().any(quad_path) {
-        features |= PipelineKey::CONVEX_QUADS;
-    }
-    if scene.lights.iter().any(|l| !quad_path(l)) {
-        features |= PipelineKey::GENERAL_LIGHTS;
-    }
-    let max_vertices = scene.lights.iter().filter(|l| !quad_path(l)).map(|l| l.light.polygon.len()).max().unwrap_or(0);
-    features |= PipelineKey::from_max_vertices(max_vertices);
-    features
-}
 
 /// Can the device run the compute passes (tile culling: 16×16 workgroups)?
 pub(crate) fn has_compute(limits: &wgpu::Limits) -> bool {

@@ -1,0 +1,126 @@
+//! What a frame is asked to do: [`RenderSettings`] and its enums (plain data, no GPU).
+
+use crate::scene::Camera;
+use crate::tonemap::Tonemap;
+use glam::Vec3;
+use ltc_core::{EdgeMode, HorizonMode};
+
+/// Diffuse model.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum DiffuseModel {
+    /// Lambert (the identity LTC, exact).
+    #[default]
+    Lambert,
+    /// Disney/Burley diffuse through its LTC table (needs one: [`crate::Renderer::with_tables`]).
+    Disney,
+}
+
+/// What the shading pass outputs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum DebugView {
+    /// Specular + diffuse + emission.
+    #[default]
+    Full,
+    /// Specular only.
+    Specular,
+    /// Diffuse only.
+    Diffuse,
+    /// The shading normal, `n/2 + 1/2`.
+    Normal,
+    /// Lights shaded per pixel after culling, over the scene's light count.
+    LightCount,
+}
+
+impl DebugView {
+    pub(crate) fn id(self) -> u32 {
+        match self {
+            Self::Full => 0,
+            Self::Specular => 1,
+            Self::Diffuse => 2,
+            Self::Normal => 3,
+            Self::LightCount => 4,
+        }
+    }
+}
+
+/// Which light lists the shading pass reads (the light-count class of the pipeline key).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum LightLists {
+    /// Per-draw lists below [`crate::TILED_LIGHT_THRESHOLD`] lights, GPU tiles from there on.
+    #[default]
+    Auto,
+    /// Always per-draw lists (CPU culling only).
+    PerDraw,
+    /// Always GPU tiles (depth prepass + culling compute pass).
+    Tiled,
+}
+
+/// Precision of the HDR target the shading pass writes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum HdrFormat {
+    /// `Rgba16Float` (the default; ~3 significant digits).
+    #[default]
+    F16,
+    /// `Rgba32Float` (for comparisons with the CPU). Not renderable on every device (wgpu's GL
+    /// backend without `EXT_color_buffer_float`): see [`crate::Renderer::supports_hdr_format`].
+    F32,
+}
+
+impl HdrFormat {
+    /// The wgpu format.
+    #[must_use]
+    pub fn texture_format(self) -> wgpu::TextureFormat {
+        match self {
+            Self::F16 => wgpu::TextureFormat::Rgba16Float,
+            Self::F32 => wgpu::TextureFormat::Rgba32Float,
+        }
+    }
+}
+
+/// Per-frame settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderSettings {
+    /// Overrides the scene's camera.
+    pub camera: Option<Camera>,
+    /// Exposure in EV stops (the HDR value is scaled by `2^ev` before tone mapping).
+    pub exposure_ev: f32,
+    /// Tone curve.
+    pub tonemap: Tonemap,
+    /// Horizon handling ([`HorizonMode::Clip`] exact, or the sphere approximations).
+    pub horizon: HorizonMode,
+    /// Edge integral.
+    pub edge: EdgeMode,
+    /// Diffuse model.
+    pub diffuse: DiffuseModel,
+    /// Output.
+    pub debug_view: DebugView,
+    /// Draw the light polygons.
+    pub show_lights: bool,
+    /// Background radiance (linear RGB).
+    pub background: Vec3,
+    /// Light-list source.
+    pub light_lists: LightLists,
+    /// HDR target precision.
+    pub hdr_format: HdrFormat,
+    /// Measure GPU pass times with timestamp queries (blocks until the frame is done).
+    pub gpu_timing: bool,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            camera: None,
+            exposure_ev: 0.0,
+            tonemap: Tonemap::Aces,
+            horizon: HorizonMode::Clip,
+            edge: EdgeMode::Polynomial,
+            diffuse: DiffuseModel::Lambert,
+            debug_view: DebugView::Full,
+            show_lights: true,
+            background: Vec3::ZERO,
+            light_lists: LightLists::Auto,
+            hdr_format: HdrFormat::F16,
+            gpu_timing: false,
+        }
+    }
+}
