@@ -127,43 +127,61 @@ pub fn run(
         if std::env::var_os("LTC_CONFORMANCE_TIMING").is_some() {
             eprintln!("conformance pipeline ready at {:?}", compiled.elapsed());
         }
-        let mut out = Vec::with_capacity(cases.len());
-        // Chunks keep each storage binding well under the default 128 MiB limit.
-        for chunk in cases.chunks(4096) {
-            let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("ltc conformance cases"),
-                contents: bytemuck::cast_slice(chunk),
-                usage: wgpu::BufferUsages::STORAGE,
-            });
-            let size = (chunk.len() * std::mem::size_of::<ConfResult>()) as u64;
-            let output = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("ltc conformance results"),
-                size,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            });
-            let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("ltc conformance io"),
-                layout: &io_layout,
-                entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: input.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: output.as_entire_binding() },
-                ],
-            });
-            let mut enc =
-                device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ltc conformance") });
-            {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
-                pass.set_pipeline(&pipeline);
-                pass.set_bind_group(0, tables.bind_group(), &[]);
-                pass.set_bind_group(1, &bind, &[]);
-                pass.dispatch_workgroups((chunk.len() as u32).div_ceil(64), 1, 1);
-            }
-            let bytes = crate::readback::read_buffer(device, queue, enc, &output, size)?;
-            out.extend(bytemuck::pod_collect_to_vec::<u8, ConfResult>(&bytes));
-        }
-        Ok(out)
+        dispatch_chunks(device, queue, "ltc conformance", &pipeline, tables, &io_layout, cases, &[])
     })?
+}
+
+/// Runs `cases` through a conformance `pipeline` (group 0: the tables; group 1: `io_layout`
+/// with the cases at binding 0, the results at 1 and the `extra` entries), 4096 cases per
+/// dispatch so each storage binding stays well under the default 128 MiB limit, 64 per
+/// workgroup; reads the results back.
+#[allow(clippy::too_many_arguments)]
+fn dispatch_chunks<C: Pod, R: Pod>(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    label: &str,
+    pipeline: &wgpu::ComputePipeline,
+    tables: &TableTextures,
+    io_layout: &wgpu::BindGroupLayout,
+    cases: &[C],
+    extra: &[wgpu::BindGroupEntry<'_>],
+) -> Result<Vec<R>, crate::RenderError> {
+    let mut out = Vec::with_capacity(cases.len());
+    for chunk in cases.chunks(4096) {
+        let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents: bytemuck::cast_slice(chunk),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let size = (chunk.len() * std::mem::size_of::<R>()) as u64;
+        let output = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let mut entries = vec![
+            wgpu::BindGroupEntry { binding: 0, resource: input.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 1, resource: output.as_entire_binding() },
+        ];
+        entries.extend(extra.iter().cloned());
+        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(label),
+            layout: io_layout,
+            entries: &entries,
+        });
+        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(label) });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, tables.bind_group(), &[]);
+            pass.set_bind_group(1, &bind, &[]);
+            pass.dispatch_workgroups((chunk.len() as u32).div_ceil(64), 1, 1);
+        }
+        let bytes = crate::readback::read_buffer(device, queue, enc, &output, size)?;
+        out.extend(bytemuck::pod_collect_to_vec::<u8, R>(&bytes));
+    }
+    Ok(out)
 }
 
 /// One textured-light conformance case. WGSL twin: `TexConfCase`.
@@ -255,48 +273,16 @@ pub fn run_texture(
         };
         let tex_buf = buf("ltc conformance light textures", bytemuck::cast_slice(textures));
         let texel_buf = buf("ltc conformance light texels", bytemuck::cast_slice(texels));
-        let mut out = Vec::with_capacity(cases.len());
-        for chunk in cases.chunks(4096) {
-            let input = buf("ltc texture conformance cases", bytemuck::cast_slice(chunk));
-            let size = (chunk.len() * std::mem::size_of::<TexConfResult>()) as u64;
-            let output = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("ltc texture conformance results"),
-                size,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            });
-            let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("ltc texture conformance io"),
-                layout: &io_layout,
-                entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: input.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: output.as_entire_binding() },
-                    wgpu::BindGroupEntry {
-                        binding: crate::bindings::binding(
-                            &LIGHT_TEXTURE_BINDINGS,
-                            LIGHT_TEXTURES,
-                            "ltc_light_textures",
-                        ),
-                        resource: tex_buf.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: crate::bindings::binding(&LIGHT_TEXTURE_BINDINGS, LIGHT_TEXTURES, "ltc_light_texels"),
-                        resource: texel_buf.as_entire_binding(),
-                    },
-                ],
-            });
-            let mut enc = device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ltc texture conformance") });
-            {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
-                pass.set_pipeline(&pipeline);
-                pass.set_bind_group(0, tables.bind_group(), &[]);
-                pass.set_bind_group(1, &bind, &[]);
-                pass.dispatch_workgroups((chunk.len() as u32).div_ceil(64), 1, 1);
-            }
-            let bytes = crate::readback::read_buffer(device, queue, enc, &output, size)?;
-            out.extend(bytemuck::pod_collect_to_vec::<u8, TexConfResult>(&bytes));
-        }
-        Ok(out)
+        let extra = [
+            wgpu::BindGroupEntry {
+                binding: crate::bindings::binding(&LIGHT_TEXTURE_BINDINGS, LIGHT_TEXTURES, "ltc_light_textures"),
+                resource: tex_buf.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: crate::bindings::binding(&LIGHT_TEXTURE_BINDINGS, LIGHT_TEXTURES, "ltc_light_texels"),
+                resource: texel_buf.as_entire_binding(),
+            },
+        ];
+        dispatch_chunks(device, queue, "ltc texture conformance", &pipeline, tables, &io_layout, cases, &extra)
     })?
 }
