@@ -289,6 +289,31 @@ pub fn sphere_form_factor_polar(cos_theta: f32, sin2_sigma: f32) -> f32 {
     (e * FRAC_1_PI).max(0.0)
 }
 
+/// f64 twin of [`sphere_form_factor`] (the reference of the disk, sphere and tube lights,
+/// [`crate::shapes::integrate_shape_f64`]).
+#[must_use]
+pub fn sphere_form_factor_f64(f: DVec3) -> f64 {
+    let len = f.length();
+    if !(len > 0.0) {
+        return 0.0;
+    }
+    let sin2 = len.min(1.0);
+    let cos_theta = (f.z / len).clamp(-1.0, 1.0);
+    let sin_sigma = sin2.sqrt();
+    if cos_theta >= sin_sigma {
+        return sin2 * cos_theta;
+    }
+    if cos_theta <= -sin_sigma {
+        return 0.0;
+    }
+    let x = (1.0 / sin2 - 1.0).max(0.0).sqrt();
+    let sin_theta = (1.0 - cos_theta * cos_theta).max(0.0).sqrt();
+    let y = (-x * cos_theta / sin_theta).clamp(-1.0, 1.0);
+    let s = sin_theta * (1.0 - y * y).max(0.0).sqrt();
+    let e = (cos_theta * y.acos() - x * s) * sin2 + s.atan2(x);
+    (e * std::f64::consts::FRAC_1_PI).max(0.0)
+}
+
 /// The cheap approximation `max((|f|² + f.z) / (|f| + 1), 0)` of [`sphere_form_factor`] from the
 /// authors' reference shaders; kept for comparison (its error is measured in the tests).
 #[must_use]

@@ -53,6 +53,47 @@ pub enum LtcError {
     /// Lookup-table bytes could not be decoded.
     #[error("corrupt lookup table: {0}")]
     Table(#[from] TableError),
+    /// A disk, sphere, line or tube light is degenerate, or the point is inside it
+    /// ([`crate::shapes`]).
+    #[error("invalid light shape: {0}")]
+    Shape(#[from] ShapeError),
+}
+
+/// Why a light shape of [`crate::shapes`] was rejected, or cannot be shaded at a point.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum ShapeError {
+    /// A centre, axis, end point or radius is NaN or infinite.
+    #[error("non-finite {what}")]
+    NonFinite {
+        /// Which input.
+        what: &'static str,
+    },
+    /// A radius that must be positive is zero or negative.
+    #[error("radius {radius:e} is not positive")]
+    Radius {
+        /// The radius given.
+        radius: f32,
+    },
+    /// A line or tube whose end points coincide (relative to their magnitude).
+    #[error("zero-length segment (length {length:e})")]
+    ZeroLength {
+        /// The length found.
+        length: f32,
+    },
+    /// A disk's half-axes are zero or parallel: it has no area.
+    #[error("degenerate disk axes: |u × v| = {area:e} is zero relative to |u|·|v|")]
+    DegenerateAxes {
+        /// `|u × v|`, π⁻¹ × the ellipse's area.
+        area: f32,
+    },
+    /// The shading point is inside a sphere or tube light, or within a line light's radius: the
+    /// emitter surrounds it.
+    #[error("the shading point is inside the {what} light")]
+    PointInside {
+        /// Which shape.
+        what: &'static str,
+    },
 }
 
 /// Why a serialized [`crate::LtcTable`] was rejected.

@@ -52,6 +52,7 @@
 //! * [`ground_truth`]: MIS Monte Carlo over a polygon, exact Lambert form factor.
 //! * [`table`]: [`LtcTable`], bilinear lookup, versioned bytes.
 //! * [`shade`](mod@shade): one light at one point.
+//! * [`shapes`]: disk (ellipse), sphere, line and tube lights (Heitz & Hill 2017), [`shade_shape`].
 //! * [`numerics`], [`rng`]: helpers.
 
 #![warn(missing_docs)]
@@ -72,16 +73,18 @@ pub mod polygon;
 mod polygon_serde;
 pub mod rng;
 pub mod shade;
+pub mod shapes;
 pub mod table;
 #[cfg(feature = "testing")]
 pub mod testing;
 pub mod texture;
 
 pub use edge::{EdgeMode, form_factor_vector, sphere_form_factor};
-pub use error::{LtcError, TableError};
+pub use error::{LtcError, ShapeError, TableError};
 pub use ltc::{Ltc, LtcF64};
 pub use polygon::{
     ClippedPolygon, MAX_CLIPPED_VERTICES, MAX_ONCE_CLIPPED_VERTICES, MAX_VERTICES, Polygon, clip_to_horizon,
 };
 pub use shade::{HorizonMode, Material, PolygonLight, ShadeOptions, Shaded, ShadingPoint, Tables, shade, try_shade};
+pub use shapes::{Disk, Line, Shape, ShapeLight, Sphere, Tube, shade_shape, try_shade_shape};
 pub use table::{LtcTable, TableBrdf};

@@ -194,7 +194,7 @@ fn local_vertices<const C: usize>(polygon: &Polygon, position: Vec3, to_local: M
 ///
 /// Twin: the facing test of `ltc_local_polygon` (WGSL).
 #[inline(always)]
-fn facing_from_nearest(normal: Vec3, nearest: Vec3) -> f32 {
+pub(crate) fn facing_from_nearest(normal: Vec3, nearest: Vec3) -> f32 {
     let side = -normal.dot(nearest);
     let terms = normal.abs().dot(nearest.abs());
     if side.abs() <= 3.0 * f32::EPSILON * terms { 0.0 } else { side.signum() }
@@ -205,7 +205,7 @@ fn facing_from_nearest(normal: Vec3, nearest: Vec3) -> f32 {
 /// multiplies and gives the same values as the `Mat3` product (up to the sign of zeros); shading
 /// never needs `M` itself, so no inverse is computed.
 #[derive(Clone, Copy, Debug)]
-enum Lobe {
+pub(crate) enum Lobe {
     Identity,
     Packed([f32; 4]),
 }
@@ -214,7 +214,7 @@ impl Lobe {
     /// From a table's packed `M⁻¹`, with [`specular_ltc`]'s fallback to the identity for a
     /// singular or non-finite matrix (`Ltc::try_from_inverse`'s test on the same determinant).
     #[inline(always)]
-    fn from_packed(p: [f32; 4]) -> Self {
+    pub(crate) fn from_packed(p: [f32; 4]) -> Self {
         let det = p[0] * p[3] - p[1] * p[2];
         if p.iter().all(|x| x.is_finite()) && det.abs() > 1e-20 { Self::Packed(p) } else { Self::Identity }
     }
@@ -230,12 +230,14 @@ impl Lobe {
 
 /// A general `M⁻¹` (the public [`integrate_light`] takes any [`Ltc`]).
 #[derive(Clone, Copy, Debug)]
-struct LobeMat(Mat3);
+pub(crate) struct LobeMat(pub(crate) Mat3);
 
-/// What the per-class kernels need of an LTC: `M⁻¹ v`, and whether it is the identity.
-trait InvM: Copy {
+/// What the per-class kernels need of an LTC: `M⁻¹ v`, whether it is the identity, and
+/// `det M⁻¹` (the line lights' Jacobian, `crate::shapes`).
+pub(crate) trait InvM: Copy {
     fn apply(self, v: Vec3) -> Vec3;
     fn is_identity(self) -> bool;
+    fn det(self) -> f32;
 }
 
 impl InvM for Lobe {
@@ -247,6 +249,14 @@ impl InvM for Lobe {
     fn is_identity(self) -> bool {
         matches!(self, Self::Identity)
     }
+    #[inline(always)]
+    fn det(self) -> f32 {
+        match self {
+            Self::Identity => 1.0,
+            // Rows [[m00, 0, m02], [0, 1, 0], [m20, 0, m22]].
+            Self::Packed(p) => p[0] * p[3] - p[1] * p[2],
+        }
+    }
 }
 
 impl InvM for LobeMat {
@@ -257,6 +267,10 @@ impl InvM for LobeMat {
     #[inline(always)]
     fn is_identity(self) -> bool {
         self.0 == Mat3::IDENTITY
+    }
+    #[inline(always)]
+    fn det(self) -> f32 {
+        self.0.determinant()
     }
 }
 
@@ -306,7 +320,7 @@ fn transformed_form_factor<const C: usize>(inv: impl InvM, v: &[Vec3], edge: Edg
 
 /// The sphere-mode integral of [`integrate_light`] from a vector form factor (facing applied).
 #[inline(always)]
-fn sphere_integral(f: Vec3, horizon: HorizonMode, sphere_table: Option<&LtcTable>) -> f32 {
+pub(crate) fn sphere_integral(f: Vec3, horizon: HorizonMode, sphere_table: Option<&LtcTable>) -> f32 {
     match (horizon, sphere_table) {
         (HorizonMode::SphereTable, Some(t)) => t.sphere_form_factor(f),
         _ => sphere_form_factor(f),
@@ -401,16 +415,7 @@ fn shade_class<const C1: usize, const C2: usize>(
         return Shaded::default();
     }
     let local = &local[..light.polygon.len()];
-    let roughness = material.roughness.clamp(0.0, 1.0);
-    let s = tables.ggx.sample(roughness, cos_theta);
-    let spec = Lobe::from_packed(s.inv);
-    let (diff, diff_norm) = match tables.diffuse {
-        None => (Lobe::Identity, 1.0),
-        Some(t) => {
-            let ds = t.sample(roughness, cos_theta);
-            (Lobe::from_packed(ds.inv), ds.norm)
-        }
-    };
+    let PointLobes { spec, s, diff, diff_norm } = point_lobes(material, tables, cos_theta);
     let (i_spec, i_diff) = match options.horizon {
         HorizonMode::Clip => {
             // The surface's horizon once for both lobes (see `integrate_light` for why it is
@@ -430,12 +435,53 @@ fn shade_class<const C1: usize, const C2: usize>(
             (lobe(spec), lobe(diff))
         }
     };
+    combine_lobes(light.radiance, material, &s, diff_norm, i_spec, i_diff)
+}
+
+/// The two lobes of a point: the specular LTC (with its table sample: norm and Fresnel) and the
+/// diffuse one (the identity for Lambert) with its norm. Shared by [`shade`] and
+/// [`crate::shapes::shade_shape`].
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PointLobes {
+    pub(crate) spec: Lobe,
+    pub(crate) s: crate::table::TableSample,
+    pub(crate) diff: Lobe,
+    pub(crate) diff_norm: f32,
+}
+
+/// [`PointLobes`] for a material at a view cosine.
+#[inline(always)]
+pub(crate) fn point_lobes(material: &Material, tables: Tables<'_>, cos_theta: f32) -> PointLobes {
+    let roughness = material.roughness.clamp(0.0, 1.0);
+    let s = tables.ggx.sample(roughness, cos_theta);
+    let spec = Lobe::from_packed(s.inv);
+    let (diff, diff_norm) = match tables.diffuse {
+        None => (Lobe::Identity, 1.0),
+        Some(t) => {
+            let ds = t.sample(roughness, cos_theta);
+            (Lobe::from_packed(ds.inv), ds.norm)
+        }
+    };
+    PointLobes { spec, s, diff, diff_norm }
+}
+
+/// Radiance from the two lobes' LTC integrals: specular with Schlick through the table, diffuse
+/// with the diffuse table's norm.
+#[inline(always)]
+pub(crate) fn combine_lobes(
+    radiance: Vec3,
+    material: &Material,
+    s: &crate::table::TableSample,
+    diff_norm: f32,
+    i_spec: f32,
+    i_diff: f32,
+) -> Shaded {
     let f0 = material.f0();
     // Schlick through the table: ∫ f cos F = F0·norm + (1 − F0)·fresnel (Hill & Heitz 2016).
     let spec_weight = f0 * s.norm + (Vec3::ONE - f0) * s.fresnel;
     Shaded {
-        specular: light.radiance * spec_weight * i_spec,
-        diffuse: light.radiance * material.diffuse_color() * (diff_norm * i_diff),
+        specular: radiance * spec_weight * i_spec,
+        diffuse: radiance * material.diffuse_color() * (diff_norm * i_diff),
     }
 }
 
@@ -481,11 +527,22 @@ pub fn try_shade(
     tables: Tables<'_>,
     options: ShadeOptions,
 ) -> Result<Shaded, LtcError> {
+    let p = validate_inputs(point, light.radiance, material)?;
+    Ok(shade(&p, light, material, tables, options))
+}
+
+/// The checks of [`try_shade`] on the point, the light's radiance and the material, shared with
+/// [`crate::shapes::try_shade_shape`]: the point with its normal and view made unit.
+pub(crate) fn validate_inputs(
+    point: &ShadingPoint,
+    radiance: Vec3,
+    material: &Material,
+) -> Result<ShadingPoint, LtcError> {
     let finite = point.position.is_finite() && point.normal.is_finite() && point.view.is_finite();
     if !finite {
         return Err(LtcError::NonFinite { what: "shading point" });
     }
-    if !light.radiance.is_finite() {
+    if !radiance.is_finite() {
         return Err(LtcError::NonFinite { what: "light radiance" });
     }
     // Every field of the material: a NaN `dielectric_f0` reached F0 and made the specular NaN.
@@ -496,8 +553,8 @@ pub fn try_shade(
     if !material_finite {
         return Err(LtcError::NonFinite { what: "material" });
     }
-    if light.radiance.min_element() < 0.0 {
-        return Err(LtcError::OutOfRange { what: "radiance", value: light.radiance.min_element(), range: "[0, ∞)" });
+    if radiance.min_element() < 0.0 {
+        return Err(LtcError::OutOfRange { what: "radiance", value: radiance.min_element(), range: "[0, ∞)" });
     }
     let base = material.base_color;
     let base_worst = if base.min_element() < 0.0 { base.min_element() } else { base.max_element() };
@@ -521,6 +578,5 @@ pub fn try_shade(
         value: point.view.length(),
         range: "(0, ∞)",
     })?;
-    let p = ShadingPoint { position: point.position, normal: n, view: v };
-    Ok(shade(&p, light, material, tables, options))
+    Ok(ShadingPoint { position: point.position, normal: n, view: v })
 }
