@@ -18,9 +18,10 @@ use ltc_core::{
     EdgeMode, HorizonMode, LtcTable, MAX_CLIPPED_VERTICES, MAX_VERTICES, Material, Polygon, PolygonLight, ShadeOptions,
     ShadingPoint, TableBrdf, Tables, clip_to_horizon, form_factor_vector, shade, sphere_form_factor,
 };
+use ltc_render::LtcLighting;
 use ltc_render::conformance::{ConfCase, ConfResult};
 use ltc_render::gpu::GpuLight;
-use ltc_render::tables::{TableFormat, TableTextures, round_table_f16};
+use ltc_render::tables::{TableFormat, round_table_f16};
 use std::fmt::Write as _;
 
 /// Relative tolerance of every stage: 1e-4 of the value.
@@ -623,7 +624,9 @@ fn synthetic_table(brdf: TableBrdf) -> LtcTable {
 fn run(label: &str, ggx: &LtcTable, disney: &LtcTable, count: usize, seed: u64) {
     let Some((gpu, _lock)) = ltc_tests::gpu("conformance") else { return };
     let inputs = generate(count, seed);
-    let tables = TableTextures::new(&gpu.device, &gpu.queue, ggx, Some(disney));
+    // The kernel binds the layer's group, as every ltc-render shader does.
+    let lighting = LtcLighting::new(&gpu.device, &gpu.queue, ggx, Some(disney)).expect("lighting layer");
+    let tables = lighting.tables();
     // Without filterable f32 (GL, many mobile GPUs) the tables are Rgba16Float: the CPU twin
     // then shades with the same f16-rounded values, so the comparison stays one of arithmetic.
     let rounded = (tables.format() == TableFormat::F16).then(|| (round_table_f16(ggx), round_table_f16(disney)));
@@ -631,7 +634,7 @@ fn run(label: &str, ggx: &LtcTable, disney: &LtcTable, count: usize, seed: u64) 
     let cases: Vec<ConfCase> = inputs.iter().map(|i| pack(i, ggx)).collect();
     let start = std::time::Instant::now();
     let results =
-        ltc_render::conformance::run(&gpu.device, &gpu.queue, &tables, &cases).expect("conformance kernel ran");
+        ltc_render::conformance::run(&gpu.device, &gpu.queue, &lighting, &cases).expect("conformance kernel ran");
     eprintln!(
         "conformance [{label}]: GPU ({}) ran {} cases in {:.2} s, tables {:?}",
         gpu.describe(),

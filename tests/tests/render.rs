@@ -466,7 +466,8 @@ fn downlevel_devices_render_or_are_refused_with_typed_errors() {
 
 /// `Renderer::update` (lights and instance transforms moved in place) renders exactly what a
 /// fresh `prepare` of the moved scene renders, on the showcase (textured, two-sided, quad and
-/// general lights); a scene with another light count is refused with a typed error.
+/// general lights); so does a scene with a light removed (the lighting layer takes any number of
+/// lights); a scene with another instance count is refused with a typed error.
 #[test]
 fn update_moves_lights_and_instances_like_prepare() {
     let Some((gpu, _lock)) = ltc_tests::gpu("update_moves_lights_and_instances_like_prepare") else { return };
@@ -494,7 +495,14 @@ fn update_moves_lights_and_instances_like_prepare() {
     assert!(changed > (w * h / 10) as usize, "the update changed only {changed} pixels");
     let differ = updated.hdr.rgba.iter().zip(&fresh.hdr.rgba).filter(|(a, b)| a != b).count();
     assert_eq!(differ, 0, "update and prepare differ in {differ} pixels");
+    let mut fewer = moved.clone();
+    fewer.lights.remove(0);
+    renderer.update(&mut prepared, &fewer).expect("update with a light less");
+    let updated = renderer.render_offscreen(&prepared, w, h, &settings).unwrap();
+    let fresh = renderer.render_offscreen(&renderer.prepare(&fewer).unwrap(), w, h, &settings).unwrap();
+    let differ = updated.hdr.rgba.iter().zip(&fresh.hdr.rgba).filter(|(a, b)| a != b).count();
+    assert_eq!(differ, 0, "update and prepare differ in {differ} pixels with a light less");
     let mut other = moved.clone();
-    other.lights.pop();
+    other.instances.pop();
     assert!(matches!(renderer.update(&mut prepared, &other), Err(ltc_render::RenderError::Settings(_))));
 }

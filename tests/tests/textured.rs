@@ -20,9 +20,9 @@ use ltc_core::rng::Pcg32;
 use ltc_core::shade::{LocalPolygon, shading_frame, specular_ltc};
 use ltc_core::texture::{DEFAULT_FOOTPRINT, LightTexture, TextureFrame, fetch_point, polygon_mask, shade_textured};
 use ltc_core::{Ltc, Polygon, PolygonLight, ShadeOptions, ShadingPoint, Tables};
+use ltc_render::LtcLighting;
 use ltc_render::conformance::{TexConfCase, run_texture};
 use ltc_render::light_texture::{PrefilterPlan, prefilter_on_gpu};
-use ltc_render::tables::TableTextures;
 use ltc_render::{
     AreaLight, Camera, DebugView, DiffuseModel, LightImage, Mesh, PbrMaterial, PipelineKey, RenderSettings, Renderer,
     Scene, Tonemap,
@@ -244,9 +244,9 @@ fn fetch_point_lod_and_sample_match_ltc_core() {
             }
         })
         .collect();
-    let tables = TableTextures::new(&gpu.device, &gpu.queue, ltc_core::defaults::ggx(), None);
+    let mut lighting = LtcLighting::new(&gpu.device, &gpu.queue, ltc_core::defaults::ggx(), None).unwrap();
     let t0 = std::time::Instant::now();
-    let results = run_texture(&gpu.device, &gpu.queue, &tables, &packed, &[desc], &texels).unwrap();
+    let results = run_texture(&gpu.device, &gpu.queue, &mut lighting, &packed, &[desc], &texels).unwrap();
     eprintln!("texture conformance: {} cases in {:.2?}", results.len(), t0.elapsed());
     let (mut worst_inv, mut worst_at, mut worst_uv, mut worst_sigma, mut worst_lod, mut worst_sample) =
         (0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32);

@@ -16,8 +16,8 @@
 
 use ltc_core::testing::scene;
 use ltc_render::GpuContext;
+use ltc_render::LtcLighting;
 use ltc_render::kernel_bench::{cases_from, standard_table};
-use ltc_render::tables::TableTextures;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -37,12 +37,18 @@ fn main() {
             return;
         }
     };
-    let tables = TableTextures::new(&gpu.device, &gpu.queue, ltc_core::defaults::ggx(), None);
+    let lighting = match LtcLighting::new(&gpu.device, &gpu.queue, ltc_core::defaults::ggx(), None) {
+        Ok(l) => l,
+        Err(e) => {
+            eprintln!("SKIPPED: {e}");
+            return;
+        }
+    };
     let cases = cases_from(&scene::points(1), &scene::materials(1), n_cases);
     let rows = match standard_table(
         &gpu.device,
         &gpu.queue,
-        &tables,
+        &lighting,
         &cases,
         &scene::quad_light(),
         &scene::triangle_light(),

@@ -1,11 +1,11 @@
-// cull.wgsl — tiled light culling (compute), composed after ltc.wgsl and frame.wgsl. Used when
+// cull.wgsl — tiled light culling (compute), composed after ltc-wgsl's lighting source and frame.wgsl. Used when
 // a scene has many lights (the "many" light class of the pipeline key). One 16×16 workgroup per screen tile:
 // 1. every thread reconstructs its pixel's world position from the depth prepass;
 // 2. a tree reduction gives the tile's world-space bounding box (of the visible surface);
 // 3. the lights are tested 256 at a time, one per thread, and thread 0 appends the survivors in
 //    index order, so the list (and the summation order in the shading pass) is deterministic.
 // A light survives unless it is beyond its range from the box, or one-sided with the whole box
-// on or behind its plane. The fragment shader refines with the per-point tests (light_in_range, then each path's tangent-plane test).
+// on or behind its plane. The fragment shader refines with the per-point tests (ltc_light_in_range, then each path's tangent-plane test).
 
 const TILE: u32 = 16u;
 const TILE_THREADS: u32 = 256u;
@@ -81,7 +81,7 @@ fn cull_tiles(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index)
     for (var base = 0u; base < n; base += TILE_THREADS) {
         let i = base + li;
         var k = 0u;
-        if (!empty && i < n && light_may_reach_box(lights[i], tlo, thi)) {
+        if (!empty && i < n && light_may_reach_box(ltc_lights[i], tlo, thi)) {
             k = 1u;
         }
         keep[li] = k;

@@ -1,8 +1,8 @@
-// frame.wgsl — the renderer's per-frame uniform and light buffer, declared once and composed
-// before the stages that use them (scene.wgsl, lights.wgsl, cull.wgsl; ltc_render::shaders).
-// Binding numbers: ltc_render::renderer's frame layout (group 1: 0 frame, 1 lights, 2 light
-// indices, 3 tile lists, 4 point lights, 5 and 6 the light-texture pyramids at
-// ltc_render::shaders::LIGHT_TEXTURES).
+// frame.wgsl — the renderer's per-frame uniform, declared once and composed before the stages
+// that use it (scene.wgsl, lights.wgsl, cull.wgsl; ltc_render::shaders). The lights, tables and
+// light-texture pyramids are the LtcLighting group's (group 0, ltc_wgsl::LIGHTING_BINDINGS).
+// Binding numbers of group 1: ltc_render::bindings::FRAME (0 frame, 1 light indices, 2 tile
+// lists, 3 point lights).
 
 // Twin: ltc_render::gpu::GpuFrame.
 struct Frame {
@@ -21,4 +21,3 @@ struct Frame {
 }
 
 @group(1) @binding(0) var<uniform> frame: Frame;
-@group(1) @binding(1) var<storage, read> lights: array<LtcLight>;

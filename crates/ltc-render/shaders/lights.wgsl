@@ -1,5 +1,5 @@
 // lights.wgsl — draws the polygon lights themselves (their radiance) into the HDR target,
-// composed after ltc.wgsl, light_texture.wgsl and frame.wgsl (a textured light shows its finest
+// composed after ltc-wgsl's lighting source and frame.wgsl (a textured light shows its finest
 // level). One instance per light, a triangle fan of up to 14 triangles pulled from the light
 // buffer; unused fan triangles collapse to a point and rasterize nothing.
 // The back of a one-sided light is drawn black: it is an opaque panel that emits nothing there.
@@ -12,7 +12,7 @@ struct LightOut {
 
 @vertex
 fn vs_light(@builtin(vertex_index) vi: u32, @builtin(instance_index) li: u32) -> LightOut {
-    let light = lights[li];
+    let light = ltc_lights[li];
     let tri = vi / 3u;
     let corner = vi % 3u;
     var k = 0u;
@@ -33,7 +33,7 @@ fn vs_light(@builtin(vertex_index) vi: u32, @builtin(instance_index) li: u32) ->
 
 @fragment
 fn fs_light(in: LightOut, @builtin(front_facing) front: bool) -> @location(0) vec4f {
-    let light = lights[in.light];
+    let light = ltc_lights[in.light];
     if (!front && (light.flags & LTC_LIGHT_TWO_SIDED) == 0u) {
         return vec4f(0.0, 0.0, 0.0, 1.0);
     }

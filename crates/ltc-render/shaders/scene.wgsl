@@ -1,5 +1,6 @@
-// scene.wgsl — the forward shading pass, composed after ltc.wgsl, light_texture.wgsl and
-// frame.wgsl (Frame, frame, lights).
+// scene.wgsl — the forward shading pass, composed after ltc-wgsl's lighting source (ltc.wgsl,
+// light_texture.wgsl, lighting.wgsl and the LtcLighting group's bindings in group 0) and
+// frame.wgsl (Frame, frame).
 //
 // Pipeline specialization (ltc_render::PipelineKey → these override constants; the driver
 // compiles one pipeline per key and drops the branches a constant disables):
@@ -49,11 +50,11 @@ const MATERIAL_NORMAL_MAP: u32 = 1u;
 const MATERIAL_DOUBLE_SIDED: u32 = 2u;
 
 // Per-draw light lists (CPU culling), indexed by draw.light_offset.
-@group(1) @binding(2) var<storage, read> light_indices: array<u32>;
+@group(1) @binding(1) var<storage, read> light_indices: array<u32>;
 // Per-tile light lists (GPU culling, cull.wgsl): tile t holds its count at t·(capacity+1),
 // followed by the indices.
-@group(1) @binding(3) var<storage, read> tile_lights: array<u32>;
-@group(1) @binding(4) var<storage, read> point_lights: array<PointLight>;
+@group(1) @binding(2) var<storage, read> tile_lights: array<u32>;
+@group(1) @binding(3) var<storage, read> point_lights: array<PointLight>;
 
 @group(2) @binding(0) var<uniform> material: Material;
 @group(2) @binding(1) var base_color_tex: texture_2d<f32>;
@@ -93,77 +94,26 @@ fn vs_main(in: VsIn) -> VsOut {
     return out;
 }
 
-// Can the light reach this point at all? The per-fragment cull (the per-draw and per-tile culls
-// are coarser versions of it): beyond the light's range, or (one-sided) the point on or behind
-// the light's plane; the per-path code then skips lights wholly on or below the tangent plane.
-// Not a twin: it only skips lights whose ltc_shade_light result is 0 (up to the LTC's
-// below-horizon leak, see the crate docs). Reads the light's fields from storage (no copy).
-fn light_in_range(index: u32, p: vec3f, two_sided: bool) -> bool {
-    let range = lights[index].range;
-    let bounds = lights[index].bounds;
-    if (range >= 0.0 && distance(bounds.xyz, p) - bounds.w > range) {
-        return false;
-    }
-    return two_sided || dot(lights[index].normal.xyz, p - lights[index].vertices[0].xyz) > 0.0;
-}
-
-// Some vertex of the (general) light above the tangent plane.
-fn light_above_horizon(light: LtcLight, p: vec3f, n: vec3f) -> bool {
-    let count = min(light.count, LTC_MAX_VERTICES);
-    for (var i = 0u; i < count; i++) {
-        if (dot(light.vertices[i].xyz - p, n) > 0.0) {
-            return true;
-        }
-    }
-    return false;
-}
-
 struct Accum {
     specular: vec3f,
     diffuse: vec3f,
     count: u32,
 }
 
-fn shade_area(acc: ptr<function, Accum>, prep: LtcPrepared, index: u32, p: vec3f, n: vec3f, m: LtcMaterial) {
-    let flags = lights[index].flags;
-    let two_sided = LTC_TWO_SIDED && (flags & LTC_LIGHT_TWO_SIDED) != 0u;
-    if (!light_in_range(index, p, two_sided)) {
-        return;
-    }
-    var s: LtcShaded;
-    let textured = LTC_TEXTURED && (flags & LTC_LIGHT_TEXTURED) != 0u;
-    // The light's class: the same for every fragment of a draw that sees this light, so the
-    // branch is uniform in practice; each path exists only if the scene has such a light.
-    if (LTC_CONVEX_QUADS && (flags & LTC_LIGHT_CONVEX_QUAD) != 0u && !textured) {
-        // Four vertices read by constant index from storage (a triangle repeats vertex 0).
-        let v0 = lights[index].vertices[0].xyz;
-        let v1 = lights[index].vertices[1].xyz;
-        let v2 = lights[index].vertices[2].xyz;
-        let v3 = select(lights[index].vertices[3].xyz, v0, lights[index].count < 4u);
-        if (!(dot(v0 - p, n) > 0.0 || dot(v1 - p, n) > 0.0 || dot(v2 - p, n) > 0.0 || dot(v3 - p, n) > 0.0)) {
-            return;
-        }
-        let q = LtcQuad(array<vec3f, 4>(v0, v1, v2, v3));
-        s = ltc_shade_convex_quad(prep, q, lights[index].normal.xyz, lights[index].radiance.xyz, two_sided, m, LTC_HORIZON, LTC_EDGE, LTC_DISNEY);
-    } else if (LTC_GENERAL_LIGHTS) {
-        let light = lights[index];
-        if (!light_above_horizon(light, p, n)) {
-            return;
-        }
-        if (textured) {
-            // Heitz et al. 2016 §5.3: each lobe × the prefiltered texture where its form-factor
-            // vector points on the light (light.texture = its index in ltc_light_textures).
-            let tex = ltc_light_textures[light.texture];
-            s = ltc_shade_textured_light(prep, light, tex, m, LTC_HORIZON, LTC_EDGE, LTC_DISNEY, LTC_TWO_SIDED);
-        } else {
-            s = ltc_shade_light(prep, light, m, LTC_HORIZON, LTC_EDGE, LTC_DISNEY, LTC_TWO_SIDED);
-        }
-    } else {
-        return;
-    }
+// The pipeline key's light paths as ltc_shade_stored_light's LTC_PATH_* bits (constants once the
+// pipeline is specialized: the driver drops the paths the scene does not have).
+fn key_paths() -> u32 {
+    return select(0u, LTC_PATH_TWO_SIDED, LTC_TWO_SIDED) | select(0u, LTC_PATH_TEXTURED, LTC_TEXTURED)
+        | select(0u, LTC_PATH_CONVEX_QUADS, LTC_CONVEX_QUADS) | select(0u, LTC_PATH_GENERAL, LTC_GENERAL_LIGHTS);
+}
+
+// Light `index` through ltc-wgsl's per-light function (lighting.wgsl), the one an engine's
+// material calls through ltc_shade_lights; a light counts (debug view) when it contributes.
+fn shade_area(acc: ptr<function, Accum>, prep: LtcPrepared, index: u32, n: vec3f, m: LtcMaterial) {
+    let s = ltc_shade_stored_light(prep, index, n, m, LTC_HORIZON, LTC_EDGE, LTC_DISNEY, key_paths());
     (*acc).specular += s.specular;
     (*acc).diffuse += s.diffuse;
-    (*acc).count += 1u;
+    (*acc).count += select(0u, 1u, any(s.specular + s.diffuse > vec3f(0.0)));
 }
 
 // The point-light floor of the benchmark (ltc_shade_point_light).
@@ -222,11 +172,11 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4f 
             let start = t * (frame.tile_capacity + 1u);
             let count = min(tile_lights[start], frame.tile_capacity);
             for (var i = 0u; i < count; i++) {
-                shade_area(&acc, prep, tile_lights[start + 1u + i], p, n, m);
+                shade_area(&acc, prep, tile_lights[start + 1u + i], n, m);
             }
         } else {
             for (var i = 0u; i < draw.light_count; i++) {
-                shade_area(&acc, prep, light_indices[draw.light_offset + i], p, n, m);
+                shade_area(&acc, prep, light_indices[draw.light_offset + i], n, m);
             }
         }
     }

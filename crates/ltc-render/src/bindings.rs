@@ -87,3 +87,17 @@ pub fn texture_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::Bind
         count: None,
     }
 }
+
+/// The renderer's frame group (group 1 of its scene, light and cull pipelines): the binding
+/// numbers `frame.wgsl` and `scene.wgsl` declare (`tests/naga.rs` checks them against the
+/// composed shader). Group 0 is the [`crate::LtcLighting`] layer's ([`ltc_wgsl::LIGHTING_BINDINGS`]).
+pub mod frame {
+    /// The `Frame` uniform (`frame.wgsl`).
+    pub const FRAME: u32 = 0;
+    /// Per-draw light lists (CPU culling).
+    pub const LIGHT_INDICES: u32 = 1;
+    /// Per-tile light lists (GPU culling).
+    pub const TILE_LISTS: u32 = 2;
+    /// Point lights.
+    pub const POINT_LIGHTS: u32 = 3;
+}

@@ -3,11 +3,10 @@
 //! builds the cases with ltc-core and compares stage by stage.
 
 use crate::gpu::GpuLight;
-use crate::shaders::{CONFORMANCE_WGSL, LIGHT_TEXTURES, compose};
-use crate::tables::TableTextures;
+use crate::lighting::LtcLighting;
+use crate::shaders::{CONFORMANCE_WGSL, compose};
 use bytemuck::{Pod, Zeroable};
 use ltc_core::{MAX_CLIPPED_VERTICES, MAX_VERTICES};
-use ltc_wgsl::LIGHT_TEXTURE_BINDINGS;
 use wgpu::util::DeviceExt;
 
 /// One conformance case. WGSL twin: `ConfCase`.
@@ -86,7 +85,8 @@ pub struct ConfResult {
     pub diffuse_quad_disney: [f32; 4],
 }
 
-/// Runs the conformance kernel on `cases` with the given tables bound; blocks until done.
+/// Runs the conformance kernel on `cases` with `lighting`'s group (its tables) as group 0, as
+/// every ltc-render shader binds it; blocks until done.
 ///
 /// # Errors
 /// [`crate::RenderError::Poll`] or [`crate::RenderError::Map`] if the readback fails; [`crate::RenderError::Wgpu`] for any
@@ -94,7 +94,7 @@ pub struct ConfResult {
 pub fn run(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
-    tables: &TableTextures,
+    lighting: &LtcLighting,
     cases: &[ConfCase],
 ) -> Result<Vec<ConfResult>, crate::RenderError> {
     crate::error::captured(device, "the conformance kernel", || {
@@ -111,7 +111,7 @@ pub fn run(
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("ltc conformance"),
-            bind_group_layouts: &[Some(tables.layout()), Some(&io_layout)],
+            bind_group_layouts: &[Some(lighting.bind_group_layout()), Some(&io_layout)],
             immediate_size: 0,
         });
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -127,11 +127,11 @@ pub fn run(
         if std::env::var_os("LTC_CONFORMANCE_TIMING").is_some() {
             eprintln!("conformance pipeline ready at {:?}", compiled.elapsed());
         }
-        dispatch_chunks(device, queue, "ltc conformance", &pipeline, tables, &io_layout, cases, &[])
+        dispatch_chunks(device, queue, "ltc conformance", &pipeline, lighting, &io_layout, cases, &[])
     })?
 }
 
-/// Runs `cases` through a conformance `pipeline` (group 0: the tables; group 1: `io_layout`
+/// Runs `cases` through a conformance `pipeline` (group 0: the lighting layer; group 1: `io_layout`
 /// with the cases at binding 0, the results at 1 and the `extra` entries), 4096 cases per
 /// dispatch so each storage binding stays well under the default 128 MiB limit, 64 per
 /// workgroup; reads the results back.
@@ -141,7 +141,7 @@ fn dispatch_chunks<C: Pod, R: Pod>(
     queue: &wgpu::Queue,
     label: &str,
     pipeline: &wgpu::ComputePipeline,
-    tables: &TableTextures,
+    lighting: &LtcLighting,
     io_layout: &wgpu::BindGroupLayout,
     cases: &[C],
     extra: &[wgpu::BindGroupEntry<'_>],
@@ -174,7 +174,7 @@ fn dispatch_chunks<C: Pod, R: Pod>(
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
             pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, tables.bind_group(), &[]);
+            pass.set_bind_group(0, lighting.bind_group(), &[]);
             pass.set_bind_group(1, &bind, &[]);
             pass.dispatch_workgroups((chunk.len() as u32).div_ceil(64), 1, 1);
         }
@@ -225,7 +225,8 @@ pub struct TexConfResult {
 }
 
 /// Runs the textured-light conformance kernel on `cases` against the pyramids `texels` described
-/// by `textures` (as a scene binds them); blocks until done.
+/// by `textures`, placed in `lighting`'s group ([`LtcLighting::set_raw_pyramids`]) where the
+/// renderer's shaders read them; blocks until done.
 ///
 /// # Errors
 /// [`crate::RenderError::Poll`] or [`crate::RenderError::Map`] if the readback fails; [`crate::RenderError::Wgpu`] for any
@@ -233,11 +234,13 @@ pub struct TexConfResult {
 pub fn run_texture(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
-    tables: &TableTextures,
+    lighting: &mut LtcLighting,
     cases: &[TexConfCase],
     textures: &[crate::light_texture::GpuLightTexture],
     texels: &[[f32; 4]],
 ) -> Result<Vec<TexConfResult>, crate::RenderError> {
+    lighting.set_raw_pyramids(textures, texels)?;
+    let lighting = &*lighting;
     crate::error::captured(device, "the texture conformance kernel", || {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("ltc texture conformance"),
@@ -246,14 +249,11 @@ pub fn run_texture(
         let cs = wgpu::ShaderStages::COMPUTE;
         let io_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ltc texture conformance io"),
-            entries: &[crate::bindings::storage_entry(0, cs, true), crate::bindings::storage_entry(1, cs, false)]
-                .into_iter()
-                .chain(crate::bindings::layout_entries(&LIGHT_TEXTURE_BINDINGS, LIGHT_TEXTURES, cs))
-                .collect::<Vec<_>>(),
+            entries: &[crate::bindings::storage_entry(0, cs, true), crate::bindings::storage_entry(1, cs, false)],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("ltc texture conformance"),
-            bind_group_layouts: &[Some(tables.layout()), Some(&io_layout)],
+            bind_group_layouts: &[Some(lighting.bind_group_layout()), Some(&io_layout)],
             immediate_size: 0,
         });
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -264,25 +264,6 @@ pub fn run_texture(
             compilation_options: wgpu::PipelineCompilationOptions::default(),
             cache: None,
         });
-        let buf = |label: &str, bytes: &[u8]| {
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: bytes,
-                usage: wgpu::BufferUsages::STORAGE,
-            })
-        };
-        let tex_buf = buf("ltc conformance light textures", bytemuck::cast_slice(textures));
-        let texel_buf = buf("ltc conformance light texels", bytemuck::cast_slice(texels));
-        let extra = [
-            wgpu::BindGroupEntry {
-                binding: crate::bindings::binding(&LIGHT_TEXTURE_BINDINGS, LIGHT_TEXTURES, "ltc_light_textures"),
-                resource: tex_buf.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: crate::bindings::binding(&LIGHT_TEXTURE_BINDINGS, LIGHT_TEXTURES, "ltc_light_texels"),
-                resource: texel_buf.as_entire_binding(),
-            },
-        ];
-        dispatch_chunks(device, queue, "ltc texture conformance", &pipeline, tables, &io_layout, cases, &extra)
+        dispatch_chunks(device, queue, "ltc texture conformance", &pipeline, lighting, &io_layout, cases, &[])
     })?
 }

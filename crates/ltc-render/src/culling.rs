@@ -98,6 +98,14 @@ pub fn light_may_reach(light: &PolygonLight, range: Option<f32>, draw: &DrawBoun
     true
 }
 
+/// Can the device run the compute passes (tile culling: 16×16 workgroups)?
+pub(crate) fn has_compute(limits: &wgpu::Limits) -> bool {
+    limits.max_compute_invocations_per_workgroup >= 256
+        && limits.max_compute_workgroup_size_x >= TILE_SIZE
+        && limits.max_compute_workgroup_size_y >= TILE_SIZE
+        && limits.max_compute_workgroups_per_dimension > 0
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,12 +1,15 @@
 //! A scene uploaded for one [`crate::Renderer`] ([`crate::Renderer::prepare`]) and what
-//! prepare and [`crate::Renderer::update`] compute from a [`Scene`]: the packed lights, the
-//! per-draw light lists (CPU culling) and the pipeline-key bits the scene implies.
+//! prepare and [`crate::Renderer::update`] compute from a [`Scene`]: the meshes and materials on
+//! the GPU, the per-draw light lists (CPU culling) and the pipeline-key bits the scene implies.
+//! The lights, tables and light textures are the scene's [`LtcLighting`] layer's.
 
+use crate::LtcLighting;
 use crate::culling::{DrawBounds, light_may_reach};
-use crate::gpu::{DRAW_STRIDE, GpuDraw, GpuLight, LIGHT_HIDDEN};
-use crate::light_texture::PrefilterJob;
+use crate::gpu::{DRAW_STRIDE, GpuDraw, GpuMaterial, GpuVertex, MATERIAL_DOUBLE_SIDED, MATERIAL_NORMAL_MAP, v4};
 use crate::scene::{Camera, Scene};
 use crate::shaders::PipelineKey;
+use std::collections::HashMap;
+use wgpu::util::DeviceExt;
 
 pub(crate) struct GpuMesh {
     pub(crate) vertices: wgpu::Buffer,
@@ -28,7 +31,8 @@ pub struct GpuScene {
     pub(crate) draws: Vec<DrawItem>,
     pub(crate) draw_buffer: wgpu::Buffer,
     pub(crate) draw_bind_group: wgpu::BindGroup,
-    pub(crate) lights: wgpu::Buffer,
+    /// The lights, their textures and the tables: group 0 of every pass.
+    pub(crate) lighting: LtcLighting,
     pub(crate) light_indices: wgpu::Buffer,
     pub(crate) point_lights: wgpu::Buffer,
     pub(crate) light_count: usize,
@@ -37,20 +41,6 @@ pub struct GpuScene {
     pub(crate) features: PipelineKey,
     pub(crate) camera: Camera,
     pub(crate) mean_lights_per_draw: f32,
-    pub(crate) light_textures: wgpu::Buffer,
-    pub(crate) light_texels: wgpu::Buffer,
-    pub(crate) textured: Vec<TexturedLight>,
-}
-
-/// The GPU side of one textured light: its source texels, mask and prefilter job.
-pub(crate) struct TexturedLight {
-    pub(crate) light: usize,
-    pub(crate) texels: usize,
-    /// The light's polygon in its texture's uv space when its mask was made.
-    pub(crate) uv: Vec<glam::Vec2>,
-    pub(crate) source: wgpu::Buffer,
-    pub(crate) _mask: wgpu::Buffer,
-    pub(crate) job: PrefilterJob,
 }
 
 impl GpuScene {
@@ -73,32 +63,153 @@ impl GpuScene {
     /// [`crate::Renderer::update_light_texture`] can replace.
     #[must_use]
     pub fn textured_lights(&self) -> Vec<usize> {
-        self.textured.iter().map(|t| t.light).collect()
+        self.lighting.textured_lights()
+    }
+    /// The scene's lighting layer (its lights, light textures and tables).
+    #[must_use]
+    pub fn lighting(&self) -> &LtcLighting {
+        &self.lighting
     }
 }
 
-/// The scene's lights as the shaders store them (without the textured flags: [`crate::Renderer::prepare`]
-/// and [`crate::Renderer::update`] add those).
-pub(crate) fn pack_lights(scene: &Scene) -> Vec<GpuLight> {
+/// 1×1 textures standing in for a material's missing ones.
+pub(crate) struct DefaultTextures {
+    pub(crate) white_srgb: wgpu::TextureView,
+    pub(crate) white_linear: wgpu::TextureView,
+    pub(crate) flat_normal: wgpu::TextureView,
+}
+
+impl DefaultTextures {
+    pub(crate) fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Self {
+        let one = |rgba: [u8; 4], srgb: bool| {
+            let t = upload_rgba8(device, queue, 1, 1, &rgba, srgb, "ltc default texture");
+            t.create_view(&wgpu::TextureViewDescriptor::default())
+        };
+        Self {
+            white_srgb: one([255; 4], true),
+            white_linear: one([255; 4], false),
+            flat_normal: one([128, 128, 255, 255], false),
+        }
+    }
+}
+
+/// The scene's meshes as vertex and index buffers (tangents computed where missing).
+pub(crate) fn upload_meshes(device: &wgpu::Device, scene: &Scene) -> Vec<GpuMesh> {
     scene
-        .lights
+        .meshes
         .iter()
-        .map(|l| {
-            let mut g = GpuLight::new(&l.light, l.range);
-            if !l.visible {
-                g.flags |= LIGHT_HIDDEN;
+        .map(|m| {
+            let mut m = m.clone();
+            if m.tangents.is_none() {
+                m.compute_tangents();
             }
-            g
+            let tangents = m.tangents.as_deref().unwrap_or_default();
+            let verts: Vec<GpuVertex> = (0..m.positions.len())
+                .map(|i| GpuVertex {
+                    position: m.positions[i].to_array(),
+                    normal: m.normals[i].to_array(),
+                    uv: m.uvs[i].to_array(),
+                    tangent: tangents[i].to_array(),
+                })
+                .collect();
+            let indices = if m.indices.is_empty() { vec![0, 0, 0] } else { m.indices.clone() };
+            GpuMesh {
+                vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("ltc vertices"),
+                    contents: if verts.is_empty() {
+                        bytemuck::bytes_of(&[0u8; 48])
+                    } else {
+                        bytemuck::cast_slice(&verts)
+                    },
+                    usage: wgpu::BufferUsages::VERTEX,
+                }),
+                indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("ltc indices"),
+                    contents: bytemuck::cast_slice(&indices),
+                    usage: wgpu::BufferUsages::INDEX,
+                }),
+                index_count: m.indices.len() as u32,
+            }
         })
         .collect()
 }
 
-/// A textured light's polygon in its texture's uv space (what its prefilter mask depends on).
-pub(crate) fn texture_uv(light: &crate::scene::AreaLight) -> Vec<glam::Vec2> {
-    light
-        .texture
-        .as_ref()
-        .map_or_else(Vec::new, |t| light.light.polygon.vertices().iter().map(|v| t.frame.uv(*v)).collect())
+/// The scene's materials as bind groups of `layout` (uniform, four textures, `sampler`); each
+/// texture uploaded once per encoding its materials read it with.
+pub(crate) fn upload_materials(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    scene: &Scene,
+    layout: &wgpu::BindGroupLayout,
+    defaults: &DefaultTextures,
+    sampler: &wgpu::Sampler,
+) -> Vec<wgpu::BindGroup> {
+    // Each texture is uploaded in the encoding(s) its materials read it with (sRGB for base
+    // colour and emissive, linear otherwise) — no reinterpreting views, which GL lacks.
+    let mut textures: HashMap<(usize, bool), wgpu::TextureView> = HashMap::new();
+    for m in &scene.materials {
+        for (t, srgb) in [
+            (m.base_color_texture, true),
+            (m.metallic_roughness_texture, false),
+            (m.normal_texture, false),
+            (m.emissive_texture, true),
+        ] {
+            if let Some(i) = t {
+                textures.entry((i, srgb)).or_insert_with(|| {
+                    let t = &scene.textures[i];
+                    upload_rgba8(device, queue, t.width, t.height, &t.rgba8, srgb, &t.name)
+                        .create_view(&wgpu::TextureViewDescriptor::default())
+                });
+            }
+        }
+    }
+    scene
+        .materials
+        .iter()
+        .map(|m| {
+            let mut flags = 0;
+            if m.normal_texture.is_some() {
+                flags |= MATERIAL_NORMAL_MAP;
+            }
+            if m.double_sided {
+                flags |= MATERIAL_DOUBLE_SIDED;
+            }
+            let u = GpuMaterial {
+                base_color: m.base_color.to_array(),
+                emissive: v4(m.emissive, 0.0),
+                metallic: m.metallic,
+                roughness: m.roughness,
+                normal_scale: m.normal_scale,
+                dielectric_f0: m.dielectric_f0,
+                flags,
+                _pad: [0; 3],
+            };
+            let ubuf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("ltc material"),
+                contents: bytemuck::bytes_of(&u),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let tex = |i: Option<usize>, srgb: bool, default: &wgpu::TextureView| {
+                i.map_or_else(|| default.clone(), |i| textures[&(i, srgb)].clone())
+            };
+            let base = tex(m.base_color_texture, true, &defaults.white_srgb);
+            let mr = tex(m.metallic_roughness_texture, false, &defaults.white_linear);
+            let normal = tex(m.normal_texture, false, &defaults.flat_normal);
+            let emissive = tex(m.emissive_texture, true, &defaults.white_srgb);
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("ltc material"),
+                layout,
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: ubuf.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&base) },
+                    wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&mr) },
+                    wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&normal) },
+                    wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&emissive) },
+                    wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::Sampler(sampler) },
+                ],
+            })
+        })
+        .collect()
 }
 
 /// The per-draw light lists (CPU culling): the indices, the draws, their uniforms (one
@@ -163,4 +274,62 @@ pub(crate) fn scene_features(scene: &Scene) -> PipelineKey {
     let max_vertices = scene.lights.iter().filter(|l| !quad_path(l)).map(|l| l.light.polygon.len()).max().unwrap_or(0);
     features |= PipelineKey::from_max_vertices(max_vertices);
     features
+}
+
+/// Uploads an RGBA8 image as `Rgba8Unorm` (viewable as `Rgba8UnormSrgb`) with a full mip chain
+/// made on the CPU by 2×2 box filtering of the stored (encoded) values.
+fn upload_rgba8(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    w: u32,
+    h: u32,
+    rgba: &[u8],
+    srgb: bool,
+    label: &str,
+) -> wgpu::Texture {
+    let levels = 32 - w.max(h).leading_zeros();
+    let tex = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+        mip_level_count: levels,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: if srgb { wgpu::TextureFormat::Rgba8UnormSrgb } else { wgpu::TextureFormat::Rgba8Unorm },
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    let mut level = rgba.to_vec();
+    let (mut lw, mut lh) = (w, h);
+    for mip in 0..levels {
+        queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &tex,
+                mip_level: mip,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            &level,
+            wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(lw * 4), rows_per_image: Some(lh) },
+            wgpu::Extent3d { width: lw, height: lh, depth_or_array_layers: 1 },
+        );
+        let (nw, nh) = ((lw / 2).max(1), (lh / 2).max(1));
+        let mut next = vec![0u8; (nw * nh * 4) as usize];
+        for y in 0..nh {
+            for x in 0..nw {
+                for c in 0..4 {
+                    let mut s = 0u32;
+                    for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                        let sx = (2 * x + dx).min(lw - 1);
+                        let sy = (2 * y + dy).min(lh - 1);
+                        s += u32::from(level[((sy * lw + sx) * 4 + c) as usize]);
+                    }
+                    next[((y * nw + x) * 4 + c) as usize] = ((s + 2) / 4) as u8;
+                }
+            }
+        }
+        level = next;
+        lw = nw;
+        lh = nh;
+    }
+    tex
 }

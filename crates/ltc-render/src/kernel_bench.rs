@@ -5,7 +5,7 @@
 //! rounds and prints each as a ratio to the paper's quad shader and to a point light.
 
 use crate::gpu::GpuLight;
-use crate::tables::TableTextures;
+use crate::lighting::LtcLighting;
 use crate::timing::GpuTimer;
 use crate::{PipelineKey, RenderError};
 use bytemuck::{Pod, Zeroable};
@@ -72,7 +72,7 @@ pub struct KernelRow {
 pub fn standard_table(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
-    tables: &TableTextures,
+    lighting: &LtcLighting,
     cases: &[BenchCase],
     quad: &ltc_core::PolygonLight,
     triangle: &ltc_core::PolygonLight,
@@ -99,15 +99,15 @@ pub fn standard_table(
     let lights = [quad, triangle];
     let benches: Vec<(KernelBench, usize)> = rows
         .iter()
-        .map(|(_, v, l)| Ok((KernelBench::new(device, queue, tables, cases, lights[*l], &[*v])?, 0)))
+        .map(|(_, v, l)| Ok((KernelBench::new(device, queue, lighting, cases, lights[*l], &[*v])?, 0)))
         .collect::<Result<_, RenderError>>()?;
     for (b, i) in &benches {
-        b.time(device, queue, tables, *i)?; // warm-up: llvmpipe compiles at the first dispatch
+        b.time(device, queue, lighting, *i)?; // warm-up: llvmpipe compiles at the first dispatch
     }
     let mut ns = vec![Vec::with_capacity(rounds); rows.len()];
     for _ in 0..rounds.max(1) {
         for (k, (b, i)) in benches.iter().enumerate() {
-            ns[k].push(b.time(device, queue, tables, *i)?);
+            ns[k].push(b.time(device, queue, lighting, *i)?);
         }
     }
     let median = |mut v: Vec<f64>| {
@@ -194,7 +194,7 @@ impl KernelBench {
     pub fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        tables: &TableTextures,
+        lighting: &LtcLighting,
         cases: &[BenchCase],
         light: &ltc_core::PolygonLight,
         variants: &[KernelVariant],
@@ -220,7 +220,7 @@ impl KernelBench {
             });
             let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("ltc kernel bench"),
-                bind_group_layouts: &[Some(tables.layout()), Some(&io_layout)],
+                bind_group_layouts: &[Some(lighting.bind_group_layout()), Some(&io_layout)],
                 immediate_size: 0,
             });
             let pipelines = variants
@@ -282,7 +282,7 @@ impl KernelBench {
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        tables: &TableTextures,
+        lighting: &LtcLighting,
         i: usize,
     ) -> Result<f64, RenderError> {
         crate::error::captured(device, "a kernel bench pass", || {
@@ -294,7 +294,7 @@ impl KernelBench {
                     timestamp_writes: Some(self.timer.compute_writes(0)),
                 });
                 pass.set_pipeline(&self.pipelines[i].1);
-                pass.set_bind_group(0, tables.bind_group(), &[]);
+                pass.set_bind_group(0, lighting.bind_group(), &[]);
                 pass.set_bind_group(1, &self.bind, &[]);
                 pass.dispatch_workgroups(self.cases.div_ceil(64), 1, 1);
             }

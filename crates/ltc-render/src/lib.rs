@@ -32,7 +32,10 @@
 //! [`LtcLighting`] is the layer without the renderer: the tables, the lights and their textures
 //! in one bind group for whatever group index the engine has free; the engine's fragment shader
 //! calls `ltc_shade_lights(position, normal, view, material)` from [`LtcLighting::wgsl`]. See
-//! [`lighting`] and the `byo_pipeline` example.
+//! [`lighting`] and the `byo_pipeline` example. [`Renderer`] is itself built on the layer: each
+//! prepared scene owns one ([`GpuScene::lighting`]), bound as group 0 of every pass, and its
+//! forward pass calls the same per-light WGSL function (`ltc_shade_stored_light`) over its
+//! culled light lists.
 //!
 //! ## Conventions
 //! ltc-core's: right-handed, metres, linear RGB radiance, directions away from the surface; a
@@ -64,8 +67,9 @@
 //!   texels (video, animated screens).
 //! * **Culling** ([`culling`]): per draw on the CPU; per 16×16 tile on the GPU from
 //!   [`TILED_LIGHT_THRESHOLD`] lights on; per fragment in the shader.
-//! * **Frame**: (depth prepass + tile culling) → shading into an HDR target → light polygons →
-//!   exposure, tone mapping, output encoding into the caller's view. GPU pass times come from
+//! * **Frame** (one function per pass in `passes.rs`, pipelines from one cache in
+//!   `pipelines.rs`): (depth prepass + tile culling) → shading into an HDR target → light
+//!   polygons → exposure, tone mapping, output encoding into the caller's view. GPU pass times come from
 //!   timestamp queries where the adapter has them ([`RenderSettings::gpu_timing`]).
 //!
 //! The fragment shader's culls skip only lights whose contribution is exactly zero in
@@ -101,6 +105,8 @@ pub mod kernel_bench;
 pub mod light_image;
 pub mod light_texture;
 pub mod lighting;
+mod passes;
+mod pipelines;
 pub mod readback;
 pub mod renderer;
 pub mod scene;

@@ -37,15 +37,16 @@
 //! [`LtcLighting::bind_group`] after updating).
 
 use crate::error::{RenderError, captured};
-use crate::gpu::{GpuLight, LIGHT_TEXTURED};
-use crate::light_texture::{GpuLightTexture, Prefilter, PrefilterPlan, source_bytes};
+use crate::gpu::{GpuLight, LIGHT_HIDDEN, LIGHT_TEXTURED};
+use crate::light_texture::{GpuLightTexture, Prefilter, PrefilterJob, PrefilterPlan, source_bytes};
 use crate::scene::{AreaLight, LightImage};
 use crate::tables::TablePlanes;
+use crate::timing::GpuTimer;
 use bytemuck::{Pod, Zeroable};
-use glam::Vec2;
+use glam::{Vec2, Vec3};
 use ltc_core::{EdgeMode, HorizonMode, LtcTable};
 use ltc_wgsl::{LIGHTING_BINDINGS, Slot};
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 use wgpu::util::DeviceExt;
 
 /// How the layer shades (the defaults are [`crate::RenderSettings`]' defaults).
@@ -104,12 +105,17 @@ impl PyramidKey {
     }
 }
 
-/// Resources of the textured lights: descriptors, pyramids, and what they were built from.
+/// Resources of the textured lights: descriptors, pyramids, what they were built from, and the
+/// prefilter jobs that rebuild them from their source texels (kept: new texels are one write and
+/// one compute pass, [`LtcLighting::set_light_texels`]).
 struct Pyramids {
     keys: Vec<PyramidKey>,
     plans: Vec<PrefilterPlan>,
     descriptors: wgpu::Buffer,
     texels: wgpu::Buffer,
+    /// Per key: its source texels (COPY_DST), its source texel count and its prefilter job.
+    sources: Vec<(wgpu::Buffer, usize)>,
+    jobs: Vec<PrefilterJob>,
 }
 
 /// ltc's area lights for an engine's own pipeline (see the [module docs](self)).
@@ -122,9 +128,12 @@ pub struct LtcLighting {
     light_count: usize,
     packed: Vec<GpuLight>,
     params: wgpu::Buffer,
+    /// What `params` holds.
+    written_params: Option<GpuLightingParams>,
     options: LightingOptions,
     pyramids: Pyramids,
-    prefilter: OnceLock<Prefilter>,
+    /// Built at the first textured light; shared by the layers of one [`crate::Renderer`].
+    prefilter: Arc<OnceLock<Prefilter>>,
     bind_group: wgpu::BindGroup,
 }
 
@@ -153,36 +162,55 @@ impl LtcLighting {
         diffuse: Option<&LtcTable>,
     ) -> Result<Self, RenderError> {
         captured(device, "creating the LtcLighting layer", || {
-            let visibility = wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE;
-            let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("ltc lighting"),
-                entries: &crate::bindings::layout_entries(&LIGHTING_BINDINGS, Slot::new(0, 0), visibility),
-            });
+            let layout = Self::create_layout(device);
             let planes = TablePlanes::upload(device, queue, ggx, diffuse);
-            let capacity = 4;
-            let lights = light_buffer(device, capacity);
-            let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("ltc lighting params"),
-                contents: bytemuck::bytes_of(&GpuLightingParams::zeroed()),
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            });
-            let pyramids = empty_pyramids(device);
-            let bind_group = bind_group(device, &layout, &planes, &lights, &params, &pyramids);
-            Self {
-                device: device.clone(),
-                layout,
-                planes,
-                lights,
-                capacity,
-                light_count: 0,
-                packed: Vec::new(),
-                params,
-                options: LightingOptions::default(),
-                pyramids,
-                prefilter: OnceLock::new(),
-                bind_group,
-            }
+            Self::from_parts(device, layout, planes, Arc::default())
         })
+    }
+
+    /// The layout every layer's group has ([`LIGHTING_BINDINGS`] from binding 0, visible to the
+    /// vertex, fragment and compute stages).
+    pub(crate) fn create_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+        let visibility = wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE;
+        device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("ltc lighting"),
+            entries: &crate::bindings::layout_entries(&LIGHTING_BINDINGS, Slot::new(0, 0), visibility),
+        })
+    }
+
+    /// A layer with no lights on `layout` (from [`Self::create_layout`]) and uploaded `planes`,
+    /// sharing `prefilter`: how a [`crate::Renderer`] makes one layer per prepared scene on one
+    /// set of tables and pipelines.
+    pub(crate) fn from_parts(
+        device: &wgpu::Device,
+        layout: wgpu::BindGroupLayout,
+        planes: TablePlanes,
+        prefilter: Arc<OnceLock<Prefilter>>,
+    ) -> Self {
+        let capacity = 4;
+        let lights = light_buffer(device, capacity);
+        let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("ltc lighting params"),
+            contents: bytemuck::bytes_of(&GpuLightingParams::zeroed()),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        });
+        let pyramids = empty_pyramids(device);
+        let bind_group = bind_group(device, &layout, &planes, &lights, &params, &pyramids);
+        Self {
+            device: device.clone(),
+            layout,
+            planes,
+            lights,
+            capacity,
+            light_count: 0,
+            packed: Vec::new(),
+            params,
+            written_params: Some(GpuLightingParams::zeroed()),
+            options: LightingOptions::default(),
+            pyramids,
+            prefilter,
+            bind_group,
+        }
     }
 
     /// The WGSL the engine composes before its own code: the LTC library, the textured-light
@@ -212,6 +240,25 @@ impl LtcLighting {
         self.light_count
     }
 
+    /// The tables in use.
+    #[must_use]
+    pub fn tables(&self) -> &TablePlanes {
+        &self.planes
+    }
+
+    /// The light buffer ([`GpuLight`]s, [`Self::light_count`] of them in use).
+    #[must_use]
+    pub fn light_buffer(&self) -> &wgpu::Buffer {
+        &self.lights
+    }
+
+    /// Indices (into the lights given to [`Self::update_lights`]) of the textured lights, in the
+    /// order of their pyramids.
+    #[must_use]
+    pub fn textured_lights(&self) -> Vec<usize> {
+        self.pyramids.keys.iter().map(|k| k.light).collect()
+    }
+
     /// The options in use.
     #[must_use]
     pub fn options(&self) -> LightingOptions {
@@ -238,6 +285,7 @@ impl LtcLighting {
         captured(&device, "LtcLighting::set_tables", || {
             self.planes = TablePlanes::upload(&device, queue, ggx, diffuse);
             self.rebind();
+            self.write_params(queue); // Disney diffuse needs a diffuse table
         })
     }
 
@@ -258,11 +306,17 @@ impl LtcLighting {
         lights: &[AreaLight],
         images: &[LightImage],
     ) -> Result<(), RenderError> {
-        crate::scene::validate_lights("LtcLighting", lights, images)?;
+        crate::scene::validate_lights("LtcLighting", lights, images.len())?;
         let device = self.device.clone();
         captured(&device, "LtcLighting::update_lights", || -> Result<(), RenderError> {
             self.packed.clear();
-            self.packed.extend(lights.iter().map(|l| GpuLight::new(&l.light, l.range)));
+            self.packed.extend(lights.iter().map(|l| {
+                let mut g = GpuLight::new(&l.light, l.range);
+                if !l.visible {
+                    g.flags |= LIGHT_HIDDEN; // not drawn by ltc-render's light pass; still lights
+                }
+                g
+            }));
             let keys: Vec<PyramidKey> = lights
                 .iter()
                 .enumerate()
@@ -276,6 +330,7 @@ impl LtcLighting {
             let same = keys.len() == self.pyramids.keys.len()
                 && keys.iter().zip(&self.pyramids.keys).all(|(a, b)| a.same_pyramid(b));
             if !same {
+                crate::scene::validate_images("LtcLighting", images)?;
                 self.build_pyramids(queue, lights, images, keys)?;
             }
             // Descriptors follow the lights' current frames; indices follow the key order.
@@ -323,7 +378,98 @@ impl LtcLighting {
         self.update_lights(queue, lights, images)
     }
 
-    fn write_params(&self, queue: &wgpu::Queue) {
+    /// Dynamic textures: replaces the source texels of textured light `light` (an index into
+    /// the lights given to [`Self::update_lights`]; as many texels as its image, linear RGB, row
+    /// 0 at v = 0) and prefilters them on the GPU (one write and one compute pass; the next frame
+    /// shows them). Cheap enough per frame (docs/BENCHMARKS.md, "Textured lights").
+    ///
+    /// # Errors
+    /// [`RenderError::Settings`] if the light is not textured or the texel count differs;
+    /// [`RenderError::Scene`] for NaN, infinite or negative texels; [`RenderError::Wgpu`].
+    pub fn set_light_texels(&self, queue: &wgpu::Queue, light: usize, texels: &[Vec3]) -> Result<(), RenderError> {
+        let k = self
+            .pyramids
+            .keys
+            .iter()
+            .position(|k| k.light == light)
+            .ok_or_else(|| RenderError::Settings(format!("light {light} is not textured")))?;
+        let (source, count) = &self.pyramids.sources[k];
+        if texels.len() != *count {
+            return Err(RenderError::Settings(format!(
+                "light {light}: {} texels given, its texture has {count}",
+                texels.len()
+            )));
+        }
+        if let Some(index) = texels.iter().position(|v| !v.is_finite() || v.min_element() < 0.0) {
+            return Err(crate::SceneError::LightTexture {
+                path: format!("<light {light} update>").into(),
+                source: crate::LightImageError::Texel { index, value: texels[index] }.into(),
+            }
+            .into());
+        }
+        queue.write_buffer(source, 0, &source_bytes(texels));
+        captured(&self.device, "prefiltering a light texture", || self.record_prefilter(queue, &[k], None))
+    }
+
+    /// Prefilters every textured light again from its current source texels; with `timer`, the
+    /// compute pass writes its timestamps there (slot 0) and resolves them.
+    pub(crate) fn prefilter_all(&self, queue: &wgpu::Queue, timer: Option<&GpuTimer>) -> Result<(), RenderError> {
+        let all: Vec<usize> = (0..self.pyramids.jobs.len()).collect();
+        captured(&self.device, "prefiltering light textures", || self.record_prefilter(queue, &all, timer))
+    }
+
+    /// One compute pass running the prefilter jobs `keys`, submitted.
+    fn record_prefilter(&self, queue: &wgpu::Queue, keys: &[usize], timer: Option<&GpuTimer>) {
+        let Some(prefilter) = self.prefilter.get() else { return };
+        let mut enc = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ltc lighting prefilter") });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("ltc lighting prefilter"),
+                timestamp_writes: timer.map(|t| t.compute_writes(0)),
+            });
+            for k in keys {
+                prefilter.encode(&mut pass, &self.pyramids.jobs[*k]);
+            }
+        }
+        if let Some(t) = timer {
+            t.resolve(&mut enc);
+        }
+        queue.submit([enc.finish()]);
+    }
+
+    /// Test support: binds `textures` and pyramid `texels` made elsewhere (the CPU's pyramids,
+    /// for the textured-light conformance kernel) in place of the layer's own; forgets its
+    /// textured lights (the next [`Self::update_lights`] with textured lights rebuilds them).
+    ///
+    /// # Errors
+    /// [`RenderError::Wgpu`] if the device refuses a buffer.
+    #[cfg(feature = "testing")]
+    pub fn set_raw_pyramids(&mut self, textures: &[GpuLightTexture], texels: &[[f32; 4]]) -> Result<(), RenderError> {
+        let device = self.device.clone();
+        captured(&device, "LtcLighting::set_raw_pyramids", || {
+            let buf = |label: &str, bytes: &[u8]| {
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(label),
+                    contents: bytes,
+                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                })
+            };
+            let mut pyramids = empty_pyramids(&device);
+            if !textures.is_empty() {
+                pyramids.descriptors = buf("ltc raw light textures", bytemuck::cast_slice(textures));
+            }
+            if !texels.is_empty() {
+                pyramids.texels = buf("ltc raw light texels", bytemuck::cast_slice(texels));
+            }
+            self.pyramids = pyramids;
+            self.rebind();
+        })
+    }
+
+    /// Writes the parameter uniform when it changed (a light move keeps it: no write).
+    fn write_params(&mut self, queue: &wgpu::Queue) {
         let o = self.options;
         let params = GpuLightingParams {
             light_count: self.light_count as u32,
@@ -339,7 +485,10 @@ impl LtcLighting {
             },
             disney: u32::from(o.disney_diffuse && self.planes.has_diffuse),
         };
-        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
+        if self.written_params != Some(params) {
+            queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
+            self.written_params = Some(params);
+        }
     }
 
     fn rebind(&mut self) {
@@ -361,7 +510,7 @@ impl LtcLighting {
             self.rebind();
             return Ok(());
         }
-        if !crate::renderer::has_compute(&device.limits()) {
+        if !crate::culling::has_compute(&device.limits()) {
             return Err(RenderError::Unsupported {
                 what: "compute shaders (the light-texture prefilter)".into(),
                 backend: format!("{:?}", device.adapter_info().backend),
@@ -401,40 +550,31 @@ impl LtcLighting {
         });
         let prefilter = self.prefilter.get_or_init(|| Prefilter::new(device));
         let mut jobs = Vec::with_capacity(keys.len());
-        let mut keep = Vec::with_capacity(2 * keys.len());
+        let mut sources = Vec::with_capacity(keys.len());
         for (k, plan) in keys.iter().zip(&plans) {
             let im = &images[k.image];
             let light = &lights[k.light];
             let Some(t) = &light.texture else { continue };
+            // The light's own polygon in texture space: texels outside it never leak in.
             let mask =
                 ltc_core::texture::polygon_mask(&light.light.polygon, &t.frame, im.width as usize, im.height as usize);
             let source = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("ltc lighting texture source"),
                 contents: &source_bytes(&im.texels),
-                usage: wgpu::BufferUsages::STORAGE,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             });
             let mask = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("ltc lighting texture mask"),
                 contents: bytemuck::cast_slice(&mask),
                 usage: wgpu::BufferUsages::STORAGE,
             });
+            // The job's bind group keeps the mask and work buffers alive.
             jobs.push(prefilter.job(device, plan.clone(), &source, &mask, &work, &texels));
-            keep.push(source);
-            keep.push(mask);
+            sources.push((source, im.texels.len()));
         }
-        let mut enc =
-            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ltc lighting prefilter") });
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("ltc lighting prefilter"),
-                timestamp_writes: None,
-            });
-            for j in &jobs {
-                prefilter.encode(&mut pass, j);
-            }
-        }
-        queue.submit([enc.finish()]);
-        self.pyramids = Pyramids { keys, plans, descriptors, texels };
+        self.pyramids = Pyramids { keys, plans, descriptors, texels, sources, jobs };
+        let all: Vec<usize> = (0..self.pyramids.jobs.len()).collect();
+        self.record_prefilter(queue, &all, None);
         self.rebind();
         Ok(())
     }
@@ -464,6 +604,8 @@ fn empty_pyramids(device: &wgpu::Device) -> Pyramids {
         plans: Vec::new(),
         descriptors: buffer("ltc lighting light textures", std::mem::size_of::<GpuLightTexture>()),
         texels: buffer("ltc lighting pyramids", 16),
+        sources: Vec::new(),
+        jobs: Vec::new(),
     }
 }
 

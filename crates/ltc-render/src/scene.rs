@@ -539,7 +539,8 @@ impl Scene {
                 return bad(format!("texture {i} ({}): {} bytes for {}×{}", t.name, t.rgba8.len(), t.width, t.height));
             }
         }
-        validate_lights(&self.name, &self.lights, &self.light_images)?;
+        validate_lights(&self.name, &self.lights, self.light_images.len())?;
+        validate_images(&self.name, &self.light_images)?;
         Ok(())
     }
 
@@ -553,14 +554,14 @@ impl Scene {
 /// The lights' and light images' part of [`Scene::validate`] (also `LtcLighting`'s check):
 /// finite, non-negative radiance, texture references in range, non-degenerate texture frames,
 /// usable images.
-pub(crate) fn validate_lights(name: &str, lights: &[AreaLight], images: &[LightImage]) -> Result<(), SceneError> {
+pub(crate) fn validate_lights(name: &str, lights: &[AreaLight], images: usize) -> Result<(), SceneError> {
     let bad = |reason: String| Err(SceneError::Invalid { path: PathBuf::from(format!("<scene {name}>")), reason });
     for (i, l) in lights.iter().enumerate() {
         if !l.light.radiance.is_finite() || l.light.radiance.min_element() < 0.0 {
             return bad(format!("light {i} ({}): radiance {} must be finite and ≥ 0", l.name, l.light.radiance));
         }
         if let Some(t) = &l.texture {
-            if t.image >= images.len() {
+            if t.image >= images {
                 return bad(format!("light {i} ({}): light image {} out of range", l.name, t.image));
             }
             let f = t.frame;
@@ -570,6 +571,13 @@ pub(crate) fn validate_lights(name: &str, lights: &[AreaLight], images: &[LightI
             }
         }
     }
+    Ok(())
+}
+
+/// The light images' texels are finite and ≥ 0 (O(texels): checked when a pyramid is built from
+/// them, not on every light move).
+pub(crate) fn validate_images(name: &str, images: &[LightImage]) -> Result<(), SceneError> {
+    let bad = |reason: String| Err(SceneError::Invalid { path: PathBuf::from(format!("<scene {name}>")), reason });
     for (i, im) in images.iter().enumerate() {
         if let Err(e) = crate::light_image::check_image(im) {
             return bad(format!("light image {i} ({}): {e}", im.name));

@@ -1,13 +1,15 @@
 //! The WGSL sources, their composition and the pipeline key that specializes them.
 //!
-//! The LTC library and the textured-light library live in `ltc-wgsl` (wgpu-free, with their
-//! binding declarations generated for a [`Slot`]); ltc-render places them at [`TABLES`] and
-//! [`LIGHT_TEXTURES`]. Every other shader is composed as the LTC library followed by the stage
-//! file ([`compose`]), the whole "composer"; the stages that shade or draw lights put the
-//! textured-light library and [`FRAME_WGSL`] (the renderer's frame uniform and light buffer,
-//! declared once) in between ([`scene_source`], [`lights_source`], [`cull_source`]). Features
-//! are switched by WGSL `override` constants ([`PipelineKey::constants`]), so one source yields
-//! one specialized pipeline per key, and the backend compiler removes what a key disables.
+//! The LTC library, the textured-light library and the per-light function `ltc_shade_stored_light`
+//! live in `ltc-wgsl` (wgpu-free, with their binding declarations generated for a group);
+//! ltc-render puts that group — the [`crate::LtcLighting`] layer's: tables, lights, light-texture
+//! pyramids — at [`LIGHTING_GROUP`], and every shader it builds is
+//! [`ltc_wgsl::lighting_source`]`(LIGHTING_GROUP)` followed by the stage file ([`compose`]), the
+//! whole "composer"; the stages that shade or draw lights put [`FRAME_WGSL`] (the renderer's
+//! frame uniform, declared once) in between ([`scene_source`], [`lights_source`],
+//! [`cull_source`]). Features are switched by WGSL `override` constants
+//! ([`PipelineKey::constants`]), so one source yields one specialized pipeline per key, and the
+//! backend compiler removes what a key disables.
 
 use bitflags::bitflags;
 use ltc_core::{EdgeMode, HorizonMode};
@@ -15,13 +17,11 @@ pub use ltc_wgsl::Slot;
 
 /// `ltc.wgsl` (from ltc-wgsl): the WGSL twin of ltc-core, without its table declarations.
 pub const LTC_WGSL: &str = ltc_wgsl::LTC_WGSL;
-/// Where ltc-render binds the tables: group 0, bindings 0..=4 ([`ltc_wgsl::TABLE_BINDINGS`]).
-pub const TABLES: Slot = Slot::new(0, 0);
-/// Where ltc-render binds the light-texture pyramids: group 1, bindings 5 and 6
-/// ([`ltc_wgsl::LIGHT_TEXTURE_BINDINGS`]), after the frame's own four.
-pub const LIGHT_TEXTURES: Slot = Slot::new(1, 5);
-/// `frame.wgsl`: the renderer's `Frame` uniform (group 1, binding 0) and light buffer (binding
-/// 1), declared once for the stages that use them.
+/// The group of every ltc-render shader that holds the [`crate::LtcLighting`] layer's bindings
+/// ([`ltc_wgsl::LIGHTING_BINDINGS`] from binding 0): group 0. An engine picks its own.
+pub const LIGHTING_GROUP: u32 = 0;
+/// `frame.wgsl`: the renderer's `Frame` uniform (group 1, binding 0), declared once for the
+/// stages that use it.
 pub const FRAME_WGSL: &str = include_str!("../shaders/frame.wgsl");
 /// `scene.wgsl`: the forward shading pass (vertex + fragment).
 pub const SCENE_WGSL: &str = include_str!("../shaders/scene.wgsl");
@@ -38,34 +38,25 @@ pub const PREFILTER_WGSL: &str = crate::light_texture::PREFILTER_WGSL;
 /// `texture_conformance.wgsl`: the textured-light conformance kernel (test support).
 pub const TEXTURE_CONFORMANCE_WGSL: &str = include_str!("../shaders/texture_conformance.wgsl");
 
-/// The textured-light library at [`LIGHT_TEXTURES`] + `stage`: a stage that uses it (compose
-/// the result with [`compose`] or [`compose_for`]).
-#[must_use]
-pub fn with_light_textures(stage: &str) -> String {
-    format!("{}\n{stage}", ltc_wgsl::light_texture_source(LIGHT_TEXTURES))
-}
-
 /// [`FRAME_WGSL`] + `stage`.
 fn with_frame(stage: &str) -> String {
     format!("{FRAME_WGSL}\n{stage}")
 }
 
-/// The composed forward-shading source for lights of at most `max_vertices` vertices: the LTC
-/// library, the textured-light library, `frame.wgsl` and `scene.wgsl`, with the polygon buffers
-/// of that class.
+/// The composed forward-shading source for lights of at most `max_vertices` vertices: the
+/// lighting source, `frame.wgsl` and `scene.wgsl`, with the polygon buffers of that class.
 #[must_use]
 pub fn scene_source(max_vertices: usize) -> String {
-    compose_for(&with_light_textures(&with_frame(SCENE_WGSL)), max_vertices)
+    compose_for(&with_frame(SCENE_WGSL), max_vertices)
 }
 
-/// The composed light-polygon source: the LTC and textured-light libraries, `frame.wgsl`,
-/// `lights.wgsl`.
+/// The composed light-polygon source: the lighting source, `frame.wgsl`, `lights.wgsl`.
 #[must_use]
 pub fn lights_source() -> String {
-    compose(&with_light_textures(&with_frame(LIGHTS_WGSL)))
+    compose(&with_frame(LIGHTS_WGSL))
 }
 
-/// The composed tile-culling source: the LTC library, `frame.wgsl`, `cull.wgsl`.
+/// The composed tile-culling source: the lighting source, `frame.wgsl`, `cull.wgsl`.
 #[must_use]
 pub fn cull_source() -> String {
     compose(&with_frame(CULL_WGSL))
@@ -74,14 +65,14 @@ pub fn cull_source() -> String {
 /// The composed textured-light conformance kernel.
 #[must_use]
 pub fn texture_conformance_source() -> String {
-    compose(&with_light_textures(TEXTURE_CONFORMANCE_WGSL))
+    compose(TEXTURE_CONFORMANCE_WGSL)
 }
 
-/// The LTC library with its tables at [`TABLES`], then `stage`: the composed source of a shader
-/// that uses it.
+/// ltc-wgsl's lighting source with the layer's bindings in [`LIGHTING_GROUP`], then `stage`: the
+/// composed source of a shader that uses it.
 #[must_use]
 pub fn compose(stage: &str) -> String {
-    format!("{}\n{stage}", ltc_wgsl::ltc_source(TABLES))
+    format!("{}\n{stage}", ltc_wgsl::lighting_source(LIGHTING_GROUP))
 }
 
 /// Largest light vertex count a capacity class covers, and its `(LTC_CAPACITY,

@@ -61,8 +61,9 @@ pub fn round_table_f16(t: &LtcTable) -> LtcTable {
 }
 
 /// The four table planes on the GPU and their sampler: what [`ltc_wgsl::TABLE_BINDINGS`] binds,
-/// for any group ([`TableTextures`] puts them in group 0, `LtcLighting` in its own group).
-#[derive(Debug)]
+/// for any group and first binding (the [`crate::LtcLighting`] layer's group holds them; the
+/// scenes of one [`crate::Renderer`] share one upload: the handles are reference-counted).
+#[derive(Clone, Debug)]
 pub struct TablePlanes {
     /// `ltc_ggx_inv`, `ltc_ggx_mag`, `ltc_diffuse_inv`, `ltc_diffuse_mag`, in binding order.
     pub views: [wgpu::TextureView; 4],
@@ -77,6 +78,12 @@ pub struct TablePlanes {
 }
 
 impl TablePlanes {
+    /// The texel format in use.
+    #[must_use]
+    pub fn format(&self) -> TableFormat {
+        self.format
+    }
+
     /// Uploads `ggx` and, if given, a diffuse table (else the GGX table is bound in its slots and
     /// the shaders use Lambert).
     #[must_use]
@@ -156,72 +163,6 @@ impl TablePlanes {
             resource: wgpu::BindingResource::Sampler(&self.sampler),
         });
         out
-    }
-}
-
-/// The GGX and diffuse tables as textures, with their bind group (group 0 of every composed
-/// shader: `ltc_ggx_inv`, `ltc_ggx_mag`, `ltc_diffuse_inv`, `ltc_diffuse_mag`, `ltc_lut_sampler`).
-#[derive(Debug)]
-pub struct TableTextures {
-    format: TableFormat,
-    layout: wgpu::BindGroupLayout,
-    bind_group: wgpu::BindGroup,
-    has_diffuse: bool,
-    size: u32,
-}
-
-impl TableTextures {
-    /// Uploads `ggx` and, if given, a diffuse table (else the GGX table is bound in its slots and
-    /// the shaders use Lambert).
-    #[must_use]
-    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, ggx: &LtcTable, diffuse: Option<&LtcTable>) -> Self {
-        let layout = Self::bind_group_layout(device);
-        let planes = TablePlanes::upload(device, queue, ggx, diffuse);
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("ltc tables"),
-            layout: &layout,
-            entries: &planes.entries(crate::shaders::TABLES),
-        });
-        Self { format: planes.format, layout, bind_group, has_diffuse: planes.has_diffuse, size: planes.size }
-    }
-
-    /// The layout of group 0 ([`ltc_wgsl::TABLE_BINDINGS`] at [`crate::shaders::TABLES`]).
-    #[must_use]
-    pub fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-        device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("ltc tables"),
-            entries: &crate::bindings::layout_entries(
-                &ltc_wgsl::TABLE_BINDINGS,
-                crate::shaders::TABLES,
-                wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
-            ),
-        })
-    }
-
-    /// The texel format in use.
-    #[must_use]
-    pub fn format(&self) -> TableFormat {
-        self.format
-    }
-    /// Group 0's layout.
-    #[must_use]
-    pub fn layout(&self) -> &wgpu::BindGroupLayout {
-        &self.layout
-    }
-    /// Group 0.
-    #[must_use]
-    pub fn bind_group(&self) -> &wgpu::BindGroup {
-        &self.bind_group
-    }
-    /// Whether a diffuse (Disney) table is bound.
-    #[must_use]
-    pub fn has_diffuse(&self) -> bool {
-        self.has_diffuse
-    }
-    /// `N` of the GGX table.
-    #[must_use]
-    pub fn size(&self) -> u32 {
-        self.size
     }
 }
 

@@ -293,7 +293,7 @@ fn wgsl_constants_match_ltc_core() {
     assert_eq!(constant(&m, "LTC_LN_LEVEL_GROWTH"), naga::Literal::F32(ltc_core::texture::LEVEL_GROWTH.ln()));
     assert_eq!(constant(&m, "LTC_DEFAULT_FOOTPRINT"), naga::Literal::F32(ltc_core::texture::DEFAULT_FOOTPRINT));
     assert_eq!(constant(&m, "LTC_F32_MIN_POSITIVE"), naga::Literal::F32(f32::MIN_POSITIVE));
-    let t = naga::front::wgsl::parse_str(&shaders::compose(&shaders::with_light_textures(""))).unwrap();
+    let t = naga::front::wgsl::parse_str(&shaders::compose("")).unwrap();
     assert_eq!(
         constant(&t, "LTC_MAX_TEXTURE_LEVELS"),
         naga::Literal::U32(ltc_render::light_texture::MAX_LEVELS as u32)
@@ -331,7 +331,7 @@ fn every_twin_function_exists() {
         assert!(m.functions.iter().any(|(_, x)| x.name.as_deref() == Some(f)), "{f} missing from ltc.wgsl");
     }
     // Twins of ltc_core::texture's sampling and shading in light_texture.wgsl.
-    let t = naga::front::wgsl::parse_str(&shaders::compose(&shaders::with_light_textures(""))).unwrap();
+    let t = naga::front::wgsl::parse_str(&shaders::compose("")).unwrap();
     for f in ["ltc_texture_bilinear", "ltc_texture_sample", "ltc_fetch_textured", "ltc_shade_textured_light"] {
         assert!(t.functions.iter().any(|(_, x)| x.name.as_deref() == Some(f)), "{f} missing from light_texture.wgsl");
     }
@@ -341,11 +341,22 @@ fn every_twin_function_exists() {
 /// what the composed shaders declare: same group and binding, same resource class.
 #[test]
 fn ltc_wgsl_bindings_match_the_rust_layouts() {
-    use ltc_render::shaders::{LIGHT_TEXTURES, TABLES};
+    use ltc_render::bindings::frame;
+    use ltc_wgsl::{LIGHTING_BINDINGS, Slot};
     let module = naga::front::wgsl::parse_str(&shaders::scene_source(16)).unwrap();
-    for (slot, set) in
-        [(TABLES, &ltc_wgsl::TABLE_BINDINGS[..]), (LIGHT_TEXTURES, &ltc_wgsl::LIGHT_TEXTURE_BINDINGS[..])]
-    {
+    // The renderer's frame group: the numbers of `bindings::frame`.
+    for (name, binding) in [
+        ("frame", frame::FRAME),
+        ("light_indices", frame::LIGHT_INDICES),
+        ("tile_lights", frame::TILE_LISTS),
+        ("point_lights", frame::POINT_LIGHTS),
+    ] {
+        let (_, g) = module.global_variables.iter().find(|(_, g)| g.name.as_deref() == Some(name)).expect(name);
+        let rb = g.binding.as_ref().expect("bound");
+        assert_eq!((rb.group, rb.binding), (1, binding), "{name}");
+    }
+    // The lighting layer's group, as LtcLighting creates it (group 0 in ltc-render).
+    for (slot, set) in [(Slot::new(shaders::LIGHTING_GROUP, 0), &LIGHTING_BINDINGS[..])] {
         let entries = ltc_render::bindings::layout_entries(set, slot, wgpu::ShaderStages::FRAGMENT);
         assert_eq!(entries.len(), set.len());
         for (entry, b) in entries.iter().zip(set) {
@@ -373,6 +384,9 @@ fn ltc_wgsl_bindings_match_the_rust_layouts() {
                 ) => true,
                 (wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: true }, .. }, _) => {
                     g.space == naga::AddressSpace::Storage { access: naga::StorageAccess::LOAD }
+                }
+                (wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, .. }, _) => {
+                    g.space == naga::AddressSpace::Uniform
                 }
                 _ => false,
             };

@@ -3,10 +3,10 @@
 // ltc_wgsl::lighting_source, which also declares the layer's bindings (ltc_wgsl::LIGHTING_BINDINGS:
 // the tables, the light-texture pyramids, ltc_lights and ltc_lighting) for the caller's group.
 //
-// Each light takes the path of its class, as ltc-render's own forward pass does (scene.wgsl's
-// shade_area): textured lights the textured path, untextured convex triangles and quads the
-// register-resident convex-quad path, every other light the general one; a light wholly below
-// the tangent plane is skipped. The sum runs in light order.
+// Each light takes the path of its class (ltc_shade_stored_light, which ltc-render's own forward
+// pass calls too): textured lights the textured path, untextured convex triangles and quads the
+// register-resident convex-quad path, every other light the general one; a light out of range or
+// wholly below the tangent plane is skipped. The sum runs in light order.
 
 // The layer's parameters. Twin: ltc_render::lighting::GpuLightingParams.
 struct LtcLightingParams {
@@ -20,17 +20,43 @@ struct LtcLightingParams {
     disney: u32,
 }
 
-// Light `i` of ltc_lights at the prepared point (normal `n`).
-fn ltc_shade_stored_light(prep: LtcPrepared, i: u32, n: vec3f, m: LtcMaterial) -> LtcShaded {
+// The light paths a caller compiles in (bits of `paths` below). ltc_shade_lights passes
+// LTC_PATHS_ALL; ltc-render's forward pass passes the bits of its pipeline key (override
+// constants), so the driver removes the paths a scene does not use.
+const LTC_PATH_TWO_SIDED: u32 = 1u;     // two-sided lights may occur
+const LTC_PATH_TEXTURED: u32 = 2u;      // textured lights may occur
+const LTC_PATH_CONVEX_QUADS: u32 = 4u;  // untextured convex triangles and quads take the quad path
+const LTC_PATH_GENERAL: u32 = 8u;       // every other light takes the general path
+const LTC_PATHS_ALL: u32 = 15u;
+
+// Can light `i` reach `p` at all? Beyond the light's range (range ≥ 0), or, one-sided, `p` on
+// or behind the light's plane: then its result is 0 and it is skipped. Reads the light's fields
+// from storage (no copy of the light).
+fn ltc_light_in_range(i: u32, p: vec3f, two_sided: bool) -> bool {
+    let range = ltc_lights[i].range;
+    let bounds = ltc_lights[i].bounds;
+    if (range >= 0.0 && distance(bounds.xyz, p) - bounds.w > range) {
+        return false;
+    }
+    return two_sided || dot(ltc_lights[i].normal.xyz, p - ltc_lights[i].vertices[0].xyz) > 0.0;
+}
+
+// Light `i` of ltc_lights at the prepared point (normal `n`), with the given horizon, edge and
+// diffuse modes and `paths` (LTC_PATH_* bits): the one per-light function of ltc's WGSL, used by
+// ltc_shade_lights and by ltc-render's forward pass. Each light takes the path of its class: a
+// branch on its flags, the same for every fragment that sees it. A light out of range or wholly
+// below the tangent plane gives 0.
+fn ltc_shade_stored_light(prep: LtcPrepared, i: u32, n: vec3f, m: LtcMaterial, horizon: u32, edge: u32, disney: bool, paths: u32) -> LtcShaded {
     let flags = ltc_lights[i].flags;
     let p = prep.position;
-    let horizon = ltc_lighting.horizon;
-    let edge = ltc_lighting.edge;
-    let disney = ltc_lighting.disney != 0u;
-    let two_sided = (flags & LTC_LIGHT_TWO_SIDED) != 0u;
+    let two_sided = (paths & LTC_PATH_TWO_SIDED) != 0u && (flags & LTC_LIGHT_TWO_SIDED) != 0u;
     let none = LtcShaded(vec3f(0.0), vec3f(0.0));
-    if ((flags & LTC_LIGHT_CONVEX_QUAD) != 0u && (flags & LTC_LIGHT_TEXTURED) == 0u) {
-        // Four vertices read by constant index (a triangle repeats vertex 0).
+    if (!ltc_light_in_range(i, p, two_sided)) {
+        return none;
+    }
+    let textured = (paths & LTC_PATH_TEXTURED) != 0u && (flags & LTC_LIGHT_TEXTURED) != 0u;
+    if ((paths & LTC_PATH_CONVEX_QUADS) != 0u && (flags & LTC_LIGHT_CONVEX_QUAD) != 0u && !textured) {
+        // Four vertices read by constant index from storage (a triangle repeats vertex 0).
         let v0 = ltc_lights[i].vertices[0].xyz;
         let v1 = ltc_lights[i].vertices[1].xyz;
         let v2 = ltc_lights[i].vertices[2].xyz;
@@ -41,6 +67,9 @@ fn ltc_shade_stored_light(prep: LtcPrepared, i: u32, n: vec3f, m: LtcMaterial) -
         let q = LtcQuad(array<vec3f, 4>(v0, v1, v2, v3));
         return ltc_shade_convex_quad(prep, q, ltc_lights[i].normal.xyz, ltc_lights[i].radiance.xyz, two_sided, m, horizon, edge, disney);
     }
+    if ((paths & LTC_PATH_GENERAL) == 0u) {
+        return none;
+    }
     let light = ltc_lights[i];
     var above = false;
     for (var k = 0u; k < min(light.count, LTC_MAX_VERTICES); k++) {
@@ -49,10 +78,13 @@ fn ltc_shade_stored_light(prep: LtcPrepared, i: u32, n: vec3f, m: LtcMaterial) -
     if (!above) {
         return none;
     }
-    if ((flags & LTC_LIGHT_TEXTURED) != 0u) {
-        return ltc_shade_textured_light(prep, light, ltc_light_textures[light.texture], m, horizon, edge, disney, true);
+    let sided = (paths & LTC_PATH_TWO_SIDED) != 0u;
+    if (textured) {
+        // Heitz et al. 2016 §5.3: each lobe × the prefiltered texture where its form-factor
+        // vector points on the light (light.texture = its index in ltc_light_textures).
+        return ltc_shade_textured_light(prep, light, ltc_light_textures[light.texture], m, horizon, edge, disney, sided);
     }
-    return ltc_shade_light(prep, light, m, horizon, edge, disney, true);
+    return ltc_shade_light(prep, light, m, horizon, edge, disney, sided);
 }
 
 // Every light of the layer at `position` (normal `normal`, unit view direction `view` towards
@@ -63,7 +95,7 @@ fn ltc_shade_lights(position: vec3f, normal: vec3f, view: vec3f, m: LtcMaterial)
     var out = LtcShaded(vec3f(0.0), vec3f(0.0));
     let count = min(ltc_lighting.light_count, arrayLength(&ltc_lights));
     for (var i = 0u; i < count; i++) {
-        let s = ltc_shade_stored_light(prep, i, normal, m);
+        let s = ltc_shade_stored_light(prep, i, normal, m, ltc_lighting.horizon, ltc_lighting.edge, ltc_lighting.disney != 0u, LTC_PATHS_ALL);
         out.specular += s.specular;
         out.diffuse += s.diffuse;
     }

@@ -1,0 +1,282 @@
+//! The renderer's render targets and its passes, one function each, in frame order: the depth
+//! prepass and the tile-culling compute pass (tiled light lists only), the shading pass (with the
+//! light polygons drawn into it) and tone mapping. Each records into the caller's encoder; the
+//! renderer submits ([`crate::Renderer::render`]).
+
+use crate::bindings::frame;
+use crate::culling::TILE_SIZE;
+use crate::gpu_scene::GpuScene;
+use crate::pipelines::Layouts;
+use crate::settings::HdrFormat;
+use crate::timing::GpuTimer;
+use glam::Vec3;
+use std::collections::HashMap;
+
+/// The HDR target, the depth buffer and the tile light lists of one size and format.
+pub(crate) struct Targets {
+    pub(crate) size: (u32, u32),
+    pub(crate) hdr_format: HdrFormat,
+    pub(crate) hdr: wgpu::Texture,
+    pub(crate) hdr_view: wgpu::TextureView,
+    pub(crate) depth_view: wgpu::TextureView,
+    pub(crate) tiles: wgpu::Buffer,
+    pub(crate) tile_capacity: u32,
+    pub(crate) tiles_x: u32,
+    pub(crate) tiles_y: u32,
+}
+
+impl Targets {
+    /// Targets of `size` (checked against the limits by the caller) with room for `capacity`
+    /// lights per tile.
+    pub(crate) fn new(device: &wgpu::Device, size: (u32, u32), hdr_format: HdrFormat, capacity: u32) -> Self {
+        let extent = wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 };
+        let hdr = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("ltc hdr"),
+            size: extent,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: hdr_format.texture_format(),
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let depth = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("ltc depth"),
+            size: extent,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Depth32Float,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let tiles_x = size.0.div_ceil(TILE_SIZE);
+        let tiles_y = size.1.div_ceil(TILE_SIZE);
+        let tiles = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("ltc tile lists"),
+            size: u64::from(tiles_x * tiles_y) * u64::from(capacity + 1) * 4,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        Self {
+            size,
+            hdr_format,
+            hdr_view: hdr.create_view(&wgpu::TextureViewDescriptor::default()),
+            hdr,
+            depth_view: depth.create_view(&wgpu::TextureViewDescriptor::default()),
+            tiles,
+            tile_capacity: capacity,
+            tiles_x,
+            tiles_y,
+        }
+    }
+}
+
+/// What every pass of one frame binds: the scene (its lighting layer is group 0), the targets,
+/// the frame group (group 1) and the timer, if timing.
+pub(crate) struct Frame<'a> {
+    pub(crate) scene: &'a GpuScene,
+    pub(crate) targets: &'a Targets,
+    pub(crate) group: wgpu::BindGroup,
+    pub(crate) timer: Option<&'a GpuTimer>,
+}
+
+impl<'a> Frame<'a> {
+    /// The frame group of `scene` with the frame uniform `frame_buffer`.
+    pub(crate) fn new(
+        device: &wgpu::Device,
+        layouts: &Layouts,
+        scene: &'a GpuScene,
+        targets: &'a Targets,
+        frame_buffer: &wgpu::Buffer,
+        timer: Option<&'a GpuTimer>,
+    ) -> Self {
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("ltc frame"),
+            layout: &layouts.frame,
+            entries: &[
+                wgpu::BindGroupEntry { binding: frame::FRAME, resource: frame_buffer.as_entire_binding() },
+                wgpu::BindGroupEntry {
+                    binding: frame::LIGHT_INDICES,
+                    resource: scene.light_indices.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry { binding: frame::TILE_LISTS, resource: targets.tiles.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: frame::POINT_LIGHTS, resource: scene.point_lights.as_entire_binding() },
+            ],
+        });
+        Self { scene, targets, group, timer }
+    }
+
+    /// Every draw of the scene with the pipelines `(double-sided, depth only)`.
+    fn draw_all(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        pipelines: &HashMap<(bool, bool), wgpu::RenderPipeline>,
+        depth_only: bool,
+    ) {
+        let scene = self.scene;
+        pass.set_bind_group(0, scene.lighting.bind_group(), &[]);
+        pass.set_bind_group(1, &self.group, &[]);
+        let mut current: Option<(bool, bool)> = None;
+        for d in &scene.draws {
+            let mesh = &scene.meshes[d.mesh];
+            if mesh.index_count == 0 {
+                continue;
+            }
+            if current != Some((d.double_sided, depth_only)) {
+                pass.set_pipeline(&pipelines[&(d.double_sided, depth_only)]);
+                current = Some((d.double_sided, depth_only));
+            }
+            pass.set_bind_group(2, &scene.materials[d.material], &[]);
+            pass.set_bind_group(3, &scene.draw_bind_group, &[d.offset]);
+            pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+            pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+        }
+    }
+}
+
+/// Depth prepass (timestamps slot 0): the depth the tile culling reads.
+pub(crate) fn depth_prepass(
+    enc: &mut wgpu::CommandEncoder,
+    f: &Frame<'_>,
+    pipelines: &HashMap<(bool, bool), wgpu::RenderPipeline>,
+) {
+    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("ltc depth prepass"),
+        color_attachments: &[],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &f.targets.depth_view,
+            depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: f.timer.map(|t| t.render_writes(0)),
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    f.draw_all(&mut pass, pipelines, true);
+}
+
+/// Tile culling (compute, timestamps slot 1): per-tile light lists from the prepass depth.
+pub(crate) fn cull_pass(
+    enc: &mut wgpu::CommandEncoder,
+    device: &wgpu::Device,
+    f: &Frame<'_>,
+    layouts: &Layouts,
+    pipeline: &wgpu::ComputePipeline,
+    frame_buffer: &wgpu::Buffer,
+) {
+    let cull_frame = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("ltc cull frame"),
+        layout: &layouts.cull_frame,
+        entries: &[wgpu::BindGroupEntry { binding: frame::FRAME, resource: frame_buffer.as_entire_binding() }],
+    });
+    let cull_io = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("ltc cull io"),
+        layout: &layouts.cull_io,
+        entries: &[
+            wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&f.targets.depth_view) },
+            wgpu::BindGroupEntry { binding: 1, resource: f.targets.tiles.as_entire_binding() },
+        ],
+    });
+    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+        label: Some("ltc cull tiles"),
+        timestamp_writes: f.timer.map(|t| t.compute_writes(1)),
+    });
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, f.scene.lighting.bind_group(), &[]);
+    pass.set_bind_group(1, &cull_frame, &[]);
+    pass.set_bind_group(2, &cull_io, &[]);
+    pass.dispatch_workgroups(f.targets.tiles_x, f.targets.tiles_y, 1);
+}
+
+/// The shading pass (timestamps slot 2): clears the HDR target to `background`, shades every
+/// draw (depth loaded from the prepass when `tiled`), then draws the light polygons with
+/// `light_pipeline`, if given.
+pub(crate) fn shading_pass(
+    enc: &mut wgpu::CommandEncoder,
+    f: &Frame<'_>,
+    pipelines: &HashMap<(bool, bool), wgpu::RenderPipeline>,
+    light_pipeline: Option<&wgpu::RenderPipeline>,
+    background: Vec3,
+    tiled: bool,
+) {
+    let bg = background;
+    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("ltc shading"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: &f.targets.hdr_view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color {
+                    r: f64::from(bg.x),
+                    g: f64::from(bg.y),
+                    b: f64::from(bg.z),
+                    a: 1.0,
+                }),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &f.targets.depth_view,
+            depth_ops: Some(wgpu::Operations {
+                load: if tiled { wgpu::LoadOp::Load } else { wgpu::LoadOp::Clear(1.0) },
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: f.timer.map(|t| t.render_writes(2)),
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    f.draw_all(&mut pass, pipelines, false);
+    if let Some(light_pipeline) = light_pipeline {
+        pass.set_pipeline(light_pipeline);
+        pass.set_bind_group(0, f.scene.lighting.bind_group(), &[]);
+        pass.set_bind_group(1, &f.group, &[]);
+        let fan = 3 * (ltc_core::MAX_VERTICES as u32 - 2);
+        pass.draw(0..fan, 0..f.scene.light_count as u32);
+    }
+}
+
+/// Tone mapping (timestamps slot 3): the HDR target, exposed by the `post` uniform, into
+/// `target` (cleared first).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn tonemap_pass(
+    enc: &mut wgpu::CommandEncoder,
+    device: &wgpu::Device,
+    layouts: &Layouts,
+    targets: &Targets,
+    target: &wgpu::TextureView,
+    pipeline: &wgpu::RenderPipeline,
+    post: &wgpu::Buffer,
+    timer: Option<&GpuTimer>,
+) {
+    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("ltc tonemap"),
+        layout: &layouts.tonemap,
+        entries: &[
+            wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&targets.hdr_view) },
+            wgpu::BindGroupEntry { binding: 1, resource: post.as_entire_binding() },
+        ],
+    });
+    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("ltc tonemap"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: target,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::BLACK), store: wgpu::StoreOp::Store },
+        })],
+        depth_stencil_attachment: None,
+        timestamp_writes: timer.map(|t| t.render_writes(3)),
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, &group, &[]);
+    pass.draw(0..3, 0..1);
+}

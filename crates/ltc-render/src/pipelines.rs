@@ -1,0 +1,427 @@
+//! The renderer's bind group layouts, shader modules and pipeline cache: every specialized
+//! pipeline is made once (inside an error scope: a failure is a [`RenderError::Wgpu`] naming the
+//! pipeline, not cached) and found again by its [`PipelineId`].
+//!
+//! Groups of the scene pipelines: 0 the [`crate::LtcLighting`] layer (tables, lights,
+//! light-texture pyramids; [`ltc_wgsl::LIGHTING_BINDINGS`]), 1 the frame ([`crate::bindings::frame`]),
+//! 2 the material, 3 the draw (dynamic offset).
+
+use crate::RenderError;
+use crate::bindings::{frame, storage_entry, texture_entry, uniform_entry};
+use crate::gpu::{GpuDraw, GpuVertex};
+use crate::settings::HdrFormat;
+use crate::shaders::{PipelineKey, TONEMAP_WGSL, capacity_for, cull_source, lights_source, scene_source};
+use crate::tonemap::Tonemap;
+use std::collections::HashMap;
+use std::hash::Hash;
+use std::sync::Mutex;
+
+/// What a cached pipeline is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) enum PipelineId {
+    /// The shading pass: key, debug view, double-sided, HDR format.
+    Scene(PipelineKey, u32, bool, HdrFormat),
+    /// The depth prepass (tiled light lists), double-sided or not.
+    Depth(bool),
+    /// The light polygons.
+    Lights(HdrFormat),
+    /// Tone mapping into a target format.
+    Tonemap(wgpu::TextureFormat, Tonemap),
+}
+
+/// The bind group layouts of the renderer's own groups (the lighting group's is the layer's).
+pub(crate) struct Layouts {
+    pub(crate) lighting: wgpu::BindGroupLayout,
+    pub(crate) frame: wgpu::BindGroupLayout,
+    pub(crate) cull_frame: wgpu::BindGroupLayout,
+    pub(crate) cull_io: wgpu::BindGroupLayout,
+    pub(crate) material: wgpu::BindGroupLayout,
+    pub(crate) draw: wgpu::BindGroupLayout,
+    pub(crate) tonemap: wgpu::BindGroupLayout,
+}
+
+impl Layouts {
+    fn new(device: &wgpu::Device) -> Self {
+        let fs = wgpu::ShaderStages::FRAGMENT;
+        let vf = wgpu::ShaderStages::VERTEX_FRAGMENT;
+        let cs = wgpu::ShaderStages::COMPUTE;
+        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("ltc frame"),
+            entries: &[
+                uniform_entry(frame::FRAME, vf | cs, false),
+                storage_entry(frame::LIGHT_INDICES, fs, true),
+                storage_entry(frame::TILE_LISTS, fs, true),
+                storage_entry(frame::POINT_LIGHTS, fs, true),
+            ],
+        });
+        let cull_frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("ltc cull frame"),
+            entries: &[uniform_entry(frame::FRAME, cs, false)],
+        });
+        let cull_io_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("ltc cull io"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: cs,
+                    // Depth read as an unfilterable float texture (`texture_2d<f32>`): GLSL has no
+                    // texelFetch of depth textures, WebGPU allows this view of depth formats.
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                storage_entry(1, cs, false),
+            ],
+        });
+        let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("ltc material"),
+            entries: &[
+                uniform_entry(0, fs, false),
+                texture_entry(1, fs),
+                texture_entry(2, fs),
+                texture_entry(3, fs),
+                texture_entry(4, fs),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 5,
+                    visibility: fs,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let draw_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("ltc draw"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: vf,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: true,
+                    min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<GpuDraw>() as u64),
+                },
+                count: None,
+            }],
+        });
+        let tonemap_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("ltc tonemap"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: fs,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                uniform_entry(1, fs, false),
+            ],
+        });
+        Self {
+            lighting: crate::LtcLighting::create_layout(device),
+            frame: frame_layout,
+            cull_frame: cull_frame_layout,
+            cull_io: cull_io_layout,
+            material: material_layout,
+            draw: draw_layout,
+            tonemap: tonemap_layout,
+        }
+    }
+}
+
+/// Layouts, modules and the pipeline cache of one [`crate::Renderer`].
+pub(crate) struct Pipelines {
+    device: wgpu::Device,
+    pub(crate) layouts: Layouts,
+    scene_layout: wgpu::PipelineLayout,
+    lights_layout: wgpu::PipelineLayout,
+    tonemap_layout: wgpu::PipelineLayout,
+    lights_module: wgpu::ShaderModule,
+    tonemap_module: wgpu::ShaderModule,
+    /// `None` on devices without compute shaders (GL ES 3.0 / WebGL2 class): no tile pass, the
+    /// per-draw light lists serve every scene.
+    pub(crate) cull: Option<wgpu::ComputePipeline>,
+    /// Scene modules by vertex class ([`capacity_for`]).
+    modules: Mutex<HashMap<usize, wgpu::ShaderModule>>,
+    pipelines: Mutex<HashMap<PipelineId, wgpu::RenderPipeline>>,
+}
+
+/// `cache[key]`, made by `make` inside an error scope the first time (the lock is not held
+/// while making: `make` may use another cache); a failed `make` is returned as
+/// [`RenderError::Wgpu`] naming `label` and not cached.
+fn cached<K: Eq + Hash, V: Clone>(
+    device: &wgpu::Device,
+    cache: &Mutex<HashMap<K, V>>,
+    key: K,
+    label: impl FnOnce() -> String,
+    make: impl FnOnce() -> Result<V, RenderError>,
+) -> Result<V, RenderError> {
+    let lock = || cache.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some(v) = lock().get(&key) {
+        return Ok(v.clone());
+    }
+    let v = crate::error::captured(device, &label(), make)??;
+    Ok(lock().entry(key).or_insert(v).clone())
+}
+
+impl Pipelines {
+    /// Layouts and the fixed modules; the tile-culling pipeline when `compute`.
+    pub(crate) fn new(device: &wgpu::Device, compute: bool) -> Self {
+        let layouts = Layouts::new(device);
+        let pipeline_layout = |label: &str, groups: &[&wgpu::BindGroupLayout]| {
+            let groups: Vec<Option<&wgpu::BindGroupLayout>> = groups.iter().map(|g| Some(*g)).collect();
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: &groups,
+                immediate_size: 0,
+            })
+        };
+        let l = &layouts;
+        let scene_layout = pipeline_layout("ltc scene", &[&l.lighting, &l.frame, &l.material, &l.draw]);
+        let lights_layout = pipeline_layout("ltc lights", &[&l.lighting, &l.frame]);
+        let tonemap_layout = pipeline_layout("ltc tonemap", &[&l.tonemap]);
+        let module = |label: &str, src: String| {
+            device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Wgsl(src.into()),
+            })
+        };
+        let lights_module = module("ltc lights.wgsl", lights_source());
+        let tonemap_module = module("ltc tonemap.wgsl", TONEMAP_WGSL.to_owned());
+        let cull = compute.then(|| {
+            let cull_module = module("ltc cull.wgsl", cull_source());
+            let layout = pipeline_layout("ltc cull", &[&l.lighting, &l.cull_frame, &l.cull_io]);
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("ltc cull tiles"),
+                layout: Some(&layout),
+                module: &cull_module,
+                entry_point: Some("cull_tiles"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                cache: None,
+            })
+        });
+        Self {
+            device: device.clone(),
+            layouts,
+            scene_layout,
+            lights_layout,
+            tonemap_layout,
+            lights_module,
+            tonemap_module,
+            cull,
+            modules: Mutex::new(HashMap::new()),
+            pipelines: Mutex::new(HashMap::new()),
+        }
+    }
+
+    /// Specialized shading pipelines built so far.
+    pub(crate) fn scene_pipeline_count(&self) -> usize {
+        self.pipelines.lock().map(|m| m.keys().filter(|k| matches!(k, PipelineId::Scene(..))).count()).unwrap_or(0)
+    }
+
+    fn scene_module(&self, max_vertices: usize) -> Result<wgpu::ShaderModule, RenderError> {
+        let class = capacity_for(max_vertices).0;
+        let label = format!("ltc scene.wgsl (≤ {class} vertices)");
+        cached(
+            &self.device,
+            &self.modules,
+            class,
+            || label.clone(),
+            || {
+                Ok(self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(&label),
+                    source: wgpu::ShaderSource::Wgsl(scene_source(class).into()),
+                }))
+            },
+        )
+    }
+
+    pub(crate) fn scene_pipeline(
+        &self,
+        key: PipelineKey,
+        debug: u32,
+        double_sided: bool,
+        hdr: HdrFormat,
+    ) -> Result<wgpu::RenderPipeline, RenderError> {
+        let label = format!("ltc scene {key:?}");
+        cached(
+            &self.device,
+            &self.pipelines,
+            PipelineId::Scene(key, debug, double_sided, hdr),
+            || format!("pipeline '{label}'"),
+            || {
+                let constants = key.constants(debug);
+                let module = self.scene_module(key.max_vertices())?;
+                Ok(self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some(&label),
+                    layout: Some(&self.scene_layout),
+                    vertex: wgpu::VertexState {
+                        module: &module,
+                        entry_point: Some("vs_main"),
+                        compilation_options: wgpu::PipelineCompilationOptions {
+                            constants: &constants,
+                            ..Default::default()
+                        },
+                        buffers: &[Some(vertex_layout())],
+                    },
+                    primitive: primitive(double_sided),
+                    depth_stencil: Some(depth_state(true)),
+                    multisample: wgpu::MultisampleState::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &module,
+                        entry_point: Some("fs_main"),
+                        compilation_options: wgpu::PipelineCompilationOptions {
+                            constants: &constants,
+                            ..Default::default()
+                        },
+                        targets: &[Some(hdr.texture_format().into())],
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                }))
+            },
+        )
+    }
+
+    pub(crate) fn depth_pipeline(&self, double_sided: bool) -> Result<wgpu::RenderPipeline, RenderError> {
+        cached(
+            &self.device,
+            &self.pipelines,
+            PipelineId::Depth(double_sided),
+            || "pipeline 'ltc depth prepass'".into(),
+            || {
+                let module = self.scene_module(4)?;
+                Ok(self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some("ltc depth prepass"),
+                    layout: Some(&self.scene_layout),
+                    vertex: wgpu::VertexState {
+                        module: &module,
+                        entry_point: Some("vs_main"),
+                        compilation_options: wgpu::PipelineCompilationOptions::default(),
+                        buffers: &[Some(vertex_layout())],
+                    },
+                    primitive: primitive(double_sided),
+                    depth_stencil: Some(depth_state(true)),
+                    multisample: wgpu::MultisampleState::default(),
+                    fragment: None,
+                    multiview_mask: None,
+                    cache: None,
+                }))
+            },
+        )
+    }
+
+    pub(crate) fn light_pipeline(&self, hdr: HdrFormat) -> Result<wgpu::RenderPipeline, RenderError> {
+        cached(
+            &self.device,
+            &self.pipelines,
+            PipelineId::Lights(hdr),
+            || "pipeline 'ltc lights'".into(),
+            || {
+                Ok(self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some("ltc lights"),
+                    layout: Some(&self.lights_layout),
+                    vertex: wgpu::VertexState {
+                        module: &self.lights_module,
+                        entry_point: Some("vs_light"),
+                        compilation_options: wgpu::PipelineCompilationOptions::default(),
+                        buffers: &[],
+                    },
+                    primitive: primitive(true),
+                    depth_stencil: Some(depth_state(true)),
+                    multisample: wgpu::MultisampleState::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &self.lights_module,
+                        entry_point: Some("fs_light"),
+                        compilation_options: wgpu::PipelineCompilationOptions::default(),
+                        targets: &[Some(hdr.texture_format().into())],
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                }))
+            },
+        )
+    }
+
+    pub(crate) fn tonemap_pipeline(
+        &self,
+        format: wgpu::TextureFormat,
+        tonemap: Tonemap,
+    ) -> Result<wgpu::RenderPipeline, RenderError> {
+        cached(
+            &self.device,
+            &self.pipelines,
+            PipelineId::Tonemap(format, tonemap),
+            || format!("pipeline 'ltc tonemap' for {format:?}"),
+            || {
+                let constants = [
+                    ("TONEMAP", f64::from(tonemap.id())),
+                    ("ENCODE_SRGB", if needs_srgb_encode(format) { 1.0 } else { 0.0 }),
+                ];
+                Ok(self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some("ltc tonemap"),
+                    layout: Some(&self.tonemap_layout),
+                    vertex: wgpu::VertexState {
+                        module: &self.tonemap_module,
+                        entry_point: Some("vs_fullscreen"),
+                        compilation_options: wgpu::PipelineCompilationOptions::default(),
+                        buffers: &[],
+                    },
+                    primitive: wgpu::PrimitiveState::default(),
+                    depth_stencil: None,
+                    multisample: wgpu::MultisampleState::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &self.tonemap_module,
+                        entry_point: Some("fs_tonemap"),
+                        compilation_options: wgpu::PipelineCompilationOptions {
+                            constants: &constants,
+                            ..Default::default()
+                        },
+                        targets: &[Some(format.into())],
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                }))
+            },
+        )
+    }
+}
+
+/// Does an 8-bit target need the shader to encode sRGB (a non-sRGB unorm format)?
+fn needs_srgb_encode(format: wgpu::TextureFormat) -> bool {
+    use wgpu::TextureFormat as F;
+    matches!(format, F::Rgba8Unorm | F::Bgra8Unorm | F::Rgb10a2Unorm)
+}
+
+fn vertex_layout() -> wgpu::VertexBufferLayout<'static> {
+    const ATTRS: [wgpu::VertexAttribute; 4] =
+        wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4];
+    wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<GpuVertex>() as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &ATTRS,
+    }
+}
+
+fn primitive(double_sided: bool) -> wgpu::PrimitiveState {
+    wgpu::PrimitiveState {
+        topology: wgpu::PrimitiveTopology::TriangleList,
+        front_face: wgpu::FrontFace::Ccw,
+        cull_mode: if double_sided { None } else { Some(wgpu::Face::Back) },
+        ..Default::default()
+    }
+}
+
+fn depth_state(write: bool) -> wgpu::DepthStencilState {
+    wgpu::DepthStencilState {
+        format: wgpu::TextureFormat::Depth32Float,
+        depth_write_enabled: Some(write),
+        depth_compare: Some(wgpu::CompareFunction::LessEqual),
+        stencil: wgpu::StencilState::default(),
+        bias: wgpu::DepthBiasState::default(),
+    }
+}
