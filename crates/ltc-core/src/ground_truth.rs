@@ -8,6 +8,8 @@
 //! [`MIN_SPHERICAL_SOLID_ANGLE`] (where spherical sampling loses precision) the polygon is sampled
 //! uniformly by area instead, as pbrt-v4 does. All in f64, seeded.
 
+pub mod shapes;
+
 use crate::brdf::Brdf;
 use crate::edge::form_factor_vector_f64;
 use crate::numerics::{angle_between_f64, safe_sqrt_f64};

@@ -327,6 +327,22 @@ pub(crate) fn sphere_integral(f: Vec3, horizon: HorizonMode, sphere_table: Optio
     }
 }
 
+/// The LTC integral of a quad that faces the origin (local frame) for one lobe, with the
+/// horizon handling of [`shade`] for quads (`crate::shapes`' tube body).
+#[inline(always)]
+pub(crate) fn quad_integral<I: InvM>(inv: I, v: &[Vec3; 4], options: ShadeOptions, table: Option<&LtcTable>) -> f32 {
+    match options.horizon {
+        HorizonMode::Clip => {
+            let mut buf = [Vec3::ZERO; 6];
+            let above = clip_if_needed(v, &mut buf);
+            integrate_above::<9>(inv, above, options.edge).max(0.0)
+        }
+        HorizonMode::Sphere | HorizonMode::SphereTable => {
+            sphere_integral(transformed_form_factor::<4>(inv, v, options.edge), options.horizon, table)
+        }
+    }
+}
+
 /// The LTC integral of one light for one lobe: `∫_P D dω` for the LTC `ltc`, with the facing and
 /// horizon rules applied (0 behind a one-sided light; the flipped polygon behind a two-sided one).
 /// `sphere_table` is needed for [`HorizonMode::SphereTable`].

@@ -27,9 +27,12 @@
 //!   transformed line's distance to the origin (Heitz & Hill 2017, the line integral; our form in
 //!   the line's own angle `φ`). The segment is clipped exactly at both the surface's and the
 //!   cosine's horizon (both are linear in the line's parameter). Approximation: thin, `R ≪ d`.
-//! * **Tube** (capsule = cylinder + two half-spheres): the line plus half of the sphere integral
-//!   at each end, the caps' silhouettes being two half-disks of radius `R`. Approximations: the
-//!   line's thinness, and halving a cap assumes the lobe is constant across it.
+//! * **Tube** (capsule = cylinder + two half-spheres): the cylinder's body as the quad between its
+//!   two silhouette generators (the tangent lines parallel to the axis: the outline of the body
+//!   exactly, up to its round ends), integrated by the polygon path with its exact horizon
+//!   clipping, plus half of the sphere integral at each end, the caps' outlines being two
+//!   half-disks. Approximations: the body's round ends against the quad's straight ones, and
+//!   halving a cap (exact only where the lobe is constant across the cap).
 //!
 //! Twins: the f64 reference [`integrate_shape_f64`] (an independent Jacobi eigen-solver for the
 //! ellipse) and the Monte Carlo ground truth [`crate::ground_truth::shapes`]. The WGSL twins are
@@ -41,7 +44,7 @@ use crate::ltc::{Ltc, LtcF64};
 use crate::numerics::{angle_between, angle_between_f64, orthonormal_basis, orthonormal_basis_f64};
 use crate::shade::{
     InvM, LobeMat, Material, PointLobes, ShadeOptions, Shaded, ShadingPoint, Tables, combine_lobes,
-    facing_from_nearest, point_lobes, shading_frame, sphere_integral, validate_inputs,
+    facing_from_nearest, point_lobes, quad_integral, shading_frame, sphere_integral, validate_inputs,
 };
 use crate::table::LtcTable;
 use glam::{DMat3, DVec3, Mat3, Vec3};
@@ -598,6 +601,47 @@ fn line_integral<I: InvM>(inv: I, a: Vec3, b: Vec3, r: f32) -> f32 {
     (k * bracket).max(0.0)
 }
 
+/// The tube's cylinder as the quad between its two silhouette generators: seen from a point at
+/// distance `D` from the axis, a cylinder's outline is the two lines parallel to the axis where
+/// the tangent planes through the point touch it, `R²/D` from the axis towards the point and
+/// `R·√(1 − R²/D²)` to either side. That quad subtends what the cylinder's body does (up to its
+/// round ends, which the caps overlap), and being a polygon it is integrated exactly, with the
+/// polygon path's horizon clipping. The line light's integral along the axis would not do: a
+/// lobe narrower than the tube, inside its outline, misses the axis (0.03 for a true 0.998).
+#[inline(always)]
+fn tube_body_integral<I: InvM>(
+    inv: I,
+    a: Vec3,
+    b: Vec3,
+    r: f32,
+    options: ShadeOptions,
+    table: Option<&LtcTable>,
+) -> f32 {
+    let q = tube_silhouette(a, b, r);
+    quad_integral(inv, &q, options, table)
+}
+
+/// The silhouette quad of [`tube_body_integral`], front towards the origin (outside the tube).
+#[inline(always)]
+fn tube_silhouette(a: Vec3, b: Vec3, r: f32) -> [Vec3; 4] {
+    let t = (b - a).normalize();
+    let foot = a - a.dot(t) * t;
+    let d = foot.length();
+    let Some(w) = t.cross(foot).try_normalize() else {
+        // Seen end-on: the body subtends nothing.
+        return [a; 4];
+    };
+    let shift = -(r * r / (d * d)) * foot;
+    let half = r * ((d - r) * (d + r)).max(0.0).sqrt() / d;
+    let (a, b, w) = (a + shift, b + shift, half * w);
+    let mut q = [a - w, b - w, b + w, a + w];
+    // Front (counter-clockwise) towards the point: the normal t × w must point to the origin.
+    if t.cross(w).dot(a + b) > 0.0 {
+        q.reverse();
+    }
+    q
+}
+
 /// The LTC integral of one shape for one lobe.
 #[inline(always)]
 fn shape_integral<I: InvM>(
@@ -620,7 +664,7 @@ fn shape_integral<I: InvM>(
         LocalShape::Sphere { center, radius } => sphere_light_integral(inv, center, radius, options, table),
         LocalShape::Line { a, b, radius } => line_integral(inv, a, b, radius),
         LocalShape::Tube { a, b, radius } => {
-            line_integral(inv, a, b, radius)
+            tube_body_integral(inv, a, b, radius, options, table)
                 + 0.5
                     * (sphere_light_integral(inv, a, radius, options, table)
                         + sphere_light_integral(inv, b, radius, options, table))
@@ -815,8 +859,9 @@ fn sphere_light_integral_f64(inv: DMat3, c: DVec3, r: f64) -> f64 {
     sphere_form_factor_f64(ellipse_form_factor_f64(inv * (c * cos2), inv * (rd * e1), inv * (rd * e2)))
 }
 
-/// f64 reference of [`integrate_shape`] with the analytic sphere formula: the same method, the
-/// ellipse's cone solved independently ([`ellipse_form_factor_f64`]).
+/// f64 reference of [`integrate_shape`] with [`crate::HorizonMode::Sphere`] (the analytic sphere
+/// formula, also for the tube's quad): the same method, the ellipse's cone solved independently
+/// ([`ellipse_form_factor_f64`]).
 #[must_use]
 pub fn integrate_shape_f64(ltc: &LtcF64, local: &LocalShapeF64, two_sided: bool) -> f64 {
     let inv = ltc.inv_m;
@@ -843,7 +888,24 @@ pub fn integrate_shape_f64(ltc: &LtcF64, local: &LocalShapeF64, two_sided: bool)
         LocalShapeF64::Sphere { center, radius } => sphere_light_integral_f64(inv, center, radius),
         LocalShapeF64::Line { a, b, radius } => line_integral_f64(inv, det, a, b, radius),
         LocalShapeF64::Tube { a, b, radius } => {
-            line_integral_f64(inv, det, a, b, radius)
+            let t = (b - a).normalize();
+            let foot = a - a.dot(t) * t;
+            let d = foot.length();
+            let q = match t.cross(foot).try_normalize() {
+                None => [a; 4],
+                Some(w) => {
+                    let shift = -(radius * radius / (d * d)) * foot;
+                    let w = radius * ((d - radius) * (d + radius)).max(0.0).sqrt() / d * w;
+                    let (a, b) = (a + shift, b + shift);
+                    let mut q = [a - w, b - w, b + w, a + w];
+                    if t.cross(w).dot(a + b) > 0.0 {
+                        q.reverse();
+                    }
+                    q
+                }
+            };
+            let tq: Vec<DVec3> = q.iter().map(|x| inv * *x).collect();
+            sphere_form_factor_f64(crate::edge::form_factor_vector_f64(&tq))
                 + 0.5 * (sphere_light_integral_f64(inv, a, radius) + sphere_light_integral_f64(inv, b, radius))
         }
     };

@@ -1,0 +1,358 @@
+//! Monte Carlo ground truth of the disk, sphere, line and tube lights of [`crate::shapes`]:
+//! `∫ f_r(ωi, ωo) cos θi dωi` over the directions that see the emitter, in f64, seeded.
+//!
+//! As for polygons ([`super::integrate_polygon`]), BRDF sampling and sampling of the light are
+//! combined by the balance heuristic, one sample of each per iteration: disks and ellipses are
+//! sampled uniformly by area, spheres uniformly in solid angle (the cone they subtend), tubes
+//! (capsules) uniformly by area over their surface (a point on the far side is a zero sample).
+//! A line is thin: no BRDF sample can hit it, so its integral — a cylinder element `dl` of radius
+//! `R` subtends `2R·d/|P|³ dl` — is estimated along the line, stratified in the line's angle `φ`
+//! from the foot of the perpendicular: `(2R/d)∫ f_r cos θ · cos φ dφ`. A point inside a sphere or
+//! tube, or within a line's radius, sees emitter everywhere: its ground truth is the directional
+//! albedo. Nothing here uses LTCs.
+
+use super::{Estimate, directional_albedo};
+use crate::brdf::Brdf;
+use crate::ltc::{concentric_disk, uniform_sphere};
+use crate::numerics::orthonormal_basis_f64;
+use crate::rng::Pcg32;
+use crate::shapes::LocalShapeF64;
+use glam::{DVec2, DVec3};
+use std::f64::consts::{PI, TAU};
+
+/// A light seen from the origin, as the MIS estimator samples it.
+trait DirectionSampler {
+    /// A unit direction towards the light from three uniform numbers, or `None` for a sample
+    /// that landed on a part of the emitter the origin does not see.
+    fn sample(&self, u: DVec2, pick: f64) -> Option<DVec3>;
+    /// Solid-angle density of [`DirectionSampler::sample`] at the unit direction `w` (0 if `w`
+    /// misses the light).
+    fn pdf(&self, w: DVec3) -> f64;
+}
+
+/// The balance-heuristic estimator of [`super::integrate_polygon`] (same order of random
+/// numbers: two for the BRDF, three for the light) over any [`DirectionSampler`].
+fn integrate_mis(brdf: &dyn Brdf, wo: DVec3, light: &dyn DirectionSampler, samples: usize, seed: u64) -> Estimate {
+    let mut rng = Pcg32::new(seed, 0x5eed);
+    let (mut sum, mut sum2) = (0.0, 0.0);
+    for _ in 0..samples {
+        let mut c = 0.0;
+        let wi = brdf.sample(wo, DVec2::new(rng.next_f64(), rng.next_f64()));
+        let pb = brdf.pdf(wo, wi);
+        if pb > 0.0 && wi.z > 0.0 {
+            let pl = light.pdf(wi);
+            if pl > 0.0 {
+                c += brdf.eval_cos(wo, wi) / (pb + pl);
+            }
+        }
+        let u = DVec2::new(rng.next_f64(), rng.next_f64());
+        let pick = rng.next_f64();
+        if let Some(wi) = light.sample(u, pick) {
+            let pl = light.pdf(wi);
+            if pl > 0.0 && wi.z > 0.0 {
+                c += brdf.eval_cos(wo, wi) / (brdf.pdf(wo, wi) + pl);
+            }
+        }
+        sum += c;
+        sum2 += c * c;
+    }
+    let n = samples.max(1) as f64;
+    let mean = sum / n;
+    Estimate { value: mean, std_error: ((sum2 / n - mean * mean).max(0.0) / n).sqrt(), samples }
+}
+
+/// An ellipse `c + x·u + y·v`, `x² + y² ≤ 1`, sampled uniformly by area.
+struct DiskSampler {
+    c: DVec3,
+    u: DVec3,
+    v: DVec3,
+    normal: DVec3,
+    /// Dual basis: `(p − c)·du = x`, `(p − c)·dv = y` for in-plane `p`.
+    du: DVec3,
+    dv: DVec3,
+    area: f64,
+}
+
+impl DiskSampler {
+    fn new(c: DVec3, u: DVec3, v: DVec3) -> Option<Self> {
+        let n = u.cross(v);
+        let len = n.length();
+        if !(len > 0.0) {
+            return None;
+        }
+        let normal = n / len;
+        let du = v.cross(normal) / u.dot(v.cross(normal));
+        let dv = normal.cross(u) / v.dot(normal.cross(u));
+        Some(Self { c, u, v, normal, du, dv, area: PI * len })
+    }
+}
+
+impl DirectionSampler for DiskSampler {
+    fn sample(&self, u: DVec2, _: f64) -> Option<DVec3> {
+        let d = concentric_disk(u);
+        (self.c + d.x * self.u + d.y * self.v).try_normalize()
+    }
+    fn pdf(&self, w: DVec3) -> f64 {
+        let cos_l = self.normal.dot(w);
+        let t = self.normal.dot(self.c) / cos_l;
+        if !(t > 0.0) || !t.is_finite() {
+            return 0.0;
+        }
+        let rel = t * w - self.c;
+        let (x, y) = (rel.dot(self.du), rel.dot(self.dv));
+        if x * x + y * y > 1.0 {
+            return 0.0;
+        }
+        t * t / (self.area * cos_l.abs())
+    }
+}
+
+/// A sphere seen from outside, sampled uniformly in the cone it subtends.
+struct ConeSampler {
+    axis: DVec3,
+    t1: DVec3,
+    t2: DVec3,
+    cos_max: f64,
+    /// `1 − cos σ`, from `sin²σ / (1 + cos σ)` (exact for tiny spheres).
+    one_minus_cos: f64,
+}
+
+impl ConeSampler {
+    fn new(c: DVec3, r: f64) -> Self {
+        let d = c.length();
+        let axis = c / d;
+        let sin2 = (r / d).powi(2);
+        let cos_max = ((d - r) * (d + r)).max(0.0).sqrt() / d;
+        let (t1, t2) = orthonormal_basis_f64(axis);
+        Self { axis, t1, t2, cos_max, one_minus_cos: sin2 / (1.0 + cos_max) }
+    }
+}
+
+impl DirectionSampler for ConeSampler {
+    fn sample(&self, u: DVec2, _: f64) -> Option<DVec3> {
+        // 1 − cos θ uniform in [0, 1 − cos σ].
+        let omc = u.x * self.one_minus_cos;
+        let cos = 1.0 - omc;
+        let sin = (omc * (2.0 - omc)).max(0.0).sqrt();
+        let phi = TAU * u.y;
+        Some((cos * self.axis + sin * (phi.cos() * self.t1 + phi.sin() * self.t2)).normalize())
+    }
+    fn pdf(&self, w: DVec3) -> f64 {
+        // |w × axis|² ≤ sin²σ on the near side: accurate where cos θ ≈ 1 cannot resolve σ.
+        let inside = w.dot(self.axis) > 0.0 && w.cross(self.axis).length_squared() <= 1.0 - self.cos_max.powi(2);
+        if inside { 1.0 / (TAU * self.one_minus_cos) } else { 0.0 }
+    }
+}
+
+/// A capsule (cylinder of radius `r` around `a — b` and two half-spheres), sampled uniformly by
+/// area over its whole surface.
+struct CapsuleSampler {
+    a: DVec3,
+    b: DVec3,
+    axis: DVec3,
+    len: f64,
+    r: f64,
+    e1: DVec3,
+    e2: DVec3,
+    area: f64,
+}
+
+impl CapsuleSampler {
+    fn new(a: DVec3, b: DVec3, r: f64) -> Self {
+        let len = (b - a).length();
+        let axis = (b - a) / len;
+        let (e1, e2) = orthonormal_basis_f64(axis);
+        Self { a, b, axis, len, r, e1, e2, area: TAU * r * len + 4.0 * PI * r * r }
+    }
+
+    /// The first hit of the ray `t·w`, `t > 0`, with the surface: `(t, outward normal)`.
+    fn hit(&self, w: DVec3) -> Option<(f64, DVec3)> {
+        let mut best: Option<(f64, DVec3)> = None;
+        let mut keep = |t: f64, n: DVec3| {
+            if t > 0.0 && best.is_none_or(|(bt, _)| t < bt) {
+                best = Some((t, n));
+            }
+        };
+        // Cylinder: |q − (q·â)â|² = r² with q = t·w − a.
+        let wp = w - w.dot(self.axis) * self.axis;
+        let ap = -self.a + self.a.dot(self.axis) * self.axis;
+        let (qa, qb, qc) = (wp.length_squared(), 2.0 * wp.dot(ap), ap.length_squared() - self.r * self.r);
+        if let Some((t0, _)) = quadratic(qa, qb, qc) {
+            let h = (t0 * w - self.a).dot(self.axis);
+            if (0.0..=self.len).contains(&h) {
+                keep(t0, (t0 * wp + ap) / self.r);
+            }
+        }
+        for (centre, sign) in [(self.a, -1.0), (self.b, 1.0)] {
+            if let Some((t0, _)) = quadratic(1.0, -2.0 * w.dot(centre), centre.length_squared() - self.r * self.r) {
+                let n = (t0 * w - centre) / self.r;
+                if sign * n.dot(self.axis) >= 0.0 {
+                    keep(t0, n);
+                }
+            }
+        }
+        best
+    }
+}
+
+/// Roots `t0 ≤ t1` of `a t² + b t + c` (stable form), if real.
+fn quadratic(a: f64, b: f64, c: f64) -> Option<(f64, f64)> {
+    let disc = b * b - 4.0 * a * c;
+    if !(disc >= 0.0) || a == 0.0 {
+        return None;
+    }
+    let q = -0.5 * (b + b.signum() * disc.sqrt());
+    let (x, y) = (q / a, c / q);
+    Some((x.min(y), x.max(y)))
+}
+
+impl DirectionSampler for CapsuleSampler {
+    fn sample(&self, u: DVec2, pick: f64) -> Option<DVec3> {
+        let side = TAU * self.r * self.len;
+        let (p, n) = if pick * self.area < side {
+            let phi = TAU * u.y;
+            let n = phi.cos() * self.e1 + phi.sin() * self.e2;
+            (self.a + u.x * self.len * self.axis + self.r * n, n)
+        } else {
+            // Uniform on a whole sphere; each half goes to the cap on its side.
+            let d = uniform_sphere(u);
+            let centre = if d.dot(self.axis) < 0.0 { self.a } else { self.b };
+            (centre + self.r * d, d)
+        };
+        // Convex: a surface point is seen from the origin iff it faces it.
+        if n.dot(-p) > 0.0 { p.try_normalize() } else { None }
+    }
+    fn pdf(&self, w: DVec3) -> f64 {
+        match self.hit(w) {
+            Some((t, n)) => t * t / (self.area * n.dot(w).abs()),
+            None => 0.0,
+        }
+    }
+}
+
+/// The thin line's integral `(2R/d)∫ f_r cos θ cos φ dφ`, stratified in `φ`: 16 independent
+/// passes of `samples/16` strata each, the standard error from the passes' spread.
+fn integrate_line(brdf: &dyn Brdf, wo: DVec3, a: DVec3, b: DVec3, r: f64, samples: usize, seed: u64) -> Estimate {
+    let len = (b - a).length();
+    let t = (b - a) / len;
+    let la = a.dot(t); // signed position of `a` along the line from the foot
+    let foot = a - la * t;
+    let d = foot.length();
+    if !(d > 0.0) {
+        return Estimate { value: 0.0, std_error: 0.0, samples };
+    }
+    let p0 = foot / d;
+    let (phi_a, phi_b) = (la.atan2(d), (la + len).atan2(d));
+    let passes = 16;
+    let strata = (samples / passes).max(1);
+    let mut rng = Pcg32::new(seed, 0x11e);
+    let mut means = Vec::with_capacity(passes);
+    for _ in 0..passes {
+        let mut s = 0.0;
+        for k in 0..strata {
+            let x = (k as f64 + rng.next_f64()) / strata as f64;
+            let phi = phi_a + x * (phi_b - phi_a);
+            let (sp, cp) = phi.sin_cos();
+            let w = (cp * p0 + sp * t).normalize();
+            s += brdf.eval_cos(wo, w) * cp;
+        }
+        means.push(2.0 * r / d * (phi_b - phi_a) * s / strata as f64);
+    }
+    let n = passes as f64;
+    let mean = means.iter().sum::<f64>() / n;
+    let var = means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    Estimate { value: mean, std_error: (var / n).sqrt(), samples: strata * passes }
+}
+
+/// Monte Carlo estimate of `∫ f_r cos θi dωi` over the directions in which the origin sees the
+/// shape (local frame, `z` = normal; unit radiance). `two_sided` is the disk's. `samples`
+/// iterations of one sample per strategy (for a line: `samples` stratified samples).
+#[must_use]
+pub fn shape_integral(
+    brdf: &dyn Brdf,
+    wo: DVec3,
+    shape: &LocalShapeF64,
+    two_sided: bool,
+    samples: usize,
+    seed: u64,
+) -> Estimate {
+    let zero = Estimate { value: 0.0, std_error: 0.0, samples };
+    match *shape {
+        LocalShapeF64::Disk { center, u, v, .. } => {
+            let Some(s) = DiskSampler::new(center, u, v) else { return zero };
+            // In front iff the front normal points towards the origin.
+            let side = -s.normal.dot(center);
+            if side == 0.0 || (!two_sided && side < 0.0) {
+                return zero;
+            }
+            integrate_mis(brdf, wo, &s, samples, seed)
+        }
+        LocalShapeF64::Sphere { center, radius } => {
+            if center.length() <= radius {
+                return directional_albedo(brdf, wo, samples, seed);
+            }
+            integrate_mis(brdf, wo, &ConeSampler::new(center, radius), samples, seed)
+        }
+        LocalShapeF64::Line { a, b, radius } | LocalShapeF64::Tube { a, b, radius } => {
+            let d = b - a;
+            let t = (-a.dot(d) / d.length_squared()).clamp(0.0, 1.0);
+            if (a + t * d).length() <= radius {
+                return directional_albedo(brdf, wo, samples, seed);
+            }
+            if matches!(shape, LocalShapeF64::Line { .. }) {
+                integrate_line(brdf, wo, a, b, radius, samples, seed)
+            } else {
+                integrate_mis(brdf, wo, &CapsuleSampler::new(a, b, radius), samples, seed)
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::brdf::{Ggx, Lambert, view_dir};
+
+    /// Both strategies alone and combined agree (each sampler's pdf matches its sampling).
+    #[test]
+    fn samplers_agree_with_brdf_sampling() {
+        let b = Ggx::new(0.4);
+        let wo = view_dir(0.7);
+        let disk =
+            DiskSampler::new(DVec3::new(0.2, 0.1, 1.0), DVec3::new(0.5, 0.0, 0.1), DVec3::new(0.1, 0.3, 0.0)).unwrap();
+        let cone = ConeSampler::new(DVec3::new(0.3, -0.2, 1.0), 0.4);
+        let caps = CapsuleSampler::new(DVec3::new(-0.5, 0.2, 0.8), DVec3::new(0.6, -0.1, 1.1), 0.2);
+        for (i, s) in [&disk as &dyn DirectionSampler, &cone, &caps].into_iter().enumerate() {
+            let n = 200_000;
+            let mis = integrate_mis(&b, wo, s, n, 10 + i as u64);
+            // Light sampling alone: mean of f/p_l.
+            let mut r = Pcg32::new(20 + i as u64, 1);
+            let (mut sum, mut sum2) = (0.0, 0.0);
+            for _ in 0..n {
+                let u = DVec2::new(r.next_f64(), r.next_f64());
+                let pick = r.next_f64();
+                let c = match s.sample(u, pick) {
+                    Some(w) if w.z > 0.0 && s.pdf(w) > 0.0 => b.eval_cos(wo, w) / s.pdf(w),
+                    _ => 0.0,
+                };
+                sum += c;
+                sum2 += c * c;
+            }
+            let m = sum / n as f64;
+            let se = ((sum2 / n as f64 - m * m) / n as f64).sqrt();
+            let sd = (se * se + mis.std_error.powi(2)).sqrt();
+            // Two estimators of one number: 5 standard deviations of their difference.
+            assert!((m - mis.value).abs() < 5.0 * sd, "sampler {i}: {m} ± {se} vs {mis:?}");
+        }
+    }
+
+    #[test]
+    fn lambert_sphere_above_the_horizon_is_sin2_cos() {
+        let (c, r) = (DVec3::new(0.6, 0.2, 1.5), 0.5);
+        let sin2 = r * r / c.length_squared();
+        let exact = sin2 * c.z / c.length();
+        let e =
+            shape_integral(&Lambert, view_dir(0.8), &LocalShapeF64::Sphere { center: c, radius: r }, false, 100_000, 3);
+        assert!((e.value - exact).abs() < 5.0 * e.std_error + 1e-12, "{e:?} vs {exact}");
+    }
+}
