@@ -7,8 +7,9 @@
 //! cargo bench -p ltc-render --bench moving_lights
 //! ```
 //!
-//! At the end it prints the ratio from interleaved rounds in this run (the machine's load drifts),
-//! with and without the submit + wait round trip every frame pays whether lights move or not.
+//! At the end it prints the ratio from 15 interleaved rounds in this run (the machine's load
+//! drifts): one prepare against the mean of 32 consecutive moves of the 64 lights, with and
+//! without the submit + wait round trip every frame pays whether lights move or not.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::Vec3;
@@ -102,23 +103,29 @@ fn bench(c: &mut Criterion) {
     });
     g.finish();
 
-    // Interleaved rounds: the ratio this run measured.
+    // Interleaved rounds: the ratio this run measured. Each round times one full prepare and the
+    // mean of a run of consecutive light moves (a frame loop: steady state, as an animation
+    // pays it) and of as many empty submits + waits.
+    const MOVES: usize = 32;
     let (mut prepare, mut update, mut floor) = (Vec::new(), Vec::new(), Vec::new());
     for round in 0..15 {
-        let t = Instant::now();
-        wait(&gpu);
-        floor.push(t.elapsed().as_secs_f64());
         let t = Instant::now();
         let p = renderer.prepare(&scene).expect("prepare");
         wait(&gpu);
         prepare.push(t.elapsed().as_secs_f64());
-        let t = Instant::now();
-        lighting.update_lights(&gpu.queue, &grids[round % grids.len()], &[]).expect("update");
-        wait(&gpu);
-        update.push(t.elapsed().as_secs_f64());
-        // Dropped after the update's timing: freeing a scene's buffers is work for the next wait.
         drop(p);
         wait(&gpu);
+        let t = Instant::now();
+        for _ in 0..MOVES {
+            wait(&gpu);
+        }
+        floor.push(t.elapsed().as_secs_f64() / MOVES as f64);
+        let t = Instant::now();
+        for k in 0..MOVES {
+            lighting.update_lights(&gpu.queue, &grids[(round + k) % grids.len()], &[]).expect("update");
+            wait(&gpu);
+        }
+        update.push(t.elapsed().as_secs_f64() / MOVES as f64);
     }
     let median = |v: &mut Vec<f64>| {
         v.sort_by(f64::total_cmp);
