@@ -250,5 +250,81 @@ ratio to the paper's algorithm (median over {rounds} interleaved rounds, same ru
     }
 }
 
-criterion_group!(benches, bench_shade, bench_batch, bench_parts, paper_ratios);
+/// Disk, sphere, line and tube lights (`ltc_core::shapes`) of about the quad light's size and
+/// place, on the same points, against `shade` of the quad: `cargo bench -p ltc-core --bench shade
+/// -- shapes/`. Prints each one's median ns and ratio to the quad from interleaved rounds.
+fn bench_shapes(c: &mut Criterion) {
+    use ltc_core::{Disk, Line, Shape, ShapeLight, Sphere, Tube, shade_shape};
+    let table = ltc_core::defaults::ggx();
+    let tables = Tables { ggx: table, diffuse: None };
+    let (pts, mats) = (points(1), materials(1));
+    let quad = quad_light();
+    let centre = quad.polygon.centroid();
+    let normal = quad.polygon.normal();
+    // The quad's area and place: a disk of the same area, a sphere and tube of similar extent.
+    let r = (quad.polygon.area() / std::f32::consts::PI).sqrt();
+    let (t, _) = ltc_core::numerics::orthonormal_basis(normal);
+    let shapes = [
+        ("disk", Shape::Disk(Disk::circle(centre, normal, r))),
+        ("sphere", Shape::Sphere(Sphere::new(centre, 0.5 * r))),
+        ("line", Shape::Line(Line::new(centre - r * t, centre + r * t, 0.05))),
+        ("tube", Shape::Tube(Tube::new(centre - r * t, centre + r * t, 0.2 * r))),
+    ];
+    let opts = ShadeOptions::default();
+    let mut g = c.benchmark_group("shapes");
+    g.throughput(Throughput::Elements(POINTS as u64));
+    g.bench_function("quad", |b| {
+        b.iter(|| {
+            pts.iter().zip(&mats).map(|(p, m)| shade(black_box(p), &quad, m, tables, opts).total().x).sum::<f32>()
+        })
+    });
+    for (name, shape) in shapes {
+        let light = ShapeLight { shape, radiance: quad.radiance, two_sided: false };
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                pts.iter()
+                    .zip(&mats)
+                    .map(|(p, m)| shade_shape(black_box(p), &light, m, tables, opts).total().x)
+                    .sum::<f32>()
+            })
+        });
+    }
+    g.finish();
+    // Ratios from interleaved rounds (robust to a machine whose speed drifts).
+    let mut variants: Vec<Variant<'_>> = vec![(
+        "quad",
+        Box::new(|| pts.iter().zip(&mats).map(|(p, m)| shade(black_box(p), &quad, m, tables, opts).total().x).sum()),
+    )];
+    for (name, shape) in shapes {
+        let light = ShapeLight { shape, radiance: quad.radiance, two_sided: false };
+        let (pts, mats) = (&pts, &mats);
+        variants.push((
+            name,
+            Box::new(move || {
+                pts.iter().zip(mats).map(|(p, m)| shade_shape(black_box(p), &light, m, tables, opts).total().x).sum()
+            }),
+        ));
+    }
+    let (reps, rounds) = (1000, 11);
+    let mut ns = vec![Vec::new(); variants.len()];
+    for _ in 0..rounds {
+        for (i, (_, f)) in variants.iter_mut().enumerate() {
+            let t = Instant::now();
+            for _ in 0..reps {
+                black_box(f());
+            }
+            ns[i].push(t.elapsed().as_secs_f64() * 1e9 / (reps * POINTS) as f64);
+        }
+    }
+    println!("\nshape lights, ratio to shade/quad (median over {rounds} interleaved rounds):");
+    for (i, (name, _)) in variants.iter().enumerate() {
+        let mut r: Vec<f64> = ns[i].iter().zip(&ns[0]).map(|(a, b)| a / b).collect();
+        r.sort_by(f64::total_cmp);
+        let mut t = ns[i].clone();
+        t.sort_by(f64::total_cmp);
+        println!("  {name:<8} {:>7.1} ns  {:>5.2}× quad", t[rounds / 2], r[rounds / 2]);
+    }
+}
+
+criterion_group!(benches, bench_shade, bench_batch, bench_parts, paper_ratios, bench_shapes);
 criterion_main!(benches);
