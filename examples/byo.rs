@@ -145,7 +145,7 @@ pub fn render_with(
     width: u32,
     height: u32,
 ) -> Result<HdrImage, RenderError> {
-    let source = format!("{}\n{SHADER}", LtcLighting::wgsl(1)); // ltc: its WGSL, in group 1
+    let source = format!("{}\n{SHADER}", lighting.shader_source(1)); // ltc: its WGSL, in group 1
 
     let inst = scene.instances[0];
     let (mesh, mat) = (&scene.meshes[inst.mesh], &scene.materials[inst.material]);

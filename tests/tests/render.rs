@@ -407,19 +407,64 @@ fn device_with(limits: wgpu::Limits) -> (wgpu::Device, wgpu::Queue) {
     .unwrap()
 }
 
+/// A WebGL2-class device (wgpu's WebGL2 limits: no storage buffers, no compute, 16 KiB uniform
+/// bindings) renders through uniform arrays: the analytic scene plus an octagon (general path)
+/// and a point light gives the full device's image (the same arithmetic: 1e-5 relative, the f32
+/// rounding of a differently scheduled sum); more lights than its array holds and textured
+/// lights are typed errors.
+fn webgl2_class_device_renders_with_uniform_arrays(gpu: &ltc_render::GpuContext) {
+    use ltc_render::RenderError;
+    use ltc_render::shaders::LightStorage;
+    let (device, queue) = device_with(wgpu::Limits::downlevel_webgl2_defaults());
+    let webgl = Renderer::new(&device, &queue).expect("a renderer on a WebGL2-class device");
+    assert_eq!(webgl.light_storage(), LightStorage::Uniform { lights: 51, indices: 4096, points: 256 });
+    let material = PbrMaterial { base_color: glam::Vec4::ONE, roughness: 0.35, metallic: 0.3, ..Default::default() };
+    let mut scene = analytic_scene(material);
+    let octagon = ltc_render::scene::disk_polygon(Vec3::new(-1.2, 0.9, 0.4), Vec3::new(0.3, -1.0, 0.1), 0.3, 8);
+    scene.add_polygon_light(&octagon, Vec3::new(2.0, 4.0, 1.0), false).unwrap();
+    scene.add_point_light(Vec3::new(0.5, 1.0, 0.8), Vec3::splat(0.6));
+    let full = Renderer::new(&gpu.device, &gpu.queue).unwrap();
+    let (settings, _) = linear_settings(&full, DebugView::Full);
+    let frame = webgl.render_offscreen(&webgl.prepare(&scene).unwrap(), N, N, &settings).unwrap();
+    assert!(frame.stats.key.contains(ltc_render::PipelineKey::GENERAL_LIGHTS), "{:?}", frame.stats.key);
+    let reference = full.render_offscreen(&full.prepare(&scene).unwrap(), N, N, &settings).unwrap();
+    let mut worst = 0.0f32;
+    let mut lit = 0;
+    for (a, b) in frame.hdr.rgba.iter().zip(&reference.hdr.rgba) {
+        lit += usize::from(b[0] > 1e-3);
+        for k in 0..3 {
+            worst = worst.max((a[k] - b[k]).abs() / b[k].abs().max(1e-2));
+        }
+    }
+    eprintln!(
+        "WebGL2-class device (uniform arrays) vs full device: max relative difference {worst:.3e}, {lit} lit pixels"
+    );
+    assert!(lit > (N * N / 4) as usize && worst < 1e-5, "{worst}, {lit} lit");
+    // 60 lights do not fit its 51-light array: a typed limit error before anything is uploaded.
+    let mut many = scene.clone();
+    for i in 0..60 {
+        let c = Vec3::new((i % 8) as f32 * 0.6 - 2.1, 0.3, (i / 8) as f32 * 0.6 - 2.6);
+        many.add_rect_light(c, Vec3::X * 0.08, Vec3::Z * 0.08, Vec3::ONE, false).unwrap();
+    }
+    match webgl.prepare(&many) {
+        Err(e @ RenderError::Limit { .. }) => assert!(e.to_string().contains("area lights"), "{e}"),
+        other => panic!("60 lights on a 51-light device: {:?}", other.map(|_| ())),
+    }
+    // Textured lights need storage buffers and a compute prefilter.
+    assert!(matches!(webgl.prepare(&shipped_scene("textured.gltf")), Err(RenderError::Unsupported { .. })));
+}
+
 /// Downlevel devices get what they can run: without compute shaders the per-draw light lists
 /// serve a 64-light scene (no tile pass) and match the tiled image of a full device; a
-/// WebGL2-class device (no storage buffers) is refused with a typed error, not a panic.
+/// WebGL2-class device (no storage buffers) renders through uniform arrays
+/// (`webgl2_class_device_renders_with_uniform_arrays`).
 #[test]
 fn downlevel_devices_render_or_are_refused_with_typed_errors() {
     use ltc_render::RenderError;
     let Some((gpu, _lock)) = ltc_tests::gpu("downlevel_devices_render_or_are_refused_with_typed_errors") else {
         return;
     };
-    match Renderer::new(&device_with(wgpu::Limits::downlevel_webgl2_defaults()).0, &gpu.queue) {
-        Err(e @ RenderError::Unsupported { .. }) => assert!(e.to_string().contains("storage buffers"), "{e}"),
-        other => panic!("a WebGL2-class device: {:?}", other.map(|_| ())),
-    }
+    webgl2_class_device_renders_with_uniform_arrays(gpu);
     let no_compute = wgpu::Limits {
         max_compute_workgroup_storage_size: 0,
         max_compute_invocations_per_workgroup: 0,

@@ -49,12 +49,9 @@ struct Draw {
 const MATERIAL_NORMAL_MAP: u32 = 1u;
 const MATERIAL_DOUBLE_SIDED: u32 = 2u;
 
-// Per-draw light lists (CPU culling), indexed by draw.light_offset.
-@group(1) @binding(1) var<storage, read> light_indices: array<u32>;
-// Per-tile light lists (GPU culling, cull.wgsl): tile t holds its count at t·(capacity+1),
-// followed by the indices.
-@group(1) @binding(2) var<storage, read> tile_lights: array<u32>;
-@group(1) @binding(3) var<storage, read> point_lights: array<PointLight>;
+// The frame group's light lists and point lights (group 1) are declared by the composer with
+// their accessors light_index(k), tile_light(k) and point_light(i): storage buffers, or uniform
+// arrays on WebGL2-class devices (ltc_render::shaders::LightStorage).
 
 @group(2) @binding(0) var<uniform> material: Material;
 @group(2) @binding(1) var base_color_tex: texture_2d<f32>;
@@ -170,19 +167,19 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4f 
             let tile = vec2u(in.clip.xy) / frame.tile_size;
             let t = min(tile.y, frame.tiles_y - 1u) * frame.tiles_x + min(tile.x, frame.tiles_x - 1u);
             let start = t * (frame.tile_capacity + 1u);
-            let count = min(tile_lights[start], frame.tile_capacity);
+            let count = min(tile_light(start), frame.tile_capacity);
             for (var i = 0u; i < count; i++) {
-                shade_area(&acc, prep, tile_lights[start + 1u + i], n, m);
+                shade_area(&acc, prep, tile_light(start + 1u + i), n, m);
             }
         } else {
             for (var i = 0u; i < draw.light_count; i++) {
-                shade_area(&acc, prep, light_indices[draw.light_offset + i], n, m);
+                shade_area(&acc, prep, light_index(draw.light_offset + i), n, m);
             }
         }
     }
     if (LTC_POINT_LIGHTS) {
         for (var i = 0u; i < frame.point_light_count; i++) {
-            shade_point(&acc, point_lights[i], p, n, v, m);
+            shade_point(&acc, point_light(i), p, n, v, m);
         }
     }
     var color = acc.specular + acc.diffuse + emissive;

@@ -51,8 +51,9 @@ pub enum RenderError {
         /// The limit's name: a field of [`wgpu::Limits`], or [`crate::cpu::MAX_PIXELS`].
         limit_name: &'static str,
     },
-    /// The device lacks a capability the renderer needs (e.g. storage buffers in fragment
-    /// shaders on WebGL2-class devices); the CPU path ([`crate::cpu`]) renders the same scene.
+    /// The device lacks a capability the renderer needs (e.g. storage buffers and a compute pass
+    /// for textured lights on WebGL2-class devices); the CPU path ([`crate::cpu`]) renders the
+    /// same scene.
     #[error("the {backend} device lacks {what}")]
     Unsupported {
         /// The missing capability.

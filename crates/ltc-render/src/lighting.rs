@@ -20,7 +20,7 @@
 //! let panel = Polygon::rectangle(Vec3::new(0.0, 2.0, 0.0), Vec3::Z * 0.5, Vec3::X * 0.8);
 //! lighting.update_lights(queue, &[AreaLight::new(PolygonLight { polygon: panel, radiance: Vec3::splat(6.0), two_sided: false })], &[])?;
 //! // Your pipeline: group 2 is ltc's.
-//! let shader = format!("{}\n{}", LtcLighting::wgsl(2), "/* your vertex + fragment code calling ltc_shade_lights */");
+//! let shader = format!("{}\n{}", lighting.shader_source(2), "/* your vertex + fragment code calling ltc_shade_lights */");
 //! # let _ = shader;
 //! let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
 //!     label: None,
@@ -40,12 +40,13 @@ use crate::error::{RenderError, captured};
 use crate::gpu::{GpuLight, LIGHT_HIDDEN, LIGHT_TEXTURED};
 use crate::light_texture::{GpuLightTexture, Prefilter, PrefilterJob, PrefilterPlan, source_bytes};
 use crate::scene::{AreaLight, LightImage};
+use crate::shaders::LightStorage;
 use crate::tables::TablePlanes;
 use crate::timing::GpuTimer;
 use bytemuck::{Pod, Zeroable};
 use glam::{Vec2, Vec3};
 use ltc_core::{EdgeMode, HorizonMode, LtcTable};
-use ltc_wgsl::{LIGHTING_BINDINGS, Slot};
+use ltc_wgsl::{LIGHTING_BINDINGS, LIGHTING_UNIFORM_BINDINGS, Slot};
 use std::sync::{Arc, OnceLock};
 use wgpu::util::DeviceExt;
 
@@ -125,6 +126,8 @@ pub struct LtcLighting {
     planes: TablePlanes,
     lights: wgpu::Buffer,
     capacity: usize,
+    /// Storage buffers, or a fixed uniform array on WebGL2-class devices.
+    storage: LightStorage,
     light_count: usize,
     packed: Vec<GpuLight>,
     params: wgpu::Buffer,
@@ -142,6 +145,7 @@ impl std::fmt::Debug for LtcLighting {
         f.debug_struct("LtcLighting")
             .field("light_count", &self.light_count)
             .field("capacity", &self.capacity)
+            .field("storage", &self.storage)
             .field("textured_lights", &self.pyramids.keys.len())
             .field("options", &self.options)
             .finish_non_exhaustive()
@@ -161,47 +165,67 @@ impl LtcLighting {
         ggx: &LtcTable,
         diffuse: Option<&LtcTable>,
     ) -> Result<Self, RenderError> {
+        // Fragment-stage storage buffers of the storage flavour: light textures, texels, lights.
+        let storage = LightStorage::for_limits(&device.limits(), 3).ok_or_else(|| RenderError::Unsupported {
+            what: "storage buffers or uniform buffers large enough for one light (320 bytes)".into(),
+            backend: format!("{:?}", device.adapter_info().backend),
+        })?;
         captured(device, "creating the LtcLighting layer", || {
-            let layout = Self::create_layout(device);
+            let layout = Self::create_layout(device, storage);
             let planes = TablePlanes::upload(device, queue, ggx, diffuse);
-            Self::from_parts(device, layout, planes, Arc::default())
+            Self::from_parts(device, layout, planes, Arc::default(), storage)
         })
     }
 
-    /// The layout every layer's group has ([`LIGHTING_BINDINGS`] from binding 0, visible to the
+    /// The bindings of a layer with `storage`: [`LIGHTING_BINDINGS`], or
+    /// [`LIGHTING_UNIFORM_BINDINGS`] on devices without storage buffers.
+    #[must_use]
+    pub fn bindings(storage: LightStorage) -> &'static [ltc_wgsl::Binding] {
+        match storage {
+            LightStorage::Storage => &LIGHTING_BINDINGS,
+            LightStorage::Uniform { .. } => &LIGHTING_UNIFORM_BINDINGS,
+        }
+    }
+
+    /// The layout every layer's group has ([`Self::bindings`] from binding 0, visible to the
     /// vertex, fragment and compute stages).
-    pub(crate) fn create_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    pub(crate) fn create_layout(device: &wgpu::Device, storage: LightStorage) -> wgpu::BindGroupLayout {
         let visibility = wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE;
         device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ltc lighting"),
-            entries: &crate::bindings::layout_entries(&LIGHTING_BINDINGS, Slot::new(0, 0), visibility),
+            entries: &crate::bindings::layout_entries(Self::bindings(storage), Slot::new(0, 0), visibility),
         })
     }
 
-    /// A layer with no lights on `layout` (from [`Self::create_layout`]) and uploaded `planes`,
-    /// sharing `prefilter`: how a [`crate::Renderer`] makes one layer per prepared scene on one
-    /// set of tables and pipelines.
+    /// A layer with no lights on `layout` (from [`Self::create_layout`] with the same `storage`)
+    /// and uploaded `planes`, sharing `prefilter`: how a [`crate::Renderer`] makes one layer per
+    /// prepared scene on one set of tables and pipelines.
     pub(crate) fn from_parts(
         device: &wgpu::Device,
         layout: wgpu::BindGroupLayout,
         planes: TablePlanes,
         prefilter: Arc<OnceLock<Prefilter>>,
+        storage: LightStorage,
     ) -> Self {
-        let capacity = 4;
-        let lights = light_buffer(device, capacity);
+        let capacity = match storage {
+            LightStorage::Storage => 4,
+            LightStorage::Uniform { lights, .. } => lights as usize,
+        };
+        let lights = light_buffer(device, capacity, storage);
         let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("ltc lighting params"),
             contents: bytemuck::bytes_of(&GpuLightingParams::zeroed()),
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
-        let pyramids = empty_pyramids(device);
-        let bind_group = bind_group(device, &layout, &planes, &lights, &params, &pyramids);
+        let pyramids = empty_pyramids(device, storage);
+        let bind_group = bind_group(device, &layout, &planes, &lights, &params, &pyramids, storage);
         Self {
             device: device.clone(),
             layout,
             planes,
             lights,
             capacity,
+            storage,
             light_count: 0,
             packed: Vec::new(),
             params,
@@ -219,6 +243,22 @@ impl LtcLighting {
     #[must_use]
     pub fn wgsl(group: u32) -> String {
         ltc_wgsl::lighting_source(group)
+    }
+
+    /// [`Self::wgsl`] for this layer's [`Self::light_storage`]: on a WebGL2-class device, the
+    /// uniform flavour ([`ltc_wgsl::lighting_uniform_source`]), the same functions.
+    #[must_use]
+    pub fn shader_source(&self, group: u32) -> String {
+        match self.storage {
+            LightStorage::Storage => ltc_wgsl::lighting_source(group),
+            LightStorage::Uniform { lights, .. } => ltc_wgsl::lighting_uniform_source(group, lights),
+        }
+    }
+
+    /// How the lights reach the shaders on this device.
+    #[must_use]
+    pub fn light_storage(&self) -> LightStorage {
+        self.storage
     }
 
     /// The layout of the layer's group (any group index: bindings 0..=8).
@@ -307,6 +347,20 @@ impl LtcLighting {
         images: &[LightImage],
     ) -> Result<(), RenderError> {
         crate::scene::validate_lights("LtcLighting", lights, images.len())?;
+        if let LightStorage::Uniform { lights: max, .. } = self.storage {
+            crate::error::check_limit(
+                "area lights (a uniform array on this device)",
+                lights.len() as u64,
+                u64::from(max),
+                "max_uniform_buffer_binding_size / 320",
+            )?;
+            if lights.iter().any(|l| l.texture.is_some()) {
+                return Err(RenderError::Unsupported {
+                    what: "storage buffers (textured lights read prefiltered pyramids from them)".into(),
+                    backend: format!("{:?}", self.device.adapter_info().backend),
+                });
+            }
+        }
         let device = self.device.clone();
         captured(&device, "LtcLighting::update_lights", || -> Result<(), RenderError> {
             self.packed.clear();
@@ -348,7 +402,7 @@ impl LtcLighting {
             }
             if lights.len() > self.capacity {
                 self.capacity = lights.len().next_power_of_two();
-                self.lights = light_buffer(&device, self.capacity);
+                self.lights = light_buffer(&device, self.capacity, self.storage);
                 self.rebind();
             }
             if !self.packed.is_empty() {
@@ -456,7 +510,7 @@ impl LtcLighting {
                     usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
                 })
             };
-            let mut pyramids = empty_pyramids(&device);
+            let mut pyramids = empty_pyramids(&device, self.storage);
             if !textures.is_empty() {
                 pyramids.descriptors = buf("ltc raw light textures", bytemuck::cast_slice(textures));
             }
@@ -492,8 +546,15 @@ impl LtcLighting {
     }
 
     fn rebind(&mut self) {
-        self.bind_group =
-            bind_group(&self.device, &self.layout, &self.planes, &self.lights, &self.params, &self.pyramids);
+        self.bind_group = bind_group(
+            &self.device,
+            &self.layout,
+            &self.planes,
+            &self.lights,
+            &self.params,
+            &self.pyramids,
+            self.storage,
+        );
     }
 
     /// New pyramids for `keys`: one buffer for all, prefiltered on the GPU (one compute pass).
@@ -506,7 +567,7 @@ impl LtcLighting {
     ) -> Result<(), RenderError> {
         let device = &self.device;
         if keys.is_empty() {
-            self.pyramids = empty_pyramids(device);
+            self.pyramids = empty_pyramids(device, self.storage);
             self.rebind();
             return Ok(());
         }
@@ -580,22 +641,31 @@ impl LtcLighting {
     }
 }
 
-fn light_buffer(device: &wgpu::Device, capacity: usize) -> wgpu::Buffer {
+fn light_buffer(device: &wgpu::Device, capacity: usize, storage: LightStorage) -> wgpu::Buffer {
+    let usage = match storage {
+        LightStorage::Storage => wgpu::BufferUsages::STORAGE,
+        LightStorage::Uniform { .. } => wgpu::BufferUsages::UNIFORM,
+    };
     device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("ltc lighting lights"),
         size: (capacity.max(1) * LIGHT_SIZE) as u64,
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        usage: usage | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
     })
 }
 
-/// One zeroed descriptor and texel (bindings may not be empty).
-fn empty_pyramids(device: &wgpu::Device) -> Pyramids {
+/// One zeroed descriptor and texel (bindings may not be empty; unbound, and not storage, on
+/// devices without storage buffers).
+fn empty_pyramids(device: &wgpu::Device, storage: LightStorage) -> Pyramids {
+    let usage = match storage {
+        LightStorage::Storage => wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        LightStorage::Uniform { .. } => wgpu::BufferUsages::COPY_DST,
+    };
     let buffer = |label, size: usize| {
         device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(label),
             size: size as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            usage,
             mapped_at_creation: false,
         })
     };
@@ -616,13 +686,22 @@ fn bind_group(
     lights: &wgpu::Buffer,
     params: &wgpu::Buffer,
     pyramids: &Pyramids,
+    storage: LightStorage,
 ) -> wgpu::BindGroup {
     let slot = Slot::new(0, 0);
-    let at = |name| crate::bindings::binding(&LIGHTING_BINDINGS, slot, name);
+    let set = LtcLighting::bindings(storage);
+    let at = |name| crate::bindings::binding(set, slot, name);
     let mut entries = planes.entries(slot);
+    if storage == LightStorage::Storage {
+        entries.extend([
+            wgpu::BindGroupEntry {
+                binding: at("ltc_light_textures"),
+                resource: pyramids.descriptors.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry { binding: at("ltc_light_texels"), resource: pyramids.texels.as_entire_binding() },
+        ]);
+    }
     entries.extend([
-        wgpu::BindGroupEntry { binding: at("ltc_light_textures"), resource: pyramids.descriptors.as_entire_binding() },
-        wgpu::BindGroupEntry { binding: at("ltc_light_texels"), resource: pyramids.texels.as_entire_binding() },
         wgpu::BindGroupEntry { binding: at("ltc_lights"), resource: lights.as_entire_binding() },
         wgpu::BindGroupEntry { binding: at("ltc_lighting"), resource: params.as_entire_binding() },
     ]);

@@ -8,6 +8,7 @@ use crate::culling::TILE_SIZE;
 use crate::gpu_scene::GpuScene;
 use crate::pipelines::Layouts;
 use crate::settings::HdrFormat;
+use crate::shaders::LightStorage;
 use crate::timing::GpuTimer;
 use glam::Vec3;
 use std::collections::HashMap;
@@ -27,8 +28,14 @@ pub(crate) struct Targets {
 
 impl Targets {
     /// Targets of `size` (checked against the limits by the caller) with room for `capacity`
-    /// lights per tile.
-    pub(crate) fn new(device: &wgpu::Device, size: (u32, u32), hdr_format: HdrFormat, capacity: u32) -> Self {
+    /// lights per tile (no tile lists, a placeholder buffer, with `storage` uniform arrays).
+    pub(crate) fn new(
+        device: &wgpu::Device,
+        size: (u32, u32),
+        hdr_format: HdrFormat,
+        capacity: u32,
+        storage: LightStorage,
+    ) -> Self {
         let extent = wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 };
         let hdr = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("ltc hdr"),
@@ -54,10 +61,16 @@ impl Targets {
         });
         let tiles_x = size.0.div_ceil(TILE_SIZE);
         let tiles_y = size.1.div_ceil(TILE_SIZE);
+        let (size_bytes, usage) = match storage {
+            LightStorage::Storage => {
+                (u64::from(tiles_x * tiles_y) * u64::from(capacity + 1) * 4, wgpu::BufferUsages::STORAGE)
+            }
+            LightStorage::Uniform { .. } => (16, wgpu::BufferUsages::COPY_DST),
+        };
         let tiles = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("ltc tile lists"),
-            size: u64::from(tiles_x * tiles_y) * u64::from(capacity + 1) * 4,
-            usage: wgpu::BufferUsages::STORAGE,
+            size: size_bytes,
+            usage,
             mapped_at_creation: false,
         });
         Self {
@@ -92,19 +105,22 @@ impl<'a> Frame<'a> {
         targets: &'a Targets,
         frame_buffer: &wgpu::Buffer,
         timer: Option<&'a GpuTimer>,
+        storage: LightStorage,
     ) -> Self {
+        let mut entries = vec![
+            wgpu::BindGroupEntry { binding: frame::FRAME, resource: frame_buffer.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: frame::LIGHT_INDICES, resource: scene.light_indices.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: frame::POINT_LIGHTS, resource: scene.point_lights.as_entire_binding() },
+        ];
+        if storage == LightStorage::Storage {
+            // No tile lists on uniform-array devices (no compute, no storage buffers).
+            entries
+                .push(wgpu::BindGroupEntry { binding: frame::TILE_LISTS, resource: targets.tiles.as_entire_binding() });
+        }
         let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("ltc frame"),
             layout: &layouts.frame,
-            entries: &[
-                wgpu::BindGroupEntry { binding: frame::FRAME, resource: frame_buffer.as_entire_binding() },
-                wgpu::BindGroupEntry {
-                    binding: frame::LIGHT_INDICES,
-                    resource: scene.light_indices.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry { binding: frame::TILE_LISTS, resource: targets.tiles.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: frame::POINT_LIGHTS, resource: scene.point_lights.as_entire_binding() },
-            ],
+            entries: &entries,
         });
         Self { scene, targets, group, timer }
     }

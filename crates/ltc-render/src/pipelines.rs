@@ -10,7 +10,9 @@ use crate::RenderError;
 use crate::bindings::{frame, storage_entry, texture_entry, uniform_entry};
 use crate::gpu::{GpuDraw, GpuVertex};
 use crate::settings::HdrFormat;
-use crate::shaders::{PipelineKey, TONEMAP_WGSL, capacity_for, cull_source, lights_source, scene_source};
+use crate::shaders::{
+    LightStorage, PipelineKey, TONEMAP_WGSL, capacity_for, cull_source, lights_source_for, scene_source_for,
+};
 use crate::tonemap::Tonemap;
 use std::collections::HashMap;
 use std::hash::Hash;
@@ -41,18 +43,27 @@ pub(crate) struct Layouts {
 }
 
 impl Layouts {
-    fn new(device: &wgpu::Device) -> Self {
+    fn new(device: &wgpu::Device, storage: LightStorage) -> Self {
         let fs = wgpu::ShaderStages::FRAGMENT;
         let vf = wgpu::ShaderStages::VERTEX_FRAGMENT;
         let cs = wgpu::ShaderStages::COMPUTE;
-        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("ltc frame"),
-            entries: &[
+        let frame_entries = match storage {
+            LightStorage::Storage => vec![
                 uniform_entry(frame::FRAME, vf | cs, false),
                 storage_entry(frame::LIGHT_INDICES, fs, true),
                 storage_entry(frame::TILE_LISTS, fs, true),
                 storage_entry(frame::POINT_LIGHTS, fs, true),
             ],
+            // Uniform arrays, no tile lists (WebGL2 class: no storage buffers, no compute).
+            LightStorage::Uniform { .. } => vec![
+                uniform_entry(frame::FRAME, vf | cs, false),
+                uniform_entry(frame::LIGHT_INDICES, fs, false),
+                uniform_entry(frame::POINT_LIGHTS, fs, false),
+            ],
+        };
+        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("ltc frame"),
+            entries: &frame_entries,
         });
         let cull_frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ltc cull frame"),
@@ -74,7 +85,7 @@ impl Layouts {
                     count: None,
                 },
                 storage_entry(1, cs, false),
-            ],
+            ][..if storage == LightStorage::Storage { 2 } else { 1 }], // never bound without storage buffers
         });
         let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ltc material"),
@@ -122,7 +133,7 @@ impl Layouts {
             ],
         });
         Self {
-            lighting: crate::LtcLighting::create_layout(device),
+            lighting: crate::LtcLighting::create_layout(device, storage),
             frame: frame_layout,
             cull_frame: cull_frame_layout,
             cull_io: cull_io_layout,
@@ -142,9 +153,11 @@ pub(crate) struct Pipelines {
     tonemap_layout: wgpu::PipelineLayout,
     lights_module: wgpu::ShaderModule,
     tonemap_module: wgpu::ShaderModule,
-    /// `None` on devices without compute shaders (GL ES 3.0 / WebGL2 class): no tile pass, the
-    /// per-draw light lists serve every scene.
+    /// `None` on devices without compute shaders (GL ES 3.0 / WebGL2 class) or storage buffers:
+    /// no tile pass, the per-draw light lists serve every scene.
     pub(crate) cull: Option<wgpu::ComputePipeline>,
+    /// How the lights reach the shaders.
+    pub(crate) storage: LightStorage,
     /// Scene modules by vertex class ([`capacity_for`]).
     modules: Mutex<HashMap<usize, wgpu::ShaderModule>>,
     pipelines: Mutex<HashMap<PipelineId, wgpu::RenderPipeline>>,
@@ -169,9 +182,10 @@ fn cached<K: Eq + Hash, V: Clone>(
 }
 
 impl Pipelines {
-    /// Layouts and the fixed modules; the tile-culling pipeline when `compute`.
-    pub(crate) fn new(device: &wgpu::Device, compute: bool) -> Self {
-        let layouts = Layouts::new(device);
+    /// Layouts and the fixed modules for `storage`; the tile-culling pipeline when `compute`
+    /// (and storage buffers).
+    pub(crate) fn new(device: &wgpu::Device, compute: bool, storage: LightStorage) -> Self {
+        let layouts = Layouts::new(device, storage);
         let pipeline_layout = |label: &str, groups: &[&wgpu::BindGroupLayout]| {
             let groups: Vec<Option<&wgpu::BindGroupLayout>> = groups.iter().map(|g| Some(*g)).collect();
             device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -190,9 +204,9 @@ impl Pipelines {
                 source: wgpu::ShaderSource::Wgsl(src.into()),
             })
         };
-        let lights_module = module("ltc lights.wgsl", lights_source());
+        let lights_module = module("ltc lights.wgsl", lights_source_for(storage));
         let tonemap_module = module("ltc tonemap.wgsl", TONEMAP_WGSL.to_owned());
-        let cull = compute.then(|| {
+        let cull = (compute && storage == LightStorage::Storage).then(|| {
             let cull_module = module("ltc cull.wgsl", cull_source());
             let layout = pipeline_layout("ltc cull", &[&l.lighting, &l.cull_frame, &l.cull_io]);
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -213,6 +227,7 @@ impl Pipelines {
             lights_module,
             tonemap_module,
             cull,
+            storage,
             modules: Mutex::new(HashMap::new()),
             pipelines: Mutex::new(HashMap::new()),
         }
@@ -234,7 +249,7 @@ impl Pipelines {
             || {
                 Ok(self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some(&label),
-                    source: wgpu::ShaderSource::Wgsl(scene_source(class).into()),
+                    source: wgpu::ShaderSource::Wgsl(scene_source_for(class, self.storage).into()),
                 }))
             },
         )

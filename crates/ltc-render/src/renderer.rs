@@ -18,7 +18,7 @@ use crate::passes::{Frame, Targets};
 use crate::pipelines::Pipelines;
 use crate::scene::Scene;
 pub use crate::settings::{DebugView, DiffuseModel, HdrFormat, LightLists, RenderSettings};
-use crate::shaders::PipelineKey;
+use crate::shaders::{LightStorage, PipelineKey};
 use crate::tables::TablePlanes;
 use crate::timing::{GpuTimer, PassTimings};
 use crate::tonemap::exposure_scale;
@@ -83,13 +83,18 @@ impl Renderer {
 
     /// A renderer with given tables (`diffuse` enables [`DiffuseModel::Disney`]).
     ///
-    /// Works on every wgpu backend whose device has storage buffers in vertex and fragment
-    /// shaders (Vulkan, Metal, DX12, desktop GL 4.3+ / GLES 3.1); without compute shaders the
-    /// GPU tile culling pass is left out and per-draw light lists serve every scene.
+    /// Works on every wgpu backend (Vulkan, Metal, DX12, desktop GL, GLES 3.1 and WebGL2 /
+    /// GLES 3.0); without compute shaders the GPU tile culling pass is left out and per-draw
+    /// light lists serve every scene.
+    ///
+    /// On a device without storage buffers in its shaders (WebGL2 / GLES 3.0 class) the lights,
+    /// light lists and point lights are uniform arrays ([`LightStorage::Uniform`]: on WebGL2 at
+    /// most 51 area lights, 4096 light-list entries, 256 point lights; no textured lights), the
+    /// same shading functions; [`Renderer::light_storage`] says which.
     ///
     /// # Errors
-    /// [`RenderError::Unsupported`] on a device without enough storage buffers per shader stage
-    /// (WebGL2 / GLES 3.0 class: render with [`crate::cpu`] there);
+    /// [`RenderError::Unsupported`] on a device with neither storage buffers nor uniform
+    /// bindings large enough for one light (render with [`crate::cpu`] there);
     /// [`RenderError::Wgpu`] if wgpu rejects a shader or pipeline (never a panic).
     pub fn with_tables(
         device: &wgpu::Device,
@@ -98,15 +103,13 @@ impl Renderer {
         diffuse: Option<&LtcTable>,
     ) -> Result<Self, RenderError> {
         let limits = device.limits();
-        if limits.max_storage_buffers_per_shader_stage < FRAME_STORAGE_BUFFERS {
-            return Err(RenderError::Unsupported {
-                what: format!(
-                    "{FRAME_STORAGE_BUFFERS} storage buffers per shader stage (it has {}; WebGL2 / GLES 3.0 class)",
-                    limits.max_storage_buffers_per_shader_stage
-                ),
-                backend: format!("{:?}", device.adapter_info().backend),
-            });
-        }
+        let storage = LightStorage::for_limits(&limits, FRAME_STORAGE_BUFFERS).ok_or_else(|| RenderError::Unsupported {
+            what: format!(
+                "{FRAME_STORAGE_BUFFERS} storage buffers per shader stage (it has {}) or 7 uniform buffers of ≥ 320 bytes",
+                limits.max_storage_buffers_per_shader_stage
+            ),
+            backend: format!("{:?}", device.adapter_info().backend),
+        })?;
         let compute = has_compute(&limits);
         // Whether Rgba32Float can be a render target is a per-format capability the device does
         // not list: probe it (a failed probe is a captured error, not a panic).
@@ -124,7 +127,7 @@ impl Renderer {
         })
         .is_ok();
         let mut renderer = crate::error::captured(device, "creating the renderer", || {
-            Self::create(device, queue, ggx, diffuse, compute)
+            Self::create(device, queue, ggx, diffuse, compute, storage)
         })?;
         renderer.f32_targets = f32_targets;
         Ok(renderer)
@@ -144,6 +147,7 @@ impl Renderer {
         ggx: &LtcTable,
         diffuse: Option<&LtcTable>,
         compute: bool,
+        storage: LightStorage,
     ) -> Self {
         let material_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("ltc material"),
@@ -167,7 +171,7 @@ impl Renderer {
             device: device.clone(),
             queue: queue.clone(),
             planes: TablePlanes::upload(device, queue, ggx, diffuse),
-            pipelines: Pipelines::new(device, compute),
+            pipelines: Pipelines::new(device, compute, storage),
             f32_targets: false,
             material_sampler,
             defaults: DefaultTextures::new(device, queue),
@@ -194,6 +198,12 @@ impl Renderer {
     #[must_use]
     pub fn tables(&self) -> &TablePlanes {
         &self.planes
+    }
+    /// How lights and light lists reach the shaders on this device (uniform arrays on
+    /// WebGL2-class devices).
+    #[must_use]
+    pub fn light_storage(&self) -> LightStorage {
+        self.pipelines.storage
     }
     /// Whether GPU timing is available (the adapter has timestamp queries).
     #[must_use]
@@ -252,15 +262,68 @@ impl Renderer {
         crate::error::captured(&self.device, "uploading the scene", || self.upload(scene))?
     }
 
-    /// The light buffer fits a storage binding.
+    /// The lights fit a storage binding, or on a uniform-array device the arrays.
     fn check_light_limits(&self, scene: &Scene) -> Result<(), RenderError> {
-        let light_bytes = (scene.lights.len() * std::mem::size_of::<GpuLight>()) as u64;
-        crate::error::check_limit(
-            "area light buffer (bytes)",
-            light_bytes,
-            self.device.limits().max_storage_buffer_binding_size,
-            "max_storage_buffer_binding_size",
-        )
+        use crate::error::check_limit;
+        match self.pipelines.storage {
+            LightStorage::Storage => check_limit(
+                "area light buffer (bytes)",
+                (scene.lights.len() * std::mem::size_of::<GpuLight>()) as u64,
+                self.device.limits().max_storage_buffer_binding_size,
+                "max_storage_buffer_binding_size",
+            ),
+            LightStorage::Uniform { lights, points, .. } => {
+                let why = "max_uniform_buffer_binding_size (uniform light arrays)";
+                check_limit("area lights", scene.lights.len() as u64, u64::from(lights), why)?;
+                check_limit("point lights", scene.point_lights.len() as u64, u64::from(points), why)
+            }
+        }
+    }
+
+    /// A light-list or point-light buffer holding `bytes`: storage of at least `min` bytes (one
+    /// element: bindings may not be empty; `COPY_DST`: rewritten by [`Renderer::update`]), or on
+    /// a uniform-array device a uniform buffer of the array's fixed size `uniform_bytes` (`what`
+    /// names it in the error when `bytes` do not fit).
+    fn list_buffer(
+        &self,
+        label: &str,
+        bytes: &[u8],
+        min: u64,
+        uniform_bytes: u64,
+        what: &str,
+    ) -> Result<wgpu::Buffer, RenderError> {
+        let (usage, size) = match self.pipelines.storage {
+            LightStorage::Storage => (wgpu::BufferUsages::STORAGE, (bytes.len() as u64).max(min).next_power_of_two()),
+            LightStorage::Uniform { .. } => {
+                crate::error::check_limit(
+                    what,
+                    bytes.len() as u64,
+                    uniform_bytes,
+                    "max_uniform_buffer_binding_size (uniform light arrays)",
+                )?;
+                (wgpu::BufferUsages::UNIFORM, uniform_bytes)
+            }
+        };
+        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size,
+            usage: usage | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        if !bytes.is_empty() {
+            self.queue.write_buffer(&buffer, 0, bytes);
+        }
+        Ok(buffer)
+    }
+
+    /// Bytes of the uniform light-list and point-light arrays (0 with storage buffers).
+    fn uniform_list_bytes(&self) -> (u64, u64) {
+        match self.pipelines.storage {
+            LightStorage::Storage => (0, 0),
+            LightStorage::Uniform { indices, points, .. } => {
+                (u64::from(indices) * 4, u64::from(points) * std::mem::size_of::<GpuPointLight>() as u64)
+            }
+        }
     }
 
     fn upload(&self, scene: &Scene) -> Result<GpuScene, RenderError> {
@@ -271,8 +334,13 @@ impl Renderer {
             upload_materials(device, &self.queue, scene, &layouts.material, &self.defaults, &self.material_sampler);
         // Lights, light textures and tables: the scene's lighting layer, on the renderer's
         // tables, layout and prefilter.
-        let mut lighting =
-            LtcLighting::from_parts(device, layouts.lighting.clone(), self.planes.clone(), self.prefilter.clone());
+        let mut lighting = LtcLighting::from_parts(
+            device,
+            layouts.lighting.clone(),
+            self.planes.clone(),
+            self.prefilter.clone(),
+            self.pipelines.storage,
+        );
         lighting.update_lights(&self.queue, &scene.lights, &scene.light_images)?;
         let (indices, draws, draw_data, mean_lights_per_draw) = light_lists(scene);
         let draw_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -292,26 +360,26 @@ impl Renderer {
                 }),
             }],
         });
-        let storage = |label: &str, bytes: &[u8], min: usize| {
-            let mut v = bytes.to_vec();
-            if v.len() < min {
-                v.resize(min, 0); // bindings may not be empty
-            }
-            // COPY_DST: Renderer::update rewrites them in place.
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: &v,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-            })
-        };
-        let light_indices = storage("ltc light lists", bytemuck::cast_slice(&indices), 16);
+        let (index_bytes, point_bytes) = self.uniform_list_bytes();
+        let light_indices = self.list_buffer(
+            "ltc light lists",
+            bytemuck::cast_slice(&indices),
+            16,
+            index_bytes,
+            "light-list entries (bytes)",
+        )?;
         let points: Vec<GpuPointLight> = scene
             .point_lights
             .iter()
             .map(|p| GpuPointLight { position: v4(p.position, 1.0), intensity: v4(p.intensity, 0.0) })
             .collect();
-        let point_lights =
-            storage("ltc point lights", bytemuck::cast_slice(&points), std::mem::size_of::<GpuPointLight>());
+        let point_lights = self.list_buffer(
+            "ltc point lights",
+            bytemuck::cast_slice(&points),
+            std::mem::size_of::<GpuPointLight>() as u64,
+            point_bytes,
+            "point lights (bytes)",
+        )?;
         Ok(GpuScene {
             meshes,
             materials,
@@ -355,18 +423,14 @@ impl Renderer {
         }
         self.check_light_limits(scene)?;
         prepared.lighting.update_lights(&self.queue, &scene.lights, &scene.light_images)?;
-        crate::error::captured(&self.device, "Renderer::update", || {
+        crate::error::captured(&self.device, "Renderer::update", || -> Result<(), RenderError> {
             let (indices, draws, draw_data, mean) = light_lists(scene);
             let bytes: &[u8] = bytemuck::cast_slice(&indices);
             if bytes.len() as u64 > prepared.light_indices.size() {
-                prepared.light_indices = self.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("ltc light lists"),
-                    size: (bytes.len() as u64).next_power_of_two(),
-                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                });
-            }
-            if !bytes.is_empty() {
+                let (index_bytes, _) = self.uniform_list_bytes();
+                prepared.light_indices =
+                    self.list_buffer("ltc light lists", bytes, 16, index_bytes, "light-list entries (bytes)")?;
+            } else if !bytes.is_empty() {
                 self.queue.write_buffer(&prepared.light_indices, 0, bytes);
             }
             self.queue.write_buffer(&prepared.draw_buffer, 0, &draw_data);
@@ -375,7 +439,8 @@ impl Renderer {
             prepared.light_count = scene.lights.len();
             prepared.visible_light_count = scene.lights.iter().filter(|l| l.visible).count();
             prepared.features = scene_features(scene);
-        })
+            Ok(())
+        })?
     }
 
     /// Re-prefilters every textured light of `scene` from its current source texels (what
@@ -416,6 +481,9 @@ impl Renderer {
         let max = u64::from(limits.max_texture_dimension_2d);
         check_limit("render target width", u64::from(size.0), max, "max_texture_dimension_2d")?;
         check_limit("render target height", u64::from(size.1), max, "max_texture_dimension_2d")?;
+        if self.pipelines.storage != LightStorage::Storage {
+            return Ok(()); // no tile lists on uniform-array devices
+        }
         let capacity = lights.clamp(1, MAX_TILE_LIGHTS) as u64;
         let tiles = u64::from(size.0.div_ceil(TILE_SIZE)) * u64::from(size.1.div_ceil(TILE_SIZE));
         let bytes = tiles * (capacity + 1) * 4;
@@ -440,7 +508,7 @@ impl Renderer {
         }
         self.check_target_size(size, lights)?;
         let targets = crate::error::captured(&self.device, "creating the render targets", || {
-            Targets::new(&self.device, size, hdr_format, capacity)
+            Targets::new(&self.device, size, hdr_format, capacity, self.pipelines.storage)
         })?;
         *t = Some(targets);
         Ok(())
@@ -593,7 +661,7 @@ impl Renderer {
 
         let timer = if settings.gpu_timing { self.timer.as_ref() } else { None };
         let layouts = &self.pipelines.layouts;
-        let f = Frame::new(&self.device, layouts, scene, targets, &self.frame_buffer, timer);
+        let f = Frame::new(&self.device, layouts, scene, targets, &self.frame_buffer, timer, self.pipelines.storage);
         let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ltc frame") });
         if let Some(cull_pipeline) = cull_pipeline {
             crate::passes::depth_prepass(&mut enc, &f, pipelines);

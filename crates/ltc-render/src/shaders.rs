@@ -38,22 +38,105 @@ pub const PREFILTER_WGSL: &str = crate::light_texture::PREFILTER_WGSL;
 /// `texture_conformance.wgsl`: the textured-light conformance kernel (test support).
 pub const TEXTURE_CONFORMANCE_WGSL: &str = include_str!("../shaders/texture_conformance.wgsl");
 
+/// How the lights and light lists reach the shaders.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LightStorage {
+    /// Storage buffers of any length (every backend but WebGL2 / GLES 3.0).
+    Storage,
+    /// Fixed-size uniform arrays, for devices without storage buffers (WebGL2 / GLES 3.0
+    /// class): at most `lights` area lights (`LTC_UNIFORM_LIGHTS`), `indices` per-draw
+    /// light-list entries in all, `points` point lights; no textured lights, no tile lists.
+    Uniform {
+        /// Area lights.
+        lights: u32,
+        /// Per-draw light-list entries (a multiple of 4: the array is of `vec4u`).
+        indices: u32,
+        /// Point lights.
+        points: u32,
+    },
+}
+
+impl LightStorage {
+    /// What a device with `limits` takes when its shaders need `storage_buffers` storage
+    /// buffers per stage for [`Self::Storage`]: storage buffers where it has them, else uniform
+    /// arrays sized by its uniform binding size (16 KiB on WebGL2: 51 lights, 4096 list
+    /// entries, 256 point lights), `None` if not even one light fits.
+    #[must_use]
+    pub fn for_limits(limits: &wgpu::Limits, storage_buffers: u32) -> Option<Self> {
+        if limits.max_storage_buffers_per_shader_stage >= storage_buffers {
+            return Some(Self::Storage);
+        }
+        let size = limits.max_uniform_buffer_binding_size;
+        let lights = (size / ltc_wgsl::LIGHT_BYTES as u64).min(256) as u32;
+        let indices = 4 * (size / 16).min(1024) as u32;
+        let points = (size / 32).min(256) as u32;
+        (lights > 0 && limits.max_uniform_buffers_per_shader_stage >= 7).then_some(Self::Uniform {
+            lights,
+            indices,
+            points,
+        })
+    }
+}
+
 /// [`FRAME_WGSL`] + `stage`.
 fn with_frame(stage: &str) -> String {
     format!("{FRAME_WGSL}\n{stage}")
 }
 
+/// The frame group's light lists and point lights for `storage` (binding numbers from
+/// [`crate::bindings::frame`]) and their accessors, `light_index(k)`, `tile_light(k)` and
+/// `point_light(i)`, which `scene.wgsl` reads them through.
+fn frame_lists(storage: LightStorage) -> String {
+    use crate::bindings::frame::{LIGHT_INDICES, POINT_LIGHTS, TILE_LISTS};
+    match storage {
+        LightStorage::Storage => format!(
+            "// Per-draw light lists (CPU culling), indexed by draw.light_offset.\n\
+             @group(1) @binding({LIGHT_INDICES}) var<storage, read> light_indices: array<u32>;\n\
+             // Per-tile light lists (GPU culling, cull.wgsl): tile t holds its count at t·(capacity+1), then the indices.\n\
+             @group(1) @binding({TILE_LISTS}) var<storage, read> tile_lights: array<u32>;\n\
+             @group(1) @binding({POINT_LIGHTS}) var<storage, read> point_lights: array<PointLight>;\n\
+             fn light_index(k: u32) -> u32 {{ return light_indices[k]; }}\n\
+             fn tile_light(k: u32) -> u32 {{ return tile_lights[k]; }}\n\
+             fn point_light(i: u32) -> PointLight {{ return point_lights[i]; }}\n"
+        ),
+        LightStorage::Uniform { indices, points, .. } => format!(
+            "// Per-draw light lists as a uniform array of vec4u (entry k at [k / 4][k % 4]: the same\n\
+             // bytes as a packed u32 array); no tile lists without compute shaders.\n\
+             @group(1) @binding({LIGHT_INDICES}) var<uniform> light_indices: array<vec4u, {}>;\n\
+             @group(1) @binding({POINT_LIGHTS}) var<uniform> point_lights: array<PointLight, {points}>;\n\
+             fn light_index(k: u32) -> u32 {{ return light_indices[k / 4u][k % 4u]; }}\n\
+             fn tile_light(k: u32) -> u32 {{ return 0u; }}\n\
+             fn point_light(i: u32) -> PointLight {{ return point_lights[i]; }}\n",
+            indices / 4
+        ),
+    }
+}
+
 /// The composed forward-shading source for lights of at most `max_vertices` vertices: the
-/// lighting source, `frame.wgsl` and `scene.wgsl`, with the polygon buffers of that class.
+/// lighting source, `frame.wgsl`, the frame group's lists and `scene.wgsl`, with the polygon
+/// buffers of that class.
 #[must_use]
 pub fn scene_source(max_vertices: usize) -> String {
-    compose_for(&with_frame(SCENE_WGSL), max_vertices)
+    scene_source_for(max_vertices, LightStorage::Storage)
+}
+
+/// [`scene_source`] for `storage`.
+#[must_use]
+pub fn scene_source_for(max_vertices: usize, storage: LightStorage) -> String {
+    let stage = format!("{}\n{SCENE_WGSL}", frame_lists(storage));
+    ltc_wgsl::with_capacity(&compose_with(&with_frame(&stage), storage), max_vertices)
 }
 
 /// The composed light-polygon source: the lighting source, `frame.wgsl`, `lights.wgsl`.
 #[must_use]
 pub fn lights_source() -> String {
-    compose(&with_frame(LIGHTS_WGSL))
+    lights_source_for(LightStorage::Storage)
+}
+
+/// [`lights_source`] for `storage`.
+#[must_use]
+pub fn lights_source_for(storage: LightStorage) -> String {
+    compose_with(&with_frame(LIGHTS_WGSL), storage)
 }
 
 /// The composed tile-culling source: the lighting source, `frame.wgsl`, `cull.wgsl`.
@@ -72,7 +155,18 @@ pub fn texture_conformance_source() -> String {
 /// composed source of a shader that uses it.
 #[must_use]
 pub fn compose(stage: &str) -> String {
-    format!("{}\n{stage}", ltc_wgsl::lighting_source(LIGHTING_GROUP))
+    compose_with(stage, LightStorage::Storage)
+}
+
+/// [`compose`] with the lighting source of `storage` ([`ltc_wgsl::lighting_uniform_source`]
+/// for [`LightStorage::Uniform`]).
+#[must_use]
+pub fn compose_with(stage: &str, storage: LightStorage) -> String {
+    let lighting = match storage {
+        LightStorage::Storage => ltc_wgsl::lighting_source(LIGHTING_GROUP),
+        LightStorage::Uniform { lights, .. } => ltc_wgsl::lighting_uniform_source(LIGHTING_GROUP, lights),
+    };
+    format!("{lighting}\n{stage}")
 }
 
 /// Largest light vertex count a capacity class covers, and its `(LTC_CAPACITY,
@@ -90,6 +184,9 @@ pub fn compose_for(stage: &str, max_vertices: usize) -> String {
     ltc_wgsl::with_capacity(&compose(stage), max_vertices)
 }
 
+/// [`LightStorage`] on a WebGL2-class device (16 KiB uniform bindings).
+pub const WEBGL2: LightStorage = LightStorage::Uniform { lights: 51, indices: 4096, points: 256 };
+
 /// Every composed shader module of the renderer, by name (for validation and for building
 /// pipelines; the kernel bench's, with the `testing` feature, is `kernel_bench::source`).
 #[must_use]
@@ -98,7 +195,9 @@ pub fn all_sources() -> Vec<(&'static str, String)> {
         ("scene", scene_source(16)),
         ("scene (≤ 4 vertices)", scene_source(4)),
         ("scene (≤ 8 vertices)", scene_source(8)),
+        ("scene (uniform lights, WebGL2 class)", scene_source_for(16, WEBGL2)),
         ("lights", lights_source()),
+        ("lights (uniform lights, WebGL2 class)", lights_source_for(WEBGL2)),
         ("cull", cull_source()),
         ("conformance", compose(CONFORMANCE_WGSL)),
         ("texture conformance", texture_conformance_source()),

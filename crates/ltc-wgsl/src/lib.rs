@@ -157,6 +157,27 @@ pub const LIGHTING_BINDINGS: [Binding; 9] = [
     },
 ];
 
+/// [`LIGHTING_BINDINGS`] for devices without storage buffers in their shaders (WebGL2 / GLES 3.0
+/// class): the tables (first + 0..=4), the lights as a fixed-size uniform array (+ 5; its length
+/// is the `max_lights` given to [`lighting_uniform_source`]) and the parameters (+ 6). No
+/// light-texture pyramids: textured lights need storage buffers (and a compute prefilter).
+pub const LIGHTING_UNIFORM_BINDINGS: [Binding; 7] = [
+    TABLE_BINDINGS[0],
+    TABLE_BINDINGS[1],
+    TABLE_BINDINGS[2],
+    TABLE_BINDINGS[3],
+    TABLE_BINDINGS[4],
+    Binding {
+        name: "ltc_lights",
+        resource: Resource::Uniform("array<LtcLight, LTC_UNIFORM_LIGHTS>"),
+        doc: "the layer's lights (LtcLight, 320 bytes each; at most LTC_UNIFORM_LIGHTS, the first ltc_lighting.light_count are shaded)",
+    },
+    LIGHTING_BINDINGS[8],
+];
+
+/// Size in bytes of one `LtcLight` (ltc-render's `GpuLight`).
+pub const LIGHT_BYTES: usize = 320;
+
 /// Where a set of bindings goes: a bind group and the binding number of its first entry (the
 /// others follow consecutively).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -218,14 +239,34 @@ pub fn light_texture_source(textures: Slot) -> String {
 }
 
 /// Everything [`LIGHTING_BINDINGS`] needs, with its bindings in `group` from binding 0: the
-/// declarations, [`LTC_WGSL`], [`LIGHT_TEXTURE_WGSL`] and [`LIGHTING_WGSL`]. An engine's
-/// fragment shader appended to it calls `ltc_shade_lights(position, normal, view, material)`.
+/// declarations, `ltc_light_capacity()` (the light buffer's length), [`LTC_WGSL`],
+/// [`LIGHT_TEXTURE_WGSL`] and [`LIGHTING_WGSL`]. An engine's fragment shader appended to it
+/// calls `ltc_shade_lights(position, normal, view, material)`.
 #[must_use]
 pub fn lighting_source(group: u32) -> String {
-    format!(
-        "{}\n{LTC_WGSL}\n{LIGHT_TEXTURE_WGSL}\n{LIGHTING_WGSL}",
+    let prelude = format!(
+        "{}fn ltc_light_capacity() -> u32 {{\n    return arrayLength(&ltc_lights);\n}}\n",
         declarations(&LIGHTING_BINDINGS, Slot::new(group, 0))
-    )
+    );
+    format!("{prelude}\n{LTC_WGSL}\n{LIGHT_TEXTURE_WGSL}\n{LIGHTING_WGSL}")
+}
+
+/// [`lighting_source`] for devices without storage buffers ([`LIGHTING_UNIFORM_BINDINGS`]): the
+/// lights are a uniform array of `max_lights` (`LTC_UNIFORM_LIGHTS`; at most the device's
+/// uniform binding size / [`LIGHT_BYTES`]), and the light-texture pyramids are empty private
+/// arrays, so the textured path compiles and a light flagged textured must not occur (the
+/// layer refuses textured lights there). Same functions, same results.
+#[must_use]
+pub fn lighting_uniform_source(group: u32, max_lights: u32) -> String {
+    let prelude = format!(
+        "const LTC_UNIFORM_LIGHTS: u32 = {max_lights}u;\n{}\
+         // No pyramids without storage buffers: textured lights cannot occur.\n\
+         var<private> ltc_light_textures: array<LtcLightTexture, 1>;\n\
+         var<private> ltc_light_texels: array<vec4f, 1>;\n\
+         fn ltc_light_capacity() -> u32 {{\n    return LTC_UNIFORM_LIGHTS;\n}}\n",
+        declarations(&LIGHTING_UNIFORM_BINDINGS, Slot::new(group, 0))
+    );
+    format!("{prelude}\n{LTC_WGSL}\n{LIGHT_TEXTURE_WGSL}\n{LIGHTING_WGSL}")
 }
 
 /// The import path of [`naga_oil_module`] and [`naga_oil_lighting_module`].

@@ -182,3 +182,52 @@ fn the_lighting_layer_validates_in_any_group_with_naga_30_and_29() {
         assert!(bound.contains(&(2, i)), "binding (2, {i}) missing after naga_oil: {bound:?}");
     }
 }
+
+/// The uniform flavour (WebGL2 / GLES 3.0 class: no storage buffers) validates with naga 30 in
+/// any group, binds exactly `LIGHTING_UNIFORM_BINDINGS`, no storage buffer at all, and the GLSL
+/// ES 3.0 writer (what wgpu's GL backend runs on WebGL2) accepts it.
+#[test]
+fn the_uniform_lighting_layer_validates_and_writes_glsl_es_300() {
+    for group in [0, 2] {
+        let src = format!(
+            "{}\n{}",
+            ltc_wgsl::lighting_uniform_source(group, 51),
+            LAYER_FRAGMENT.replace("@group(0)", "@group(3)")
+        );
+        let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+        let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty())
+            .validate(&module)
+            .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+        let b = bindings(&module);
+        for (i, binding) in ltc_wgsl::LIGHTING_UNIFORM_BINDINGS.iter().enumerate() {
+            assert!(b.contains(&(binding.name.to_owned(), group, i as u32)), "{} not at ({group}, {i})", binding.name);
+        }
+        assert!(
+            !module.global_variables.iter().any(|(_, g)| matches!(g.space, naga::AddressSpace::Storage { .. })),
+            "a storage buffer in the uniform flavour"
+        );
+        let entry =
+            module.entry_points.iter().find(|e| e.stage == naga::ShaderStage::Fragment).expect("a fragment stage");
+        let options = naga::back::glsl::Options {
+            version: naga::back::glsl::Version::Embedded { version: 300, is_webgl: true },
+            ..Default::default()
+        };
+        let pipeline = naga::back::glsl::PipelineOptions {
+            shader_stage: naga::ShaderStage::Fragment,
+            entry_point: entry.name.clone(),
+            multiview: None,
+        };
+        let mut out = String::new();
+        naga::back::glsl::Writer::new(
+            &mut out,
+            &module,
+            &info,
+            &options,
+            &pipeline,
+            naga::proc::BoundsCheckPolicies::default(),
+        )
+        .and_then(|mut w| w.write())
+        .unwrap_or_else(|e| panic!("GLSL ES 3.00: {e}"));
+        assert!(out.contains("uniform"), "no uniform block in the GLSL");
+    }
+}

@@ -93,7 +93,7 @@ fn ltc_shade_stored_light(prep: LtcPrepared, i: u32, n: vec3f, m: LtcMaterial, h
 fn ltc_shade_lights(position: vec3f, normal: vec3f, view: vec3f, m: LtcMaterial) -> LtcShaded {
     let prep = ltc_prepare(position, normal, view, m.roughness, ltc_lighting.disney != 0u);
     var out = LtcShaded(vec3f(0.0), vec3f(0.0));
-    let count = min(ltc_lighting.light_count, arrayLength(&ltc_lights));
+    let count = min(ltc_lighting.light_count, ltc_light_capacity());
     for (var i = 0u; i < count; i++) {
         let s = ltc_shade_stored_light(prep, i, normal, m, ltc_lighting.horizon, ltc_lighting.edge, ltc_lighting.disney != 0u, LTC_PATHS_ALL);
         out.specular += s.specular;
