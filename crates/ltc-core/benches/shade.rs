@@ -15,7 +15,9 @@ use ltc_core::edge::{edge_vector, edge_vector_fast, edge_vector_poly};
 use ltc_core::shade::{LocalPolygon, shading_frame};
 use ltc_core::testing::paper;
 use ltc_core::testing::scene::{POINTS, floor_points, materials, ngon_light, points, quad_light, triangle_light};
-use ltc_core::{EdgeMode, HorizonMode, ShadeOptions, ShadingPoint, Tables, clip_to_horizon, shade};
+use ltc_core::{
+    EdgeMode, HorizonMode, Polygon, PolygonLight, ShadeOptions, ShadingPoint, Tables, clip_to_horizon, shade,
+};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -270,12 +272,30 @@ fn bench_shapes(c: &mut Criterion) {
         ("line", Shape::Line(Line::new(centre - r * t, centre + r * t, 0.05))),
         ("tube", Shape::Tube(Tube::new(centre - r * t, centre + r * t, 0.2 * r))),
     ];
+    // ltc-render's area-preserving octagon for the same disk (`scene::disk_polygon`), through
+    // `shade`: what the true disk replaces.
+    let octagon = {
+        let (u, v) = ltc_core::numerics::orthonormal_basis(normal);
+        let rr = r * (std::f32::consts::TAU / (8.0 * (std::f32::consts::TAU / 8.0).sin())).sqrt();
+        let vs: Vec<_> = (0..8)
+            .map(|i| {
+                let phi = std::f32::consts::TAU * i as f32 / 8.0;
+                centre + rr * (phi.cos() * u + phi.sin() * v)
+            })
+            .collect();
+        PolygonLight { polygon: Polygon::new(&vs), radiance: quad.radiance, two_sided: false }
+    };
     let opts = ShadeOptions::default();
     let mut g = c.benchmark_group("shapes");
     g.throughput(Throughput::Elements(POINTS as u64));
     g.bench_function("quad", |b| {
         b.iter(|| {
             pts.iter().zip(&mats).map(|(p, m)| shade(black_box(p), &quad, m, tables, opts).total().x).sum::<f32>()
+        })
+    });
+    g.bench_function("octagon", |b| {
+        b.iter(|| {
+            pts.iter().zip(&mats).map(|(p, m)| shade(black_box(p), &octagon, m, tables, opts).total().x).sum::<f32>()
         })
     });
     for (name, shape) in shapes {
@@ -291,10 +311,20 @@ fn bench_shapes(c: &mut Criterion) {
     }
     g.finish();
     // Ratios from interleaved rounds (robust to a machine whose speed drifts).
-    let mut variants: Vec<Variant<'_>> = vec![(
-        "quad",
-        Box::new(|| pts.iter().zip(&mats).map(|(p, m)| shade(black_box(p), &quad, m, tables, opts).total().x).sum()),
-    )];
+    let mut variants: Vec<Variant<'_>> = vec![
+        (
+            "quad",
+            Box::new(|| {
+                pts.iter().zip(&mats).map(|(p, m)| shade(black_box(p), &quad, m, tables, opts).total().x).sum()
+            }),
+        ),
+        (
+            "octagon",
+            Box::new(|| {
+                pts.iter().zip(&mats).map(|(p, m)| shade(black_box(p), &octagon, m, tables, opts).total().x).sum()
+            }),
+        ),
+    ];
     for (name, shape) in shapes {
         let light = ShapeLight { shape, radiance: quad.radiance, two_sided: false };
         let (pts, mats) = (&pts, &mats);

@@ -232,12 +232,10 @@ impl Lobe {
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct LobeMat(pub(crate) Mat3);
 
-/// What the per-class kernels need of an LTC: `M⁻¹ v`, whether it is the identity, and
-/// `det M⁻¹` (the line lights' Jacobian, `crate::shapes`).
+/// What the per-class kernels need of an LTC: `M⁻¹ v` and whether it is the identity.
 pub(crate) trait InvM: Copy {
     fn apply(self, v: Vec3) -> Vec3;
     fn is_identity(self) -> bool;
-    fn det(self) -> f32;
 }
 
 impl InvM for Lobe {
@@ -249,14 +247,6 @@ impl InvM for Lobe {
     fn is_identity(self) -> bool {
         matches!(self, Self::Identity)
     }
-    #[inline(always)]
-    fn det(self) -> f32 {
-        match self {
-            Self::Identity => 1.0,
-            // Rows [[m00, 0, m02], [0, 1, 0], [m20, 0, m22]].
-            Self::Packed(p) => p[0] * p[3] - p[1] * p[2],
-        }
-    }
 }
 
 impl InvM for LobeMat {
@@ -267,10 +257,6 @@ impl InvM for LobeMat {
     #[inline(always)]
     fn is_identity(self) -> bool {
         self.0 == Mat3::IDENTITY
-    }
-    #[inline(always)]
-    fn det(self) -> f32 {
-        self.0.determinant()
     }
 }
 
@@ -327,18 +313,29 @@ pub(crate) fn sphere_integral(f: Vec3, horizon: HorizonMode, sphere_table: Optio
     }
 }
 
-/// The LTC integral of a quad that faces the origin (local frame) for one lobe, with the
-/// horizon handling of [`shade`] for quads (`crate::shapes`' tube body).
+/// The surface-horizon clip of [`shade`] for a polygon of at most `C·2/3` vertices that faces
+/// the origin: `v` itself when wholly above (no copy), else the clipped polygon in `buf`. The
+/// part shared by both lobes of `crate::shapes`' outlines.
 #[inline(always)]
-pub(crate) fn quad_integral<I: InvM>(inv: I, v: &[Vec3; 4], options: ShadeOptions, table: Option<&LtcTable>) -> f32 {
+pub(crate) fn clip_surface<'a, const C: usize>(v: &'a [Vec3], buf: &'a mut [Vec3; C]) -> &'a [Vec3] {
+    clip_if_needed(v, buf)
+}
+
+/// The LTC integral for one lobe of a polygon that faces the origin (local frame, at most
+/// `C0` vertices): with [`HorizonMode::Clip`], `above` must be the output of [`clip_surface`]
+/// (at most `C2·2/3` vertices) and the cosine's horizon is clipped exactly; the sphere modes
+/// take the unclipped vector form factor. `crate::shapes`' line and tube outlines.
+#[inline(always)]
+pub(crate) fn outline_integral<I: InvM, const C0: usize, const C2: usize>(
+    inv: I,
+    above: &[Vec3],
+    options: ShadeOptions,
+    table: Option<&LtcTable>,
+) -> f32 {
     match options.horizon {
-        HorizonMode::Clip => {
-            let mut buf = [Vec3::ZERO; 6];
-            let above = clip_if_needed(v, &mut buf);
-            integrate_above::<9>(inv, above, options.edge).max(0.0)
-        }
+        HorizonMode::Clip => integrate_above::<C2>(inv, above, options.edge).max(0.0),
         HorizonMode::Sphere | HorizonMode::SphereTable => {
-            sphere_integral(transformed_form_factor::<4>(inv, v, options.edge), options.horizon, table)
+            sphere_integral(transformed_form_factor::<C0>(inv, above, options.edge), options.horizon, table)
         }
     }
 }

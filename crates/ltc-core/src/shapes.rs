@@ -5,50 +5,57 @@
 //! radiance, like a [`crate::PolygonLight`].
 //!
 //! ## Method, and where it approximates
+//! With [`crate::HorizonMode::Clip`] (the default) every shape is integrated above both horizons
+//! — the surface's, where the BRDF ends, and the cosine's after `M⁻¹` — exactly or as a polygon
+//! outline through the polygon path's exact clipping:
 //! * **Disk / ellipse** `c + u cos t + v sin t`: a linear map keeps an ellipse an ellipse, so
 //!   `M⁻¹` gives the ellipse `(M⁻¹c, M⁻¹u, M⁻¹v)` in the cosine's space. The directions it covers
 //!   form an elliptic cone; its quadric's dual is `S = u'u'ᵀ + v'v'ᵀ − c'c'ᵀ` (a plane `k` is
 //!   tangent iff `(k·c')² = (k·u')² + (k·v')²`), whose one negative eigenvalue `μ` has the cone's
 //!   axis as eigenvector. The cone's form factor about its own axis is exact:
 //!   `F = |det(u', v', c')| / √(|μ|·p′(μ))` (`p` the characteristic polynomial of `S`; on the axis
-//!   of a circular disk it is `r²/(r² + h²)`). The cone is then replaced by the **sphere cap**
-//!   with the same axis and the same form factor, integrated with the horizon-clipped sphere
-//!   ([`crate::sphere_form_factor`]): exact while the cone is wholly above the cosine's horizon,
-//!   an approximation (the cap is round, the cone elliptic) where it straddles it. Unlike the
-//!   polygon path the *surface's* horizon is not clipped: where a disk straddles it, the LTC's
-//!   mass below the horizon is collected. Both limits are measured in `docs/ACCURACY.md`.
+//!   of a circular disk it is `r²/(r² + h²)`), and by the cone's symmetry its vector form factor
+//!   is `F·â`. Where the ellipse lies wholly above both horizons (`c_z > √(u_z² + v_z²)` before
+//!   and after `M⁻¹`) the integral is its `z`, **exact** ([`ellipse_form_factor_z`]). Where it
+//!   straddles one, its visible part — the arc between the two horizon crossings, closed by the
+//!   horizon — becomes a polygon of [`ELLIPSE_POLYGON_VERTICES`] vertices (area-keeping chords;
+//!   within ~1e-5 of the disk's Lambert integral close to a large disk): built after `M⁻¹` when
+//!   only the cosine's horizon is crossed, before it (then clipped at the cosine's horizon as a
+//!   polygon) when the surface's is. Heitz & Hill 2017's equivalent sphere (a round cap of the
+//!   same form factor through the horizon-clipped sphere) is what the sphere modes use; it
+//!   approximates wherever the cone straddles a horizon and does not clip the surface's.
 //! * **Sphere**: the disk that subtends the same cone (the circle where the tangent rays touch the
 //!   sphere: centre `c·cos²σ`, radius `R cos σ`), so the sphere's integral is the disk's. For the
-//!   cosine itself (Lambert) the cone is the sphere's and the result is exact, horizon included.
-//! * **Line** (thin cylinder of radius `R`): a cylinder element `dl` subtends
-//!   `dω = 2R·|P × T|/|P|³ dl` (its silhouette is `2R` wide whatever the view); with the LTC's
-//!   Jacobian the integral becomes the closed-form integral of the clamped cosine along the
-//!   transformed segment, `2R·det(M⁻¹)·d/(π|B|h²) · ∫ cos φ · ẑ·Q̂(φ) dφ`, `B = M⁻¹T` and `h` the
-//!   transformed line's distance to the origin (Heitz & Hill 2017, the line integral; our form in
-//!   the line's own angle `φ`). The segment is clipped exactly at both the surface's and the
-//!   cosine's horizon (both are linear in the line's parameter). Approximation: thin, `R ≪ d`.
-//! * **Tube** (capsule = cylinder + two half-spheres): the cylinder's body as the quad between its
-//!   two silhouette generators (the tangent lines parallel to the axis: the outline of the body
-//!   exactly, up to its round ends), integrated by the polygon path with its exact horizon
-//!   clipping, plus half of the sphere integral at each end, the caps' outlines being two
-//!   half-disks. Approximations: the body's round ends against the quad's straight ones, and
-//!   halving a cap (exact only where the lobe is constant across the cap).
+//!   cosine itself (Lambert) the cone is the sphere's and the horizon-clipped sphere formula is
+//!   exact, horizon included.
+//! * **Line** (thin cylinder of radius `R`, no caps): its outline, the quad between the two
+//!   silhouette generators (the tangent lines parallel to the axis, `R²/d` from it towards the
+//!   point and `R√(1 − R²/d²)` to either side), through the polygon path. Exact up to the
+//!   cylinder's round ends. (Heitz & Hill's closed-form line integral weights the axis by the
+//!   silhouette's width `2R`; it is unbounded for a lobe narrower than the line — 1.79 for a true
+//!   0.66 — which is why it was replaced.)
+//! * **Tube** (capsule = cylinder + two half-spheres): one polygon, the capsule's silhouette —
+//!   the two generators of the line's quad, whose ends lie exactly on the caps' tangent circles,
+//!   joined by the outer arc of each cap's circle with [`TUBE_ARC_POINTS`] area-keeping vertices
+//!   (10 in all) — through the polygon path. Seen from within the axis's extension the near cap
+//!   hides the rest: the sphere. Approximation: the arcs' chords (measured: the tube's error is
+//!   the table's fit error).
 //!
 //! Twins: the f64 reference [`integrate_shape_f64`] (an independent Jacobi eigen-solver for the
 //! ellipse) and the Monte Carlo ground truth [`crate::ground_truth::shapes`]. The WGSL twins are
 //! not written yet.
 
-use crate::edge::sphere_form_factor_f64;
+use crate::edge::{form_factor_vector_f64, form_factor_z, sphere_form_factor_f64};
 use crate::error::{LtcError, ShapeError};
 use crate::ltc::{Ltc, LtcF64};
-use crate::numerics::{angle_between, angle_between_f64, orthonormal_basis, orthonormal_basis_f64};
+use crate::numerics::{orthonormal_basis, orthonormal_basis_f64};
+use crate::polygon::{MAX_CLIPPED_VERTICES, MAX_ONCE_CLIPPED_VERTICES, MAX_VERTICES, clip_to_horizon_f64};
 use crate::shade::{
-    InvM, LobeMat, Material, PointLobes, ShadeOptions, Shaded, ShadingPoint, Tables, combine_lobes,
-    facing_from_nearest, point_lobes, quad_integral, shading_frame, sphere_integral, validate_inputs,
+    HorizonMode, InvM, LobeMat, Material, PointLobes, ShadeOptions, Shaded, ShadingPoint, Tables, clip_surface,
+    combine_lobes, facing_from_nearest, outline_integral, point_lobes, shading_frame, sphere_integral, validate_inputs,
 };
 use crate::table::LtcTable;
 use glam::{DMat3, DVec3, Mat3, Vec3};
-use std::f32::consts::FRAC_1_PI;
 
 /// A disk or ellipse light `center + axis_u·cos t + axis_v·sin t`: emits from its front, the side
 /// `axis_u × axis_v` points to (counter-clockwise seen from the front, as for polygons). The axes
@@ -470,6 +477,39 @@ pub fn ellipse_form_factor(c: Vec3, u: Vec3, v: Vec3) -> Vec3 {
     }
 }
 
+/// `ẑ·` [`ellipse_form_factor`] for an ellipse wholly above `z = 0` (its cone's axis has
+/// `z > 0`), without the axis: at the root `x`, `adj(S + xI) = K′(x)·â âᵀ` (S + xI has rank 2 and
+/// its other eigenvalues multiply to `K′(x)`), so `â_z² = adj_zz/K′(x)` with `adj_zz` the
+/// leading 2×2 minor of `S + xI`, and `F_z = √(e·adj_zz/x)/K′(x)` — one square root and one
+/// division instead of the eigenvector's three cross products and a normalization.
+#[inline]
+#[must_use]
+pub fn ellipse_form_factor_z(c: Vec3, u: Vec3, v: Vec3) -> f32 {
+    let lc = c.length();
+    if !(lc > 0.0) {
+        return 0.0;
+    }
+    let k = 1.0 / lc;
+    let (c, u, v) = (c * k, u * k, v * k);
+    let n = u.cross(v);
+    let nn = n.length_squared();
+    let det = c.dot(n);
+    let e = det * det;
+    if !(e > 0.0) || !(nn > 0.0) {
+        return 0.0;
+    }
+    let cc = c.length_squared();
+    let t = u.length_squared() + v.length_squared() - cc;
+    let m = nn - u.cross(c).length_squared() - v.cross(c).length_squared();
+    let x = cone_root(t, m, e, e / nn, cc);
+    let dk = (3.0 * x * x + 2.0 * t * x + m).max(x * x);
+    let s00 = u.x * u.x + v.x * v.x - c.x * c.x + x;
+    let s11 = u.y * u.y + v.y * v.y - c.y * c.y + x;
+    let s01 = u.x * u.y + v.x * v.y - c.x * c.y;
+    let adj = (s00 * s11 - s01 * s01).max(0.0);
+    ((e * adj / x).sqrt() / dk).min(1.0)
+}
+
 /// The root `x = −μ > 0` of `K(x) = x³ + t x² + m x − e` in `[lo, hi] = [L², |c|²]` (the one
 /// negative eigenvalue of `S`, bounded by the Rayleigh quotients of `S` at the ellipse's normal
 /// and at `ĉ`; the other two roots of `K` are `−μ1, −μ2 ≤ 0`).
@@ -518,14 +558,6 @@ fn cone_root(t: f32, m: f32, e: f32, lo: f32, hi: f32) -> f32 {
     x
 }
 
-/// The LTC integral of the disk `(c, u, v)` (local frame) for the lobe `inv`: the equivalent
-/// sphere of the transformed ellipse through the horizon-clipped sphere.
-#[inline(always)]
-fn disk_integral<I: InvM>(inv: I, c: Vec3, u: Vec3, v: Vec3, options: ShadeOptions, table: Option<&LtcTable>) -> f32 {
-    let f = ellipse_form_factor(inv.apply(c), inv.apply(u), inv.apply(v));
-    sphere_integral(f, options.horizon, table)
-}
-
 /// The LTC integral of the whole upper hemisphere (a point inside its emitter): `M⁻¹` maps it to
 /// the half-space with normal `M⁻¹T1 × M⁻¹T2`, whose clamped-cosine integral the sphere formula
 /// gives exactly for `sin σ = 1`.
@@ -538,145 +570,314 @@ fn hemisphere_integral<I: InvM>(inv: I, options: ShadeOptions, table: Option<&Lt
     sphere_integral(n, options.horizon, table)
 }
 
-/// The LTC integral of the sphere `(c, r)` (the origin outside it).
+/// Vertices per cap arc of the tube's outline polygon (`4 + 2·3 = 10` in all): measured, three
+/// keep the tube's lobe error at the table's own (one: tiny, cap-dominated tubes 5.9% max; two:
+/// 1.2%; three: 0.76%; six: 0.78%) at 10 instead of 16 edges.
+pub const TUBE_ARC_POINTS: usize = 3;
+
+/// Vertices of the polygon that stands for the part of an ellipse above a horizon: its visible
+/// arc, both ends on the horizon (see the module docs).
+pub const ELLIPSE_POLYGON_VERTICES: usize = 16;
+
+/// Whether the ellipse `c + u cos t + v sin t` lies wholly above `z = 0`:
+/// `min_t z(t) = c_z − √(u_z² + v_z²) > 0`.
 #[inline(always)]
-fn sphere_light_integral<I: InvM>(inv: I, c: Vec3, r: f32, options: ShadeOptions, table: Option<&LtcTable>) -> f32 {
-    let d2 = c.length_squared();
-    let d = d2.sqrt();
-    if inv.is_identity() {
-        // The cone is the sphere's own: exact, sin²σ = r²/d².
-        return sphere_integral(c * (r * r / (d2 * d)), options.horizon, table);
-    }
-    // cos²σ = (d − r)(d + r)/d², accurate when the point nearly touches the sphere.
-    let cos2 = ((d - r) * (d + r) / d2).max(0.0);
-    let (e1, e2) = orthonormal_basis(c / d);
-    let rd = r * cos2.sqrt();
-    disk_integral(inv, c * cos2, rd * e1, rd * e2, options, table)
+fn ellipse_above(c: Vec3, u: Vec3, v: Vec3) -> bool {
+    c.z > 0.0 && c.z * c.z > u.z * u.z + v.z * v.z
 }
 
-/// Clips the parameter interval `[lo, hi]` of a segment `z(l) = z0 + l·dz` to `z > 0`.
+/// The part above `z = 0` of the ellipse `(c, u, v)` (which straddles it: not
+/// [`ellipse_above`]) as a polygon of [`ELLIPSE_POLYGON_VERTICES`] vertices facing the origin:
+/// the visible arc `t ∈ [φ − α, φ + α]` (`z(t) = c_z + A cos(t − φ)`, `A = √(u_z² + v_z²)`,
+/// `cos α = −c_z/A`) with its two ends exactly on the horizon, closed by the horizon itself. All
+/// the vertices go to the visible arc (14 inside it, `Δ = 2α/15` apart), pushed out to the
+/// radius `s` that keeps the arc's area with the chords between them (as for the tube's caps,
+/// `(m − 1)s² sin Δ + 2s sin Δ = (m + 1)Δ`, `m = 14`; an affine map keeps area ratios). Returns
+/// 0 vertices where the ellipse is wholly below. The polygon is already clipped: the horizon
+/// clip passes it through unchanged.
 #[inline(always)]
-fn clip_interval(lo: &mut f32, hi: &mut f32, z0: f32, dz: f32) {
-    if dz > 0.0 {
-        *lo = lo.max(-z0 / dz);
-    } else if dz < 0.0 {
-        *hi = hi.min(-z0 / dz);
-    } else if !(z0 > 0.0) {
-        *hi = f32::NEG_INFINITY;
+fn ellipse_visible_polygon(c: Vec3, u: Vec3, v: Vec3, out: &mut [Vec3; MAX_VERTICES]) -> usize {
+    let v = if u.cross(v).dot(c) > 0.0 { -v } else { v };
+    let a = u.z.hypot(v.z);
+    if !(c.z > -a) {
+        return 0;
     }
+    let cos_a = (-c.z / a).clamp(-1.0, 1.0);
+    let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
+    let (cos_p, sin_p) = (u.z / a, v.z / a);
+    // Start at t = φ − α.
+    let (mut ct, mut st) = (cos_p * cos_a + sin_p * sin_a, sin_p * cos_a - cos_p * sin_a);
+    const M: f32 = (ELLIPSE_POLYGON_VERTICES - 2) as f32;
+    let step = 2.0 * cos_a.acos() / (M + 1.0);
+    let (sin_d, cos_d) = step.sin_cos();
+    // Δ/sin Δ to fourth order (Δ ≤ 2π/15), then the area-keeping radius.
+    let d2 = step * step;
+    let ratio = 1.0 + d2 * (1.0 / 6.0 + d2 * (7.0 / 360.0));
+    let s = ((1.0 + (M - 1.0) * (M + 1.0) * ratio).sqrt() - 1.0) / (M - 1.0);
+    let mut first = c + ct * u + st * v;
+    first.z = 0.0;
+    out[0] = first;
+    for o in &mut out[1..ELLIPSE_POLYGON_VERTICES - 1] {
+        (ct, st) = (ct * cos_d - st * sin_d, st * cos_d + ct * sin_d);
+        *o = c + s * (ct * u + st * v);
+    }
+    // The far end, t = φ + α, exactly (not by the recurrence).
+    let mut last = c + (cos_p * cos_a - sin_p * sin_a) * u + (sin_p * cos_a + cos_p * sin_a) * v;
+    last.z = 0.0;
+    out[ELLIPSE_POLYGON_VERTICES - 1] = last;
+    ELLIPSE_POLYGON_VERTICES
 }
 
-/// The LTC integral of the thin cylinder of radius `r` around `a — b` (local frame, origin off
-/// the line): both horizons clipped exactly, then the closed form (module docs).
+/// The outline of the capsule `(a, b, r)` seen from the origin (outside it, `d > r` from its
+/// axis) as one polygon facing the origin: the two silhouette generators of the cylinder (where
+/// the tangent planes through the origin touch it, `R²/d` from the axis towards the origin and
+/// `R√(1 − R²/d²)` to either side) and, between their ends, the outer arc of each cap's tangent
+/// circle (centre `a(1 − R²/|a|²)`, radius `R√(1 − R²/|a|²)`, in the plane ⊥ `a`), each with
+/// [`TUBE_ARC_POINTS`] vertices pushed out to keep the arc's area. The generators' ends are
+/// exactly on the tangent circles: the polygon is the capsule's silhouette up to the chords of
+/// the arcs. Returns the vertex count (`4 + 2·TUBE_ARC_POINTS`).
+///
+/// A line light's outline is the same without the arcs ([`line_outline`]).
 #[inline(always)]
-fn line_integral<I: InvM>(inv: I, a: Vec3, b: Vec3, r: f32) -> f32 {
-    let dir = b - a;
-    let len = dir.length();
-    let t = dir / len;
-    // Distance of the point to the (infinite) line: |P × T| along the whole line.
-    let d = a.cross(t).length();
-    let qa = inv.apply(a);
-    let bq = inv.apply(t);
-    let (mut lo, mut hi) = (0.0_f32, len);
-    clip_interval(&mut lo, &mut hi, a.z, t.z); // the surface's horizon
-    clip_interval(&mut lo, &mut hi, qa.z, bq.z); // the cosine's horizon
-    if !(hi > lo) || !(d > 0.0) {
-        return 0.0;
-    }
-    let (q0, q1) = (qa + lo * bq, qa + hi * bq);
-    let blen = bq.length();
-    let bh = bq / blen;
-    let h = q0.cross(bh).length();
-    if !(h > 0.0) {
-        return 0.0;
-    }
-    let (s0, s1) = (q0.dot(bh), q1.dot(bh));
-    let (ir0, ir1) = (1.0 / q0.length_squared(), 1.0 / q1.length_squared());
-    // ẑ of the foot of the perpendicular from the origin, normalized (cos of its elevation).
-    let foot_z = (q0.z - s0 * bh.z) / h;
-    let dphi = angle_between(q0, q1);
-    // ∫ cos φ (ẑ·Q̂0 cos φ + B̂z sin φ) dφ, with sin φ cos φ = s h/|Q|², cos² φ = h²/|Q|².
-    let bracket = 0.5 * foot_z * (dphi + h * (s1 * ir1 - s0 * ir0)) - 0.5 * bh.z * h * h * (ir1 - ir0);
-    let k = 2.0 * r * inv.det() * d / (blen * h * h) * FRAC_1_PI;
-    (k * bracket).max(0.0)
-}
-
-/// The tube's cylinder as the quad between its two silhouette generators: seen from a point at
-/// distance `D` from the axis, a cylinder's outline is the two lines parallel to the axis where
-/// the tangent planes through the point touch it, `R²/D` from the axis towards the point and
-/// `R·√(1 − R²/D²)` to either side. That quad subtends what the cylinder's body does (up to its
-/// round ends, which the caps overlap), and being a polygon it is integrated exactly, with the
-/// polygon path's horizon clipping. The line light's integral along the axis would not do: a
-/// lobe narrower than the tube, inside its outline, misses the axis (0.03 for a true 0.998).
-#[inline(always)]
-fn tube_body_integral<I: InvM>(
-    inv: I,
-    a: Vec3,
-    b: Vec3,
-    r: f32,
-    options: ShadeOptions,
-    table: Option<&LtcTable>,
-) -> f32 {
-    let q = tube_silhouette(a, b, r);
-    quad_integral(inv, &q, options, table)
-}
-
-/// The silhouette quad of [`tube_body_integral`], front towards the origin (outside the tube).
-#[inline(always)]
-fn tube_silhouette(a: Vec3, b: Vec3, r: f32) -> [Vec3; 4] {
+fn capsule_outline(a: Vec3, b: Vec3, r: f32, out: &mut [Vec3; MAX_VERTICES]) -> usize {
     let t = (b - a).normalize();
     let foot = a - a.dot(t) * t;
-    let d = foot.length();
+    let d2 = foot.length_squared();
+    let w_dir = t.cross(foot).normalize();
+    let shift = -(r * r / d2) * foot;
+    let half = r * ((d2 - r * r).max(0.0) / d2).sqrt();
+    let w = half * w_dir;
+    let (sa, sb) = (a + shift, b + shift);
+    let mut n = 0;
+    out[n] = sa - w;
+    out[n + 1] = sb - w;
+    n += 2;
+    n = cap_arc(b, r, t, w_dir, half, sb + w, -1.0, out, n);
+    out[n] = sb + w;
+    out[n + 1] = sa + w;
+    n += 2;
+    n = cap_arc(a, r, -t, w_dir, half, sa + w, 1.0, out, n);
+    // Front (counter-clockwise) towards the origin: the quad's normal t × w must point to it.
+    if t.cross(w).dot(a + b) > 0.0 {
+        out[..n].reverse();
+    }
+    n
+}
+
+/// Appends the [`TUBE_ARC_POINTS`] (three) inner vertices of the outer arc of the cap centred at
+/// `e` (`away`: the axis direction pointing out of the capsule at this end) between its two
+/// tangent points `e + shift ± half·w_dir`; `dir` = +1 from the `+w` point to the `−w` one, −1
+/// back. The arc spans `2β` about the outer direction (`cos β`, `sin β` from the tangent point,
+/// no trigonometry); its vertices sit at the middle and at `±β/2` (half-angle formulas), at the
+/// radius `s·ρ` that keeps the arc's area with the chords through them: for `m` vertices `Δ`
+/// apart, `(m − 1)s² sin Δ + 2s sin Δ = (m + 1)Δ`, here `s = (√(1 + 8Δ/sin Δ) − 1)/2`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn cap_arc(
+    e: Vec3,
+    r: f32,
+    away: Vec3,
+    w_dir: Vec3,
+    half: f32,
+    plus: Vec3,
+    dir: f32,
+    out: &mut [Vec3; MAX_VERTICES],
+    n: usize,
+) -> usize {
+    let e2 = e.length_squared();
+    let k = (e2 - r * r).max(0.0) / e2; // cos²σ of this cap
+    let centre = e * k;
+    let rho = r * k.sqrt();
+    // The outer direction in the circle's plane (⊥ e): `away` projected (⊥ w_dir already).
+    let out_dir = (away - away.dot(e) / e2 * e).normalize_or_zero();
+    // The `+w` tangent point is at β from out_dir: (sin β, cos β)·ρ in (w_dir, out_dir).
+    let y = (plus - centre).dot(out_dir);
+    let len = half.hypot(y);
+    let cos_b = if len > 0.0 { (y / len).clamp(-1.0, 1.0) } else { 1.0 };
+    let (ch, sh) = ((0.5 * (1.0 + cos_b)).sqrt(), (0.5 * (1.0 - cos_b)).sqrt()); // cos, sin β/2
+    let delta = sh.atan2(ch);
+    let ratio = if sh > 1e-4 { delta / sh } else { 1.0 }; // Δ / sin Δ
+    let s = rho * 0.5 * ((1.0 + 8.0 * ratio).sqrt() - 1.0);
+    let side = (s * sh * dir) * w_dir;
+    let mid = centre + (s * ch) * out_dir;
+    out[n] = mid + side;
+    out[n + 1] = centre + s * out_dir;
+    out[n + 2] = mid - side;
+    n + 3
+}
+
+/// The line light's outline: the quad between the cylinder's two silhouette generators (see
+/// [`capsule_outline`]), front towards the origin. Seen end-on it subtends nothing.
+#[inline(always)]
+fn line_outline(a: Vec3, b: Vec3, r: f32) -> [Vec3; 4] {
+    let t = (b - a).normalize();
+    let foot = a - a.dot(t) * t;
+    let d2 = foot.length_squared();
     let Some(w) = t.cross(foot).try_normalize() else {
-        // Seen end-on: the body subtends nothing.
         return [a; 4];
     };
-    let shift = -(r * r / (d * d)) * foot;
-    let half = r * ((d - r) * (d + r)).max(0.0).sqrt() / d;
+    let shift = -(r * r / d2) * foot;
+    let half = r * ((d2 - r * r).max(0.0) / d2).sqrt();
     let (a, b, w) = (a + shift, b + shift, half * w);
     let mut q = [a - w, b - w, b + w, a + w];
-    // Front (counter-clockwise) towards the point: the normal t × w must point to the origin.
     if t.cross(w).dot(a + b) > 0.0 {
         q.reverse();
     }
     q
 }
 
-/// The LTC integral of one shape for one lobe.
+/// What both lobes of a point integrate: the per-point half of a shape's integral (the
+/// outline and the surface-horizon clip are shared by the specular and diffuse lobes).
+#[derive(Clone, Copy, Debug)]
+// A stack temporary of one shading call: boxing the outline would allocate per point.
+#[allow(clippy::large_enum_variant)]
+enum Prepared {
+    /// Nothing visible (behind a one-sided disk, on its plane).
+    Zero,
+    /// The point inside the emitter.
+    Hemisphere,
+    /// An ellipse (with [`HorizonMode::Clip`]: wholly above the surface's horizon); `exact`: a
+    /// sphere light's own vector form factor, exact for the identity lobe.
+    Ellipse { c: Vec3, u: Vec3, v: Vec3, exact: Option<Vec3> },
+    /// A polygon of at most 16 vertices facing the origin, clipped at the surface's horizon with
+    /// [`HorizonMode::Clip`] (`n` ≤ 24).
+    Outline { v: [Vec3; MAX_ONCE_CLIPPED_VERTICES], n: usize, exact: Option<Vec3> },
+    /// A line's quad, clipped at the surface's horizon with [`HorizonMode::Clip`] (`n` ≤ 6).
+    Quad { v: [Vec3; 6], n: usize },
+}
+
+/// The outline `v` (≤ 16 vertices) clipped at the surface's horizon (Clip) or as it is.
 #[inline(always)]
-fn shape_integral<I: InvM>(
-    inv: I,
-    local: &LocalShape,
-    two_sided: bool,
-    options: ShadeOptions,
-    table: Option<&LtcTable>,
-) -> f32 {
-    if local.contains_origin() {
-        return hemisphere_integral(inv, options, table);
+fn prepared_outline(v: &[Vec3], options: ShadeOptions, exact: Option<Vec3>) -> Prepared {
+    let mut out = [Vec3::ZERO; MAX_ONCE_CLIPPED_VERTICES];
+    let n = if options.horizon == HorizonMode::Clip {
+        let mut buf = [Vec3::ZERO; MAX_ONCE_CLIPPED_VERTICES];
+        let above = clip_surface(v, &mut buf);
+        out[..above.len()].copy_from_slice(above);
+        above.len()
+    } else {
+        out[..v.len()].copy_from_slice(v);
+        v.len()
+    };
+    Prepared::Outline { v: out, n, exact }
+}
+
+/// An ellipse as [`Prepared`]: kept as an ellipse where its integral is exact or the sphere
+/// modes ask for the equivalent sphere, else (it straddles the surface's horizon, Clip) its
+/// 16-gon, clipped exactly.
+#[inline(always)]
+fn prepared_ellipse(c: Vec3, u: Vec3, v: Vec3, options: ShadeOptions, exact: Option<Vec3>) -> Prepared {
+    if options.horizon != HorizonMode::Clip || ellipse_above(c, u, v) {
+        Prepared::Ellipse { c, u, v, exact }
+    } else {
+        let mut poly = [Vec3::ZERO; MAX_VERTICES];
+        let n = ellipse_visible_polygon(c, u, v, &mut poly);
+        let mut out = [Vec3::ZERO; MAX_ONCE_CLIPPED_VERTICES];
+        out[..n].copy_from_slice(&poly[..n]);
+        Prepared::Outline { v: out, n, exact }
     }
-    let v = match *local {
+}
+
+/// The tangent circle of the sphere `(c, r)` seen from the origin (outside it): centre
+/// `c·cos²σ`, half-axes `R cos σ` (`e1 × e2 = ĉ`), and the sphere's own vector form factor.
+#[inline(always)]
+fn sphere_circle(c: Vec3, r: f32) -> (Vec3, Vec3, Vec3, Vec3) {
+    let d2 = c.length_squared();
+    let d = d2.sqrt();
+    // cos²σ = (d − r)(d + r)/d², accurate when the point nearly touches the sphere.
+    let cos2 = ((d - r) * (d + r) / d2).max(0.0);
+    let (e1, e2) = orthonormal_basis(c / d);
+    let rd = r * cos2.sqrt();
+    (c * cos2, rd * e1, rd * e2, c * (r * r / (d2 * d)))
+}
+
+/// The per-point half of a shape's integral (see [`Prepared`]).
+#[inline(always)]
+fn prepare(local: &LocalShape, two_sided: bool, options: ShadeOptions) -> Prepared {
+    if local.contains_origin() {
+        return Prepared::Hemisphere;
+    }
+    match *local {
         LocalShape::Disk { center, u, v, facing } => {
             if facing == 0.0 || (!two_sided && facing < 0.0) {
-                return 0.0;
+                return Prepared::Zero;
             }
-            disk_integral(inv, center, u, v, options, table)
+            prepared_ellipse(center, u, v, options, None)
         }
-        LocalShape::Sphere { center, radius } => sphere_light_integral(inv, center, radius, options, table),
-        LocalShape::Line { a, b, radius } => line_integral(inv, a, b, radius),
+        LocalShape::Sphere { center, radius } => {
+            let (c, u, v, f) = sphere_circle(center, radius);
+            prepared_ellipse(c, u, v, options, Some(f))
+        }
+        LocalShape::Line { a, b, radius } => {
+            let q = line_outline(a, b, radius);
+            let mut v = [Vec3::ZERO; 6];
+            let n = if options.horizon == HorizonMode::Clip {
+                let mut buf = [Vec3::ZERO; 6];
+                let above = clip_surface(&q, &mut buf);
+                v[..above.len()].copy_from_slice(above);
+                above.len()
+            } else {
+                v[..4].copy_from_slice(&q);
+                4
+            };
+            Prepared::Quad { v, n }
+        }
         LocalShape::Tube { a, b, radius } => {
-            tube_body_integral(inv, a, b, radius, options, table)
-                + 0.5
-                    * (sphere_light_integral(inv, a, radius, options, table)
-                        + sphere_light_integral(inv, b, radius, options, table))
+            let t = (b - a).normalize();
+            if a.cross(t).length_squared() <= radius * radius {
+                // Within the axis's extension, beyond an end: the near cap hides the rest (its
+                // cone contains the far cap's and the body's).
+                let near = if a.length_squared() <= b.length_squared() { a } else { b };
+                let (c, u, v, f) = sphere_circle(near, radius);
+                return prepared_ellipse(c, u, v, options, Some(f));
+            }
+            let mut v = [Vec3::ZERO; MAX_VERTICES];
+            let n = capsule_outline(a, b, radius, &mut v);
+            prepared_outline(&v[..n], options, None)
         }
+    }
+}
+
+/// The LTC integral of a [`Prepared`] shape for one lobe.
+#[inline(always)]
+fn integrate_prepared<I: InvM>(inv: I, p: &Prepared, options: ShadeOptions, table: Option<&LtcTable>) -> f32 {
+    let v = match *p {
+        Prepared::Zero => 0.0,
+        Prepared::Hemisphere => hemisphere_integral(inv, options, table),
+        Prepared::Ellipse { exact: Some(f), .. } | Prepared::Outline { exact: Some(f), .. } if inv.is_identity() => {
+            // A sphere's own cone under the identity: the horizon-clipped sphere is exact.
+            sphere_integral(f, options.horizon, table)
+        }
+        Prepared::Ellipse { c, u, v, .. } => {
+            let (tc, tu, tv) = (inv.apply(c), inv.apply(u), inv.apply(v));
+            if options.horizon != HorizonMode::Clip {
+                sphere_integral(ellipse_form_factor(tc, tu, tv), options.horizon, table)
+            } else if ellipse_above(tc, tu, tv) {
+                // The cone above the cosine's horizon: its form factor vector's z, exact.
+                ellipse_form_factor_z(tc, tu, tv)
+            } else {
+                // It straddles the cosine's horizon: its visible part as a polygon, built in the
+                // cosine's space (where the ellipse is (tc, tu, tv)), needs no clip.
+                let mut poly = [Vec3::ZERO; MAX_VERTICES];
+                let n = ellipse_visible_polygon(tc, tu, tv, &mut poly);
+                form_factor_z(&poly[..n], options.edge).max(0.0)
+            }
+        }
+        Prepared::Outline { ref v, n, .. } => {
+            outline_integral::<I, MAX_VERTICES, MAX_CLIPPED_VERTICES>(inv, &v[..n], options, table)
+        }
+        Prepared::Quad { ref v, n } => outline_integral::<I, 4, 9>(inv, &v[..n], options, table),
     };
     v.clamp(0.0, 1.0)
 }
 
 /// The LTC integral `∫ D dω` of a shape for the LTC `ltc`, with the side and horizon rules
 /// applied (0 behind a one-sided disk or on its plane; the whole hemisphere for a point inside a
-/// sphere or tube). [`ShadeOptions::horizon`]: `SphereTable` takes the sphere formula from
-/// `sphere_table`, the others compute it. [`ShadeOptions::edge`] is not used.
+/// sphere or tube). [`ShadeOptions::horizon`]: `Clip` (the default) integrates an ellipse (disk,
+/// a sphere's tangent circle) exactly where it lies above both horizons and as its 16-gon
+/// through the exact clip where it does not, the line and tube outlines through the exact clip;
+/// `Sphere` and `SphereTable` use the equivalent sphere (ellipses) and the polygon's vector form
+/// factor (outlines) with the horizon-clipped sphere, `SphereTable` from `sphere_table`.
 #[must_use]
 pub fn integrate_shape(
     ltc: &Ltc,
@@ -685,7 +886,7 @@ pub fn integrate_shape(
     options: ShadeOptions,
     sphere_table: Option<&LtcTable>,
 ) -> f32 {
-    shape_integral(LobeMat(ltc.inv_m), local, two_sided, options, sphere_table)
+    integrate_prepared(LobeMat(ltc.inv_m), &prepare(local, two_sided, options), options, sphere_table)
 }
 
 /// Shades one shape light at one point, as [`crate::shade()`] shades a polygon: GGX through the
@@ -703,15 +904,14 @@ pub fn shade_shape(
 ) -> Shaded {
     let (to_local, cos_theta) = shading_frame(point.normal, point.view);
     let local = LocalShape::new(&light.shape, point.position, to_local);
-    if let LocalShape::Disk { facing, .. } = local
-        && (facing == 0.0 || (!light.two_sided && facing < 0.0))
-    {
+    let prepared = prepare(&local, light.two_sided, options);
+    if let Prepared::Zero = prepared {
         return Shaded::default();
     }
     let PointLobes { spec, s, diff, diff_norm } = point_lobes(material, tables, cos_theta);
     let table = Some(tables.ggx);
-    let i_spec = shape_integral(spec, &local, light.two_sided, options, table);
-    let i_diff = shape_integral(diff, &local, light.two_sided, options, table);
+    let i_spec = integrate_prepared(spec, &prepared, options, table);
+    let i_diff = integrate_prepared(diff, &prepared, options, table);
     combine_lobes(light.radiance, material, &s, diff_norm, i_spec, i_diff)
 }
 
@@ -736,7 +936,6 @@ pub fn try_shade_shape(
     Ok(shade_shape(&p, light, material, tables, options))
 }
 
-// ---------------------------------------------------------------------------------------------
 // f64 reference.
 
 /// f64 reference of [`ellipse_form_factor`], computed independently: the negative eigenvalue
@@ -814,58 +1013,119 @@ fn jacobi_eigen(m: DMat3) -> ([f64; 3], DMat3) {
     ([a[0][0], a[1][1], a[2][2]], DMat3::from_cols(col(0), col(1), col(2)))
 }
 
-/// f64 twin of the line kernel: the same closed form in f64 (clipping included).
-fn line_integral_f64(inv: DMat3, det: f64, a: DVec3, b: DVec3, r: f64) -> f64 {
-    let dir = b - a;
-    let len = dir.length();
-    let t = dir / len;
-    let d = a.cross(t).length();
-    let qa = inv * a;
-    let bq = inv * t;
-    let (mut lo, mut hi) = (0.0_f64, len);
-    for (z0, dz) in [(a.z, t.z), (qa.z, bq.z)] {
-        if dz > 0.0 {
-            lo = lo.max(-z0 / dz);
-        } else if dz < 0.0 {
-            hi = hi.min(-z0 / dz);
-        } else if !(z0 > 0.0) {
-            hi = f64::NEG_INFINITY;
-        }
-    }
-    if !(hi > lo) || !(d > 0.0) {
-        return 0.0;
-    }
-    let (q0, q1) = (qa + lo * bq, qa + hi * bq);
-    let blen = bq.length();
-    let bh = bq / blen;
-    let h = q0.cross(bh).length();
-    if !(h > 0.0) {
-        return 0.0;
-    }
-    let (s0, s1) = (q0.dot(bh), q1.dot(bh));
-    let (ir0, ir1) = (1.0 / q0.length_squared(), 1.0 / q1.length_squared());
-    let foot_z = (q0.z - s0 * bh.z) / h;
-    let dphi = angle_between_f64(q0, q1);
-    let bracket = 0.5 * foot_z * (dphi + h * (s1 * ir1 - s0 * ir0)) - 0.5 * bh.z * h * h * (ir1 - ir0);
-    (2.0 * r * det * d / (blen * h * h) * std::f64::consts::FRAC_1_PI * bracket).max(0.0)
+/// f64 twin of the outline integral: surface clip, `M⁻¹`, cosine clip, the form factor's z.
+fn outline_integral_f64(inv: DMat3, v: &[DVec3]) -> f64 {
+    let above = clip_to_horizon_f64(v);
+    let t: Vec<DVec3> = above.iter().map(|p| inv * *p).collect();
+    let c = clip_to_horizon_f64(&t);
+    if c.len() < 3 { 0.0 } else { form_factor_vector_f64(&c).z.max(0.0) }
 }
 
+/// f64 twin of [`ellipse_visible_polygon`], by trigonometry (angles, not a recurrence).
+fn ellipse_visible_polygon_f64(c: DVec3, u: DVec3, v: DVec3) -> Vec<DVec3> {
+    let v = if u.cross(v).dot(c) > 0.0 { -v } else { v };
+    let a = u.z.hypot(v.z);
+    if !(c.z > -a) {
+        return Vec::new();
+    }
+    let alpha = (-c.z / a).clamp(-1.0, 1.0).acos();
+    let phi = v.z.atan2(u.z);
+    let m = (ELLIPSE_POLYGON_VERTICES - 2) as f64;
+    let step = 2.0 * alpha / (m + 1.0);
+    let ratio = if step > 0.0 { step / step.sin() } else { 1.0 };
+    let s = ((1.0 + (m - 1.0) * (m + 1.0) * ratio).sqrt() - 1.0) / (m - 1.0);
+    (0..ELLIPSE_POLYGON_VERTICES)
+        .map(|j| {
+            let t = phi - alpha + j as f64 * step;
+            let end = j == 0 || j == ELLIPSE_POLYGON_VERTICES - 1;
+            let mut p = c + if end { 1.0 } else { s } * (t.cos() * u + t.sin() * v);
+            if end {
+                p.z = 0.0;
+            }
+            p
+        })
+        .collect()
+}
+
+/// f64 twin of the ellipse's integral with [`HorizonMode::Clip`]: the cone's exact form factor
+/// where the ellipse is above both horizons, else its visible part's polygon (in the cosine's
+/// space where only that horizon is crossed).
+fn ellipse_integral_f64(inv: DMat3, c: DVec3, u: DVec3, v: DVec3) -> f64 {
+    let above = |c: DVec3, u: DVec3, v: DVec3| c.z > 0.0 && c.z * c.z > u.z * u.z + v.z * v.z;
+    let (tc, tu, tv) = (inv * c, inv * u, inv * v);
+    if !above(c, u, v) {
+        return outline_integral_f64(inv, &ellipse_visible_polygon_f64(c, u, v));
+    }
+    if above(tc, tu, tv) {
+        return ellipse_form_factor_f64(tc, tu, tv).z;
+    }
+    let p = ellipse_visible_polygon_f64(tc, tu, tv);
+    if p.len() < 3 { 0.0 } else { form_factor_vector_f64(&p).z.max(0.0) }
+}
+
+/// f64 twin of [`sphere_circle`] + the ellipse's integral (the identity exact).
 fn sphere_light_integral_f64(inv: DMat3, c: DVec3, r: f64) -> f64 {
     let d2 = c.length_squared();
     let d = d2.sqrt();
+    if inv == DMat3::IDENTITY {
+        return sphere_form_factor_f64(c * (r * r / (d2 * d)));
+    }
     let cos2 = ((d - r) * (d + r) / d2).max(0.0);
     let (e1, e2) = orthonormal_basis_f64(c / d);
     let rd = r * cos2.sqrt();
-    sphere_form_factor_f64(ellipse_form_factor_f64(inv * (c * cos2), inv * (rd * e1), inv * (rd * e2)))
+    ellipse_integral_f64(inv, c * cos2, rd * e1, rd * e2)
 }
 
-/// f64 reference of [`integrate_shape`] with [`crate::HorizonMode::Sphere`] (the analytic sphere
-/// formula, also for the tube's quad): the same method, the ellipse's cone solved independently
-/// ([`ellipse_form_factor_f64`]).
+/// f64 twin of [`capsule_outline`] (arcs by trigonometry instead of a rotation recurrence), or
+/// of [`line_outline`] with `arcs = false`.
+fn capsule_outline_f64(a: DVec3, b: DVec3, r: f64, arcs: bool) -> Vec<DVec3> {
+    let t = (b - a).normalize();
+    let foot = a - a.dot(t) * t;
+    let d2 = foot.length_squared();
+    let Some(w_dir) = t.cross(foot).try_normalize() else { return Vec::new() };
+    let shift = -(r * r / d2) * foot;
+    let half = r * ((d2 - r * r).max(0.0) / d2).sqrt();
+    let w = half * w_dir;
+    let (sa, sb) = (a + shift, b + shift);
+    let arc = |e: DVec3, away: DVec3, plus: DVec3| -> Vec<DVec3> {
+        let e2 = e.length_squared();
+        let k = (e2 - r * r).max(0.0) / e2;
+        let centre = e * k;
+        let rho = r * k.sqrt();
+        let out_dir = (away - away.dot(e) / e2 * e).normalize_or_zero();
+        let theta0 = (plus - centre).dot(out_dir).atan2(half);
+        let m = TUBE_ARC_POINTS as f64;
+        let step = (std::f64::consts::PI - 2.0 * theta0) / (m + 1.0);
+        // The area-keeping radius, (m − 1)s² sin Δ + 2s sin Δ = (m + 1)Δ solved for s.
+        let c = (m + 1.0) * step / step.sin();
+        let s = rho * ((1.0 + (m - 1.0) * c).sqrt() - 1.0) / (m - 1.0);
+        (1..=TUBE_ARC_POINTS)
+            .map(|j| {
+                let (sn, cs) = (theta0 + j as f64 * step).sin_cos();
+                centre + s * (cs * w_dir + sn * out_dir)
+            })
+            .collect()
+    };
+    let mut q = vec![sa - w, sb - w];
+    if arcs {
+        q.extend(arc(b, t, sb + w).into_iter().rev());
+    }
+    q.extend([sb + w, sa + w]);
+    if arcs {
+        q.extend(arc(a, -t, sa + w));
+    }
+    if t.cross(w).dot(a + b) > 0.0 {
+        q.reverse();
+    }
+    q
+}
+
+/// f64 reference of [`integrate_shape`] with [`HorizonMode::Clip`] (the default): the same
+/// method, the ellipse's cone solved independently ([`ellipse_form_factor_f64`]), the 16-gon and
+/// the cap arcs by trigonometry, the clips and edge integrals in f64.
 #[must_use]
 pub fn integrate_shape_f64(ltc: &LtcF64, local: &LocalShapeF64, two_sided: bool) -> f64 {
     let inv = ltc.inv_m;
-    let det = inv.determinant();
     let inside = match *local {
         LocalShapeF64::Disk { .. } => false,
         LocalShapeF64::Sphere { center, radius } => center.length() <= radius,
@@ -883,30 +1143,18 @@ pub fn integrate_shape_f64(ltc: &LtcF64, local: &LocalShapeF64, two_sided: bool)
             if facing == 0.0 || (!two_sided && facing < 0.0) {
                 return 0.0;
             }
-            sphere_form_factor_f64(ellipse_form_factor_f64(inv * center, inv * u, inv * v))
+            ellipse_integral_f64(inv, center, u, v)
         }
         LocalShapeF64::Sphere { center, radius } => sphere_light_integral_f64(inv, center, radius),
-        LocalShapeF64::Line { a, b, radius } => line_integral_f64(inv, det, a, b, radius),
+        LocalShapeF64::Line { a, b, radius } => outline_integral_f64(inv, &capsule_outline_f64(a, b, radius, false)),
         LocalShapeF64::Tube { a, b, radius } => {
             let t = (b - a).normalize();
-            let foot = a - a.dot(t) * t;
-            let d = foot.length();
-            let q = match t.cross(foot).try_normalize() {
-                None => [a; 4],
-                Some(w) => {
-                    let shift = -(radius * radius / (d * d)) * foot;
-                    let w = radius * ((d - radius) * (d + radius)).max(0.0).sqrt() / d * w;
-                    let (a, b) = (a + shift, b + shift);
-                    let mut q = [a - w, b - w, b + w, a + w];
-                    if t.cross(w).dot(a + b) > 0.0 {
-                        q.reverse();
-                    }
-                    q
-                }
-            };
-            let tq: Vec<DVec3> = q.iter().map(|x| inv * *x).collect();
-            sphere_form_factor_f64(crate::edge::form_factor_vector_f64(&tq))
-                + 0.5 * (sphere_light_integral_f64(inv, a, radius) + sphere_light_integral_f64(inv, b, radius))
+            if a.cross(t).length_squared() <= radius * radius {
+                let near = if a.length_squared() <= b.length_squared() { a } else { b };
+                sphere_light_integral_f64(inv, near, radius)
+            } else {
+                outline_integral_f64(inv, &capsule_outline_f64(a, b, radius, true))
+            }
         }
     };
     v.clamp(0.0, 1.0)
@@ -923,6 +1171,27 @@ mod tests {
             let exact = r * r / (r * r + h * h);
             assert!((f.z - exact).abs() < 2e-6 * exact.max(1e-3), "r {r} h {h}: {f} vs {exact}");
         }
+    }
+
+    #[test]
+    fn form_factor_z_matches_the_axis_form() {
+        // Two f32 routes to one number for ellipses above the horizon: the axis's z from the
+        // adjugate against the eigenvector's. Bound: 3e-5 absolute, the axis form's own error
+        // (the f32 cone agrees with the f64 Jacobi one to ~1e-6 typically, see below).
+        let mut rng = crate::rng::Pcg32::new(5, 5);
+        let mut g = || 2.0 * rng.next_f32() - 1.0;
+        let mut worst = 0.0_f32;
+        for _ in 0..20_000 {
+            let c = Vec3::new(g(), g(), g() + 1.2);
+            let s = 10f32.powf(1.5 * g() - 0.5);
+            let (u, v) = (s * Vec3::new(g(), g(), g()), s * Vec3::new(g(), g(), g()));
+            if !ellipse_above(c, u, v) || u.cross(v).length() < 1e-2 * u.length() * v.length() {
+                continue;
+            }
+            worst = worst.max((ellipse_form_factor_z(c, u, v) - ellipse_form_factor(c, u, v).z).abs());
+        }
+        eprintln!("ellipse F_z, adjugate vs eigenvector: max {worst:e}");
+        assert!(worst < 3e-5, "{worst}");
     }
 
     #[test]

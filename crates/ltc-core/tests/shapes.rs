@@ -287,7 +287,7 @@ fn f32_matches_the_f64_reference() {
     // Bound: 2e-4 absolute on integrals ≤ 1. The f32 cone agrees with the Jacobi one to 1.3e-4 on
     // the most eccentric, largest ellipses (see the unit test in shapes.rs), typically ~1e-6; the
     // line's closed form loses ~ε/ψ² where both ends are ψ from its axis direction.
-    let options = ShadeOptions { horizon: HorizonMode::Sphere, ..ShadeOptions::default() };
+    let options = ShadeOptions::default();
     let mut worst = [0.0_f64; 4];
     for (k, kind) in SHAPES.iter().enumerate() {
         for family in FAMILIES {
@@ -306,25 +306,28 @@ fn f32_matches_the_f64_reference() {
 }
 
 /// Bounds per shape and family on the GGX lobe error `(p90, max)`, from the measurement printed
-/// by this test (12 cases, 2^15 samples: the truth's own σ is ≲ 0.3% of the lobe). Each is the
-/// measured value rounded up with ~1.5× headroom for the Monte Carlo noise; where it exceeds the
-/// issue's goal (p90 1%, max 5%) it is the method's approximation, documented in ACCURACY.md.
+/// by this test (12 cases, 2^15 samples: the truth's own σ is ≲ 0.5% of the lobe for disks,
+/// spheres and tubes, up to a few % of the (small) value for thin lines). Each is the measured
+/// value rounded up with ~1.5× headroom for the Monte Carlo noise. The method is geometrically
+/// exact (ellipses above both horizons) or a polygon outline within ~1e-5 of the shape's (the
+/// 16-vertex visible arc of an ellipse, the tube's 10-vertex outline), so what remains is the
+/// table's own fit error, largest at grazing views — where a polygon of the same shape through
+/// `shade` has the same error (`true_disk_against_the_octagon`: 0.693% vs 0.692%).
 fn ggx_bound(kind: &str, family: &str) -> (f64, f64) {
     match (kind, family) {
-        // The line's model is the thin cylinder itself, its ground truth too: only the LTC's fit.
+        // Thin cylinders: their outline quad; the fit along a thin strip (measured ≤ 0.09/0.12%).
         ("line", _) => (0.002, 0.003),
-        // Equivalent sphere at a grazing view: the transformed cone is long and straddles the
-        // cosine's horizon (measured p90 2.2%, max 5.2%).
+        // The table at grazing views (measured: disk 2.2/5.1%, sphere 2.6/2.8%, tube 2.8/2.9%).
         ("disk", "grazing view") => (0.035, 0.08),
-        ("disk", _) => (0.02, 0.03),
-        // The surface's horizon is not clipped: huge spheres (3.5%) and grazing views (2.6%)
-        // collect the LTC's mass below it.
-        ("sphere", _) => (0.055, 0.06),
-        // Halving a cap: a near-mirror lobe that meets a cap gets half of it (measured 49.6%) —
-        // the tube's known limit (ACCURACY.md), kept visible here.
-        ("tube", "near-mirror roughness") => (0.55, 0.55),
-        ("tube", "close") => (0.03, 0.1),
-        ("tube", _) => (0.06, 0.06),
+        ("sphere", "grazing view") => (0.04, 0.045),
+        ("tube", "grazing view") => (0.045, 0.045),
+        // Huge spheres: their tangent circle straddles the horizon (16-vertex visible arc); the
+        // fit over most of the hemisphere (measured 1.4/1.7%).
+        ("sphere", "huge") => (0.022, 0.026),
+        // Measured ≤ 1.06% p90, ≤ 1.4% max.
+        ("disk" | "sphere", _) => (0.016, 0.021),
+        // Measured ≤ 0.8% p90, ≤ 0.9% max.
+        ("tube", _) => (0.012, 0.014),
         _ => (0.05, 0.2),
     }
 }
@@ -355,7 +358,7 @@ fn ltc_against_monte_carlo_per_shape_and_family() {
 
 /// The table of `docs/ACCURACY.md`: 64 cases per family, 2^17 samples per strategy.
 #[test]
-#[ignore = "the report: about two minutes in release"]
+#[ignore = "the report: about four minutes in release"]
 fn shape_accuracy_report() {
     for (title, options) in [
         ("analytic horizon-clipped sphere", ShadeOptions::default()),
@@ -379,18 +382,24 @@ fn shape_accuracy_report() {
             }
         }
     }
+    println!("\ntrue disk vs octagon, mean GGX lobe error (64 disks per family, 2^17 samples)\n");
+    println!("| family | true disk | octagon |\n|---|---:|---:|");
+    for family in FAMILIES {
+        let (d, o) = disk_and_octagon_errors(family, 64, 1 << 17);
+        println!("| {family} | {} | {} |", pct(d), pct(o));
+    }
 }
 
 /// The polygon ltc-render builds for a disk (`ltc_render::scene::disk_polygon`, restated here:
-/// ltc-core cannot depend on ltc-render): the regular n-gon with the disk's area.
-fn area_preserving_ngon(center: Vec3, normal: Vec3, radius: f32, n: usize) -> Polygon {
-    let (ax, ay) = plane_axes(normal);
+/// ltc-core cannot depend on ltc-render): the regular n-gon with the disk's area, mapped onto the
+/// ellipse `(center, u, v)` (an affine map keeps the area ratio).
+fn area_preserving_ngon(center: Vec3, u: Vec3, v: Vec3, n: usize) -> Polygon {
     let k = n as f32;
-    let rr = radius * (std::f32::consts::TAU / (k * (std::f32::consts::TAU / k).sin())).sqrt();
+    let rr = (std::f32::consts::TAU / (k * (std::f32::consts::TAU / k).sin())).sqrt();
     let v: Vec<Vec3> = (0..n)
         .map(|i| {
             let phi = std::f32::consts::TAU * i as f32 / k;
-            center + rr * (phi.cos() * ax + phi.sin() * ay)
+            center + rr * (phi.cos() * u + phi.sin() * v)
         })
         .collect();
     Polygon::new(&v)
@@ -398,68 +407,45 @@ fn area_preserving_ngon(center: Vec3, normal: Vec3, radius: f32, n: usize) -> Po
 
 #[test]
 fn true_disk_against_the_octagon() {
-    // Circular disks in the near-mirror, close and ordinary configurations: the true disk
-    // (`shade_shape`) and ltc-render's area-preserving octagon (`shade`, exact clipping), both
-    // shaded through the same table, both against the Monte Carlo of the true disk.
+    // The disk corpus of every family (ellipses included: an affine image of the area-preserving
+    // octagon keeps the ellipse's area), shaded as the true disk (`shade_shape`) and as ltc-render's
+    // octagon (`shade`, exact clipping), both through the same table, both against the Monte Carlo
+    // of the true disk; 16 cases per family, 2^15 samples.
+    let mut failures = Vec::new();
+    for family in FAMILIES {
+        let (d, o) = disk_and_octagon_errors(family, 16, 1 << 15);
+        eprintln!("{family:<22} mean GGX lobe error: true disk {}  octagon {}", pct(d), pct(o));
+        // Far from the horizon both are the table's own fit error and differ by less than the
+        // truth's noise (measured: ordinary 0.4193% vs 0.4189%): a tie within 2% of the error
+        // (+1e-6 for the tiny family's zeros) counts as "at least as accurate".
+        if d.is_nan() || d > 1.02 * o + 1e-6 {
+            failures.push(format!("{family}: true disk {d} vs octagon {o}"));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// Mean GGX lobe errors `(true disk, octagon)` over `n` disks of `family`.
+fn disk_and_octagon_errors(family: &str, n: usize, samples: usize) -> (f64, f64) {
     let table = ltc_core::defaults::ggx();
     let tables = Tables { ggx: table, diffuse: None };
-    let mut r = Pcg32::new(31, 3);
-    let (mut e_disk, mut e_oct) = (Vec::new(), Vec::new());
-    for i in 0..48 {
-        let cos_view = 0.2 + 0.8 * r.next_f32();
-        let roughness = if i % 3 == 0 { 0.05 + 0.1 * r.next_f32() } else { 0.2 + 0.7 * r.next_f32() };
-        let dist = if i % 3 == 1 { 0.05 + 0.2 * r.next_f32() } else { 1.0 + 2.0 * r.next_f32() };
-        let c = if i % 3 == 0 {
-            let v = Vec3::new((1.0 - cos_view * cos_view).sqrt(), 0.0, cos_view);
-            dist * Vec3::new(-v.x, 0.1 * r.next_f32(), v.z.max(0.3)).normalize()
-        } else {
-            dist * unit_dir(0.4 + 1.0 * r.next_f32(), 6.3 * r.next_f32())
-        };
-        let radius = if i % 3 == 1 { 1.0 } else { dist * (0.2 + 0.4 * r.next_f32()) };
-        let normal = Mat3::from_rotation_x(0.5 * r.next_f32() - 0.25) * -c.normalize();
-        let disk = Disk::circle(c, normal, radius);
-        let oct = area_preserving_ngon(c, normal, radius, 8);
-        let metal = Material { base_color: Vec3::ONE, metallic: 1.0, roughness, dielectric_f0: 0.04 };
-        let p = point(cos_view);
-        let light = ShapeLight { shape: Shape::Disk(disk), radiance: Vec3::ONE, two_sided: false };
-        let d = f64::from(shade_shape(&p, &light, &metal, tables, ShadeOptions::default()).specular.x);
+    let (mut sd, mut so) = (0.0, 0.0);
+    for (i, case) in corpus("disk", family, n, 2000 + n as u64).iter().enumerate() {
+        let Shape::Disk(disk) = case.light.shape else { unreachable!() };
+        let oct = area_preserving_ngon(disk.center(), disk.axis_u(), disk.axis_v(), 8);
+        let metal = Material { base_color: Vec3::ONE, metallic: 1.0, roughness: case.roughness, dielectric_f0: 0.04 };
+        let p = point(case.cos_view);
+        let d = f64::from(shade_shape(&p, &case.light, &metal, tables, ShadeOptions::default()).specular.x);
         let o_light = PolygonLight { polygon: oct, radiance: Vec3::ONE, two_sided: false };
         let o = f64::from(shade(&p, &o_light, &metal, tables, ShadeOptions::default()).specular.x);
-        let wo = view_dir(f64::from(cos_view));
-        let ggx = Ggx::from_roughness(f64::from(roughness));
-        let gt = shape_integral(&ggx, wo, &local(&light).to_f64(), false, 1 << 15, i);
-        let albedo = directional_albedo(&ggx, wo, 1 << 15, i + 100).value;
-        e_disk.push(((d - gt.value).abs() / albedo, i % 3));
-        e_oct.push(((o - gt.value).abs() / albedo, i % 3));
+        let wo = view_dir(f64::from(case.cos_view));
+        let ggx = Ggx::from_roughness(f64::from(case.roughness));
+        let gt = shape_integral(&ggx, wo, &local(&case.light).to_f64(), false, samples, i as u64);
+        let albedo = directional_albedo(&ggx, wo, samples, i as u64 + 100).value;
+        sd += (d - gt.value).abs() / albedo;
+        so += (o - gt.value).abs() / albedo;
     }
-    let mut means = [[0.0; 2]; 3];
-    for (k, group) in ["near-mirror", "close (point 0.05–0.25 from a disk of radius 1)", "ordinary"].iter().enumerate()
-    {
-        let mean = |e: &[(f64, u64)]| {
-            let g: Vec<f64> = e.iter().filter(|x| x.1 == k as u64).map(|x| x.0).collect();
-            let mut h = g.clone();
-            (g.iter().sum::<f64>() / g.len() as f64, quantile(&mut h, 1.0))
-        };
-        let (dm, dx) = mean(&e_disk);
-        let (om, ox) = mean(&e_oct);
-        means[k] = [dm, om];
-        eprintln!(
-            "{group}: true disk lobe error mean {} max {};  octagon mean {} max {}",
-            pct(dm),
-            pct(dx),
-            pct(om),
-            pct(ox)
-        );
-    }
-    // Measured (ACCURACY.md): far from the disk both errors are the table's own fit error — the
-    // octagon's geometric difference from the disk does not show (means within 5% of each other).
-    // Close to it the disk's cone straddles the cosine's horizon, and the equivalent sphere (with
-    // the surface's horizon unclipped) costs more than the octagon's exact clipping: the true
-    // disk is *less* accurate there. Asserted as it is, so that an improvement shows.
-    for k in [0, 2] {
-        assert!((means[k][0] - means[k][1]).abs() < 0.05 * means[k][1], "far disks: {means:?}");
-    }
-    assert!(means[1][0] > means[1][1], "close disks: {means:?}");
+    (sd / n as f64, so / n as f64)
 }
 
 #[test]
@@ -561,15 +547,18 @@ fn hard_cases() {
     // A large disk just above the point covers the hemisphere: Lambert ≈ the albedo.
     let s = sh(Shape::Disk(Disk::circle(Vec3::Z * 1e-3, -Vec3::Z, 100.0)), false);
     assert!((s.diffuse.x - 0.8).abs() < 1e-3, "{s:?}");
-    // A tube seen end-on: its near cap is all the point sees. Finite, positive, and close to the
-    // sphere of the same radius at the near end (the cylinder adds ~0, the far cap half of less).
+    // A tube seen end-on: its near cap is all the point sees (the cap's cone contains the body's
+    // and the far cap's), so it shades as the sphere at the near end, exactly; and just off the
+    // axis's extension (the outline polygon) nearly so.
     let tube = Tube::new(Vec3::new(0.0, 0.0, 2.0), Vec3::new(0.0, 0.0, 4.0), 0.3);
     let s = sh(Shape::Tube(tube), false);
     let sphere = sh(Shape::Sphere(Sphere::new(Vec3::new(0.0, 0.0, 2.0), 0.3)), false);
-    assert!(
-        s.total().is_finite() && s.diffuse.x > 0.5 * sphere.diffuse.x && s.diffuse.x < sphere.diffuse.x,
-        "{s:?} {sphere:?}"
-    );
+    assert!(s.total().is_finite() && s == sphere, "{s:?} {sphere:?}");
+    let off = Tube::new(Vec3::new(0.31, 0.0, 2.0), Vec3::new(0.31, 0.0, 4.0), 0.3);
+    let s = sh(Shape::Tube(off), false);
+    let sphere = sh(Shape::Sphere(Sphere::new(Vec3::new(0.31, 0.0, 2.0), 0.3)), false);
+    // The far cap and the body peek out by a sliver; the near cap's 6-point arc keeps its area.
+    assert!((s.diffuse.x / sphere.diffuse.x - 1.0).abs() < 0.03, "{s:?} {sphere:?}");
     // A line seen end-on subtends nothing.
     let line = Line::new(Vec3::new(0.0, 0.0, 2.0), Vec3::new(0.0, 0.0, 4.0), 0.01);
     assert!(sh(Shape::Line(line), false).total().max_element() < 1e-6);

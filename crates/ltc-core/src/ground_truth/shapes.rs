@@ -4,10 +4,8 @@
 //! As for polygons ([`super::integrate_polygon`]), BRDF sampling and sampling of the light are
 //! combined by the balance heuristic, one sample of each per iteration: disks and ellipses are
 //! sampled uniformly by area, spheres uniformly in solid angle (the cone they subtend), tubes
-//! (capsules) uniformly by area over their surface (a point on the far side is a zero sample).
-//! A line is thin: no BRDF sample can hit it, so its integral — a cylinder element `dl` of radius
-//! `R` subtends `2R·d/|P|³ dl` — is estimated along the line, stratified in the line's angle `φ`
-//! from the foot of the perpendicular: `(2R/d)∫ f_r cos θ · cos φ dφ`. A point inside a sphere or
+//! (capsules) uniformly by area over their surface (a point on the far side is a zero sample),
+//! lines as the side of their cylinder (no caps), the same way. A point inside a sphere or
 //! tube, or within a line's radius, sees emitter everywhere: its ground truth is the directional
 //! albedo. Nothing here uses LTCs.
 
@@ -145,7 +143,8 @@ impl DirectionSampler for ConeSampler {
 }
 
 /// A capsule (cylinder of radius `r` around `a — b` and two half-spheres), sampled uniformly by
-/// area over its whole surface.
+/// area over its whole surface; or, with `caps = false`, the cylinder's side alone (a line
+/// light: rays that enter through an open end count nothing).
 struct CapsuleSampler {
     a: DVec3,
     b: DVec3,
@@ -155,14 +154,16 @@ struct CapsuleSampler {
     e1: DVec3,
     e2: DVec3,
     area: f64,
+    caps: bool,
 }
 
 impl CapsuleSampler {
-    fn new(a: DVec3, b: DVec3, r: f64) -> Self {
+    fn new(a: DVec3, b: DVec3, r: f64, caps: bool) -> Self {
         let len = (b - a).length();
         let axis = (b - a) / len;
         let (e1, e2) = orthonormal_basis_f64(axis);
-        Self { a, b, axis, len, r, e1, e2, area: TAU * r * len + 4.0 * PI * r * r }
+        let area = TAU * r * len + if caps { 4.0 * PI * r * r } else { 0.0 };
+        Self { a, b, axis, len, r, e1, e2, area, caps }
     }
 
     /// The first hit of the ray `t·w`, `t > 0`, with the surface: `(t, outward normal)`.
@@ -183,7 +184,7 @@ impl CapsuleSampler {
                 keep(t0, (t0 * wp + ap) / self.r);
             }
         }
-        for (centre, sign) in [(self.a, -1.0), (self.b, 1.0)] {
+        for (centre, sign) in [(self.a, -1.0), (self.b, 1.0)].into_iter().filter(|_| self.caps) {
             if let Some((t0, _)) = quadratic(1.0, -2.0 * w.dot(centre), centre.length_squared() - self.r * self.r) {
                 let n = (t0 * w - centre) / self.r;
                 if sign * n.dot(self.axis) >= 0.0 {
@@ -230,40 +231,6 @@ impl DirectionSampler for CapsuleSampler {
     }
 }
 
-/// The thin line's integral `(2R/d)∫ f_r cos θ cos φ dφ`, stratified in `φ`: 16 independent
-/// passes of `samples/16` strata each, the standard error from the passes' spread.
-fn integrate_line(brdf: &dyn Brdf, wo: DVec3, a: DVec3, b: DVec3, r: f64, samples: usize, seed: u64) -> Estimate {
-    let len = (b - a).length();
-    let t = (b - a) / len;
-    let la = a.dot(t); // signed position of `a` along the line from the foot
-    let foot = a - la * t;
-    let d = foot.length();
-    if !(d > 0.0) {
-        return Estimate { value: 0.0, std_error: 0.0, samples };
-    }
-    let p0 = foot / d;
-    let (phi_a, phi_b) = (la.atan2(d), (la + len).atan2(d));
-    let passes = 16;
-    let strata = (samples / passes).max(1);
-    let mut rng = Pcg32::new(seed, 0x11e);
-    let mut means = Vec::with_capacity(passes);
-    for _ in 0..passes {
-        let mut s = 0.0;
-        for k in 0..strata {
-            let x = (k as f64 + rng.next_f64()) / strata as f64;
-            let phi = phi_a + x * (phi_b - phi_a);
-            let (sp, cp) = phi.sin_cos();
-            let w = (cp * p0 + sp * t).normalize();
-            s += brdf.eval_cos(wo, w) * cp;
-        }
-        means.push(2.0 * r / d * (phi_b - phi_a) * s / strata as f64);
-    }
-    let n = passes as f64;
-    let mean = means.iter().sum::<f64>() / n;
-    let var = means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / (n - 1.0);
-    Estimate { value: mean, std_error: (var / n).sqrt(), samples: strata * passes }
-}
-
 /// Monte Carlo estimate of `∫ f_r cos θi dωi` over the directions in which the origin sees the
 /// shape (local frame, `z` = normal; unit radiance). `two_sided` is the disk's. `samples`
 /// iterations of one sample per strategy (for a line: `samples` stratified samples).
@@ -299,11 +266,8 @@ pub fn shape_integral(
             if (a + t * d).length() <= radius {
                 return directional_albedo(brdf, wo, samples, seed);
             }
-            if matches!(shape, LocalShapeF64::Line { .. }) {
-                integrate_line(brdf, wo, a, b, radius, samples, seed)
-            } else {
-                integrate_mis(brdf, wo, &CapsuleSampler::new(a, b, radius), samples, seed)
-            }
+            let caps = matches!(shape, LocalShapeF64::Tube { .. });
+            integrate_mis(brdf, wo, &CapsuleSampler::new(a, b, radius, caps), samples, seed)
         }
     }
 }
@@ -321,8 +285,9 @@ mod tests {
         let disk =
             DiskSampler::new(DVec3::new(0.2, 0.1, 1.0), DVec3::new(0.5, 0.0, 0.1), DVec3::new(0.1, 0.3, 0.0)).unwrap();
         let cone = ConeSampler::new(DVec3::new(0.3, -0.2, 1.0), 0.4);
-        let caps = CapsuleSampler::new(DVec3::new(-0.5, 0.2, 0.8), DVec3::new(0.6, -0.1, 1.1), 0.2);
-        for (i, s) in [&disk as &dyn DirectionSampler, &cone, &caps].into_iter().enumerate() {
+        let caps = CapsuleSampler::new(DVec3::new(-0.5, 0.2, 0.8), DVec3::new(0.6, -0.1, 1.1), 0.2, true);
+        let side = CapsuleSampler::new(DVec3::new(-0.5, 0.2, 0.8), DVec3::new(0.6, -0.1, 1.1), 0.05, false);
+        for (i, s) in [&disk as &dyn DirectionSampler, &cone, &caps, &side].into_iter().enumerate() {
             let n = 200_000;
             let mis = integrate_mis(&b, wo, s, n, 10 + i as u64);
             // Light sampling alone: mean of f/p_l.
