@@ -175,14 +175,35 @@ fn local(light: &ShapeLight) -> LocalShape {
     LocalShape::new(&light.shape, Vec3::ZERO, Mat3::IDENTITY)
 }
 
-/// Per case: (GGX lobe error, Lambert lobe error, the truth's relative σ).
-fn case_errors(case: &Case, samples: usize, seed: u64, options: ShadeOptions) -> (f64, f64, f64) {
+/// The same light as a polygon through [`shade`] (exact clipping): a disk, or a sphere's tangent
+/// circle, as its area-preserving 16-gon; `None` for lines and tubes (already polygon outlines).
+/// Its error beside the shape's separates the table's fit from the shape's method.
+fn polygon_twin(light: &ShapeLight) -> Option<PolygonLight> {
+    let polygon = match light.shape {
+        Shape::Disk(d) => area_preserving_ngon(d.center(), d.axis_u(), d.axis_v(), 16),
+        Shape::Sphere(s) => {
+            let c = s.center();
+            let cos2 = 1.0 - s.radius() * s.radius() / c.length_squared();
+            let (e1, e2) = plane_axes(c.normalize());
+            let rd = s.radius() * cos2.sqrt();
+            area_preserving_ngon(c * cos2, rd * e1, rd * e2, 16)
+        }
+        _ => return None,
+    };
+    // Two-sided: the tangent circle's winding is not the point's concern.
+    Some(PolygonLight { polygon, radiance: light.radiance, two_sided: true })
+}
+
+/// Per case: (GGX lobe error, Lambert lobe error, the truth's relative σ, the GGX lobe error of
+/// [`polygon_twin`] or NaN).
+fn case_errors(case: &Case, samples: usize, seed: u64, options: ShadeOptions) -> (f64, f64, f64, f64) {
     let table = ltc_core::defaults::ggx();
     let tables = Tables { ggx: table, diffuse: None };
     // F0 = 1: the specular is norm × the LTC integral, what the ground truth integrates (F = 1).
     let metal = Material { base_color: Vec3::ONE, metallic: 1.0, roughness: case.roughness, dielectric_f0: 0.04 };
     let p = point(case.cos_view);
     let est = f64::from(shade_shape(&p, &case.light, &metal, tables, options).specular.x);
+    let twin = polygon_twin(&case.light).map(|l| f64::from(shade(&p, &l, &metal, tables, options).specular.x));
     let wo = view_dir(f64::from(case.cos_view));
     let ggx = Ggx::from_roughness(f64::from(case.roughness));
     let l64 = local(&case.light).to_f64();
@@ -191,7 +212,8 @@ fn case_errors(case: &Case, samples: usize, seed: u64, options: ShadeOptions) ->
     let lam_est = f64::from(integrate_shape(&Ltc::IDENTITY, &local(&case.light), false, options, Some(table)));
     let lam = shape_integral(&Lambert, wo, &l64, false, samples, seed ^ 0x1a3);
     let sigma = gt.std_error / gt.value.max(1e-4 * albedo.value);
-    ((est - gt.value).abs() / albedo.value, (lam_est - lam.value).abs(), sigma)
+    let twin_err = twin.map_or(f64::NAN, |t| (t - gt.value).abs() / albedo.value);
+    ((est - gt.value).abs() / albedo.value, (lam_est - lam.value).abs(), sigma, twin_err)
 }
 
 fn quantile(v: &mut [f64], q: f64) -> f64 {
@@ -199,13 +221,14 @@ fn quantile(v: &mut [f64], q: f64) -> f64 {
     v[((v.len() - 1) as f64 * q).round() as usize]
 }
 
-/// `(p90, max)` of the GGX and Lambert lobe errors and the truth's σ p90, per family.
-type FamilyStats = (f64, f64, f64, f64, f64);
+/// `(p90, max)` of the GGX and Lambert lobe errors, the truth's σ p90, and `(p90, max)` of the
+/// polygon twin's GGX lobe error (NaN without one), per family.
+type FamilyStats = (f64, f64, f64, f64, f64, f64, f64);
 
 fn family_stats(kind: &str, family: &str, n: usize, samples: usize, options: ShadeOptions) -> FamilyStats {
     let cases = corpus(kind, family, n, 1000 + n as u64);
     // Two threads, order-preserving: the numbers do not depend on the thread count.
-    let errs: Vec<(f64, f64, f64)> = std::thread::scope(|s| {
+    let errs: Vec<(f64, f64, f64, f64)> = std::thread::scope(|s| {
         let half = cases.len().div_ceil(2);
         let hs: Vec<_> = cases
             .chunks(half.max(1))
@@ -225,7 +248,17 @@ fn family_stats(kind: &str, family: &str, n: usize, samples: usize, options: Sha
     let mut g: Vec<f64> = errs.iter().map(|e| e.0).collect();
     let mut l: Vec<f64> = errs.iter().map(|e| e.1).collect();
     let mut s: Vec<f64> = errs.iter().map(|e| e.2).collect();
-    (quantile(&mut g, 0.9), quantile(&mut g, 1.0), quantile(&mut l, 0.9), quantile(&mut l, 1.0), quantile(&mut s, 0.9))
+    let mut t: Vec<f64> = errs.iter().map(|e| e.3).collect();
+    let (t90, tmax) = if t[0].is_nan() { (f64::NAN, f64::NAN) } else { (quantile(&mut t, 0.9), quantile(&mut t, 1.0)) };
+    (
+        quantile(&mut g, 0.9),
+        quantile(&mut g, 1.0),
+        quantile(&mut l, 0.9),
+        quantile(&mut l, 1.0),
+        quantile(&mut s, 0.9),
+        t90,
+        tmax,
+    )
 }
 
 fn pct(x: f64) -> String {
@@ -338,7 +371,7 @@ fn ltc_against_monte_carlo_per_shape_and_family() {
     let mut failures = Vec::new();
     for kind in SHAPES {
         for family in FAMILIES {
-            let (g90, gmax, l90, lmax, s90) = family_stats(kind, family, 12, 1 << 15, options);
+            let (g90, gmax, l90, lmax, s90, ..) = family_stats(kind, family, 12, 1 << 15, options);
             eprintln!(
                 "{kind:>6} {family:<22} ggx p90 {} max {}  lambert p90 {} max {}  truth σ p90 {}",
                 pct(g90),
@@ -361,23 +394,30 @@ fn ltc_against_monte_carlo_per_shape_and_family() {
 #[ignore = "the report: about four minutes in release"]
 fn shape_accuracy_report() {
     for (title, options) in [
-        ("analytic horizon-clipped sphere", ShadeOptions::default()),
-        ("sphere channel of the table", ShadeOptions { horizon: HorizonMode::SphereTable, ..ShadeOptions::default() }),
+        ("default: HorizonMode::Clip", ShadeOptions::default()),
+        (
+            "HorizonMode::SphereTable: the equivalent sphere through the table's sphere channel",
+            ShadeOptions { horizon: HorizonMode::SphereTable, ..ShadeOptions::default() },
+        ),
     ] {
         println!(
-            "\n{title}\n\n| shape | family | GGX lobe p90 | GGX lobe max | Lambert p90 | Lambert max | truth σ p90 |"
+            "\n{title}\n\n| shape | family | GGX lobe p90 | GGX lobe max | Lambert p90 | Lambert max | truth σ p90 | \
+             16-gon twin p90 | 16-gon twin max |"
         );
-        println!("|---|---|---:|---:|---:|---:|---:|");
+        println!("|---|---|---:|---:|---:|---:|---:|---:|---:|");
         for kind in SHAPES {
             for family in FAMILIES {
-                let (g90, gmax, l90, lmax, s90) = family_stats(kind, family, 64, 1 << 17, options);
+                let (g90, gmax, l90, lmax, s90, t90, tmax) = family_stats(kind, family, 64, 1 << 17, options);
+                let twin = |x: f64| if x.is_nan() { "—".to_string() } else { pct(x) };
                 println!(
-                    "| {kind} | {family} | {} | {} | {} | {} | {} |",
+                    "| {kind} | {family} | {} | {} | {} | {} | {} | {} | {} |",
                     pct(g90),
                     pct(gmax),
                     pct(l90),
                     pct(lmax),
-                    pct(s90)
+                    pct(s90),
+                    twin(t90),
+                    twin(tmax)
                 );
             }
         }
