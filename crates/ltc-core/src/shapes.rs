@@ -18,10 +18,11 @@
 //!   is `F·â`. Where the ellipse lies wholly above both horizons (`c_z > √(u_z² + v_z²)` before
 //!   and after `M⁻¹`) the integral is its `z`, **exact** ([`ellipse_form_factor_z`]). Where it
 //!   straddles one, its visible part — the arc between the two horizon crossings, closed by the
-//!   horizon — becomes a polygon of [`ELLIPSE_POLYGON_VERTICES`] vertices (area-keeping chords;
-//!   within ~1e-5 of the disk's Lambert integral close to a large disk): built after `M⁻¹` when
-//!   only the cosine's horizon is crossed, before it (then clipped at the cosine's horizon as a
-//!   polygon) when the surface's is. Heitz & Hill 2017's equivalent sphere (a round cap of the
+//!   horizon — becomes a polygon of [`ELLIPSE_POLYGON_VERTICES`] vertices with area-keeping
+//!   chords (within ~1e-5 of the disk's Lambert integral close to a large disk): built after
+//!   `M⁻¹` when only the cosine's horizon is crossed, before it (then clipped at the cosine's
+//!   horizon as a polygon) when the surface's is. (8 vertices in the cosine's space measured
+//!   0.06% worse p90 on ordinary disks: kept at 16.) Heitz & Hill 2017's equivalent sphere (a round cap of the
 //!   same form factor through the horizon-clipped sphere) is what the sphere modes use; it
 //!   approximates wherever the cone straddles a horizon and does not clip the surface's.
 //! * **Sphere**: the disk that subtends the same cone (the circle where the tangent rays touch the
@@ -510,6 +511,22 @@ pub fn ellipse_form_factor_z(c: Vec3, u: Vec3, v: Vec3) -> f32 {
     ((e * adj / x).sqrt() / dk).min(1.0)
 }
 
+/// `(sin, cos)` of `acos(a)/3` for `a ∈ [−1, 1]` to ~1e-4: Abramowitz & Stegun 4.4.45 for the
+/// arc cosine (|ε| ≤ 6.8e-5), short Taylor series on `[0, π/3]`. Only [`cone_root`]'s starting
+/// point: its Newton steps polish the root (an error δ becomes ~δ², then ~δ⁴).
+#[inline(always)]
+fn third_angle_sin_cos(a: f32) -> (f32, f32) {
+    let x = a.abs();
+    let p = 1.570_728_8 + x * (-0.212_114_4 + x * (0.074_261 + x * -0.018_729_3));
+    let acos_x = (1.0 - x).max(0.0).sqrt() * p;
+    let phi = if a < 0.0 { std::f32::consts::PI - acos_x } else { acos_x };
+    let y = phi * (1.0 / 3.0);
+    let y2 = y * y;
+    let sin = y * (1.0 - y2 * (1.0 / 6.0 - y2 * (1.0 / 120.0 - y2 * (1.0 / 5040.0))));
+    let cos = 1.0 - y2 * (0.5 - y2 * (1.0 / 24.0 - y2 * (1.0 / 720.0)));
+    (sin, cos)
+}
+
 /// The root `x = −μ > 0` of `K(x) = x³ + t x² + m x − e` in `[lo, hi] = [L², |c|²]` (the one
 /// negative eigenvalue of `S`, bounded by the Rayleigh quotients of `S` at the ellipse's normal
 /// and at `ĉ`; the other two roots of `K` are `−μ1, −μ2 ≤ 0`).
@@ -529,7 +546,7 @@ fn cone_root(t: f32, m: f32, e: f32, lo: f32, hi: f32) -> f32 {
     let q = t3 * (2.0 * t3 * t3 - m) - e;
     let r = (-p * (1.0 / 3.0)).max(0.0).sqrt();
     let arg = if r > 0.0 { (-0.5 * q / (r * r * r)).clamp(-1.0, 1.0) } else { 1.0 };
-    let (s3, c3) = (arg.acos() * (1.0 / 3.0)).sin_cos();
+    let (s3, c3) = third_angle_sin_cos(arg);
     let largest = 2.0 * r * c3 - t3;
     // cos(φ/3 + 2π/3) = −cos(φ/3)/2 − (√3/2)·sin(φ/3).
     let z = 2.0 * r * (-0.5 * c3 - 0.866_025_4 * s3) - t3;
@@ -587,16 +604,18 @@ fn ellipse_above(c: Vec3, u: Vec3, v: Vec3) -> bool {
 }
 
 /// The part above `z = 0` of the ellipse `(c, u, v)` (which straddles it: not
-/// [`ellipse_above`]) as a polygon of [`ELLIPSE_POLYGON_VERTICES`] vertices facing the origin:
-/// the visible arc `t ∈ [φ − α, φ + α]` (`z(t) = c_z + A cos(t − φ)`, `A = √(u_z² + v_z²)`,
-/// `cos α = −c_z/A`) with its two ends exactly on the horizon, closed by the horizon itself. All
-/// the vertices go to the visible arc (14 inside it, `Δ = 2α/15` apart), pushed out to the
-/// radius `s` that keeps the arc's area with the chords between them (as for the tube's caps,
-/// `(m − 1)s² sin Δ + 2s sin Δ = (m + 1)Δ`, `m = 14`; an affine map keeps area ratios). Returns
-/// 0 vertices where the ellipse is wholly below. The polygon is already clipped: the horizon
-/// clip passes it through unchanged.
+/// [`ellipse_above`]) as a polygon of `N` = [`ELLIPSE_POLYGON_VERTICES`] vertices facing the
+/// origin: the visible arc
+/// `t ∈ [φ − α, φ + α]` (`z(t) = c_z + A cos(t − φ)`, `A = √(u_z² + v_z²)`, `cos α = −c_z/A`)
+/// with its two ends exactly on the horizon, closed by the horizon itself. All the vertices go
+/// to the visible arc (`m = N − 2` inside it, `Δ = 2α/(m + 1)` apart), pushed out to the radius
+/// `s` that keeps the arc's area with the chords between them (as for the tube's caps,
+/// `(m − 1)s² sin Δ + 2s sin Δ = (m + 1)Δ`; an affine map keeps area ratios). Returns 0
+/// vertices where the ellipse is wholly below. The polygon is already clipped: the horizon clip
+/// passes it through unchanged.
 #[inline(always)]
 fn ellipse_visible_polygon(c: Vec3, u: Vec3, v: Vec3, out: &mut [Vec3; MAX_VERTICES]) -> usize {
+    const N: usize = ELLIPSE_POLYGON_VERTICES;
     let v = if u.cross(v).dot(c) > 0.0 { -v } else { v };
     let a = u.z.hypot(v.z);
     if !(c.z > -a) {
@@ -607,25 +626,23 @@ fn ellipse_visible_polygon(c: Vec3, u: Vec3, v: Vec3, out: &mut [Vec3; MAX_VERTI
     let (cos_p, sin_p) = (u.z / a, v.z / a);
     // Start at t = φ − α.
     let (mut ct, mut st) = (cos_p * cos_a + sin_p * sin_a, sin_p * cos_a - cos_p * sin_a);
-    const M: f32 = (ELLIPSE_POLYGON_VERTICES - 2) as f32;
-    let step = 2.0 * cos_a.acos() / (M + 1.0);
+    let m = (N - 2) as f32;
+    let step = 2.0 * cos_a.acos() / (m + 1.0);
     let (sin_d, cos_d) = step.sin_cos();
-    // Δ/sin Δ to fourth order (Δ ≤ 2π/15), then the area-keeping radius.
-    let d2 = step * step;
-    let ratio = 1.0 + d2 * (1.0 / 6.0 + d2 * (7.0 / 360.0));
-    let s = ((1.0 + (M - 1.0) * (M + 1.0) * ratio).sqrt() - 1.0) / (M - 1.0);
+    let ratio = if sin_d > 1e-4 { step / sin_d } else { 1.0 }; // Δ / sin Δ
+    let s = ((1.0 + (m - 1.0) * (m + 1.0) * ratio).sqrt() - 1.0) / (m - 1.0);
     let mut first = c + ct * u + st * v;
     first.z = 0.0;
     out[0] = first;
-    for o in &mut out[1..ELLIPSE_POLYGON_VERTICES - 1] {
+    for o in &mut out[1..N - 1] {
         (ct, st) = (ct * cos_d - st * sin_d, st * cos_d + ct * sin_d);
         *o = c + s * (ct * u + st * v);
     }
     // The far end, t = φ + α, exactly (not by the recurrence).
     let mut last = c + (cos_p * cos_a - sin_p * sin_a) * u + (sin_p * cos_a + cos_p * sin_a) * v;
     last.z = 0.0;
-    out[ELLIPSE_POLYGON_VERTICES - 1] = last;
-    ELLIPSE_POLYGON_VERTICES
+    out[N - 1] = last;
+    N
 }
 
 /// The outline of the capsule `(a, b, r)` seen from the origin (outside it, `d > r` from its
@@ -1022,7 +1039,7 @@ fn outline_integral_f64(inv: DMat3, v: &[DVec3]) -> f64 {
 }
 
 /// f64 twin of [`ellipse_visible_polygon`], by trigonometry (angles, not a recurrence).
-fn ellipse_visible_polygon_f64(c: DVec3, u: DVec3, v: DVec3) -> Vec<DVec3> {
+fn ellipse_visible_polygon_f64(c: DVec3, u: DVec3, v: DVec3, count: usize) -> Vec<DVec3> {
     let v = if u.cross(v).dot(c) > 0.0 { -v } else { v };
     let a = u.z.hypot(v.z);
     if !(c.z > -a) {
@@ -1030,14 +1047,14 @@ fn ellipse_visible_polygon_f64(c: DVec3, u: DVec3, v: DVec3) -> Vec<DVec3> {
     }
     let alpha = (-c.z / a).clamp(-1.0, 1.0).acos();
     let phi = v.z.atan2(u.z);
-    let m = (ELLIPSE_POLYGON_VERTICES - 2) as f64;
+    let m = (count - 2) as f64;
     let step = 2.0 * alpha / (m + 1.0);
     let ratio = if step > 0.0 { step / step.sin() } else { 1.0 };
     let s = ((1.0 + (m - 1.0) * (m + 1.0) * ratio).sqrt() - 1.0) / (m - 1.0);
-    (0..ELLIPSE_POLYGON_VERTICES)
+    (0..count)
         .map(|j| {
             let t = phi - alpha + j as f64 * step;
-            let end = j == 0 || j == ELLIPSE_POLYGON_VERTICES - 1;
+            let end = j == 0 || j == count - 1;
             let mut p = c + if end { 1.0 } else { s } * (t.cos() * u + t.sin() * v);
             if end {
                 p.z = 0.0;
@@ -1054,12 +1071,12 @@ fn ellipse_integral_f64(inv: DMat3, c: DVec3, u: DVec3, v: DVec3) -> f64 {
     let above = |c: DVec3, u: DVec3, v: DVec3| c.z > 0.0 && c.z * c.z > u.z * u.z + v.z * v.z;
     let (tc, tu, tv) = (inv * c, inv * u, inv * v);
     if !above(c, u, v) {
-        return outline_integral_f64(inv, &ellipse_visible_polygon_f64(c, u, v));
+        return outline_integral_f64(inv, &ellipse_visible_polygon_f64(c, u, v, ELLIPSE_POLYGON_VERTICES));
     }
     if above(tc, tu, tv) {
         return ellipse_form_factor_f64(tc, tu, tv).z;
     }
-    let p = ellipse_visible_polygon_f64(tc, tu, tv);
+    let p = ellipse_visible_polygon_f64(tc, tu, tv, ELLIPSE_POLYGON_VERTICES);
     if p.len() < 3 { 0.0 } else { form_factor_vector_f64(&p).z.max(0.0) }
 }
 
