@@ -16,6 +16,11 @@
 //!   textured 16:9 "screen" (an emissive quad whose `emissiveTexture` is a 128² test card) and a
 //!   hexagon. An `EXT_lights_area` wall washer lights the backdrop and a key light above the
 //!   camera puts a rectangle into the chrome, gold and red-plastic spheres and onto a ceramic box.
+//! * `assets/scenes/shapes.gltf` (the same document, its default scene the second one): the
+//!   showcase's room without its polygon lights, lit by the wall washer, the key light, a true
+//!   disk light, a sphere light resting on the floor and a hanging tube light (ltc's `sphere`
+//!   and `tube` types of `EXT_lights_area`). Not the main job's scene: shape lights on the GPU
+//!   cost several times a quad today (docs/BENCHMARKS.md).
 //! * `assets/scenes/classic.gltf` (+ `classic.bin`, `roughness_gradient.png`), the first default
 //!   scene, kept for its goldens: a floor whose roughness runs from 0.05 to 1, four spheres (rough
 //!   and smooth, metal and dielectric) and a box, lit by an `EXT_lights_area` rectangle and disk, an
@@ -265,6 +270,12 @@ fn showcase_scene(dir: &std::path::Path) -> Result<(), Box<dyn std::error::Error
             "extensions": {"EXT_lights_area": {"light": 0}}},
         {"name": "key light (over the camera)", "translation": [0.8, 2.8, 2.2], "rotation": q([1.0, 0.0, 0.0], -70.0),
             "extensions": {"EXT_lights_area": {"light": 1}}},
+        {"name": "disk light (true disk)", "translation": [2.3, 2.0, 0.4], "rotation": q([1.0, 0.0, 0.0], -110.0),
+            "extensions": {"EXT_lights_area": {"light": 2}}},
+        {"name": "sphere light (on the floor)", "translation": [0.95, 0.16, 0.85],
+            "extensions": {"EXT_lights_area": {"light": 3}}},
+        {"name": "tube light (hanging)", "translation": [-0.9, 2.0, -1.3], "rotation": q([0.0, 1.0, 0.0], 20.0),
+            "extensions": {"EXT_lights_area": {"light": 4}}},
         {"name": "camera", "translation": [0.0, 1.25, 5.2], "rotation": q([1.0, 0.0, 0.0], -9.0), "camera": 0}
     ]);
     let doc = json!({
@@ -272,10 +283,18 @@ fn showcase_scene(dir: &std::path::Path) -> Result<(), Box<dyn std::error::Error
         "extensionsUsed": ["EXT_lights_area", "KHR_materials_emissive_strength"],
         "extensions": {"EXT_lights_area": {"lights": [
             {"name": "wall washer", "type": "rect", "color": [1.0, 0.96, 0.9], "intensity": 3.0, "size": 0.6, "rect": {"aspect": 6.0}},
-            {"name": "key", "type": "rect", "color": [1.0, 1.0, 1.0], "intensity": 3.0, "size": 1.1, "rect": {"aspect": 1.5}}
+            {"name": "key", "type": "rect", "color": [1.0, 1.0, 1.0], "intensity": 3.0, "size": 1.1, "rect": {"aspect": 1.5}},
+            {"name": "disk", "type": "disk", "color": [0.6, 0.75, 1.0], "intensity": 6.0, "size": 0.5},
+            {"name": "sphere", "type": "sphere", "color": [1.0, 0.55, 0.2], "intensity": 12.0, "size": 0.24},
+            {"name": "tube", "type": "tube", "color": [0.85, 1.0, 0.9], "intensity": 10.0, "size": 1.4, "tube": {"radius": 0.03}}
         ]}},
         "scene": 0,
-        "scenes": [{"nodes": (0..13).collect::<Vec<_>>()}],
+        // Scene 0, the showcase: everything but the shape lights (nodes 12–14). Scene 1, the
+        // default scene of shapes.gltf: the room, the key lights and the shape lights.
+        "scenes": [
+            {"nodes": (0..12).chain([15]).collect::<Vec<_>>()},
+            {"nodes": (0..6).chain(10..16).collect::<Vec<_>>()}
+        ],
         "nodes": nodes,
         "meshes": meshes,
         "materials": materials,
@@ -290,6 +309,11 @@ fn showcase_scene(dir: &std::path::Path) -> Result<(), Box<dyn std::error::Error
     std::fs::write(dir.join("default.bin"), &b.bin)?;
     std::fs::write(dir.join("default.gltf"), serde_json::to_string_pretty(&doc)?)?;
     println!("wrote {} ({} bytes of geometry)", dir.join("default.gltf").display(), b.bin.len());
+    // shapes.gltf: the same document (geometry, images) with scene 1 as its default.
+    let mut shapes = doc;
+    shapes["scene"] = json!(1);
+    std::fs::write(dir.join("shapes.gltf"), serde_json::to_string_pretty(&shapes)?)?;
+    println!("wrote {} (the showcase's room lit by shape lights)", dir.join("shapes.gltf").display());
     Ok(())
 }
 

@@ -24,7 +24,15 @@ fn assets_are_what_make_default_scene_writes() {
     let mut written: Vec<_> = std::fs::read_dir(&tmp).unwrap().map(|e| e.unwrap().file_name()).collect();
     written.sort();
     // Every scene and every file it references, the showcase among them.
-    for f in ["default.gltf", "default.bin", "classic.gltf", "textured.gltf", "showcase_roughness.png", "screen.png"] {
+    for f in [
+        "default.gltf",
+        "default.bin",
+        "shapes.gltf",
+        "classic.gltf",
+        "textured.gltf",
+        "showcase_roughness.png",
+        "screen.png",
+    ] {
         assert!(written.iter().any(|w| w == f), "the script wrote no {f}: {written:?}");
     }
     for name in &written {

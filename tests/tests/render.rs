@@ -114,6 +114,105 @@ fn analytic_plane_matches_ltc_core_shade() {
     assert!(fails.is_empty(), "{}", fails.join("\n"));
 }
 
+/// The floor lit by disk, ellipse, sphere, line and tube lights (ltc-core's shapes), some in hard
+/// places: a disk through the floor (straddling every point's horizon), a sphere sunk into the
+/// floor (points inside it see the whole hemisphere), a sphere nearly touching it.
+fn shapes_scene(material: PbrMaterial) -> Scene {
+    use ltc_core::{Disk, Line, Shape, ShapeLight, Sphere, Tube};
+    let mut s = Scene::new("shapes");
+    let m = s.add_mesh(Mesh::floor(5.0));
+    let mat = s.add_material(material);
+    s.add_instance(m, mat, glam::Mat4::IDENTITY);
+    let shapes = [
+        (Shape::Disk(Disk::circle(Vec3::new(0.6, 1.0, 0.2), Vec3::NEG_Y, 0.35)), Vec3::new(3.0, 2.5, 2.0), false),
+        (
+            Shape::Disk(Disk::new(Vec3::new(-0.8, 0.15, -0.6), Vec3::new(0.5, 0.0, 0.1), Vec3::new(0.0, 0.4, 0.25))),
+            Vec3::new(1.0, 2.0, 4.0),
+            true,
+        ),
+        (Shape::Sphere(Sphere::new(Vec3::new(0.9, 0.25, -0.5), 0.2)), Vec3::new(4.0, 1.5, 0.5), false),
+        (Shape::Sphere(Sphere::new(Vec3::new(-1.5, 0.05, 0.6), 0.3)), Vec3::new(0.5, 3.0, 1.0), false),
+        (Shape::Tube(Tube::new(Vec3::new(-1.2, 0.6, -1.5), Vec3::new(0.8, 0.9, -1.2), 0.05)), Vec3::splat(3.0), false),
+        (
+            Shape::Line(Line::new(Vec3::new(1.3, 0.3, 0.8), Vec3::new(1.8, 0.5, -0.4), 0.02)),
+            Vec3::new(6.0, 6.0, 2.0),
+            false,
+        ),
+    ];
+    for (shape, radiance, two_sided) in shapes {
+        s.add_light(ltc_render::AreaLight::from_shape(ShapeLight { shape, radiance, two_sided }));
+    }
+    s.camera = Some(Camera::look_at(Vec3::new(0.0, 2.5, 3.0), Vec3::new(0.0, 0.0, -0.3), Vec3::Y, 0.9));
+    s
+}
+
+/// The GPU twin of ltc-core's shapes (`shapes.wgsl`) against `shade_shape`, pixel by pixel, in
+/// every horizon mode.
+#[test]
+fn shape_lights_match_ltc_core_shade_shape() {
+    let Some((gpu, _lock)) = ltc_tests::gpu("shape_lights_match_ltc_core_shade_shape") else { return };
+    let material = PbrMaterial {
+        base_color: glam::Vec4::new(0.7, 0.5, 0.3, 1.0),
+        metallic: 0.3,
+        roughness: 0.3,
+        ..Default::default()
+    };
+    let scene = shapes_scene(material.clone());
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
+    let prepared = renderer.prepare(&scene).unwrap();
+    let cam = scene.camera.unwrap();
+    let tables = Tables { ggx: ltc_core::defaults::ggx(), diffuse: None };
+    for horizon in [ltc_core::HorizonMode::Clip, ltc_core::HorizonMode::Sphere, ltc_core::HorizonMode::SphereTable] {
+        let (settings, rounding) = linear_settings(&renderer, DebugView::Full);
+        let settings = RenderSettings { horizon, ..settings };
+        let frame = renderer.render_offscreen(&prepared, N, N, &settings).unwrap();
+        assert!(frame.stats.key.contains(ltc_render::PipelineKey::SHAPES), "{:?}", frame.stats.key);
+        let options = ShadeOptions { horizon, ..ShadeOptions::default() };
+        let (mut worst_rel, mut worst_abs, mut n, mut lit, mut fails) = (0.0f32, 0.0f32, 0, 0, Vec::new());
+        let mut worst_at = (0, 0, Vec3::ZERO, Vec3::ZERO);
+        for y in 0..N {
+            for x in 0..N {
+                let Some(p) = floor_point(&cam, x, y) else { continue };
+                let cpu: Vec3 = scene
+                    .lights
+                    .iter()
+                    .filter_map(ltc_render::AreaLight::shape_light)
+                    .map(|l| ltc_core::shade_shape(&p, &l, &material.core(), tables, options).total())
+                    .sum();
+                let g = frame.hdr.rgb(x, y);
+                let d = (g - cpu).abs().max_element();
+                // As for polygons (analytic_plane_matches_ltc_core_shade), rasterized positions
+                // are ~1e-6 m off the ray-plane point and the GPU's acos/atan2/sin/cos a few ulps
+                // off libm's (cone root, cap arcs); near the rim of the sphere sunk into the floor
+                // the integral's gradient is unbounded (it goes as the square root of the distance
+                // to the rim), which is where the largest difference is measured: 7.9e-4 relative
+                // on lavapipe (Vulkan). Bound: 2e-3 relative + 1e-3 absolute.
+                let tol = (2e-3 + rounding) * cpu.max_element() + 1e-3;
+                worst_abs = worst_abs.max(d);
+                if cpu.max_element() > 1e-2 {
+                    if d / cpu.max_element() > worst_rel {
+                        worst_rel = d / cpu.max_element();
+                        worst_at = (x, y, g, cpu);
+                    }
+                    lit += 1;
+                }
+                n += 1;
+                if (d > tol || d.is_nan()) && fails.len() < 10 {
+                    fails.push(format!(
+                        "{horizon:?}: pixel ({x}, {y}) at {:?}: gpu {g} vs shade_shape {cpu}",
+                        p.position
+                    ));
+                }
+            }
+        }
+        eprintln!(
+            "shape lights ({horizon:?}): {n} pixels ({lit} lit), max |Δ| {worst_abs:.3e}, max relative {worst_rel:.3e} (values > 1e-2) at {worst_at:?}"
+        );
+        assert!(lit > N * N / 4, "the shape lights should light most of the floor ({lit} pixels)");
+        assert!(fails.is_empty(), "{}", fails.join("\n"));
+    }
+}
+
 #[test]
 fn specular_within_the_fit_error_of_monte_carlo() {
     let Some((gpu, _lock)) = ltc_tests::gpu("specular_within_the_fit_error_of_monte_carlo") else { return };
@@ -222,7 +321,7 @@ fn cpu_fallback_matches_gpu() {
     // own surface is drawn flat here: its 128² emissive texture minified to ~20 px aliases
     // differently with (GPU) and without (CPU) mipmaps, which is not what this test is about;
     // the light's texture (`light_images`) stays and lights the floor in both renders.
-    for file in ["default.gltf", "classic.gltf"] {
+    for file in ["default.gltf", "classic.gltf", "shapes.gltf"] {
         let mut scene = shipped_scene(file);
         for m in &mut scene.materials {
             m.emissive_texture = None;
@@ -249,8 +348,14 @@ fn shipped_scene(file: &str) -> Scene {
 
 /// Renders `scene_file` at 192×108 and compares it with `tests/goldens/<name>.png`.
 fn golden(name: &str, scene_file: &str, settings: RenderSettings) {
+    golden_with(name, scene_file, ltc_render::GltfOptions::default(), settings);
+}
+
+/// [`golden`] with the scene loaded with `options`.
+fn golden_with(name: &str, scene_file: &str, options: ltc_render::GltfOptions, settings: RenderSettings) {
     let Some((gpu, _lock)) = ltc_tests::gpu(name) else { return };
-    let scene = shipped_scene(scene_file);
+    let path = ltc_tests::workspace_root().join("assets/scenes").join(scene_file);
+    let scene = Scene::load_gltf_with(&path, options).unwrap();
     let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
     let prepared = renderer.prepare(&scene).unwrap();
     let frame = renderer.render_offscreen(&prepared, 192, 108, &settings).unwrap();
@@ -281,19 +386,36 @@ fn golden_default_scene() {
     golden("default", "default.gltf", RenderSettings::default());
 }
 
-/// The first default scene, kept with its goldens (unchanged pictures since it was the default).
+/// The showcase's room lit by a true disk, a sphere and a tube light (the shape path).
+#[test]
+fn golden_shapes_scene() {
+    golden("shapes", "shapes.gltf", RenderSettings::default());
+}
+
+/// The first default scene, kept with its goldens (unchanged pictures since it was the default:
+/// its disk light read as the octagon it was then, `GltfOptions::disks_as_polygons`).
 #[test]
 fn golden_classic_scene() {
-    golden("classic", "classic.gltf", RenderSettings::default());
+    let octagon = ltc_render::GltfOptions::disks_as_polygons(ltc_render::gltf_scene::DISK_SEGMENTS);
+    golden_with("classic", "classic.gltf", octagon, RenderSettings::default());
 }
 
 #[test]
 fn golden_classic_scene_sphere_horizon() {
-    golden(
+    let octagon = ltc_render::GltfOptions::disks_as_polygons(ltc_render::gltf_scene::DISK_SEGMENTS);
+    golden_with(
         "classic-sphere",
         "classic.gltf",
+        octagon,
         RenderSettings { horizon: ltc_core::HorizonMode::SphereTable, ..RenderSettings::default() },
     );
+}
+
+/// The classic scene as it loads by default: its disk light a true disk. Differs from the
+/// octagon's golden only around the disk and what it lights.
+#[test]
+fn golden_classic_scene_true_disk() {
+    golden("classic-true-disk", "classic.gltf", RenderSettings::default());
 }
 
 #[test]

@@ -43,8 +43,9 @@
 //!   the table's fit error).
 //!
 //! Twins: the f64 reference [`integrate_shape_f64`] (an independent Jacobi eigen-solver for the
-//! ellipse) and the Monte Carlo ground truth [`crate::ground_truth::shapes`]. The WGSL twins are
-//! not written yet.
+//! ellipse) and the Monte Carlo ground truth [`crate::ground_truth::shapes`]. The WGSL twin is
+//! ltc-wgsl's `shapes.wgsl` (`ltc_shade_shape`, the same steps in the same order), checked pixel
+//! by pixel on the GPU against [`shade_shape`] by ltc-tests' `render.rs`.
 
 use crate::edge::{form_factor_vector_f64, form_factor_z, sphere_form_factor_f64};
 use crate::error::{LtcError, ShapeError};
@@ -426,16 +427,25 @@ fn segment_distance(a: Vec3, b: Vec3) -> f32 {
     (a + t * d).length()
 }
 
-/// The equivalent-sphere vector form factor of the ellipse `c + u cos t + v sin t` seen from the
-/// origin: direction = the axis of its cone of directions, length = the cone's exact form factor
-/// about that axis (in [0, 1]). Zero for an ellipse seen edge-on or centred on the origin. Input
-/// of [`crate::sphere_form_factor`] (Heitz & Hill 2017, the disk's "equivalent sphere"; here from
-/// the dual cone `S = uuᵀ + vvᵀ − ccᵀ`, see the module docs).
-#[must_use]
-pub fn ellipse_form_factor(c: Vec3, u: Vec3, v: Vec3) -> Vec3 {
+/// The cone of directions of an ellipse, what [`ellipse_form_factor`] and
+/// [`ellipse_form_factor_z`] share: the ellipse scaled to `|c| = 1`, `e = det(u, v, c)²`, the root
+/// `x = −μ` of the dual cone's characteristic polynomial and `K′(x)`.
+struct Cone {
+    c: Vec3,
+    u: Vec3,
+    v: Vec3,
+    e: f32,
+    x: f32,
+    dk: f32,
+}
+
+/// The [`Cone`] of the ellipse `(c, u, v)`; `None` for one centred on the origin or seen edge-on
+/// (no solid angle).
+#[inline(always)]
+fn cone(c: Vec3, u: Vec3, v: Vec3) -> Option<Cone> {
     let lc = c.length();
     if !(lc > 0.0) {
-        return Vec3::ZERO;
+        return None;
     }
     // Scaled so that |c| = 1: S's eigenvalues are then O(1) for lights not much larger than their
     // distance, and lengths whose cubes overflow f32 stay representable.
@@ -446,7 +456,7 @@ pub fn ellipse_form_factor(c: Vec3, u: Vec3, v: Vec3) -> Vec3 {
     let det = c.dot(n);
     let e = det * det;
     if !(e > 0.0) || !(nn > 0.0) {
-        return Vec3::ZERO; // edge-on: no solid angle
+        return None; // edge-on: no solid angle
     }
     let cc = c.length_squared();
     // S's characteristic polynomial in x = −μ: K(x) = x³ + t x² + m x − e, from frame-invariant
@@ -455,6 +465,17 @@ pub fn ellipse_form_factor(c: Vec3, u: Vec3, v: Vec3) -> Vec3 {
     let m = nn - u.cross(c).length_squared() - v.cross(c).length_squared();
     let x = cone_root(t, m, e, e / nn, cc);
     let dk = (3.0 * x * x + 2.0 * t * x + m).max(x * x); // K′(x) = (μ1 − μ)(μ2 − μ) ≥ μ²
+    Some(Cone { c, u, v, e, x, dk })
+}
+
+/// The equivalent-sphere vector form factor of the ellipse `c + u cos t + v sin t` seen from the
+/// origin: direction = the axis of its cone of directions, length = the cone's exact form factor
+/// about that axis (in [0, 1]). Zero for an ellipse seen edge-on or centred on the origin. Input
+/// of [`crate::sphere_form_factor`] (Heitz & Hill 2017, the disk's "equivalent sphere"; here from
+/// the dual cone `S = uuᵀ + vvᵀ − ccᵀ`, see the module docs).
+#[must_use]
+pub fn ellipse_form_factor(c: Vec3, u: Vec3, v: Vec3) -> Vec3 {
+    let Some(Cone { c, u, v, e, x, dk }) = cone(c, u, v) else { return Vec3::ZERO };
     let ff = (e / (x * dk)).sqrt().min(1.0);
     // The axis: the null vector of S + xI, the largest cross product of two of its rows.
     let row = |i: usize| u[i] * u + v[i] * v - c[i] * c + x * Vec3::AXES[i];
@@ -486,24 +507,7 @@ pub fn ellipse_form_factor(c: Vec3, u: Vec3, v: Vec3) -> Vec3 {
 #[inline]
 #[must_use]
 pub fn ellipse_form_factor_z(c: Vec3, u: Vec3, v: Vec3) -> f32 {
-    let lc = c.length();
-    if !(lc > 0.0) {
-        return 0.0;
-    }
-    let k = 1.0 / lc;
-    let (c, u, v) = (c * k, u * k, v * k);
-    let n = u.cross(v);
-    let nn = n.length_squared();
-    let det = c.dot(n);
-    let e = det * det;
-    if !(e > 0.0) || !(nn > 0.0) {
-        return 0.0;
-    }
-    let cc = c.length_squared();
-    let t = u.length_squared() + v.length_squared() - cc;
-    let m = nn - u.cross(c).length_squared() - v.cross(c).length_squared();
-    let x = cone_root(t, m, e, e / nn, cc);
-    let dk = (3.0 * x * x + 2.0 * t * x + m).max(x * x);
+    let Some(Cone { c, u, v, e, x, dk }) = cone(c, u, v) else { return 0.0 };
     let s00 = u.x * u.x + v.x * v.x - c.x * c.x + x;
     let s11 = u.y * u.y + v.y * v.y - c.y * c.y + x;
     let s01 = u.x * u.y + v.x * v.y - c.x * c.y;

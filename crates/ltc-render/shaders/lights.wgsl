@@ -10,6 +10,36 @@ struct LightOut {
     @location(1) world: vec3f,
 }
 
+// Vertex k (of 12) of a sphere, line or tube light's outline seen from the eye. Twin:
+// ltc_render::scene::facing_outline.
+fn facing_outline(light: LtcLight, shape: u32, k: u32) -> vec3f {
+    let p0 = light.vertices[LTC_SHAPE_SLOT];
+    let a = p0.xyz;
+    let r = p0.w;
+    let eye = frame.camera_position.xyz;
+    if (shape == LTC_SHAPE_SPHERE) {
+        let d = a - eye;
+        let dist = length(d);
+        let e = ltc_orthonormal_basis(d / dist);
+        let big = r * dist / sqrt(max(dist * dist - r * r, 1e-12));
+        let t = 6.2831855 * f32(k) / 12.0;
+        return a + (e[0] * cos(t) + e[1] * sin(t)) * big;
+    }
+    let b = light.vertices[LTC_SHAPE_SLOT + 1u].xyz;
+    let axis = normalize(b - a);
+    var side = cross(axis, 0.5 * (a + b) - eye);
+    if (length(side) < 1e-6) {
+        side = ltc_orthonormal_basis(axis)[0]; // seen end-on
+    }
+    side = normalize(side) * r;
+    let along = axis * r;
+    let t = 3.1415927 * f32(k % 6u) / 5.0;
+    if (k < 6u) {
+        return b + side * cos(t) + along * sin(t);
+    }
+    return a - side * cos(t) - along * sin(t);
+}
+
 @vertex
 fn vs_light(@builtin(vertex_index) vi: u32, @builtin(instance_index) li: u32) -> LightOut {
     let light = ltc_lights[li];
@@ -24,9 +54,14 @@ fn vs_light(@builtin(vertex_index) vi: u32, @builtin(instance_index) li: u32) ->
     if (tri + 2u >= light.count || (light.flags & LTC_LIGHT_HIDDEN) != 0u) {
         k = 0u; // degenerate: all three corners at vertex 0
     }
+    var world = light.vertices[k].xyz;
+    let shape = (light.flags >> LTC_LIGHT_SHAPE_SHIFT) & 7u;
+    if (shape >= LTC_SHAPE_SPHERE) {
+        world = facing_outline(light, shape, k);
+    }
     var out: LightOut;
-    out.clip = frame.view_proj * vec4f(light.vertices[k].xyz, 1.0);
-    out.world = light.vertices[k].xyz;
+    out.clip = frame.view_proj * vec4f(world, 1.0);
+    out.world = world;
     out.light = li;
     return out;
 }

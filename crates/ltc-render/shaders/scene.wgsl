@@ -14,6 +14,7 @@ override LTC_AREA_LIGHTS: bool = true;  // the scene has polygon lights
 override LTC_POINT_LIGHTS: bool = false; // the scene has point lights
 override LTC_CONVEX_QUADS: bool = true;  // some light takes the convex-quad path (LTC_LIGHT_CONVEX_QUAD)
 override LTC_GENERAL_LIGHTS: bool = true; // some light takes the general path
+override LTC_SHAPES: bool = false;       // some light is a disk, sphere, line or tube
 override LTC_DEBUG_VIEW: u32 = 0u;      // 0 full, 1 specular, 2 diffuse, 3 normal, 4 light count
 
 // Twin: ltc_render::gpu::GpuPointLight.
@@ -101,7 +102,8 @@ struct Accum {
 // pipeline is specialized: the driver drops the paths the scene does not have).
 fn key_paths() -> u32 {
     return select(0u, LTC_PATH_TWO_SIDED, LTC_TWO_SIDED) | select(0u, LTC_PATH_TEXTURED, LTC_TEXTURED)
-        | select(0u, LTC_PATH_CONVEX_QUADS, LTC_CONVEX_QUADS) | select(0u, LTC_PATH_GENERAL, LTC_GENERAL_LIGHTS);
+        | select(0u, LTC_PATH_CONVEX_QUADS, LTC_CONVEX_QUADS) | select(0u, LTC_PATH_GENERAL, LTC_GENERAL_LIGHTS)
+        | select(0u, LTC_PATH_SHAPES, LTC_SHAPES);
 }
 
 // Light `index` through ltc-wgsl's per-light function (lighting.wgsl), the one an engine's

@@ -263,7 +263,10 @@ fn shade_ray(
     if settings.show_lights {
         for (l, tex) in scene.lights.iter().zip(textures).filter(|(l, _)| l.visible) {
             let poly = &l.light.polygon;
-            let v = poly.vertices();
+            // Spheres, lines and tubes are drawn by their outline facing the eye (twin of
+            // lights.wgsl), disks and polygons by their own.
+            let facing = l.shape.as_ref().and_then(|s| crate::scene::facing_outline(s, o));
+            let v = facing.as_deref().unwrap_or(poly.vertices());
             for k in 1..v.len() - 1 {
                 if let Some((t, _)) = ray_triangle(o, d, [v[0], v[k], v[k + 1]])
                     && t < t_hit
@@ -330,9 +333,12 @@ fn shade_ray(
                 continue;
             }
         }
-        let s = match tex {
-            Some((pyramid, frame)) => shade_textured(&point, &l.light, frame, pyramid, &material, tables, options),
-            None => shade(&point, &l.light, &material, tables, options),
+        let s = match (tex, l.shape_light()) {
+            (_, Some(shape)) => ltc_core::shapes::shade_shape(&point, &shape, &material, tables, options),
+            (Some((pyramid, frame)), None) => {
+                shade_textured(&point, &l.light, frame, pyramid, &material, tables, options)
+            }
+            (None, None) => shade(&point, &l.light, &material, tables, options),
         };
         spec += s.specular;
         diff += s.diffuse;

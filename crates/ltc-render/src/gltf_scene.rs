@@ -4,8 +4,12 @@
 //!   extension JSON: `rect` (width = scale·size·aspect along local X, height = scale·size along
 //!   local Y) and `disk` (diameter scale·size), emitting towards local −Z, radiance =
 //!   `color × intensity` (nits), scale = the largest |component| of the node's world scale.
-//!   A disk becomes a regular [`DISK_SEGMENTS`]-gon with the disk's area
-//!   ([`crate::scene::disk_polygon`]);
+//!   A disk is a true disk light ([`ltc_core::Disk`], an ellipse under non-uniform scale),
+//!   or with [`GltfOptions::disk_segments`] the regular polygon with the disk's area
+//!   ([`crate::scene::disk_polygon`]; the octagon's error against the true disk is in
+//!   docs/ACCURACY.md). ltc also reads two types the draft lacks: `sphere` (diameter
+//!   scale·size, at the node's origin) and `tube` (a capsule along local X of length
+//!   scale·size between its end centres, radius scale·`tube.radius`, default 0.05·size);
 //! * emissive planar primitives: a primitive whose material emits (a positive emissive factor ×
 //!   strength) becomes one polygon light if it is planar and its boundary is one loop of ≤ 16
 //!   vertices (after dropping collinear ones), else one light per coplanar triangle pair (quad)
@@ -38,6 +42,23 @@ use std::path::{Path, PathBuf};
 /// [`Scene::add_disk_light`] takes any count.
 pub const DISK_SEGMENTS: usize = 8;
 
+/// How [`Scene::load_gltf_with`] reads a file.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct GltfOptions {
+    /// `EXT_lights_area` disks as regular polygons of this many sides (3..=16, with the disk's
+    /// area) instead of true disks; `None` (the default): true disks.
+    pub disk_segments: Option<usize>,
+}
+
+impl GltfOptions {
+    /// Disks as `segments`-gons (the polygon path: exact horizon clipping, the polygon's shape).
+    #[must_use]
+    pub fn disks_as_polygons(segments: usize) -> Self {
+        Self { disk_segments: Some(segments) }
+    }
+}
+
 fn invalid(path: &Path, reason: impl Into<String>) -> SceneError {
     SceneError::Invalid { path: path.to_owned(), reason: reason.into() }
 }
@@ -51,6 +72,14 @@ impl Scene {
     /// [`SceneError::MissingTexture`] for an image that cannot be read or decoded,
     /// [`SceneError::Invalid`] for bad content (accessor types, light parameters).
     pub fn load_gltf(path: &Path) -> Result<Scene, SceneError> {
+        Self::load_gltf_with(path, GltfOptions::default())
+    }
+
+    /// [`Scene::load_gltf`] with `options`.
+    ///
+    /// # Errors
+    /// As [`Scene::load_gltf`].
+    pub fn load_gltf_with(path: &Path, options: GltfOptions) -> Result<Scene, SceneError> {
         let gltf_err = |reason: String| SceneError::Gltf { path: path.to_owned(), reason };
         let bytes = std::fs::read(path).map_err(|e| gltf_err(e.to_string()))?;
         let gltf::Gltf { document, blob } =
@@ -206,7 +235,7 @@ impl Scene {
                 let def = area_defs.get(idx as usize).ok_or_else(|| {
                     invalid(path, format!("node {}: EXT_lights_area light {idx} is not defined", node.index()))
                 })?;
-                scene.lights.push(area_light(path, def, world, idx as usize)?);
+                scene.lights.push(area_light(path, def, world, idx as usize, options)?);
             }
             for child in node.children() {
                 stack.push((child, world));
@@ -232,11 +261,10 @@ impl Scene {
             });
             for (i, (l, frame)) in lights.into_iter().zip(frames).enumerate() {
                 scene.lights.push(AreaLight {
-                    light: l,
-                    range: None,
                     visible: false,
                     name: format!("{} (emissive {i})", mat.name),
                     texture: image.map(|image| LightTextureRef { image, frame }),
+                    ..AreaLight::new(l)
                 });
             }
         }
@@ -264,7 +292,13 @@ fn to_rgba8(d: &gltf::image::Data, name: &str) -> Option<Texture> {
 }
 
 /// One `EXT_lights_area` light placed by `world`.
-fn area_light(path: &Path, def: &serde_json::Value, world: Mat4, idx: usize) -> Result<AreaLight, SceneError> {
+fn area_light(
+    path: &Path,
+    def: &serde_json::Value,
+    world: Mat4,
+    idx: usize,
+    options: GltfOptions,
+) -> Result<AreaLight, SceneError> {
     let num =
         |v: Option<&serde_json::Value>, default: f64| v.and_then(serde_json::Value::as_f64).unwrap_or(default) as f32;
     let color = match def.get("color").and_then(|c| c.as_array()) {
@@ -286,6 +320,31 @@ fn area_light(path: &Path, def: &serde_json::Value, world: Mat4, idx: usize) -> 
     let ay = rot * Vec3::Y;
     let front = -(rot * Vec3::Z); // emits towards local −Z
     let kind = def.get("type").and_then(|t| t.as_str()).unwrap_or("rect");
+    let name = def.get("name").and_then(|n| n.as_str()).unwrap_or("").to_owned();
+    let radiance = color * intensity;
+    let shape_err = |e: ltc_core::LtcError| invalid(path, format!("EXT_lights_area light {idx}: {e}"));
+    let shape = match kind {
+        "disk" if options.disk_segments.is_none() => {
+            // The node's full transform: a non-uniform scale makes an ellipse. Its half-axes
+            // (local X, Y scaled) are ordered so that u × v is the emitting −Z side.
+            let u = world.transform_vector3(Vec3::X * 0.5 * size);
+            let v = world.transform_vector3(Vec3::Y * 0.5 * size);
+            let (u, v) = if u.cross(v).dot(front) < 0.0 { (v, u) } else { (u, v) };
+            Some(ltc_core::Shape::Disk(ltc_core::Disk::try_new(pos, u, v).map_err(shape_err)?))
+        }
+        "sphere" => Some(ltc_core::Shape::Sphere(ltc_core::Sphere::try_new(pos, 0.5 * s).map_err(shape_err)?)),
+        "tube" => {
+            let radius =
+                num(def.get("tube").and_then(|t| t.get("radius")), f64::from(0.05 * size)) * scale.abs().max_element();
+            let half = ax * 0.5 * s;
+            Some(ltc_core::Shape::Tube(ltc_core::Tube::try_new(pos - half, pos + half, radius).map_err(shape_err)?))
+        }
+        _ => None,
+    };
+    if let Some(shape) = shape {
+        let light = ltc_core::ShapeLight { shape, radiance, two_sided: false };
+        return Ok(AreaLight { name, ..AreaLight::from_shape(light) });
+    }
     let vertices = match kind {
         "rect" => {
             let aspect = num(def.get("rect").and_then(|r| r.get("aspect")), 1.0);
@@ -294,7 +353,7 @@ fn area_light(path: &Path, def: &serde_json::Value, world: Mat4, idx: usize) -> 
             let (a, b) = (ay * hh, ax * hw);
             vec![pos - a - b, pos + a - b, pos + a + b, pos - a + b]
         }
-        "disk" => disk_polygon(pos, front, 0.5 * s, DISK_SEGMENTS),
+        "disk" => disk_polygon(pos, front, 0.5 * s, options.disk_segments.unwrap_or(DISK_SEGMENTS)),
         other => return Err(invalid(path, format!("EXT_lights_area light {idx}: unknown type {other:?}"))),
     };
     let polygon =
@@ -302,14 +361,7 @@ fn area_light(path: &Path, def: &serde_json::Value, world: Mat4, idx: usize) -> 
     // A mirroring node transform (negative determinant) reverses the winding: the light still
     // emits towards the node's −Z (found by the mutation fuzz, which tripped an assertion here).
     let polygon = if polygon.normal().dot(front) < 0.0 { polygon.reversed() } else { polygon };
-    let name = def.get("name").and_then(|n| n.as_str()).unwrap_or("").to_owned();
-    Ok(AreaLight {
-        light: PolygonLight { polygon, radiance: color * intensity, two_sided: false },
-        range: None,
-        visible: true,
-        name,
-        texture: None,
-    })
+    Ok(AreaLight { name, ..AreaLight::new(PolygonLight { polygon, radiance, two_sided: false }) })
 }
 
 fn default_frame(p: &Polygon) -> TextureFrame {

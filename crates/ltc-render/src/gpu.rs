@@ -21,6 +21,24 @@ pub const LIGHT_HIDDEN: u32 = 4;
 /// `LTC_LIGHT_CONVEX_QUAD`.
 pub const LIGHT_CONVEX_QUAD: u32 = 8;
 
+/// The bits of a light's flags holding its shape kind (`flags >> LIGHT_SHAPE_SHIFT & 7`): 0 a
+/// polygon, else one of [`SHAPE_DISK`], [`SHAPE_SPHERE`], [`SHAPE_LINE`], [`SHAPE_TUBE`]. WGSL
+/// twin: `LTC_LIGHT_SHAPE_SHIFT`.
+pub const LIGHT_SHAPE_SHIFT: u32 = 8;
+/// Shape kind: disk or ellipse (`LTC_SHAPE_DISK`).
+pub const SHAPE_DISK: u32 = 1;
+/// Shape kind: sphere (`LTC_SHAPE_SPHERE`).
+pub const SHAPE_SPHERE: u32 = 2;
+/// Shape kind: thin line (`LTC_SHAPE_LINE`).
+pub const SHAPE_LINE: u32 = 3;
+/// Shape kind: tube / capsule (`LTC_SHAPE_TUBE`).
+pub const SHAPE_TUBE: u32 = 4;
+/// Where a shape light keeps its parameters: vertices `SHAPE_SLOT..SHAPE_SLOT + 3` (its outline,
+/// at most 12 vertices, takes the first ones). Disk: centre, half-axis u, half-axis v. Sphere:
+/// centre, radius in `.w` of the first. Line, tube: the two ends, radius in `.w` of the first.
+/// WGSL twin: `LTC_SHAPE_SLOT`.
+pub const SHAPE_SLOT: usize = 13;
+
 /// Whether `polygon` takes the convex-quad path on the GPU.
 #[must_use]
 pub fn is_convex_quad(polygon: &ltc_core::Polygon) -> bool {
@@ -75,6 +93,30 @@ impl GpuLight {
             range: range.unwrap_or(-1.0),
             texture: 0,
         }
+    }
+
+    /// A light of ltc-render's [`crate::AreaLight`] description: the polygon, or for a shape
+    /// light its outline plus the shape's kind and parameters ([`SHAPE_SLOT`]).
+    #[must_use]
+    pub fn for_area(light: &crate::AreaLight) -> Self {
+        use ltc_core::shapes::Shape;
+        let mut g = Self::new(&light.light, light.range);
+        let Some(shape) = light.shape else { return g };
+        let (kind, params) = match shape {
+            Shape::Disk(d) => (SHAPE_DISK, [d.center().extend(0.0), d.axis_u().extend(0.0), d.axis_v().extend(0.0)]),
+            Shape::Sphere(s) => (SHAPE_SPHERE, [s.center().extend(s.radius()), Vec4::ZERO, Vec4::ZERO]),
+            Shape::Line(l) => (SHAPE_LINE, [l.ends().0.extend(l.radius()), l.ends().1.extend(0.0), Vec4::ZERO]),
+            Shape::Tube(t) => (SHAPE_TUBE, [t.ends().0.extend(t.radius()), t.ends().1.extend(0.0), Vec4::ZERO]),
+        };
+        debug_assert!(light.light.polygon.len() < SHAPE_SLOT, "a shape's outline overlaps its parameters");
+        for (k, p) in params.iter().enumerate() {
+            g.vertices[SHAPE_SLOT + k] = p.to_array();
+        }
+        if let Shape::Disk(d) = shape {
+            g.normal = d.normal().extend(0.0).to_array(); // the disk's own (f64-computed) normal
+        }
+        g.flags = (g.flags & !LIGHT_CONVEX_QUAD) | (kind << LIGHT_SHAPE_SHIFT);
+        g
     }
 }
 

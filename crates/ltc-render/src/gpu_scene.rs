@@ -263,15 +263,23 @@ pub(crate) fn scene_features(scene: &Scene) -> PipelineKey {
         features |= PipelineKey::TWO_SIDED;
     }
     // Light classes: untextured convex triangles and quads take the register-resident path,
-    // every other light the general one; each path is compiled in only if some light needs it.
-    let quad_path = |l: &crate::scene::AreaLight| l.texture.is_none() && crate::gpu::is_convex_quad(&l.light.polygon);
-    if scene.lights.iter().any(quad_path) {
+    // disks, spheres, lines and tubes the shape path, every other light the general one; each
+    // path is compiled in only if some light needs it.
+    let polygon = |l: &&crate::scene::AreaLight| l.shape.is_none();
+    let quad_path = |l: &&crate::scene::AreaLight| l.texture.is_none() && crate::gpu::is_convex_quad(&l.light.polygon);
+    if scene.lights.iter().filter(polygon).any(|l| quad_path(&l)) {
         features |= PipelineKey::CONVEX_QUADS;
     }
-    if scene.lights.iter().any(|l| !quad_path(l)) {
+    if scene.lights.iter().filter(polygon).any(|l| !quad_path(&l)) {
         features |= PipelineKey::GENERAL_LIGHTS;
     }
-    let max_vertices = scene.lights.iter().filter(|l| !quad_path(l)).map(|l| l.light.polygon.len()).max().unwrap_or(0);
+    if scene.lights.iter().any(|l| l.shape.is_some()) {
+        features |= PipelineKey::SHAPES;
+    }
+    let max_vertices =
+        scene.lights.iter().filter(polygon).filter(|l| !quad_path(l)).map(|l| l.light.polygon.len()).max().unwrap_or(0);
+    // Shapes integrate outlines of up to 16 vertices (an ellipse's 16-gon, a capsule's outline).
+    let max_vertices = if features.contains(PipelineKey::SHAPES) { ltc_core::MAX_VERTICES } else { max_vertices };
     features |= PipelineKey::from_max_vertices(max_vertices);
     features
 }

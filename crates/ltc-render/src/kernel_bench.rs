@@ -65,7 +65,9 @@ pub struct KernelRow {
 
 /// The standard table of the kernel bench (`cargo bench -p ltc-render --bench kernel`,
 /// `ltc-report --gpu`): point light, the paper's shader and ltc's paths on `quad`, ltc's
-/// convex-quad path on `triangle`; `rounds` interleaved rounds after a warm-up pass of each.
+/// convex-quad path on `triangle`, and the shape path on a disk of the quad's area in its plane
+/// and a sphere, a tube and a line at its centre ([`shape_lights`]); `rounds` interleaved rounds
+/// after a warm-up pass of each.
 ///
 /// # Errors
 /// As [`KernelBench::new`] and [`KernelBench::time`].
@@ -80,8 +82,8 @@ pub fn standard_table(
 ) -> Result<Vec<KernelRow>, RenderError> {
     let clip = HorizonMode::Clip;
     let poly = EdgeMode::Polynomial;
-    // (name, variant, light: 0 quad, 1 triangle)
-    let rows: [(&'static str, KernelVariant, usize); 9] = [
+    // (name, variant, light: 0 quad, 1 triangle, 2.. the shapes)
+    let rows: [(&'static str, KernelVariant, usize); 13] = [
         ("point light (GGX + Lambert)", KernelVariant::Point, 0),
         ("paper's quad shader (`paper.wgsl`)", KernelVariant::Paper, 0),
         ("ltc convex-quad path, clip, polynomial edges (default)", KernelVariant::ConvexQuad(clip, poly), 0),
@@ -95,11 +97,16 @@ pub fn standard_table(
         ("ltc general path, clip, polynomial, buffers 9/6", KernelVariant::General(clip, poly), 0),
         ("ltc general path, clip, polynomial, buffers 36/24", KernelVariant::General16(clip, poly), 0),
         ("ltc convex-quad path on the triangle, clip, polynomial", KernelVariant::ConvexQuad(clip, poly), 1),
+        ("ltc shape path: disk of the quad's area, clip", KernelVariant::Shape(clip, poly), 2),
+        ("ltc shape path: sphere, clip", KernelVariant::Shape(clip, poly), 3),
+        ("ltc shape path: tube, clip, polynomial", KernelVariant::Shape(clip, poly), 4),
+        ("ltc shape path: line, clip, polynomial", KernelVariant::Shape(clip, poly), 5),
     ];
-    let lights = [quad, triangle];
+    let [disk, sphere, tube, line] = shape_lights(quad);
+    let lights = [crate::AreaLight::new(*quad), crate::AreaLight::new(*triangle), disk, sphere, tube, line];
     let benches: Vec<(KernelBench, usize)> = rows
         .iter()
-        .map(|(_, v, l)| Ok((KernelBench::new(device, queue, lighting, cases, lights[*l], &[*v])?, 0)))
+        .map(|(_, v, l)| Ok((KernelBench::new(device, queue, lighting, cases, &lights[*l], &[*v])?, 0)))
         .collect::<Result<_, RenderError>>()?;
     for (b, i) in &benches {
         b.time(device, queue, lighting, *i)?; // warm-up: llvmpipe compiles at the first dispatch
@@ -124,6 +131,26 @@ pub fn standard_table(
             vs_paper: median(ns[k].iter().zip(&ns[1]).map(|(a, b)| a / b).collect()),
         })
         .collect())
+}
+
+/// The bench's shape lights beside `quad` (a rectangle): the disk of its area in its plane, a
+/// sphere of radius 0.25 m, a tube (radius 5 cm) and a line (radius 1 cm) along its first edge
+/// direction, all at its centre with its radiance.
+#[must_use]
+pub fn shape_lights(quad: &ltc_core::PolygonLight) -> [crate::AreaLight; 4] {
+    use ltc_core::{Disk, Line, Shape, ShapeLight, Sphere, Tube};
+    let v = quad.polygon.vertices();
+    let c = v.iter().copied().sum::<glam::Vec3>() / v.len() as f32;
+    let (ex, ey) = (0.5 * (v[1] - v[0]), 0.5 * (v[3] - v[0]));
+    // π·r_u·r_v = the quad's area 4·|ex|·|ey|: both half-axes scaled by 2/√π.
+    let k = 2.0 / std::f32::consts::PI.sqrt();
+    let light = |shape| crate::AreaLight::from_shape(ShapeLight { shape, radiance: quad.radiance, two_sided: false });
+    [
+        light(Shape::Disk(Disk::new(c, ex * k, ey * k))),
+        light(Shape::Sphere(Sphere::new(c, 0.25))),
+        light(Shape::Tube(Tube::new(c - ex, c + ex, 0.05))),
+        light(Shape::Line(Line::new(c - ex, c + ex, 0.01))),
+    ]
 }
 
 /// One stored case. WGSL twin: `BenchCase`.
@@ -155,6 +182,9 @@ pub enum KernelVariant {
     /// The general path with the full-size buffers of the 16-vertex class (36/24): what the
     /// buffer capacity alone costs.
     General16(HorizonMode, EdgeMode),
+    /// The shape path (`ltc_shade_shape`, shapes.wgsl) for a disk, sphere, line or tube light,
+    /// with the 16-vertex class's buffers (as the renderer composes scenes with shapes).
+    Shape(HorizonMode, EdgeMode),
 }
 
 impl KernelVariant {
@@ -164,6 +194,7 @@ impl KernelVariant {
             Self::Paper => (1.0, HorizonMode::Clip, EdgeMode::Polynomial),
             Self::ConvexQuad(h, e) => (2.0, h, e),
             Self::General(h, e) | Self::General16(h, e) => (3.0, h, e),
+            Self::Shape(h, e) => (4.0, h, e),
         };
         let key = PipelineKey::from_horizon(horizon) | PipelineKey::from_edge(edge);
         let mut c: Vec<(&'static str, f64)> = key
@@ -196,7 +227,7 @@ impl KernelBench {
         queue: &wgpu::Queue,
         lighting: &LtcLighting,
         cases: &[BenchCase],
-        light: &ltc_core::PolygonLight,
+        light: &crate::AreaLight,
         variants: &[KernelVariant],
     ) -> Result<Self, RenderError> {
         crate::error::captured(device, "the kernel bench pipelines", || {
@@ -204,7 +235,7 @@ impl KernelBench {
                 what: "timestamp queries (TIMESTAMP_QUERY)".into(),
                 backend: format!("{:?}", device.adapter_info().backend),
             })?;
-            let full = variants.iter().any(|v| matches!(v, KernelVariant::General16(..)));
+            let full = variants.iter().any(|v| matches!(v, KernelVariant::General16(..) | KernelVariant::Shape(..)));
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("ltc kernel bench"),
                 source: wgpu::ShaderSource::Wgsl(source_for(if full { 16 } else { 4 }).into()),
@@ -251,7 +282,7 @@ impl KernelBench {
             let case_buf = buf("ltc kernel bench cases", bytemuck::cast_slice(cases), wgpu::BufferUsages::STORAGE);
             let light_buf = buf(
                 "ltc kernel bench light",
-                bytemuck::cast_slice(&[GpuLight::new(light, None)]),
+                bytemuck::cast_slice(&[GpuLight::for_area(light)]),
                 wgpu::BufferUsages::STORAGE,
             );
             let out = device.create_buffer(&wgpu::BufferDescriptor {

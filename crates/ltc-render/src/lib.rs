@@ -119,6 +119,8 @@ pub mod tonemap;
 pub use context::GpuContext;
 pub use culling::TILED_LIGHT_THRESHOLD;
 pub use error::{LightImageError, RenderError, SceneError};
+#[cfg(feature = "gltf")]
+pub use gltf_scene::GltfOptions;
 pub use gpu_scene::GpuScene;
 pub use image::{HdrImage, Image, Offscreen, check_output_path};
 #[cfg(feature = "image-io")]

@@ -365,7 +365,7 @@ impl LtcLighting {
         captured(&device, "LtcLighting::update_lights", || -> Result<(), RenderError> {
             self.packed.clear();
             self.packed.extend(lights.iter().map(|l| {
-                let mut g = GpuLight::new(&l.light, l.range);
+                let mut g = GpuLight::for_area(l);
                 if !l.visible {
                     g.flags |= LIGHT_HIDDEN; // not drawn by ltc-render's light pass; still lights
                 }

@@ -7,6 +7,7 @@
 
 use crate::SceneError;
 use glam::{Mat4, Vec2, Vec3, Vec4};
+use ltc_core::shapes::{Shape, ShapeLight};
 use ltc_core::texture::TextureFrame;
 use ltc_core::{LtcError, Polygon, PolygonLight};
 use std::path::PathBuf;
@@ -207,11 +208,17 @@ pub struct LightTextureRef {
     pub frame: TextureFrame,
 }
 
-/// A polygon light with its renderer-side options.
+/// A polygon light — or a disk, sphere, line or tube light — with its renderer-side options.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AreaLight {
-    /// Shape, radiance, sidedness (ltc-core's description).
+    /// Shape, radiance, sidedness (ltc-core's description). For a [`Self::shape`] light the
+    /// polygon is the shape's outline ([`shape_outline`]): what culling bounds and what the
+    /// light's own drawing use; it is not what shades.
     pub light: PolygonLight,
+    /// A disk, ellipse, sphere, line or tube light (ltc-core's [`Shape`], shaded by
+    /// [`ltc_core::shapes::shade_shape`] and its WGSL twin) instead of the polygon; `None` for a
+    /// polygon light. Made by [`AreaLight::from_shape`].
+    pub shape: Option<Shape>,
     /// Optional culling range: points farther than this from the light's bounding sphere get
     /// no light from it (a hard cut, for performance; `None` = unlimited, physically correct).
     pub range: Option<f32>,
@@ -228,7 +235,26 @@ impl AreaLight {
     /// A visible, untextured light without range.
     #[must_use]
     pub fn new(light: PolygonLight) -> Self {
-        Self { light, range: None, visible: true, name: String::new(), texture: None }
+        Self { light, shape: None, range: None, visible: true, name: String::new(), texture: None }
+    }
+
+    /// A visible, untextured light of `shape` (ltc-core's [`ShapeLight`]): its outline polygon
+    /// ([`shape_outline`]) bounds it; spheres, lines and tubes emit all around, so their outline
+    /// is two-sided.
+    #[must_use]
+    pub fn from_shape(light: ShapeLight) -> Self {
+        let two_sided = match light.shape {
+            Shape::Disk(_) => light.two_sided,
+            Shape::Sphere(_) | Shape::Line(_) | Shape::Tube(_) => true,
+        };
+        let polygon = Polygon::new(&shape_outline(&light.shape));
+        Self { shape: Some(light.shape), ..Self::new(PolygonLight { polygon, radiance: light.radiance, two_sided }) }
+    }
+
+    /// ltc-core's description of a [`Self::shape`] light.
+    #[must_use]
+    pub fn shape_light(&self) -> Option<ShapeLight> {
+        self.shape.map(|shape| ShapeLight { shape, radiance: self.light.radiance, two_sided: self.light.two_sided })
     }
 
     /// The same light textured by `image` (an index into [`Scene::light_images`]) with the
@@ -552,13 +578,16 @@ impl Scene {
 }
 
 /// The lights' and light images' part of [`Scene::validate`] (also `LtcLighting`'s check):
-/// finite, non-negative radiance, texture references in range, non-degenerate texture frames,
-/// usable images.
+/// finite, non-negative radiance, untextured shape lights, texture references in range,
+/// non-degenerate texture frames.
 pub(crate) fn validate_lights(name: &str, lights: &[AreaLight], images: usize) -> Result<(), SceneError> {
     let bad = |reason: String| Err(SceneError::Invalid { path: PathBuf::from(format!("<scene {name}>")), reason });
     for (i, l) in lights.iter().enumerate() {
         if !l.light.radiance.is_finite() || l.light.radiance.min_element() < 0.0 {
             return bad(format!("light {i} ({}): radiance {} must be finite and ≥ 0", l.name, l.light.radiance));
+        }
+        if l.shape.is_some() && l.texture.is_some() {
+            return bad(format!("light {i} ({}): disk, sphere, line and tube lights are not textured", l.name));
         }
         if let Some(t) = &l.texture {
             if t.image >= images {
@@ -584,6 +613,92 @@ pub(crate) fn validate_images(name: &str, images: &[LightImage]) -> Result<(), S
         }
     }
     Ok(())
+}
+
+/// Vertices of a shape light's outline: what bounds it (its bounding sphere contains the shape)
+/// and what draws it where a polygon is drawn. A disk: 12 points on its ellipse, counter-clockwise
+/// seen from its front. A sphere: 12 points of a great circle. A line or tube: the capsule's
+/// outline in a plane through its axis (6 points on each end's half circle). The GPU's light pass
+/// draws spheres, lines and tubes facing the camera instead (`lights.wgsl`).
+#[must_use]
+pub fn shape_outline(shape: &Shape) -> Vec<Vec3> {
+    const N: usize = 12;
+    let circle = |c: Vec3, u: Vec3, v: Vec3| -> Vec<Vec3> {
+        (0..N)
+            .map(|k| {
+                let t = std::f32::consts::TAU * k as f32 / N as f32;
+                c + u * t.cos() + v * t.sin()
+            })
+            .collect()
+    };
+    match shape {
+        Shape::Disk(d) => circle(d.center(), d.axis_u(), d.axis_v()),
+        Shape::Sphere(s) => circle(s.center(), Vec3::X * s.radius(), Vec3::Z * s.radius()),
+        Shape::Line(l) => capsule_outline(l.ends(), l.radius()),
+        Shape::Tube(t) => capsule_outline(t.ends(), t.radius()),
+    }
+}
+
+/// The outline a sphere, line or tube light is drawn with, seen from `eye` (`None` for a disk,
+/// drawn as its [`shape_outline`]): a sphere's silhouette circle, placed through its centre
+/// (radius `R·d/√(d² − R²)` at distance `d`: the tangent cone's section there); a capsule's
+/// outline (two half circles of 6 points) in the plane through its axis that faces the eye.
+/// Twin: `facing_outline` in `lights.wgsl`.
+#[must_use]
+pub fn facing_outline(shape: &Shape, eye: Vec3) -> Option<Vec<Vec3>> {
+    const N: usize = 12;
+    match shape {
+        Shape::Disk(_) => None,
+        Shape::Sphere(s) => {
+            let d = s.center() - eye;
+            let dist = d.length();
+            let (e1, e2) = ltc_core::numerics::orthonormal_basis(d / dist);
+            let r = s.radius();
+            let big = r * dist / (dist * dist - r * r).max(1e-12).sqrt();
+            Some(
+                (0..N)
+                    .map(|k| {
+                        let t = std::f32::consts::TAU * k as f32 / N as f32;
+                        s.center() + (e1 * t.cos() + e2 * t.sin()) * big
+                    })
+                    .collect(),
+            )
+        }
+        Shape::Line(l) => Some(facing_capsule(l.ends(), l.radius(), eye)),
+        Shape::Tube(t) => Some(facing_capsule(t.ends(), t.radius(), eye)),
+    }
+}
+
+/// [`capsule_outline`] in the plane through the axis facing `eye`.
+fn facing_capsule((a, b): (Vec3, Vec3), r: f32, eye: Vec3) -> Vec<Vec3> {
+    let axis = (b - a).normalize();
+    let mut side = axis.cross(0.5 * (a + b) - eye);
+    if side.length() < 1e-6 {
+        side = ltc_core::numerics::orthonormal_basis(axis).0; // seen end-on
+    }
+    capsule_points(a, b, side.normalize() * r, axis * r)
+}
+
+/// A capsule's outline in a plane through its axis: half circles of 6 points around each end.
+fn capsule_outline((a, b): (Vec3, Vec3), r: f32) -> Vec<Vec3> {
+    let axis = (b - a).normalize();
+    capsule_points(a, b, ltc_core::numerics::orthonormal_basis(axis).0 * r, axis * r)
+}
+
+/// Half circles of 6 points around `b` (from `+side` over `+along`) and `a` (from `−side` over
+/// `−along`): a convex, counter-clockwise capsule outline.
+fn capsule_points(a: Vec3, b: Vec3, side: Vec3, along: Vec3) -> Vec<Vec3> {
+    let half = |c: Vec3, start: Vec3, dir: Vec3| -> Vec<Vec3> {
+        (0..6)
+            .map(|k| {
+                let t = std::f32::consts::PI * k as f32 / 5.0;
+                c + start * t.cos() + dir * t.sin()
+            })
+            .collect()
+    };
+    let mut v = half(b, side, along);
+    v.extend(half(a, -side, -along));
+    v
 }
 
 /// Vertices of the regular `segments`-gon (3..=16) with the area of the disk of `radius`,

@@ -245,6 +245,9 @@ bitflags! {
         /// Some light needs the general path (`ltc_shade_light`: more than 4 vertices, concave,
         /// or textured); the vertex-class bits size its buffers.
         const GENERAL_LIGHTS = 1 << 13;
+        /// Some light is a disk, sphere, line or tube ([`crate::AreaLight::shape`]): the
+        /// shape path (`ltc_shade_stored_shape`, ltc-wgsl's `shapes.wgsl`) is compiled in.
+        const SHAPES = 1 << 14;
     }
 }
 
@@ -342,6 +345,7 @@ impl PipelineKey {
             ("LTC_POINT_LIGHTS", b(Self::POINT_LIGHTS)),
             ("LTC_CONVEX_QUADS", b(Self::CONVEX_QUADS)),
             ("LTC_GENERAL_LIGHTS", b(Self::GENERAL_LIGHTS)),
+            ("LTC_SHAPES", b(Self::SHAPES)),
             ("LTC_DEBUG_VIEW", f64::from(debug_view)),
         ]
     }
@@ -361,11 +365,11 @@ impl PipelineKey {
                 let exact = (!k.contains(Self::FAST_EDGES)).then_some(k | Self::EXACT_EDGES);
                 std::iter::once(k).chain(exact)
             })
-            // With polygon lights: the convex-quad path, the general one, or both.
+            // With area lights: the convex-quad path, the general one, both, or shapes with both.
             .flat_map(|k| {
                 let both = Self::CONVEX_QUADS | Self::GENERAL_LIGHTS;
                 let classes = if k.contains(Self::AREA_LIGHTS) {
-                    vec![Self::CONVEX_QUADS, Self::GENERAL_LIGHTS, both]
+                    vec![Self::CONVEX_QUADS, Self::GENERAL_LIGHTS, both, Self::SHAPES, both | Self::SHAPES]
                 } else {
                     vec![Self::empty()]
                 };

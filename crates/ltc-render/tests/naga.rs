@@ -277,6 +277,17 @@ fn wgsl_constants_match_ltc_core() {
     assert_eq!(constant(&m, "LTC_LIGHT_TEXTURED"), naga::Literal::U32(ltc_render::gpu::LIGHT_TEXTURED));
     assert_eq!(constant(&m, "LTC_LIGHT_HIDDEN"), naga::Literal::U32(ltc_render::gpu::LIGHT_HIDDEN));
     assert_eq!(constant(&m, "LTC_LIGHT_CONVEX_QUAD"), naga::Literal::U32(ltc_render::gpu::LIGHT_CONVEX_QUAD));
+    // Shape lights (ltc_core::shapes; ltc_render::gpu::GpuLight::for_area's packing).
+    {
+        use ltc_render::gpu::{LIGHT_SHAPE_SHIFT, SHAPE_DISK, SHAPE_LINE, SHAPE_SLOT, SHAPE_SPHERE, SHAPE_TUBE};
+        assert_eq!(constant(&m, "LTC_LIGHT_SHAPE_SHIFT"), naga::Literal::U32(LIGHT_SHAPE_SHIFT));
+        assert_eq!(constant(&m, "LTC_SHAPE_DISK"), naga::Literal::U32(SHAPE_DISK));
+        assert_eq!(constant(&m, "LTC_SHAPE_SPHERE"), naga::Literal::U32(SHAPE_SPHERE));
+        assert_eq!(constant(&m, "LTC_SHAPE_LINE"), naga::Literal::U32(SHAPE_LINE));
+        assert_eq!(constant(&m, "LTC_SHAPE_TUBE"), naga::Literal::U32(SHAPE_TUBE));
+        assert_eq!(constant(&m, "LTC_SHAPE_SLOT"), naga::Literal::U32(SHAPE_SLOT as u32));
+        assert_eq!(constant(&m, "LTC_TUBE_ARC_POINTS"), naga::Literal::U32(ltc_core::shapes::TUBE_ARC_POINTS as u32));
+    }
     // The edge modes follow ltc_core::EdgeMode's order.
     assert_eq!(constant(&m, "LTC_EDGE_POLYNOMIAL"), naga::Literal::U32(0));
     assert_eq!(constant(&m, "LTC_EDGE_EXACT"), naga::Literal::U32(1));
@@ -327,6 +338,21 @@ fn every_twin_function_exists() {
         "ltc_lod_for_sigma",
         "ltc_texture_frame_uv",
         "ltc_inverse",
+        // Twins of ltc_core::shapes (shapes.wgsl).
+        "ltc_ellipse_form_factor",
+        "ltc_cone_root",
+        "ltc_cone",
+        "ltc_combine_lobes",
+        "ltc_capsule_outline",
+        "ltc_line_outline",
+        "ltc_cap_arc",
+        "ltc_ellipse_form_factor_z",
+        "ltc_ellipse_visible_polygon",
+        "ltc_third_angle_sin_cos",
+        "ltc_sphere_circle",
+        "ltc_prepare_shape",
+        "ltc_integrate_shape",
+        "ltc_shade_shape",
     ] {
         assert!(m.functions.iter().any(|(_, x)| x.name.as_deref() == Some(f)), "{f} missing from ltc.wgsl");
     }

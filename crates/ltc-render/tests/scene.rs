@@ -21,12 +21,22 @@ fn classic_scene_loads_with_every_light_kind() {
     let s = Scene::load_gltf(&assets().join("classic.gltf")).unwrap();
     assert!(s.camera.is_some());
     let counts: Vec<usize> = s.lights.iter().map(|l| l.light.polygon.len()).collect();
-    // rect, disk (octagon), straddling rect from EXT_lights_area; triangle and pentagon from
+    // rect, disk (a true disk), straddling rect from EXT_lights_area; triangle and pentagon from
     // emissive primitives.
     assert_eq!(s.lights.len(), 5, "{counts:?}");
-    for n in [3, 4, 5, ltc_render::gltf_scene::DISK_SEGMENTS] {
+    for n in [3, 4, 5] {
         assert!(counts.contains(&n), "no {n}-gon light in {counts:?}");
     }
+    let disk = s.lights.iter().find(|l| l.name == "disk").unwrap();
+    assert!(matches!(disk.shape, Some(ltc_core::Shape::Disk(_))), "{:?}", disk.shape);
+    // As polygons (the octagon of the scene's first goldens) on request.
+    let octagons = Scene::load_gltf_with(
+        &assets().join("classic.gltf"),
+        ltc_render::GltfOptions::disks_as_polygons(ltc_render::gltf_scene::DISK_SEGMENTS),
+    )
+    .unwrap();
+    let disk = octagons.lights.iter().find(|l| l.name == "disk").unwrap();
+    assert!(disk.shape.is_none() && disk.light.polygon.len() == ltc_render::gltf_scene::DISK_SEGMENTS);
     assert!(s.lights.iter().any(|l| l.light.two_sided), "the double-sided emissive triangle is two-sided");
     // The overhead rectangle emits downwards (EXT_lights_area: local −Z, node rotated).
     let overhead = s.lights.iter().find(|l| l.name == "overhead").unwrap();
@@ -171,14 +181,51 @@ fn ext_lights_area_sizes_follow_the_draft() {
     assert!((rect.polygon.area() - 18.0).abs() < 1e-3, "{}", rect.polygon.area());
     assert!((rect.radiance - Vec3::new(10.0, 5.0, 2.5)).length() < 1e-5);
     assert!(rect.polygon.normal().z < -0.99, "emits towards −Z");
-    let disk = &s.lights.iter().find(|l| l.light.polygon.len() != 4).unwrap().light;
+    let disk = s.lights.iter().find(|l| l.shape.is_some()).unwrap();
+    let Some(ltc_core::Shape::Disk(d)) = disk.shape else { panic!("{:?}", disk.shape) };
+    assert!((d.area() - std::f32::consts::PI).abs() < 1e-4, "a true disk of radius 1: {}", d.area());
+    assert!(d.normal().z < -0.99, "emits towards −Z: {}", d.normal());
+    assert!((d.center() - Vec3::new(0.0, 5.0, 0.0)).length() < 1e-6);
+    assert_eq!(disk.light.radiance, Vec3::splat(1000.0), "default intensity 1000 nits");
+    // Its outline bounds it and faces the same way.
+    assert!(disk.light.polygon.normal().z < -0.99);
+    // As an area-preserving n-gon with the option.
+    let s = Scene::load_gltf_with(&p, ltc_render::GltfOptions::disks_as_polygons(8)).unwrap();
+    let disk = &s.lights.iter().find(|l| l.light.polygon.len() == 8).unwrap().light;
     assert!(
         (disk.polygon.area() - std::f32::consts::PI).abs() < 1e-3,
         "area-preserving n-gon: {}",
         disk.polygon.area()
     );
     assert!(disk.polygon.normal().z < -0.99);
-    assert_eq!(disk.radiance, Vec3::splat(1000.0), "default intensity 1000 nits");
+}
+
+/// ltc's `sphere` and `tube` types of `EXT_lights_area` (beyond the draft's rect and disk).
+#[test]
+fn ext_lights_area_spheres_and_tubes() {
+    let p = tmp(
+        "shapes.gltf",
+        r#"{"asset":{"version":"2.0"},"extensions":{"EXT_lights_area":{"lights":[
+            {"type":"sphere","size":0.5,"intensity":2},
+            {"type":"tube","size":2.0,"tube":{"radius":0.1}}]}},
+            "scene":0,"scenes":[{"nodes":[0,1]}],
+            "nodes":[{"translation":[1,2,3],"extensions":{"EXT_lights_area":{"light":0}}},
+                     {"scale":[2,2,2],"extensions":{"EXT_lights_area":{"light":1}}}]}"#,
+    );
+    let s = Scene::load_gltf(&p).unwrap();
+    let shapes: Vec<ltc_core::Shape> = s.lights.iter().filter_map(|l| l.shape).collect();
+    let Some(&ltc_core::Shape::Sphere(sph)) = shapes.iter().find(|x| matches!(x, ltc_core::Shape::Sphere(_))) else {
+        panic!("{shapes:?}")
+    };
+    assert!((sph.center() - Vec3::new(1.0, 2.0, 3.0)).length() < 1e-6 && (sph.radius() - 0.25).abs() < 1e-6);
+    let Some(&ltc_core::Shape::Tube(t)) = shapes.iter().find(|x| matches!(x, ltc_core::Shape::Tube(_))) else {
+        panic!("{shapes:?}")
+    };
+    let (a, b) = t.ends();
+    // Length scale·size = 4 along local X, radius scale·0.1 = 0.2.
+    assert!((a - Vec3::new(-2.0, 0.0, 0.0)).length() < 1e-5 && (b - Vec3::new(2.0, 0.0, 0.0)).length() < 1e-5);
+    assert!((t.radius() - 0.2).abs() < 1e-6);
+    assert!(s.lights.iter().all(|l| l.light.two_sided), "spheres and tubes emit all around");
 }
 
 #[test]

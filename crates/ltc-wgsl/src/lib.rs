@@ -53,6 +53,9 @@ pub const LIGHT_TEXTURE_WGSL: &str = include_str!("../wgsl/light_texture.wgsl");
 /// `wgsl/lighting.wgsl` as written: [`ltc_shade_lights`](LIGHTING_WGSL) over a layer's light
 /// buffer; it needs [`LTC_WGSL`] and [`LIGHT_TEXTURE_WGSL`] (compose with [`lighting_source`]).
 pub const LIGHTING_WGSL: &str = include_str!("../wgsl/lighting.wgsl");
+/// `shapes.wgsl`: disk (ellipse), sphere, line and tube lights (Heitz & Hill 2017), the twins of
+/// ltc-core's `shapes` module; composed after [`LTC_WGSL`] (it needs the 16-vertex polygon class).
+pub const SHAPES_WGSL: &str = include_str!("../wgsl/shapes.wgsl");
 
 /// The kind of resource a binding holds, as the shaders declare it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -248,7 +251,7 @@ pub fn lighting_source(group: u32) -> String {
         "{}fn ltc_light_capacity() -> u32 {{\n    return arrayLength(&ltc_lights);\n}}\n",
         declarations(&LIGHTING_BINDINGS, Slot::new(group, 0))
     );
-    format!("{prelude}\n{LTC_WGSL}\n{LIGHT_TEXTURE_WGSL}\n{LIGHTING_WGSL}")
+    format!("{prelude}\n{LTC_WGSL}\n{LIGHT_TEXTURE_WGSL}\n{SHAPES_WGSL}\n{LIGHTING_WGSL}")
 }
 
 /// [`lighting_source`] for devices without storage buffers ([`LIGHTING_UNIFORM_BINDINGS`]): the
@@ -266,7 +269,7 @@ pub fn lighting_uniform_source(group: u32, max_lights: u32) -> String {
          fn ltc_light_capacity() -> u32 {{\n    return LTC_UNIFORM_LIGHTS;\n}}\n",
         declarations(&LIGHTING_UNIFORM_BINDINGS, Slot::new(group, 0))
     );
-    format!("{prelude}\n{LTC_WGSL}\n{LIGHT_TEXTURE_WGSL}\n{LIGHTING_WGSL}")
+    format!("{prelude}\n{LTC_WGSL}\n{LIGHT_TEXTURE_WGSL}\n{SHAPES_WGSL}\n{LIGHTING_WGSL}")
 }
 
 /// The import path of [`naga_oil_module`] and [`naga_oil_lighting_module`].

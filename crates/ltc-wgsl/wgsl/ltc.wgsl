@@ -55,6 +55,15 @@ const LTC_LIGHT_TWO_SIDED: u32 = 1u;
 const LTC_LIGHT_TEXTURED: u32 = 2u;
 const LTC_LIGHT_HIDDEN: u32 = 4u;  // renderer only: not drawn by lights.wgsl
 const LTC_LIGHT_CONVEX_QUAD: u32 = 8u;  // convex, ≤ 4 vertices: ltc_shade_convex_quad applies
+// Bits 8..10 of the flags: the light's shape kind (0: a polygon; shapes.wgsl). A shape light
+// keeps its outline in vertices[0..count] (≤ 12) and its parameters in vertices[LTC_SHAPE_SLOT..+3]
+// (twin: ltc_render::gpu::GpuLight::for_area).
+const LTC_LIGHT_SHAPE_SHIFT: u32 = 8u;
+const LTC_SHAPE_DISK: u32 = 1u;    // centre, half-axis u, half-axis v
+const LTC_SHAPE_SPHERE: u32 = 2u;  // centre (radius in .w)
+const LTC_SHAPE_LINE: u32 = 3u;    // end a (radius in .w), end b
+const LTC_SHAPE_TUBE: u32 = 4u;    // end a (radius in .w), end b
+const LTC_SHAPE_SLOT: u32 = 13u;
 
 // The lookup tables (ltc_core::LtcTable planes) are RGBA textures, N×N, bilinear, clamp to
 // edge; u = roughness, v = √(1 − cos θ) (ltc_core::LtcTable::coords). Their declarations are
@@ -481,6 +490,19 @@ fn ltc_integrate_above(inv_m: mat3x3f, above: ptr<function, LtcPolygon>, facing:
     return max(facing * ltc_integrate(inv_m, above, edge), 0.0);
 }
 
+// Twin: ltc_core::shade::combine_lobes — radiance from the two lobes' LTC integrals: specular
+// with Schlick through the table (F0·norm + (1 − F0)·fresnel, Hill & Heitz 2016), diffuse with
+// the diffuse table's norm (Disney) or 1 (Lambert).
+fn ltc_combine_lobes(p: LtcPrepared, m: LtcMaterial, radiance: vec3f, i_spec: f32, i_diff: f32, disney: bool) -> LtcShaded {
+    let f0 = ltc_material_f0(m);
+    let spec_weight = f0 * p.norm + (vec3f(1.0) - f0) * p.fresnel;
+    var diffuse_weight = i_diff;
+    if (disney) {
+        diffuse_weight = p.diff_norm * i_diff;
+    }
+    return LtcShaded(radiance * spec_weight * i_spec, radiance * (m.base_color * (1.0 - m.metallic)) * diffuse_weight);
+}
+
 // Twin: ltc_core::shade::shade (after ltc_prepare): specular (GGX LTC, Schlick through the
 // table's norm/fresnel, Hill & Heitz 2016) plus diffuse (Lambert = identity LTC, or Disney).
 // `allow_two_sided` = false (a pipeline constant when no light of the scene is two-sided) lets
@@ -514,14 +536,7 @@ fn ltc_shade_light(p: LtcPrepared, light: LtcLight, m: LtcMaterial, horizon: u32
         i_spec = ltc_integrate_light(p.spec_inv_m, &local, facing, two_sided, horizon, edge);
         i_diff = ltc_integrate_light(p.diff_inv_m, &local, facing, two_sided, horizon, edge);
     }
-    let f0 = ltc_material_f0(m);
-    let spec_weight = f0 * p.norm + (vec3f(1.0) - f0) * p.fresnel;
-    var diffuse_weight = i_diff;
-    if (disney) {
-        diffuse_weight = p.diff_norm * i_diff;
-    }
-    let radiance = light.radiance.xyz;
-    return LtcShaded(radiance * spec_weight * i_spec, radiance * (m.base_color * (1.0 - m.metallic)) * diffuse_weight);
+    return ltc_combine_lobes(p, m, light.radiance.xyz, i_spec, i_diff, disney);
 }
 
 // A point light of `intensity` at `position`: GGX (height-correlated Smith, Schlick) + Lambert,
@@ -726,13 +741,7 @@ fn ltc_shade_convex_quad(p: LtcPrepared, w: LtcQuad, normal: vec3f, radiance: ve
             i_diff = ltc_sphere_form_factor(fd);
         }
     }
-    let f0 = ltc_material_f0(m);
-    let spec_weight = f0 * p.norm + (vec3f(1.0) - f0) * p.fresnel;
-    var diffuse_weight = i_diff;
-    if (disney) {
-        diffuse_weight = p.diff_norm * i_diff;
-    }
-    return LtcShaded(radiance * spec_weight * i_spec, radiance * (m.base_color * (1.0 - m.metallic)) * diffuse_weight);
+    return ltc_combine_lobes(p, m, radiance, i_spec, i_diff, disney);
 }
 
 // ---- Textured lights (Heitz et al. 2016 §5.3). Twin: ltc_core::texture. ----------------------
