@@ -659,7 +659,8 @@ impl DemoApp {
         }
         if self.light.enabled {
             let mut light = self.light.area_light().map_err(|e| format!("demo light: {e}"))?;
-            if let Some(image) = self.light.textured.then(|| self.light_images.get(self.light.texture)).flatten() {
+            let textured = self.light.textured && light.shape.is_none();
+            if let Some(image) = textured.then(|| self.light_images.get(self.light.texture)).flatten() {
                 let index = s.add_light_image(image.clone());
                 light = light.with_texture(index);
             }
@@ -1375,7 +1376,16 @@ impl DemoApp {
         ui.checkbox(&mut self.light.enabled, "demo light");
         let l = &mut self.light;
         ui.add_enabled_ui(l.enabled, |ui| {
-            ui.add(egui::Slider::new(&mut l.vertices, 3..=ltc_core::MAX_VERTICES).text("vertices (4 = rectangle)"));
+            egui::ComboBox::from_label("shape").selected_text(l.shape.name()).show_ui(ui, |ui| {
+                for s in crate::light::LightShape::ALL {
+                    ui.selectable_value(&mut l.shape, s, s.name());
+                }
+            });
+            let polygon = l.shape == crate::light::LightShape::Polygon;
+            ui.add_enabled(
+                polygon,
+                egui::Slider::new(&mut l.vertices, 3..=ltc_core::MAX_VERTICES).text("vertices (4 = rectangle)"),
+            );
             ui.add(egui::Slider::new(&mut l.width, 0.01..=5.0).logarithmic(true).text("width"));
             ui.add(egui::Slider::new(&mut l.height, 0.01..=5.0).logarithmic(true).text("height"));
             ui.add(egui::Slider::new(&mut l.yaw, -180.0..=180.0).text("yaw °"));
@@ -1394,8 +1404,8 @@ impl DemoApp {
             });
             ui.add(egui::Slider::new(&mut l.intensity, 0.0..=100.0).logarithmic(true).text("intensity"));
             ui.checkbox(&mut l.two_sided, "two-sided");
-            ui.checkbox(&mut l.textured, "textured")
-                .on_hover_text("radiance × a light texture, prefiltered (Heitz et al. 2016 §5.3)");
+            ui.add_enabled(polygon, egui::Checkbox::new(&mut l.textured, "textured"))
+                .on_hover_text("radiance × a light texture, prefiltered (Heitz et al. 2016 §5.3); polygons only");
             let images = &self.light_images;
             let name = |i: usize| images.get(i).map_or("—", |im| im.name.as_str());
             ui.add_enabled_ui(l.textured, |ui| {

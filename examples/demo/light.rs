@@ -1,13 +1,48 @@
-//! The demo's own light: a rectangle or regular n-gon the side panel edits.
+//! The demo's own light: a rectangle or regular n-gon — or a disk, sphere, tube or line — the
+//! side panel edits.
 
 use glam::{EulerRot, Quat, Vec3};
-use ltc_core::{LtcError, Polygon, PolygonLight};
+use ltc_core::{Disk, Line, LtcError, Polygon, PolygonLight, Shape, ShapeLight, Sphere, Tube};
 use ltc_render::AreaLight;
 use ltc_render::scene::LightImage;
+
+/// The demo light's shape (the side panel's selector).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightShape {
+    /// A rectangle or regular n-gon ([`LightParams::vertices`]).
+    Polygon,
+    /// A true disk: the width × height ellipse.
+    Disk,
+    /// A sphere of diameter width.
+    Sphere,
+    /// A capsule along the light's local X: length width between the end centres, radius height / 2.
+    Tube,
+    /// A thin line along local X: length width, radius height / 2.
+    Line,
+}
+
+impl LightShape {
+    /// Every shape, in the selector's order.
+    pub const ALL: [Self; 5] = [Self::Polygon, Self::Disk, Self::Sphere, Self::Tube, Self::Line];
+
+    /// The selector's label.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Polygon => "polygon",
+            Self::Disk => "disk",
+            Self::Sphere => "sphere",
+            Self::Tube => "tube",
+            Self::Line => "line",
+        }
+    }
+}
 
 /// What the side panel edits.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LightParams {
+    /// The shape.
+    pub shape: LightShape,
     /// Add the light to the scene.
     pub enabled: bool,
     /// Centre, world space.
@@ -41,6 +76,7 @@ impl LightParams {
     #[must_use]
     pub fn new(position: Vec3, size: f32) -> Self {
         Self {
+            shape: LightShape::Polygon,
             enabled: true,
             position,
             width: size,
@@ -57,14 +93,18 @@ impl LightParams {
         }
     }
 
+    /// The light's half-axes (local X × width/2, local Z × height/2, rotated): it emits along
+    /// `ax × ay` = q·(X × Z) = q·(−Y), down when unrotated.
+    fn axes(&self) -> (Vec3, Vec3) {
+        let q = Quat::from_euler(EulerRot::YXZ, self.yaw.to_radians(), self.pitch.to_radians(), self.roll.to_radians());
+        (q * Vec3::X * (0.5 * self.width), q * Vec3::Z * (0.5 * self.height))
+    }
+
     /// World-space vertices, counter-clockwise seen from the side it emits to (down when
     /// unrotated).
     #[must_use]
     pub fn vertices(&self) -> Vec<Vec3> {
-        let q = Quat::from_euler(EulerRot::YXZ, self.yaw.to_radians(), self.pitch.to_radians(), self.roll.to_radians());
-        // Emission is along ax × ay = q·(X × Z) = q·(−Y).
-        let ax = q * Vec3::X * (0.5 * self.width);
-        let ay = q * Vec3::Z * (0.5 * self.height);
+        let (ax, ay) = self.axes();
         let c = self.position;
         let n = self.vertices.clamp(3, ltc_core::MAX_VERTICES);
         if n == 4 {
@@ -83,9 +123,23 @@ impl LightParams {
     /// # Errors
     /// The polygon's [`LtcError`] (a zero width or height makes it degenerate).
     pub fn area_light(&self) -> Result<AreaLight, LtcError> {
-        let polygon = Polygon::try_new(&self.vertices())?;
         let radiance = Vec3::from(self.color) * self.intensity;
-        let mut light = AreaLight::new(PolygonLight { polygon, radiance, two_sided: self.two_sided });
+        let (ax, ay) = self.axes();
+        let c = self.position;
+        let shape = match self.shape {
+            LightShape::Polygon => None,
+            LightShape::Disk => Some(Shape::Disk(Disk::try_new(c, ax, ay)?)),
+            LightShape::Sphere => Some(Shape::Sphere(Sphere::try_new(c, 0.5 * self.width)?)),
+            LightShape::Tube => Some(Shape::Tube(Tube::try_new(c - ax, c + ax, 0.5 * self.height)?)),
+            LightShape::Line => Some(Shape::Line(Line::try_new(c - ax, c + ax, 0.5 * self.height)?)),
+        };
+        let mut light = match shape {
+            Some(shape) => AreaLight::from_shape(ShapeLight { shape, radiance, two_sided: self.two_sided }),
+            None => {
+                let polygon = Polygon::try_new(&self.vertices())?;
+                AreaLight::new(PolygonLight { polygon, radiance, two_sided: self.two_sided })
+            }
+        };
         light.name = "demo light".into();
         Ok(light)
     }
@@ -138,5 +192,16 @@ mod tests {
     fn zero_width_is_an_error_not_a_panic() {
         let l = LightParams { width: 0.0, ..LightParams::new(Vec3::Y, 1.0) };
         assert!(l.area_light().is_err());
+    }
+
+    #[test]
+    fn every_shape_makes_a_light_of_that_shape() {
+        for shape in LightShape::ALL {
+            let l = LightParams { shape, ..LightParams::new(Vec3::Y, 1.0) }.area_light().unwrap();
+            assert_eq!(l.shape.is_some(), shape != LightShape::Polygon, "{shape:?}");
+            // The outline bounds the light: its centre is the light's position.
+            let (c, _) = ltc_render::gpu::bounding_sphere(l.light.polygon.vertices());
+            assert!(c.distance(Vec3::Y) < 1e-5, "{shape:?}: {c}");
+        }
     }
 }

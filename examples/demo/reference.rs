@@ -200,6 +200,19 @@ fn ground_truth_pass(s: &Surface, scene: &Scene, textures: &LightTextures, pixel
     let f0 = s.material.f0();
     let mut out = Vec3::ZERO;
     for (li, l) in scene.lights.iter().enumerate() {
+        if let Some(shape) = l.shape_light() {
+            // Disks, spheres, lines and tubes: ltc-core's shape ground truth (MIS of GGX and
+            // the shape's own sampling), the Lambert part by Monte Carlo too.
+            let local = ltc_core::shapes::LocalShape::new(&shape.shape, s.point.position, to_local).to_f64();
+            let k = seed(pixel, li, pass);
+            let gt = |brdf: &dyn ltc_core::brdf::Brdf| {
+                ltc_core::ground_truth::shapes::shape_integral(brdf, wo, &local, shape.two_sided, SAMPLES_PER_PASS, k)
+                    .value as f32
+            };
+            let spec = f0 * gt(&ggx) + (Vec3::ONE - f0) * gt(&SchlickMoment(&ggx));
+            out += l.light.radiance * (spec + s.material.diffuse_color() * gt(&Lambert));
+            continue;
+        }
         let local = LocalPolygon::new(&l.light.polygon, s.point.position, to_local);
         if local.facing == 0.0 || (!l.light.two_sided && local.facing < 0.0) {
             continue;
@@ -444,11 +457,14 @@ fn setup(job: &Job) -> ((Vec<Option<Surface>>, LightTextures), Images) {
                         .lights
                         .iter()
                         .zip(&textures)
-                        .map(|(l, t)| match t {
-                            Some((tex, frame)) => {
+                        .map(|(l, t)| match (t, l.shape_light()) {
+                            (_, Some(shape)) => {
+                                ltc_core::shapes::shade_shape(&s.point, &shape, &s.material, tables, job.options)
+                            }
+                            (Some((tex, frame)), None) => {
                                 shade_textured(&s.point, &l.light, frame, tex, &s.material, tables, job.options)
                             }
-                            None => shade(&s.point, &l.light, &s.material, tables, job.options),
+                            (None, None) => shade(&s.point, &l.light, &s.material, tables, job.options),
                         })
                         .map(|c| c.total())
                         .sum();
@@ -485,7 +501,9 @@ fn trace(scene: &Scene, bvh: &Bvh, textures: &LightTextures, o: Vec3, d: Vec3, s
     let mut light = None;
     if show_lights {
         for (l, tex) in scene.lights.iter().zip(textures).filter(|(l, _)| l.visible) {
-            let v = l.light.polygon.vertices();
+            // Spheres, lines and tubes face the eye (as the GPU draws them).
+            let facing = l.shape.as_ref().and_then(|s| ltc_render::scene::facing_outline(s, o));
+            let v = facing.as_deref().unwrap_or(l.light.polygon.vertices());
             for k in 1..v.len() - 1 {
                 if let Some((t, _)) = ray_triangle(o, d, [v[0], v[k], v[k + 1]])
                     && t < t_hit
