@@ -83,35 +83,87 @@ fn analytic_plane_matches_ltc_core_shade() {
     let frame = renderer.render_offscreen(&prepared, N, N, &settings).unwrap();
     let cam = scene.camera.unwrap();
     let tables = Tables { ggx: ltc_core::defaults::ggx(), diffuse: None };
-    let (mut worst_rel, mut worst_abs, mut n, mut fails) = (0.0f32, 0.0f32, 0, Vec::new());
-    for y in 0..N {
-        for x in 0..N {
-            let Some(p) = floor_point(&cam, x, y) else { continue };
-            let cpu: Vec3 = scene
+    // Rasterized positions differ from the ray-plane intersection by f32 rounding (~1e-6 m); the
+    // radiance gradient turns that into ≲1e-5 relative; the GPU's atan2 adds ≲6e-5·S
+    // (conformance.rs). Bound: 2e-4 relative + 2e-4 absolute (radiance ≤ 6), plus the HDR
+    // target's rounding.
+    let c = floor_against_cpu(
+        &frame,
+        &cam,
+        |v| (2e-4 + rounding) * v + 2e-4,
+        |p| {
+            scene
                 .lights
                 .iter()
-                .map(|l| shade(&p, &l.light, &material.core(), tables, ShadeOptions::default()).total())
-                .sum();
+                .map(|l| shade(p, &l.light, &material.core(), tables, ShadeOptions::default()).total())
+                .sum()
+        },
+    );
+    eprintln!("analytic plane: {c}");
+    assert!(c.pixels > N * N / 2, "the floor should fill most of the image ({} pixels)", c.pixels);
+    assert!(c.fails.is_empty(), "{}", c.fails.join("\n"));
+}
+
+/// The GPU's floor pixels of `frame` against `cpu` at the same points.
+struct FloorComparison {
+    pixels: u32,
+    /// Pixels whose CPU value exceeds 1e-2.
+    lit: u32,
+    worst_abs: f32,
+    /// Largest |Δ| / value over the lit pixels, and where: (x, y, GPU, CPU).
+    worst_rel: f32,
+    worst_at: (u32, u32, Vec3, Vec3),
+    /// The first ten pixels beyond `tol`.
+    fails: Vec<String>,
+}
+
+impl std::fmt::Display for FloorComparison {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} pixels ({} lit), max |Δ| {:.3e}, max relative {:.3e} (values > 1e-2) at {:?}",
+            self.pixels, self.lit, self.worst_abs, self.worst_rel, self.worst_at
+        )
+    }
+}
+
+/// Compares every floor pixel of `frame` (seen by `cam`) with `cpu` at its ray-plane point;
+/// `tol(value)` is the allowed |Δ| for a CPU value.
+fn floor_against_cpu(
+    frame: &ltc_render::Offscreen,
+    cam: &Camera,
+    tol: impl Fn(f32) -> f32,
+    cpu: impl Fn(&ShadingPoint) -> Vec3,
+) -> FloorComparison {
+    let mut c = FloorComparison {
+        pixels: 0,
+        lit: 0,
+        worst_abs: 0.0,
+        worst_rel: 0.0,
+        worst_at: (0, 0, Vec3::ZERO, Vec3::ZERO),
+        fails: Vec::new(),
+    };
+    for y in 0..N {
+        for x in 0..N {
+            let Some(p) = floor_point(cam, x, y) else { continue };
+            let want = cpu(&p);
             let g = frame.hdr.rgb(x, y);
-            let d = (g - cpu).abs().max_element();
-            // Rasterized positions differ from the ray-plane intersection by f32 rounding
-            // (~1e-6 m); the radiance gradient turns that into ≲1e-5 relative; the GPU's atan2
-            // adds ≲6e-5·S (conformance.rs). Bound: 2e-4 relative + 2e-4 absolute (radiance ≤ 6),
-            // plus the HDR target's rounding.
-            let tol = (2e-4 + rounding) * cpu.max_element() + 2e-4;
-            worst_abs = worst_abs.max(d);
-            if cpu.max_element() > 1e-2 {
-                worst_rel = worst_rel.max(d / cpu.max_element());
+            let d = (g - want).abs().max_element();
+            c.worst_abs = c.worst_abs.max(d);
+            if want.max_element() > 1e-2 {
+                if d / want.max_element() > c.worst_rel {
+                    c.worst_rel = d / want.max_element();
+                    c.worst_at = (x, y, g, want);
+                }
+                c.lit += 1;
             }
-            n += 1;
-            if (d > tol || d.is_nan()) && fails.len() < 10 {
-                fails.push(format!("pixel ({x}, {y}) at {:?}: gpu {g} vs shade {cpu}", p.position));
+            c.pixels += 1;
+            if (d > tol(want.max_element()) || d.is_nan()) && c.fails.len() < 10 {
+                c.fails.push(format!("pixel ({x}, {y}) at {:?}: gpu {g} vs cpu {want}", p.position));
             }
         }
     }
-    eprintln!("analytic plane: {n} pixels, max |Δ| {worst_abs:.3e}, max relative {worst_rel:.3e} (values > 1e-2)");
-    assert!(n > N * N / 2, "the floor should fill most of the image ({n} pixels)");
-    assert!(fails.is_empty(), "{}", fails.join("\n"));
+    c
 }
 
 /// The floor lit by disk, ellipse, sphere, line and tube lights (ltc-core's shapes), some in hard
@@ -168,48 +220,28 @@ fn shape_lights_match_ltc_core_shade_shape() {
         let frame = renderer.render_offscreen(&prepared, N, N, &settings).unwrap();
         assert!(frame.stats.key.contains(ltc_render::PipelineKey::SHAPES), "{:?}", frame.stats.key);
         let options = ShadeOptions { horizon, ..ShadeOptions::default() };
-        let (mut worst_rel, mut worst_abs, mut n, mut lit, mut fails) = (0.0f32, 0.0f32, 0, 0, Vec::new());
-        let mut worst_at = (0, 0, Vec3::ZERO, Vec3::ZERO);
-        for y in 0..N {
-            for x in 0..N {
-                let Some(p) = floor_point(&cam, x, y) else { continue };
-                let cpu: Vec3 = scene
+        // As for polygons (analytic_plane_matches_ltc_core_shade), rasterized positions are
+        // ~1e-6 m off the ray-plane point and the GPU's acos/atan2/sin/cos a few ulps off libm's
+        // (cone root, cap arcs); near the rim of the sphere sunk into the floor the integral's
+        // gradient is unbounded (it goes as the square root of the distance to the rim), which is
+        // where the largest difference is measured: 7.0e-4 relative on lavapipe (Vulkan).
+        // Bound: 2e-3 relative + 1e-3 absolute, plus the HDR target's rounding.
+        let c = floor_against_cpu(
+            &frame,
+            &cam,
+            |v| (2e-3 + rounding) * v + 1e-3,
+            |p| {
+                scene
                     .lights
                     .iter()
                     .filter_map(ltc_render::AreaLight::shape_light)
-                    .map(|l| ltc_core::shade_shape(&p, &l, &material.core(), tables, options).total())
-                    .sum();
-                let g = frame.hdr.rgb(x, y);
-                let d = (g - cpu).abs().max_element();
-                // As for polygons (analytic_plane_matches_ltc_core_shade), rasterized positions
-                // are ~1e-6 m off the ray-plane point and the GPU's acos/atan2/sin/cos a few ulps
-                // off libm's (cone root, cap arcs); near the rim of the sphere sunk into the floor
-                // the integral's gradient is unbounded (it goes as the square root of the distance
-                // to the rim), which is where the largest difference is measured: 7.9e-4 relative
-                // on lavapipe (Vulkan). Bound: 2e-3 relative + 1e-3 absolute.
-                let tol = (2e-3 + rounding) * cpu.max_element() + 1e-3;
-                worst_abs = worst_abs.max(d);
-                if cpu.max_element() > 1e-2 {
-                    if d / cpu.max_element() > worst_rel {
-                        worst_rel = d / cpu.max_element();
-                        worst_at = (x, y, g, cpu);
-                    }
-                    lit += 1;
-                }
-                n += 1;
-                if (d > tol || d.is_nan()) && fails.len() < 10 {
-                    fails.push(format!(
-                        "{horizon:?}: pixel ({x}, {y}) at {:?}: gpu {g} vs shade_shape {cpu}",
-                        p.position
-                    ));
-                }
-            }
-        }
-        eprintln!(
-            "shape lights ({horizon:?}): {n} pixels ({lit} lit), max |Δ| {worst_abs:.3e}, max relative {worst_rel:.3e} (values > 1e-2) at {worst_at:?}"
+                    .map(|l| ltc_core::shade_shape(p, &l, &material.core(), tables, options).total())
+                    .sum()
+            },
         );
-        assert!(lit > N * N / 4, "the shape lights should light most of the floor ({lit} pixels)");
-        assert!(fails.is_empty(), "{}", fails.join("\n"));
+        eprintln!("shape lights ({horizon:?}): {c}");
+        assert!(c.lit > N * N / 4, "the shape lights should light most of the floor ({} pixels)", c.lit);
+        assert!(c.fails.is_empty(), "{horizon:?}: {}", c.fails.join("\n"));
     }
 }
 
