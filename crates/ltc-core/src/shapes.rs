@@ -217,9 +217,9 @@ impl Segment {
     }
 }
 
-/// A line light: the segment `a — b` as a thin cylinder of `radius` (no end caps). The radius
-/// only scales the light (a cylinder's silhouette is `2·radius` wide from any side, Heitz & Hill
-/// 2017); the shading assumes it is small against the distance to the point.
+/// A line light: the segment `a — b` as a thin cylinder of `radius` (no end caps), shaded through
+/// its outline — the quad between the cylinder's two silhouette lines (see the module docs; the
+/// round ends are the approximation).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Line(Segment);
 
