@@ -10,6 +10,7 @@
 override BENCH_VARIANT: u32 = 0u;
 override BENCH_EDGE: u32 = 0u;     // LTC_EDGE_*
 override BENCH_HORIZON: u32 = 0u;  // LTC_HORIZON_*
+override BENCH_PATHS: u32 = LTC_PATHS_ALL;  // variant 4: the shape kinds compiled in (LTC_PATH_*)
 
 // Twin: ltc_render::kernel_bench::BenchCase.
 struct BenchCase {
@@ -66,7 +67,7 @@ fn bench(@builtin(global_invocation_id) gid: vec3u) {
                 let kind = (bench_lights[i].flags >> LTC_LIGHT_SHAPE_SHIFT) & 7u;
                 let sp = LtcShapeParams(kind, pa.xyz, bench_lights[i].vertices[LTC_SHAPE_SLOT + 1u].xyz,
                     bench_lights[i].vertices[LTC_SHAPE_SLOT + 2u].xyz, bench_lights[i].normal.xyz, pa.w);
-                s = ltc_shade_shape(prep, sp, bench_lights[i].radiance.xyz, two_sided, m, BENCH_HORIZON, BENCH_EDGE, false);
+                s = ltc_shade_shape(prep, sp, bench_lights[i].radiance.xyz, two_sided, m, BENCH_HORIZON, BENCH_EDGE, false, BENCH_PATHS);
             } else {
                 s = ltc_shade_light(prep, bench_lights[i], m, BENCH_HORIZON, BENCH_EDGE, false, true);
             }

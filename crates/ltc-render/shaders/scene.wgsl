@@ -14,7 +14,10 @@ override LTC_AREA_LIGHTS: bool = true;  // the scene has polygon lights
 override LTC_POINT_LIGHTS: bool = false; // the scene has point lights
 override LTC_CONVEX_QUADS: bool = true;  // some light takes the convex-quad path (LTC_LIGHT_CONVEX_QUAD)
 override LTC_GENERAL_LIGHTS: bool = true; // some light takes the general path
-override LTC_SHAPES: bool = false;       // some light is a disk, sphere, line or tube
+override LTC_DISKS: bool = false;        // some light is a disk (or ellipse)
+override LTC_SPHERES: bool = false;      // some light is a sphere
+override LTC_LINES: bool = false;        // some light is a line
+override LTC_TUBES: bool = false;        // some light is a tube
 override LTC_DEBUG_VIEW: u32 = 0u;      // 0 full, 1 specular, 2 diffuse, 3 normal, 4 light count
 
 // Twin: ltc_render::gpu::GpuPointLight.
@@ -103,7 +106,8 @@ struct Accum {
 fn key_paths() -> u32 {
     return select(0u, LTC_PATH_TWO_SIDED, LTC_TWO_SIDED) | select(0u, LTC_PATH_TEXTURED, LTC_TEXTURED)
         | select(0u, LTC_PATH_CONVEX_QUADS, LTC_CONVEX_QUADS) | select(0u, LTC_PATH_GENERAL, LTC_GENERAL_LIGHTS)
-        | select(0u, LTC_PATH_SHAPES, LTC_SHAPES);
+        | select(0u, LTC_PATH_DISKS, LTC_DISKS) | select(0u, LTC_PATH_SPHERES, LTC_SPHERES)
+        | select(0u, LTC_PATH_LINES, LTC_LINES) | select(0u, LTC_PATH_TUBES, LTC_TUBES);
 }
 
 // Light `index` through ltc-wgsl's per-light function (lighting.wgsl), the one an engine's

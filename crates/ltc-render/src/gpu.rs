@@ -39,6 +39,19 @@ pub const SHAPE_TUBE: u32 = 4;
 /// WGSL twin: `LTC_SHAPE_SLOT`.
 pub const SHAPE_SLOT: usize = 13;
 
+/// ltc-wgsl's `LTC_PATH_DISKS`: the shape path's disk code is compiled in. The kinds' bits
+/// follow the kinds' order: [`shape_path`]`(kind)` = `PATH_DISKS << (kind − 1)`.
+pub const PATH_DISKS: u32 = 16;
+/// `LTC_PATH_SHAPES`: the code of all four shape kinds.
+pub const PATH_SHAPES: u32 = 0xF0;
+
+/// The `LTC_PATH_*` bit that compiles in the code of shape kind `kind` ([`SHAPE_DISK`] ..
+/// [`SHAPE_TUBE`]); 0 for a polygon (kind 0).
+#[must_use]
+pub fn shape_path(kind: u32) -> u32 {
+    if (SHAPE_DISK..=SHAPE_TUBE).contains(&kind) { PATH_DISKS << (kind - SHAPE_DISK) } else { 0 }
+}
+
 /// Whether `polygon` takes the convex-quad path on the GPU.
 #[must_use]
 pub fn is_convex_quad(polygon: &ltc_core::Polygon) -> bool {
@@ -117,6 +130,12 @@ impl GpuLight {
         }
         g.flags = (g.flags & !LIGHT_CONVEX_QUAD) | (kind << LIGHT_SHAPE_SHIFT);
         g
+    }
+
+    /// The light's shape kind ([`SHAPE_DISK`] .. [`SHAPE_TUBE`]), `None` for a polygon.
+    #[must_use]
+    pub fn shape_kind(&self) -> Option<u32> {
+        Some((self.flags >> LIGHT_SHAPE_SHIFT) & 7).filter(|&k| k != 0)
     }
 }
 

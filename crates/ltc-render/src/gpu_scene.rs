@@ -273,13 +273,19 @@ pub(crate) fn scene_features(scene: &Scene) -> PipelineKey {
     if scene.lights.iter().filter(polygon).any(|l| !quad_path(&l)) {
         features |= PipelineKey::GENERAL_LIGHTS;
     }
-    if scene.lights.iter().any(|l| l.shape.is_some()) {
-        features |= PipelineKey::SHAPES;
+    for l in &scene.lights {
+        features |= match l.shape {
+            None => PipelineKey::empty(),
+            Some(ltc_core::Shape::Disk(_)) => PipelineKey::DISKS,
+            Some(ltc_core::Shape::Sphere(_)) => PipelineKey::SPHERES,
+            Some(ltc_core::Shape::Line(_)) => PipelineKey::LINES,
+            Some(ltc_core::Shape::Tube(_)) => PipelineKey::TUBES,
+        };
     }
+    // The shape path keeps its outlines in registers: only the general path's lights size the
+    // polygon buffers.
     let max_vertices =
         scene.lights.iter().filter(polygon).filter(|l| !quad_path(l)).map(|l| l.light.polygon.len()).max().unwrap_or(0);
-    // Shapes integrate outlines of up to 16 vertices (an ellipse's 16-gon, a capsule's outline).
-    let max_vertices = if features.contains(PipelineKey::SHAPES) { ltc_core::MAX_VERTICES } else { max_vertices };
     features |= PipelineKey::from_max_vertices(max_vertices);
     features
 }

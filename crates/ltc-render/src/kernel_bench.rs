@@ -82,8 +82,8 @@ pub fn standard_table(
 ) -> Result<Vec<KernelRow>, RenderError> {
     let clip = HorizonMode::Clip;
     let poly = EdgeMode::Polynomial;
-    // (name, variant, light: 0 quad, 1 triangle, 2.. the shapes)
-    let rows: [(&'static str, KernelVariant, usize); 13] = [
+    // (name, variant, light: 0 quad, 1 triangle, 2.. the shapes of `shape_lights`)
+    let rows: [(&'static str, KernelVariant, usize); 15] = [
         ("point light (GGX + Lambert)", KernelVariant::Point, 0),
         ("paper's quad shader (`paper.wgsl`)", KernelVariant::Paper, 0),
         ("ltc convex-quad path, clip, polynomial edges (default)", KernelVariant::ConvexQuad(clip, poly), 0),
@@ -97,13 +97,15 @@ pub fn standard_table(
         ("ltc general path, clip, polynomial, buffers 9/6", KernelVariant::General(clip, poly), 0),
         ("ltc general path, clip, polynomial, buffers 36/24", KernelVariant::General16(clip, poly), 0),
         ("ltc convex-quad path on the triangle, clip, polynomial", KernelVariant::ConvexQuad(clip, poly), 1),
-        ("ltc shape path: disk of the quad's area, clip", KernelVariant::Shape(clip, poly), 2),
-        ("ltc shape path: sphere, clip", KernelVariant::Shape(clip, poly), 3),
-        ("ltc shape path: tube, clip, polynomial", KernelVariant::Shape(clip, poly), 4),
-        ("ltc shape path: line, clip, polynomial", KernelVariant::Shape(clip, poly), 5),
+        ("ltc shape path: disk of the quad's area, clip", KernelVariant::Shape(clip, poly, ShapeKinds::One), 2),
+        ("ltc shape path: sphere, clip", KernelVariant::Shape(clip, poly, ShapeKinds::One), 3),
+        ("ltc shape path: tube, clip, polynomial", KernelVariant::Shape(clip, poly, ShapeKinds::One), 4),
+        ("ltc shape path: line, clip, polynomial", KernelVariant::Shape(clip, poly, ShapeKinds::One), 5),
+        ("ltc shape path: disk straddling the horizon, clip", KernelVariant::Shape(clip, poly, ShapeKinds::One), 6),
+        ("ltc shape path: disk, all four kinds compiled in", KernelVariant::Shape(clip, poly, ShapeKinds::All), 2),
     ];
-    let [disk, sphere, tube, line] = shape_lights(quad);
-    let lights = [crate::AreaLight::new(*quad), crate::AreaLight::new(*triangle), disk, sphere, tube, line];
+    let [disk, sphere, tube, line, straddling] = shape_lights(quad);
+    let lights = [crate::AreaLight::new(*quad), crate::AreaLight::new(*triangle), disk, sphere, tube, line, straddling];
     let benches: Vec<(KernelBench, usize)> = rows
         .iter()
         .map(|(_, v, l)| Ok((KernelBench::new(device, queue, lighting, cases, &lights[*l], &[*v])?, 0)))
@@ -135,9 +137,11 @@ pub fn standard_table(
 
 /// The bench's shape lights beside `quad` (a rectangle): the disk of its area in its plane, a
 /// sphere of radius 0.25 m, a tube (radius 5 cm) and a line (radius 1 cm) along its first edge
-/// direction, all at its centre with its radiance.
+/// direction, all at its centre with its radiance; and the disk moved down along its plane's
+/// second axis until its centre is at the height of the cases' floor (y = 0), so that it
+/// straddles the horizon of every point (its visible-part polygon).
 #[must_use]
-pub fn shape_lights(quad: &ltc_core::PolygonLight) -> [crate::AreaLight; 4] {
+pub fn shape_lights(quad: &ltc_core::PolygonLight) -> [crate::AreaLight; 5] {
     use ltc_core::{Disk, Line, Shape, ShapeLight, Sphere, Tube};
     let v = quad.polygon.vertices();
     let c = v.iter().copied().sum::<glam::Vec3>() / v.len() as f32;
@@ -150,6 +154,7 @@ pub fn shape_lights(quad: &ltc_core::PolygonLight) -> [crate::AreaLight; 4] {
         light(Shape::Sphere(Sphere::new(c, 0.25))),
         light(Shape::Tube(Tube::new(c - ex, c + ex, 0.05))),
         light(Shape::Line(Line::new(c - ex, c + ex, 0.01))),
+        light(Shape::Disk(Disk::new(c - ey * (c.y / ey.y), ex * k, ey * k))),
     ]
 }
 
@@ -183,18 +188,28 @@ pub enum KernelVariant {
     /// buffer capacity alone costs.
     General16(HorizonMode, EdgeMode),
     /// The shape path (`ltc_shade_shape`, shapes.wgsl) for a disk, sphere, line or tube light,
-    /// with the 16-vertex class's buffers (as the renderer composes scenes with shapes).
-    Shape(HorizonMode, EdgeMode),
+    /// with the code of the kinds [`ShapeKinds`] compiled in.
+    Shape(HorizonMode, EdgeMode, ShapeKinds),
+}
+
+/// The shape kinds a [`KernelVariant::Shape`] pipeline compiles in (`LTC_PATH_DISKS` ..
+/// `LTC_PATH_TUBES`, as the renderer's pipeline key does for a scene).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ShapeKinds {
+    /// The kind of the bench's light only (a scene with one kind of shape light).
+    One,
+    /// All four (a scene with every kind).
+    All,
 }
 
 impl KernelVariant {
-    fn constants(self) -> Vec<(&'static str, f64)> {
+    fn constants(self, light_shape: Option<u32>) -> Vec<(&'static str, f64)> {
         let (variant, horizon, edge) = match self {
             Self::Point => (0.0, HorizonMode::Clip, EdgeMode::Polynomial),
             Self::Paper => (1.0, HorizonMode::Clip, EdgeMode::Polynomial),
             Self::ConvexQuad(h, e) => (2.0, h, e),
             Self::General(h, e) | Self::General16(h, e) => (3.0, h, e),
-            Self::Shape(h, e) => (4.0, h, e),
+            Self::Shape(h, e, _) => (4.0, h, e),
         };
         let key = PipelineKey::from_horizon(horizon) | PipelineKey::from_edge(edge);
         let mut c: Vec<(&'static str, f64)> = key
@@ -204,6 +219,13 @@ impl KernelVariant {
             .map(|(name, v)| (if name == "LTC_HORIZON" { "BENCH_HORIZON" } else { "BENCH_EDGE" }, v))
             .collect();
         c.push(("BENCH_VARIANT", variant));
+        if let (Self::Shape(_, _, kinds), Some(kind)) = (self, light_shape) {
+            let paths = match kinds {
+                ShapeKinds::One => crate::gpu::shape_path(kind),
+                ShapeKinds::All => crate::gpu::PATH_SHAPES,
+            };
+            c.push(("BENCH_PATHS", f64::from(paths)));
+        }
         c
     }
 }
@@ -257,7 +279,7 @@ impl KernelBench {
             let pipelines = variants
                 .iter()
                 .map(|v| {
-                    let constants = v.constants();
+                    let constants = v.constants(crate::gpu::GpuLight::for_area(light).shape_kind());
                     let p = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                         label: Some("ltc kernel bench"),
                         layout: Some(&layout),

@@ -245,9 +245,19 @@ bitflags! {
         /// Some light needs the general path (`ltc_shade_light`: more than 4 vertices, concave,
         /// or textured); the vertex-class bits size its buffers.
         const GENERAL_LIGHTS = 1 << 13;
-        /// Some light is a disk, sphere, line or tube ([`crate::AreaLight::shape`]): the
-        /// shape path (`ltc_shade_stored_shape`, ltc-wgsl's `shapes.wgsl`) is compiled in.
-        const SHAPES = 1 << 14;
+        /// Some light is a disk or ellipse ([`crate::AreaLight::shape`]): the shape path's disk
+        /// code (`ltc_shade_shape`, ltc-wgsl's `shapes.wgsl`) is compiled in. Each shape kind
+        /// has its own bit: on a driver that runs every branch under a mask (lavapipe), a kind's
+        /// code costs every shape light whether it takes it or not.
+        const DISKS = 1 << 14;
+        /// Some light is a sphere: its code in the shape path is compiled in.
+        const SPHERES = 1 << 15;
+        /// Some light is a line: its code in the shape path is compiled in.
+        const LINES = 1 << 16;
+        /// Some light is a tube: its code in the shape path is compiled in.
+        const TUBES = 1 << 17;
+        /// All four shape kinds.
+        const SHAPES = Self::DISKS.bits() | Self::SPHERES.bits() | Self::LINES.bits() | Self::TUBES.bits();
     }
 }
 
@@ -345,7 +355,10 @@ impl PipelineKey {
             ("LTC_POINT_LIGHTS", b(Self::POINT_LIGHTS)),
             ("LTC_CONVEX_QUADS", b(Self::CONVEX_QUADS)),
             ("LTC_GENERAL_LIGHTS", b(Self::GENERAL_LIGHTS)),
-            ("LTC_SHAPES", b(Self::SHAPES)),
+            ("LTC_DISKS", b(Self::DISKS)),
+            ("LTC_SPHERES", b(Self::SPHERES)),
+            ("LTC_LINES", b(Self::LINES)),
+            ("LTC_TUBES", b(Self::TUBES)),
             ("LTC_DEBUG_VIEW", f64::from(debug_view)),
         ]
     }
@@ -365,11 +378,21 @@ impl PipelineKey {
                 let exact = (!k.contains(Self::FAST_EDGES)).then_some(k | Self::EXACT_EDGES);
                 std::iter::once(k).chain(exact)
             })
-            // With area lights: the convex-quad path, the general one, both, or shapes with both.
+            // With area lights: the convex-quad path, the general one, both, each shape kind
+            // alone, or all shapes with both.
             .flat_map(|k| {
                 let both = Self::CONVEX_QUADS | Self::GENERAL_LIGHTS;
                 let classes = if k.contains(Self::AREA_LIGHTS) {
-                    vec![Self::CONVEX_QUADS, Self::GENERAL_LIGHTS, both, Self::SHAPES, both | Self::SHAPES]
+                    vec![
+                        Self::CONVEX_QUADS,
+                        Self::GENERAL_LIGHTS,
+                        both,
+                        Self::DISKS,
+                        Self::SPHERES,
+                        Self::LINES,
+                        Self::TUBES,
+                        both | Self::SHAPES,
+                    ]
                 } else {
                     vec![Self::empty()]
                 };

@@ -287,6 +287,22 @@ fn wgsl_constants_match_ltc_core() {
         assert_eq!(constant(&m, "LTC_SHAPE_TUBE"), naga::Literal::U32(SHAPE_TUBE));
         assert_eq!(constant(&m, "LTC_SHAPE_SLOT"), naga::Literal::U32(SHAPE_SLOT as u32));
         assert_eq!(constant(&m, "LTC_TUBE_ARC_POINTS"), naga::Literal::U32(ltc_core::shapes::TUBE_ARC_POINTS as u32));
+        assert_eq!(
+            constant(&m, "LTC_ELLIPSE_POLYGON_VERTICES"),
+            naga::Literal::U32(ltc_core::shapes::ELLIPSE_POLYGON_VERTICES as u32)
+        );
+        // The kinds' path bits (lighting.wgsl), in the kinds' order.
+        use ltc_render::gpu::{PATH_SHAPES, shape_path};
+        for (name, kind) in [
+            ("LTC_PATH_DISKS", SHAPE_DISK),
+            ("LTC_PATH_SPHERES", SHAPE_SPHERE),
+            ("LTC_PATH_LINES", SHAPE_LINE),
+            ("LTC_PATH_TUBES", SHAPE_TUBE),
+        ] {
+            assert_eq!(constant(&m, name), naga::Literal::U32(shape_path(kind)), "{name}");
+        }
+        assert_eq!(constant(&m, "LTC_PATH_SHAPES"), naga::Literal::U32(PATH_SHAPES));
+        assert_eq!(constant(&m, "LTC_PATHS_ALL"), naga::Literal::U32(PATH_SHAPES | 15));
     }
     // The edge modes follow ltc_core::EdgeMode's order.
     assert_eq!(constant(&m, "LTC_EDGE_POLYNOMIAL"), naga::Literal::U32(0));
@@ -350,8 +366,10 @@ fn every_twin_function_exists() {
         "ltc_ellipse_visible_polygon",
         "ltc_third_angle_sin_cos",
         "ltc_sphere_circle",
-        "ltc_prepare_shape",
-        "ltc_integrate_shape",
+        "ltc_ellipse_lobes",
+        "ltc_visible_ellipse_lobes",
+        "ltc_line_lobes",
+        "ltc_tube_lobes",
         "ltc_shade_shape",
     ] {
         assert!(m.functions.iter().any(|(_, x)| x.name.as_deref() == Some(f)), "{f} missing from ltc.wgsl");

@@ -27,8 +27,12 @@ const LTC_PATH_TWO_SIDED: u32 = 1u;     // two-sided lights may occur
 const LTC_PATH_TEXTURED: u32 = 2u;      // textured lights may occur
 const LTC_PATH_CONVEX_QUADS: u32 = 4u;  // untextured convex triangles and quads take the quad path
 const LTC_PATH_GENERAL: u32 = 8u;       // every other light takes the general path
-const LTC_PATH_SHAPES: u32 = 16u;       // disks, spheres, lines and tubes (shapes.wgsl)
-const LTC_PATHS_ALL: u32 = 31u;
+const LTC_PATH_DISKS: u32 = 16u;        // disk and ellipse lights (shapes.wgsl)
+const LTC_PATH_SPHERES: u32 = 32u;      // sphere lights
+const LTC_PATH_LINES: u32 = 64u;        // line lights
+const LTC_PATH_TUBES: u32 = 128u;       // tube lights
+const LTC_PATH_SHAPES: u32 = 240u;      // every shape kind
+const LTC_PATHS_ALL: u32 = 255u;
 
 // Can light `i` reach `p` at all? Beyond the light's range (range ≥ 0), or, one-sided, `p` on
 // or behind the light's plane: then its result is 0 and it is skipped. Reads the light's fields
@@ -60,7 +64,7 @@ fn ltc_shade_stored_light(prep: LtcPrepared, i: u32, n: vec3f, m: LtcMaterial, h
         if ((paths & LTC_PATH_SHAPES) == 0u) {
             return none;
         }
-        return ltc_shade_stored_shape(prep, i, shape, m, horizon, edge, disney);
+        return ltc_shade_stored_shape(prep, i, shape, m, horizon, edge, disney, paths);
     }
     let textured = (paths & LTC_PATH_TEXTURED) != 0u && (flags & LTC_LIGHT_TEXTURED) != 0u;
     if ((paths & LTC_PATH_CONVEX_QUADS) != 0u && (flags & LTC_LIGHT_CONVEX_QUAD) != 0u && !textured) {
@@ -97,13 +101,13 @@ fn ltc_shade_stored_light(prep: LtcPrepared, i: u32, n: vec3f, m: LtcMaterial, h
 
 // Shape light `i` (kind `shape`, parameters at vertices[LTC_SHAPE_SLOT..]) through shapes.wgsl's
 // ltc_shade_shape, reading its parameters from storage by constant index.
-fn ltc_shade_stored_shape(prep: LtcPrepared, i: u32, shape: u32, m: LtcMaterial, horizon: u32, edge: u32, disney: bool) -> LtcShaded {
+fn ltc_shade_stored_shape(prep: LtcPrepared, i: u32, shape: u32, m: LtcMaterial, horizon: u32, edge: u32, disney: bool, paths: u32) -> LtcShaded {
     let p0 = ltc_lights[i].vertices[LTC_SHAPE_SLOT];
     let p1 = ltc_lights[i].vertices[LTC_SHAPE_SLOT + 1u].xyz;
     let p2 = ltc_lights[i].vertices[LTC_SHAPE_SLOT + 2u].xyz;
     let two_sided = (ltc_lights[i].flags & LTC_LIGHT_TWO_SIDED) != 0u;
     let s = LtcShapeParams(shape, p0.xyz, p1, p2, ltc_lights[i].normal.xyz, p0.w);
-    return ltc_shade_shape(prep, s, ltc_lights[i].radiance.xyz, two_sided, m, horizon, edge, disney);
+    return ltc_shade_shape(prep, s, ltc_lights[i].radiance.xyz, two_sided, m, horizon, edge, disney, paths);
 }
 
 // Every light of the layer at `position` (normal `normal`, unit view direction `view` towards

@@ -1,8 +1,9 @@
 // shapes.wgsl — disk (ellipse), sphere, line and tube lights with LTCs (Heitz & Hill 2017).
 // Twin of ltc_core::shapes: the same steps in the same order (see its module docs for the
-// method and where it approximates). Composed after ltc.wgsl (LtcPolygon, the clip, the form
-// factors, the sphere formulas); needs polygon buffers of the 16-vertex class (outlines of 16
-// vertices, clipped twice: 36).
+// method and where it approximates). Composed with ltc.wgsl (the segment clip of the convex-quad
+// path, the edge integrals, the sphere formulas) and lighting.wgsl (the LTC_PATH_* bits). No
+// LtcPolygon: every outline is integrated from registers (see "Streamed outlines"), so the
+// shape path needs no polygon buffers and costs what its own kind's code costs.
 
 // A shape light relative to nothing yet: kind (LTC_SHAPE_*), parameters in world space (disk:
 // centre, half-axes u, v, unit normal; sphere: centre, radius; line, tube: ends, radius).
@@ -190,56 +191,235 @@ fn ltc_ellipse_above(c: vec3f, u: vec3f, v: vec3f) -> bool {
     return c.z > 0.0 && c.z * c.z > u.z * u.z + v.z * v.z;
 }
 
-// Twin: ltc_core::shapes::ellipse_visible_polygon — the part above z = 0 of the ellipse (which
-// straddles it) as LTC_ELLIPSE_POLYGON_VERTICES vertices facing the origin: the visible arc, its
-// ends exactly on the horizon, area-keeping vertices between (0 vertices when wholly below).
-fn ltc_ellipse_visible_polygon(c: vec3f, u: vec3f, v_in: vec3f, out: ptr<function, LtcPolygon>) {
+// ---- Streamed outlines ---------------------------------------------------------------------------
+// The outlines below (a tube's 10 vertices, an ellipse's visible part of 16) are integrated edge
+// by edge as they are built, with no array at all: each edge is clipped at the surface's horizon
+// as one segment (ltc_clip_segment, as in ltc_quad_clip), the segment goes straight into the
+// Lambert sum and, through M⁻¹, into the cosine's clip of each lobe; the closing segments (from
+// where a chain leaves z > 0 to where it re-enters) come last. Every value lives in registers
+// whatever the driver unrolls: function-local arrays indexed in loops are what made this path
+// 18-20× the quad path on lavapipe. The outlines are convex as seen from the origin and a linear
+// map keeps them so (one exit, one entry per clip), and the same segments in the same order as
+// ltc_quad_clip / ltc_segs5_clip give the result of the Rust twin's clip up to rounding.
+
+// One clip at z > 0 of a chain of segments, summing the z of their edge vectors.
+struct LtcChain {
+    exit: vec3f,
+    entry: vec3f,
+    sum: f32,
+}
+
+fn ltc_chain_add(ch: LtcChain, a: vec3f, b: vec3f, edge: u32) -> LtcChain {
+    let c = ltc_clip_segment(a, b, ch.exit, ch.entry);
+    return LtcChain(c.exit, c.entry, ch.sum + ltc_segment_z(c.s, c.e, edge));
+}
+
+// The chain's integral: its segments and the closing one, −Σ/2π.
+fn ltc_chain_close(ch: LtcChain, edge: u32) -> f32 {
+    return -LTC_INV_TWO_PI * (ch.sum + ltc_segment_z(ch.exit, ch.entry, edge));
+}
+
+// An outline being integrated: the surface's clip (its sum is the Lambert lobe) and the cosine's
+// clip of the specular lobe and, for Disney diffuse, of the diffuse lobe.
+struct LtcOutlineStream {
+    surface: LtcChain,
+    spec: LtcChain,
+    diff: LtcChain,
+}
+
+// The surface-clipped segment (s, e) into both lobes' cosine clips.
+fn ltc_stream_lobes(o: LtcOutlineStream, p: LtcPrepared, s: vec3f, e: vec3f, edge: u32, disney: bool) -> LtcOutlineStream {
+    var r = o;
+    r.spec = ltc_chain_add(o.spec, p.spec_inv_m * s, p.spec_inv_m * e, edge);
+    if (disney) {
+        r.diff = ltc_chain_add(o.diff, p.diff_inv_m * s, p.diff_inv_m * e, edge);
+    }
+    return r;
+}
+
+// The outline's first edge a → b (the cosine clips start at its clipped start, as
+// ltc_segs5_clip's do).
+fn ltc_stream_begin(p: LtcPrepared, a: vec3f, b: vec3f, edge: u32, disney: bool) -> LtcOutlineStream {
+    let c = ltc_clip_segment(a, b, a, a);
+    let s = p.spec_inv_m * c.s;
+    let d = p.diff_inv_m * c.s;
+    let o = LtcOutlineStream(
+        LtcChain(c.exit, c.entry, ltc_segment_z(c.s, c.e, edge)),
+        LtcChain(s, s, 0.0),
+        LtcChain(d, d, 0.0),
+    );
+    return ltc_stream_lobes(o, p, c.s, c.e, edge, disney);
+}
+
+// The next edge a → b.
+fn ltc_stream_edge(o: LtcOutlineStream, p: LtcPrepared, a: vec3f, b: vec3f, edge: u32, disney: bool) -> LtcOutlineStream {
+    let c = ltc_clip_segment(a, b, o.surface.exit, o.surface.entry);
+    var r = o;
+    r.surface = LtcChain(c.exit, c.entry, o.surface.sum + ltc_segment_z(c.s, c.e, edge));
+    return ltc_stream_lobes(r, p, c.s, c.e, edge, disney);
+}
+
+// Both lobes' integrals (x: specular, y: diffuse) of the streamed outline of orientation `sign`,
+// each max(·, 0) (ltc_integrate_above).
+fn ltc_stream_close(o: LtcOutlineStream, p: LtcPrepared, sign: f32, edge: u32, disney: bool) -> vec2f {
+    let x = ltc_stream_lobes(o, p, o.surface.exit, o.surface.entry, edge, disney);
+    var i = vec2f(ltc_chain_close(x.spec, edge), ltc_chain_close(o.surface, edge));
+    if (disney) {
+        i.y = ltc_chain_close(x.diff, edge);
+    }
+    return max(sign * i, vec2f(0.0));
+}
+
+// The unclipped vector form factors of both lobes' M⁻¹-transformed outline (the sphere modes),
+// edge by edge, each vertex normalized once per lobe.
+struct LtcVectorStream {
+    spec_first: vec3f,
+    spec_prev: vec3f,
+    spec: vec3f,
+    diff_first: vec3f,
+    diff_prev: vec3f,
+    diff: vec3f,
+}
+
+fn ltc_vector_begin(p: LtcPrepared, a: vec3f) -> LtcVectorStream {
+    let s = ltc_normalize_or_zero(p.spec_inv_m * a);
+    let d = ltc_normalize_or_zero(p.diff_inv_m * a);
+    return LtcVectorStream(s, s, vec3f(0.0), d, d, vec3f(0.0));
+}
+
+fn ltc_vector_edge(o: LtcVectorStream, p: LtcPrepared, b: vec3f, edge: u32) -> LtcVectorStream {
+    let s = ltc_normalize_or_zero(p.spec_inv_m * b);
+    let d = ltc_normalize_or_zero(p.diff_inv_m * b);
+    return LtcVectorStream(o.spec_first, s, o.spec + ltc_edge(o.spec_prev, s, edge), o.diff_first, d, o.diff + ltc_edge(o.diff_prev, d, edge));
+}
+
+// Both lobes through the horizon-clipped sphere of their vector form factors.
+fn ltc_vector_close(o: LtcVectorStream, sign: f32, horizon: u32, edge: u32) -> vec2f {
+    let fs = (-LTC_INV_TWO_PI * sign) * (o.spec + ltc_edge(o.spec_prev, o.spec_first, edge));
+    let fd = (-LTC_INV_TWO_PI * sign) * (o.diff + ltc_edge(o.diff_prev, o.diff_first, edge));
+    return vec2f(ltc_sphere_integral(fs, horizon), ltc_sphere_integral(fd, horizon));
+}
+
+// ---- Outlines ---------------------------------------------------------------------------------
+
+// Twin: ltc_core::shapes::ellipse_visible_polygon — the part above z = 0 of an ellipse that
+// straddles it, as LTC_ELLIPSE_POLYGON_VERTICES vertices facing the origin: `first` and `last`
+// exactly on the horizon, between them 14 area-keeping vertices c + s·(cos t·u + sin t·v), t
+// stepping by (cos_d, sin_d) from (ct, st) (the vertices are generated where they are used, see
+// ltc_visible_ellipse_lobes); `valid` false where the ellipse is wholly below (the Rust twin's 0
+// vertices).
+struct LtcVisibleEllipse {
+    c: vec3f,
+    u: vec3f,
+    v: vec3f,
+    s: f32,
+    cos_d: f32,
+    sin_d: f32,
+    ct: f32,
+    st: f32,
+    first: vec3f,
+    last: vec3f,
+    valid: bool,
+}
+
+fn ltc_ellipse_visible_polygon(c: vec3f, u: vec3f, v_in: vec3f) -> LtcVisibleEllipse {
+    var e: LtcVisibleEllipse;
     var v = v_in;
     if (dot(cross(u, v_in), c) > 0.0) {
         v = -v_in;
     }
     let a = length(vec2f(u.z, v.z));
-    (*out).len = 0u;
-    if (!(c.z > -a)) {
-        return;
-    }
+    e.valid = c.z > -a;
     let cos_a = clamp(-c.z / a, -1.0, 1.0);
     let sin_a = sqrt(max(1.0 - cos_a * cos_a, 0.0));
     let cos_p = u.z / a;
     let sin_p = v.z / a;
-    var ct = cos_p * cos_a + sin_p * sin_a;
-    var st = sin_p * cos_a - cos_p * sin_a;
+    e.ct = cos_p * cos_a + sin_p * sin_a;
+    e.st = sin_p * cos_a - cos_p * sin_a;
     let m = f32(LTC_ELLIPSE_POLYGON_VERTICES - 2u);
     let step = 2.0 * acos(cos_a) / (m + 1.0);
-    let sin_d = sin(step);
-    let cos_d = cos(step);
+    e.sin_d = sin(step);
+    e.cos_d = cos(step);
     var ratio = 1.0;
-    if (sin_d > 1e-4) {
-        ratio = step / sin_d;
+    if (e.sin_d > 1e-4) {
+        ratio = step / e.sin_d;
     }
-    let s = (sqrt(1.0 + (m - 1.0) * (m + 1.0) * ratio) - 1.0) / (m - 1.0);
-    var first = c + ct * u + st * v;
-    first.z = 0.0;
-    (*out).v[0] = first;
-    for (var k = 1u; k < LTC_ELLIPSE_POLYGON_VERTICES - 1u; k++) {
-        let ct2 = ct * cos_d - st * sin_d;
-        let st2 = st * cos_d + ct * sin_d;
-        ct = ct2;
-        st = st2;
-        (*out).v[k] = c + s * (ct * u + st * v);
-    }
-    var last = c + (cos_p * cos_a - sin_p * sin_a) * u + (sin_p * cos_a + cos_p * sin_a) * v;
-    last.z = 0.0;
-    // A run-time index: the 4- and 8-vertex classes' buffers are smaller (the path is compiled
-    // out there, but a constant index past their end would not compile).
-    var k_last = LTC_ELLIPSE_POLYGON_VERTICES - 1u;
-    (*out).v[k_last] = last;
-    (*out).len = LTC_ELLIPSE_POLYGON_VERTICES;
+    e.s = (sqrt(1.0 + (m - 1.0) * (m + 1.0) * ratio) - 1.0) / (m - 1.0);
+    e.c = c;
+    e.u = u;
+    e.v = v;
+    e.first = c + e.ct * u + e.st * v;
+    e.first.z = 0.0;
+    e.last = c + (cos_p * cos_a - sin_p * sin_a) * u + (sin_p * cos_a + cos_p * sin_a) * v;
+    e.last.z = 0.0;
+    return e;
 }
 
-// Twin: ltc_core::shapes::cap_arc — appends the three arc vertices of the cap centred at `e` at
-// `n` (half-angle formulas, area-keeping radius).
-fn ltc_cap_arc(e: vec3f, r: f32, away: vec3f, w_dir: vec3f, half: f32, plus: vec3f, dir: f32, out: ptr<function, LtcPolygon>, n: u32) -> u32 {
+// The angle (cos, sin) of one step further along the visible arc.
+fn ltc_arc_step(e: LtcVisibleEllipse, cs: vec2f) -> vec2f {
+    return vec2f(cs.x * e.cos_d - cs.y * e.sin_d, cs.y * e.cos_d + cs.x * e.sin_d);
+}
+
+fn ltc_arc_vertex(e: LtcVisibleEllipse, cs: vec2f) -> vec3f {
+    return e.c + e.s * (cs.x * e.u + cs.y * e.v);
+}
+
+// Both lobes (x: specular, y: diffuse, each max(·, 0)) of the visible part of an ellipse, vertex
+// by vertex: y is the z of its vector form factor (Lambert, or the whole integral where the
+// ellipse was built in a lobe's cosine space; no clip: the part is above z = 0, and the Rust
+// twin integrates it as it is), x and (Disney) y through M⁻¹ and the cosine's clip. The vertices
+// are generated as they are used, each transformed and normalized once: no array, and one loop
+// (the closing edges included) whose iterations a driver skips when no invocation of the group
+// needs the polygon.
+fn ltc_visible_ellipse_lobes(p: LtcPrepared, e: LtcVisibleEllipse, edge: u32, disney: bool) -> vec2f {
+    let s0 = p.spec_inv_m * e.first;
+    let d0 = p.diff_inv_m * e.first;
+    let n0 = ltc_normalize_or_zero(e.first);
+    var spec = LtcChain(s0, s0, 0.0);
+    var diff = LtcChain(d0, d0, 0.0);
+    var sum = 0.0;
+    var cs = vec2f(e.ct, e.st);
+    var prev_n = n0;
+    var prev_s = s0;
+    var prev_d = d0;
+    for (var k = 1u; k <= LTC_ELLIPSE_POLYGON_VERTICES; k++) {
+        cs = ltc_arc_step(e, cs);
+        var next = ltc_arc_vertex(e, cs);
+        if (k == LTC_ELLIPSE_POLYGON_VERTICES - 1u) {
+            next = e.last;
+        }
+        if (k == LTC_ELLIPSE_POLYGON_VERTICES) {
+            next = e.first;
+        }
+        let next_n = ltc_normalize_or_zero(next);
+        let next_s = p.spec_inv_m * next;
+        sum += ltc_edge(prev_n, next_n, edge).z;
+        spec = ltc_chain_add(spec, prev_s, next_s, edge);
+        prev_n = next_n;
+        prev_s = next_s;
+        if (disney) {
+            let next_d = p.diff_inv_m * next;
+            diff = ltc_chain_add(diff, prev_d, next_d, edge);
+            prev_d = next_d;
+        }
+    }
+    var i = vec2f(ltc_chain_close(spec, edge), -LTC_INV_TWO_PI * sum);
+    if (disney) {
+        i.y = ltc_chain_close(diff, edge);
+    }
+    return max(i, vec2f(0.0));
+}
+
+// The three arc vertices of ltc_cap_arc.
+struct LtcArc {
+    a: vec3f,
+    b: vec3f,
+    c: vec3f,
+}
+
+// Twin: ltc_core::shapes::cap_arc — the three arc vertices of the cap centred at `e` (half-angle
+// formulas, area-keeping radius).
+fn ltc_cap_arc(e: vec3f, r: f32, away: vec3f, w_dir: vec3f, half: f32, plus: vec3f, dir: f32) -> LtcArc {
     let e2 = dot(e, e);
     let k = max(e2 - r * r, 0.0) / e2;
     let centre = e * k;
@@ -261,23 +441,25 @@ fn ltc_cap_arc(e: vec3f, r: f32, away: vec3f, w_dir: vec3f, half: f32, plus: vec
     let s = rho * 0.5 * (sqrt(1.0 + 8.0 * ratio) - 1.0);
     let side = (s * sh * dir) * w_dir;
     let mid = centre + (s * ch) * out_dir;
-    (*out).v[n] = mid + side;
-    (*out).v[n + 1u] = centre + s * out_dir;
-    (*out).v[n + 2u] = mid - side;
-    return n + 3u;
+    return LtcArc(mid + side, centre + s * out_dir, mid - side);
 }
 
-// Reverses the first `n` vertices of `p`.
-fn ltc_reverse(p: ptr<function, LtcPolygon>, n: u32) {
-    for (var i = 0u; i < n / 2u; i++) {
-        let t = (*p).v[i];
-        (*p).v[i] = (*p).v[n - 1u - i];
-        (*p).v[n - 1u - i] = t;
-    }
+// A tube's outline and its orientation: +1 where it faces the origin as built, −1 where the
+// Rust twin reverses it (a reversed polygon's form factor is the negated one, so the sign is
+// applied to the integrals instead of reversing the vertices).
+struct LtcCapsuleOutline {
+    sa_minus: vec3f,
+    sb_minus: vec3f,
+    cap_b: LtcArc,
+    sb_plus: vec3f,
+    sa_plus: vec3f,
+    cap_a: LtcArc,
+    sign: f32,
 }
 
-// Twin: ltc_core::shapes::capsule_outline (the capsule's silhouette facing the origin).
-fn ltc_capsule_outline(a: vec3f, b: vec3f, r: f32, out: ptr<function, LtcPolygon>) {
+// Twin: ltc_core::shapes::capsule_outline (the capsule's silhouette facing the origin): the
+// vertices sa − w, sb − w, the cap arc at b, sb + w, sa + w, the cap arc at a.
+fn ltc_capsule_outline(a: vec3f, b: vec3f, r: f32) -> LtcCapsuleOutline {
     let t = normalize(b - a);
     let foot = a - dot(a, t) * t;
     let d2 = dot(foot, foot);
@@ -287,155 +469,55 @@ fn ltc_capsule_outline(a: vec3f, b: vec3f, r: f32, out: ptr<function, LtcPolygon
     let w = half * w_dir;
     let sa = a + shift;
     let sb = b + shift;
-    (*out).v[0] = sa - w;
-    (*out).v[1] = sb - w;
-    var n = ltc_cap_arc(b, r, t, w_dir, half, sb + w, -1.0, out, 2u);
-    (*out).v[n] = sb + w;
-    (*out).v[n + 1u] = sa + w;
-    n = ltc_cap_arc(a, r, -t, w_dir, half, sa + w, 1.0, out, n + 2u);
-    (*out).len = n;
-    if (dot(cross(t, w), a + b) > 0.0) {
-        ltc_reverse(out, n);
-    }
+    let cb = ltc_cap_arc(b, r, t, w_dir, half, sb + w, -1.0);
+    let ca = ltc_cap_arc(a, r, -t, w_dir, half, sa + w, 1.0);
+    return LtcCapsuleOutline(sa - w, sb - w, cb, sb + w, sa + w, ca, select(1.0, -1.0, dot(cross(t, w), a + b) > 0.0));
+}
+
+// A line's outline and its orientation (as LtcCapsuleOutline).
+struct LtcLineOutline {
+    quad: LtcQuad,
+    sign: f32,
 }
 
 // Twin: ltc_core::shapes::line_outline (the quad between the silhouette generators).
-fn ltc_line_outline(a_in: vec3f, b_in: vec3f, r: f32, out: ptr<function, LtcPolygon>) {
+fn ltc_line_outline(a_in: vec3f, b_in: vec3f, r: f32) -> LtcLineOutline {
     let t = normalize(b_in - a_in);
     let foot = a_in - dot(a_in, t) * t;
     let d2 = dot(foot, foot);
     let cw = cross(t, foot);
     let cl = length(cw);
-    (*out).len = 4u;
     if (!(cl > 0.0 && cl < 3.4028235e38)) {
-        for (var i = 0u; i < 4u; i++) {
-            (*out).v[i] = a_in;
-        }
-        return;
+        return LtcLineOutline(LtcQuad(array<vec3f, 4>(a_in, a_in, a_in, a_in)), 1.0);
     }
     let shift = -(r * r / d2) * foot;
     let half = r * sqrt(max(d2 - r * r, 0.0) / d2);
     let a = a_in + shift;
     let b = b_in + shift;
     let w = half * (cw / cl);
-    (*out).v[0] = a - w;
-    (*out).v[1] = b - w;
-    (*out).v[2] = b + w;
-    (*out).v[3] = a + w;
-    if (dot(cross(t, w), a + b) > 0.0) {
-        ltc_reverse(out, 4u);
-    }
+    let q = LtcQuad(array<vec3f, 4>(a - w, b - w, b + w, a + w));
+    return LtcLineOutline(q, select(1.0, -1.0, dot(cross(t, w), a + b) > 0.0));
 }
-
-// What both lobes of a point integrate. Twin: ltc_core::shapes::Prepared.
-const LTC_PREPARED_ZERO: u32 = 0u;
-const LTC_PREPARED_HEMISPHERE: u32 = 1u;
-const LTC_PREPARED_ELLIPSE: u32 = 2u;
-const LTC_PREPARED_OUTLINE: u32 = 3u;
-
-struct LtcShapePrepared {
-    kind: u32,
-    // Ellipse: centre, half-axes.
-    c: vec3f,
-    u: vec3f,
-    v: vec3f,
-    // A sphere's own vector form factor (exact for the identity lobe), if `has_exact`.
-    exact: vec3f,
-    has_exact: bool,
-}
-// (The outline, surface-clipped with LTC_HORIZON_CLIP, is a separate LtcPolygon the caller
-// owns: naga's SPIR-V writer cannot pass a pointer to a struct member to a function.)
 
 // Twin: ltc_core::shapes::sphere_circle — the tangent circle of the sphere (c, r) seen from the
 // origin: centre, half-axes, and the sphere's own vector form factor.
-fn ltc_sphere_circle(c: vec3f, r: f32, sp: ptr<function, LtcShapePrepared>) {
+struct LtcCircle {
+    c: vec3f,
+    u: vec3f,
+    v: vec3f,
+    exact: vec3f,
+}
+
+fn ltc_sphere_circle(c: vec3f, r: f32) -> LtcCircle {
     let d2 = dot(c, c);
     let d = sqrt(d2);
     let cos2 = max((d - r) * (d + r) / d2, 0.0);
     let e = ltc_orthonormal_basis(c / d);
     let rd = r * sqrt(cos2);
-    (*sp).c = c * cos2;
-    (*sp).u = rd * e[0];
-    (*sp).v = rd * e[1];
-    (*sp).exact = c * (r * r / (d2 * d));
-    (*sp).has_exact = true;
+    return LtcCircle(c * cos2, rd * e[0], rd * e[1], c * (r * r / (d2 * d)));
 }
 
-// Twin: ltc_core::shapes::prepared_outline — the outline `poly` clipped at the surface (Clip).
-fn ltc_prepared_outline(sp: ptr<function, LtcShapePrepared>, poly: ptr<function, LtcPolygon>, horizon: u32) {
-    (*sp).kind = LTC_PREPARED_OUTLINE;
-    if (horizon == LTC_HORIZON_CLIP) {
-        var raw = *poly;
-        ltc_clip_to_horizon(&raw, poly);
-    }
-}
-
-// Twin: ltc_core::shapes::prepared_ellipse — the ellipse (*sp).c/u/v kept where exact (or in the
-// sphere modes), else its visible part as a polygon.
-fn ltc_prepared_ellipse(sp: ptr<function, LtcShapePrepared>, poly: ptr<function, LtcPolygon>, horizon: u32) {
-    if (horizon != LTC_HORIZON_CLIP || ltc_ellipse_above((*sp).c, (*sp).u, (*sp).v)) {
-        (*sp).kind = LTC_PREPARED_ELLIPSE;
-        return;
-    }
-    // It straddles the surface's horizon: its visible part, already above it.
-    ltc_ellipse_visible_polygon((*sp).c, (*sp).u, (*sp).v, poly);
-    (*sp).kind = LTC_PREPARED_OUTLINE;
-}
-
-// Twin: ltc_core::shapes::LocalShape::new + prepare: the shape relative to the point `position`
-// in the frame `to_local`, prepared for both lobes (an outline in `poly`).
-fn ltc_prepare_shape(s: LtcShapeParams, position: vec3f, to_local: mat3x3f, two_sided: bool, horizon: u32, poly: ptr<function, LtcPolygon>) -> LtcShapePrepared {
-    var sp: LtcShapePrepared;
-    sp.kind = LTC_PREPARED_ZERO;
-    sp.has_exact = false;
-    (*poly).len = 0u;
-    let a = to_local * (s.pa - position);
-    if (s.kind == LTC_SHAPE_DISK) {
-        let facing = ltc_facing(s.normal, s.pa - position);
-        if (facing == 0.0 || (!two_sided && facing < 0.0)) {
-            return sp;
-        }
-        sp.c = a;
-        sp.u = to_local * s.pb;
-        sp.v = to_local * s.pc;
-        ltc_prepared_ellipse(&sp, poly, horizon);
-        return sp;
-    }
-    if (s.kind == LTC_SHAPE_SPHERE) {
-        if (length(a) <= s.radius) {
-            sp.kind = LTC_PREPARED_HEMISPHERE;
-            return sp;
-        }
-        ltc_sphere_circle(a, s.radius, &sp);
-        ltc_prepared_ellipse(&sp, poly, horizon);
-        return sp;
-    }
-    let b = to_local * (s.pb - position);
-    if (ltc_segment_distance(a, b) <= s.radius) {
-        sp.kind = LTC_PREPARED_HEMISPHERE;
-        return sp;
-    }
-    if (s.kind == LTC_SHAPE_LINE) {
-        ltc_line_outline(a, b, s.radius, poly);
-        ltc_prepared_outline(&sp, poly, horizon);
-        return sp;
-    }
-    let t = normalize(b - a);
-    let at = cross(a, t);
-    if (dot(at, at) <= s.radius * s.radius) {
-        // Within the axis's extension, beyond an end: the near cap hides the rest.
-        var near = b;
-        if (dot(a, a) <= dot(b, b)) {
-            near = a;
-        }
-        ltc_sphere_circle(near, s.radius, &sp);
-        ltc_prepared_ellipse(&sp, poly, horizon);
-        return sp;
-    }
-    ltc_capsule_outline(a, b, s.radius, poly);
-    ltc_prepared_outline(&sp, poly, horizon);
-    return sp;
-}
+// ---- Integrals (twin: ltc_core::shapes::integrate_prepared) -----------------------------------
 
 // Twin: ltc_core::shade::sphere_integral.
 fn ltc_sphere_integral(f: vec3f, horizon: u32) -> f32 {
@@ -445,59 +527,175 @@ fn ltc_sphere_integral(f: vec3f, horizon: u32) -> f32 {
     return ltc_sphere_form_factor(f);
 }
 
-// Twin: ltc_core::shade::outline_integral — one lobe of a polygon facing the origin, `above`
-// already clipped at the surface (Clip).
-fn ltc_outline_integral(inv_m: mat3x3f, identity: bool, above: ptr<function, LtcPolygon>, horizon: u32, edge: u32) -> f32 {
-    if (horizon == LTC_HORIZON_CLIP) {
-        return ltc_integrate_above(inv_m, above, 1.0, identity, edge);
-    }
-    return ltc_sphere_integral(ltc_transformed_form_factor_vector(inv_m, above, edge), horizon);
+// Both lobes' integrals (x: specular, y: diffuse), each clamped to [0, 1].
+fn ltc_clamp_lobes(i: vec2f) -> vec2f {
+    return clamp(i, vec2f(0.0), vec2f(1.0));
 }
 
-// Twin: ltc_core::shapes::integrate_prepared — the LTC integral of a prepared shape for one lobe
-// (`identity`: the lobe is the cosine, Lambert).
-fn ltc_integrate_shape(inv_m: mat3x3f, identity: bool, sp: LtcShapePrepared, outline: ptr<function, LtcPolygon>, horizon: u32, edge: u32) -> f32 {
-    let kind = sp.kind;
-    var r = 0.0;
-    if (kind == LTC_PREPARED_HEMISPHERE) {
-        if (identity) {
-            r = 1.0;
-        } else {
-            let n = ltc_normalize_or_zero(cross(inv_m * vec3f(1.0, 0.0, 0.0), inv_m * vec3f(0.0, 1.0, 0.0)));
-            r = ltc_sphere_integral(n, horizon);
-        }
-    } else if ((kind == LTC_PREPARED_ELLIPSE || kind == LTC_PREPARED_OUTLINE) && sp.has_exact && identity) {
-        r = ltc_sphere_integral(sp.exact, horizon);
-    } else if (kind == LTC_PREPARED_ELLIPSE) {
-        let tc = inv_m * sp.c;
-        let tu = inv_m * sp.u;
-        let tv = inv_m * sp.v;
-        if (horizon != LTC_HORIZON_CLIP) {
-            r = ltc_sphere_integral(ltc_ellipse_form_factor(tc, tu, tv), horizon);
-        } else if (ltc_ellipse_above(tc, tu, tv)) {
-            // The cone above the cosine's horizon: its form factor's z, exact.
-            r = ltc_ellipse_form_factor_z(tc, tu, tv);
-        } else {
-            // It straddles the cosine's horizon: its visible part, built in the cosine's space.
-            var poly: LtcPolygon;
-            ltc_ellipse_visible_polygon(tc, tu, tv, &poly);
-            r = max(ltc_form_factor_vector(&poly, edge).z, 0.0);
-        }
-    } else if (kind == LTC_PREPARED_OUTLINE) {
-        r = ltc_outline_integral(inv_m, identity, outline, horizon, edge);
+// The point inside the emitter: the whole hemisphere (Prepared::Hemisphere).
+fn ltc_hemisphere_lobe(inv_m: mat3x3f, identity: bool, horizon: u32) -> f32 {
+    if (identity) {
+        return 1.0;
     }
-    return clamp(r, 0.0, 1.0);
+    let n = ltc_normalize_or_zero(cross(inv_m * vec3f(1.0, 0.0, 0.0), inv_m * vec3f(0.0, 1.0, 0.0)));
+    return ltc_sphere_integral(n, horizon);
+}
+
+// Both lobes (x: specular, y: diffuse, each clamped to [0, 1]) of an ellipse (a disk, a sphere's
+// or a tube cap's tangent circle); `exact`: a sphere's own vector form factor (`has_exact`),
+// exact for the Lambert lobe. Clip: each lobe's cone where the ellipse is above both horizons
+// (exact); where it straddles the surface's, its visible part; where it straddles only the
+// specular lobe's cosine horizon, its visible part built in that lobe's space — one polygon
+// loop serves both (the Disney lobe's own straddling case takes a second one).
+fn ltc_ellipse_lobes(p: LtcPrepared, c: vec3f, u: vec3f, v: vec3f, exact: vec3f, has_exact: bool, horizon: u32, edge: u32, disney: bool) -> vec2f {
+    var i = vec2f(0.0);
+    let exact_diffuse = has_exact && !disney;
+    let sc = p.spec_inv_m * c;
+    let su = p.spec_inv_m * u;
+    let sv = p.spec_inv_m * v;
+    let dc = p.diff_inv_m * c;
+    let du = p.diff_inv_m * u;
+    let dv = p.diff_inv_m * v;
+    if (horizon != LTC_HORIZON_CLIP) {
+        // The equivalent sphere.
+        i.x = ltc_sphere_integral(ltc_ellipse_form_factor(sc, su, sv), horizon);
+        if (!exact_diffuse) {
+            i.y = ltc_sphere_integral(ltc_ellipse_form_factor(dc, du, dv), horizon);
+        }
+    } else {
+        let above = ltc_ellipse_above(c, u, v);
+        let spec_above = ltc_ellipse_above(sc, su, sv);
+        i.x = ltc_ellipse_form_factor_z(sc, su, sv);
+        if (!disney) {
+            // Lambert: the identity keeps an ellipse above the surface above the cosine.
+            i.y = ltc_ellipse_form_factor_z(c, u, v);
+        } else {
+            i.y = ltc_ellipse_form_factor_z(dc, du, dv);
+        }
+        if (!above || !spec_above) {
+            // The straddled horizon's polygon: the surface's (both lobes from it), else the
+            // specular lobe's own (its visible part in the lobe's space: the y of the loop).
+            let e = ltc_ellipse_visible_polygon(select(sc, c, !above), select(su, u, !above), select(sv, v, !above));
+            var r = vec2f(0.0);
+            if (e.valid) {
+                r = ltc_visible_ellipse_lobes(p, e, edge, disney && !above);
+            }
+            if (above) {
+                i.x = r.y;
+            } else {
+                i = r;
+            }
+        }
+        if (disney && above && !ltc_ellipse_above(dc, du, dv)) {
+            let e = ltc_ellipse_visible_polygon(dc, du, dv);
+            i.y = 0.0;
+            if (e.valid) {
+                i.y = ltc_visible_ellipse_lobes(p, e, edge, false).y;
+            }
+        }
+    }
+    if (exact_diffuse) {
+        i.y = ltc_sphere_integral(exact, horizon);
+    }
+    return ltc_clamp_lobes(i);
+}
+
+// Both lobes of a line's quad (orientation `sign`): clipped at the surface once, then as
+// ltc_shade_convex_quad.
+fn ltc_line_lobes(p: LtcPrepared, o: LtcLineOutline, horizon: u32, edge: u32, disney: bool) -> vec2f {
+    var i: vec2f;
+    if (horizon == LTC_HORIZON_CLIP) {
+        let above = ltc_quad_clip(o.quad);
+        i.x = ltc_segs5_integrate(p.spec_inv_m, above, edge);
+        if (disney) {
+            i.y = ltc_segs5_integrate(p.diff_inv_m, above, edge);
+        } else {
+            i.y = ltc_segs5_form_factor_z(above, edge);
+        }
+        i = max(o.sign * i, vec2f(0.0));
+    } else {
+        i.x = ltc_sphere_integral(o.sign * ltc_quad_form_factor(ltc_quad_transform(p.spec_inv_m, o.quad), edge), horizon);
+        i.y = ltc_sphere_integral(o.sign * ltc_quad_form_factor(ltc_quad_transform(p.diff_inv_m, o.quad), edge), horizon);
+    }
+    return ltc_clamp_lobes(i);
+}
+
+// Both lobes of a tube's outline, streamed vertex by vertex (Clip: the surface's clip, then
+// M⁻¹ and the cosine's; the sphere modes: the vector form factors).
+fn ltc_tube_lobes(p: LtcPrepared, o: LtcCapsuleOutline, horizon: u32, edge: u32, disney: bool) -> vec2f {
+    var i: vec2f;
+    if (horizon == LTC_HORIZON_CLIP) {
+        var s = ltc_stream_begin(p, o.sa_minus, o.sb_minus, edge, disney);
+        s = ltc_stream_edge(s, p, o.sb_minus, o.cap_b.a, edge, disney);
+        s = ltc_stream_edge(s, p, o.cap_b.a, o.cap_b.b, edge, disney);
+        s = ltc_stream_edge(s, p, o.cap_b.b, o.cap_b.c, edge, disney);
+        s = ltc_stream_edge(s, p, o.cap_b.c, o.sb_plus, edge, disney);
+        s = ltc_stream_edge(s, p, o.sb_plus, o.sa_plus, edge, disney);
+        s = ltc_stream_edge(s, p, o.sa_plus, o.cap_a.a, edge, disney);
+        s = ltc_stream_edge(s, p, o.cap_a.a, o.cap_a.b, edge, disney);
+        s = ltc_stream_edge(s, p, o.cap_a.b, o.cap_a.c, edge, disney);
+        s = ltc_stream_edge(s, p, o.cap_a.c, o.sa_minus, edge, disney);
+        i = ltc_stream_close(s, p, o.sign, edge, disney);
+    } else {
+        var f = ltc_vector_begin(p, o.sa_minus);
+        f = ltc_vector_edge(f, p, o.sb_minus, edge);
+        f = ltc_vector_edge(f, p, o.cap_b.a, edge);
+        f = ltc_vector_edge(f, p, o.cap_b.b, edge);
+        f = ltc_vector_edge(f, p, o.cap_b.c, edge);
+        f = ltc_vector_edge(f, p, o.sb_plus, edge);
+        f = ltc_vector_edge(f, p, o.sa_plus, edge);
+        f = ltc_vector_edge(f, p, o.cap_a.a, edge);
+        f = ltc_vector_edge(f, p, o.cap_a.b, edge);
+        f = ltc_vector_edge(f, p, o.cap_a.c, edge);
+        i = ltc_vector_close(f, o.sign, horizon, edge);
+    }
+    return ltc_clamp_lobes(i);
 }
 
 // Twin: ltc_core::shapes::shade_shape (after ltc_prepare): both lobes of a shape light, combined
-// as ltc_shade_light combines a polygon's.
-fn ltc_shade_shape(p: LtcPrepared, s: LtcShapeParams, radiance: vec3f, two_sided: bool, m: LtcMaterial, horizon: u32, edge: u32, disney: bool) -> LtcShaded {
-    var outline: LtcPolygon;
-    let sp = ltc_prepare_shape(s, p.position, p.to_local, two_sided, horizon, &outline);
-    if (sp.kind == LTC_PREPARED_ZERO) {
-        return LtcShaded(vec3f(0.0), vec3f(0.0));
+// as ltc_shade_light combines a polygon's. `paths` (lighting.wgsl's LTC_PATH_DISKS, _SPHERES,
+// _LINES, _TUBES bits; a constant in a specialized pipeline) compiles in only the kinds a scene
+// has: on a driver that runs every branch under a mask (lavapipe) a kind costs its code whether
+// a light takes it or not. Within a kind, the cases of the Rust twin's `prepare` (the point
+// inside the emitter, an ellipse above or straddling the horizons, an outline).
+fn ltc_shade_shape(p: LtcPrepared, s: LtcShapeParams, radiance: vec3f, two_sided: bool, m: LtcMaterial, horizon: u32, edge: u32, disney: bool, paths: u32) -> LtcShaded {
+    let a = p.to_local * (s.pa - p.position);
+    var i = vec2f(0.0);
+    var inside = false;
+    if (s.kind == LTC_SHAPE_DISK && (paths & LTC_PATH_DISKS) != 0u) {
+        let facing = ltc_facing(s.normal, s.pa - p.position);
+        if (facing == 0.0 || (!two_sided && facing < 0.0)) {
+            return LtcShaded(vec3f(0.0), vec3f(0.0));
+        }
+        i = ltc_ellipse_lobes(p, a, p.to_local * s.pb, p.to_local * s.pc, vec3f(0.0), false, horizon, edge, disney);
+    } else if (s.kind == LTC_SHAPE_SPHERE && (paths & LTC_PATH_SPHERES) != 0u) {
+        inside = length(a) <= s.radius;
+        let k = ltc_sphere_circle(a, s.radius);
+        i = ltc_ellipse_lobes(p, k.c, k.u, k.v, k.exact, true, horizon, edge, disney);
+    } else if (s.kind == LTC_SHAPE_LINE && (paths & LTC_PATH_LINES) != 0u) {
+        let b = p.to_local * (s.pb - p.position);
+        inside = ltc_segment_distance(a, b) <= s.radius;
+        i = ltc_line_lobes(p, ltc_line_outline(a, b, s.radius), horizon, edge, disney);
+    } else if (s.kind == LTC_SHAPE_TUBE && (paths & LTC_PATH_TUBES) != 0u) {
+        let b = p.to_local * (s.pb - p.position);
+        inside = ltc_segment_distance(a, b) <= s.radius;
+        let t = normalize(b - a);
+        let at = cross(a, t);
+        if (dot(at, at) <= s.radius * s.radius) {
+            // Within the axis's extension, beyond an end: the near cap hides the rest.
+            var near = b;
+            if (dot(a, a) <= dot(b, b)) {
+                near = a;
+            }
+            let k = ltc_sphere_circle(near, s.radius);
+            i = ltc_ellipse_lobes(p, k.c, k.u, k.v, k.exact, true, horizon, edge, disney);
+        } else {
+            i = ltc_tube_lobes(p, ltc_capsule_outline(a, b, s.radius), horizon, edge, disney);
+        }
     }
-    let i_spec = ltc_integrate_shape(p.spec_inv_m, false, sp, &outline, horizon, edge);
-    let i_diff = ltc_integrate_shape(p.diff_inv_m, !disney, sp, &outline, horizon, edge);
-    return ltc_combine_lobes(p, m, radiance, i_spec, i_diff, disney);
+    if (inside) {
+        // The point inside the emitter (whatever the lines above computed for it).
+        i = ltc_clamp_lobes(vec2f(ltc_hemisphere_lobe(p.spec_inv_m, false, horizon), ltc_hemisphere_lobe(p.diff_inv_m, !disney, horizon)));
+    }
+    return ltc_combine_lobes(p, m, radiance, i.x, i.y, disney);
 }
