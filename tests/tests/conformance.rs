@@ -67,6 +67,8 @@ struct Input {
     material: Material,
     horizon: HorizonMode,
     edge: EdgeMode,
+    /// A shape light (`light` is then its outline, for the failure report).
+    shape: Option<ltc_render::AreaLight>,
 }
 
 /// A regular n-gon (counter-clockwise about `normal`) of circumradius `radius`.
@@ -195,6 +197,7 @@ fn generate(count: usize, seed: u64) -> Vec<Input> {
             },
             horizon,
             edge,
+            shape: None,
         });
     }
     out
@@ -259,6 +262,7 @@ fn pack(inp: &Input, table: &LtcTable) -> ConfCase {
                 EdgeMode::Fast => 2,
             },
         ],
+        ellipse: [[0.0; 4]; 3],
     }
 }
 
@@ -654,4 +658,126 @@ fn conformance_default_tables() {
 #[test]
 fn conformance_synthetic_tables() {
     run("synthetic tables", &synthetic_table(TableBrdf::Ggx), &synthetic_table(TableBrdf::DisneyDiffuse), 11_000, 2);
+}
+
+/// Shape lights (`ltc_shade_shape`, shapes.wgsl) against `ltc_core::shade_shape`: the cone stage
+/// (`ltc_ellipse_form_factor` and its z, fed the CPU's local ellipse of each disk) and end to end
+/// from world-space inputs, Lambert and Disney, every horizon mode; disks (ellipses, one- and
+/// two-sided), spheres, lines and tubes placed above, across and below the surface's horizon,
+/// near and far, at ordinary and grazing views.
+#[test]
+fn conformance_shape_lights() {
+    use ltc_core::{Disk, Line, Shape, ShapeLight, Sphere, Tube, shade_shape};
+    let Some((gpu, _lock)) = ltc_tests::gpu("conformance_shape_lights") else { return };
+    let (ggx, disney) = (ltc_core::defaults::ggx(), ltc_core::defaults::disney_diffuse());
+    let lighting = LtcLighting::new(&gpu.device, &gpu.queue, ggx, Some(disney)).expect("lighting layer");
+    let rounded =
+        (lighting.tables().format() == TableFormat::F16).then(|| (round_table_f16(ggx), round_table_f16(disney)));
+    let (ggx, disney_table) = rounded.as_ref().map_or((ggx, disney), |(g, d)| (g, d));
+    let mut r = Pcg32::new(13, 17);
+    let mut inputs = Vec::new();
+    let mut cases = Vec::new();
+    for k in 0..4000 {
+        let normal = if k % 3 == 0 { Vec3::Y } else { rand_unit(&mut r) };
+        let grazing = k % 5 == 4;
+        let theta = if grazing { lerp(1.4, 1.56, r.next_f32()) } else { lerp(0.01, 1.3, r.next_f32()) };
+        let point = ShadingPoint { position: Vec3::ZERO, normal, view: view_at(normal, theta, &mut r) };
+        // Above (mostly), across or below the surface's horizon, 0.3–3 m away.
+        let dir = (rand_unit(&mut r) + normal * lerp(-0.3, 1.2, r.next_f32())).normalize_or(normal);
+        let centre = dir * lerp(0.3, 3.0, r.next_f32());
+        let size = lerp(0.05, 1.0, r.next_f32());
+        let shape = match k % 4 {
+            0 => Shape::Disk(Disk::new(centre, rand_unit(&mut r) * size, {
+                let (a, _) = dir.any_orthonormal_pair();
+                (a + 0.5 * rand_unit(&mut r)).normalize() * size * lerp(0.3, 1.0, r.next_f32())
+            })),
+            1 => Shape::Sphere(Sphere::new(centre, size * 0.5)),
+            2 => Shape::Line(Line::new(centre, centre + rand_unit(&mut r) * size * 2.0, 0.01)),
+            _ => Shape::Tube(Tube::new(centre, centre + rand_unit(&mut r) * size * 2.0, size * 0.1)),
+        };
+        // A disk whose axes came out (nearly) parallel is not a disk: skip it.
+        if let Shape::Disk(d) = shape
+            && !(d.normal().is_finite() && d.area() > 1e-4)
+        {
+            continue;
+        }
+        let light = ltc_render::AreaLight::from_shape(ShapeLight {
+            shape,
+            radiance: Vec3::new(1.0, 0.6, 0.3) * lerp(0.5, 4.0, r.next_f32()),
+            two_sided: k % 8 == 0,
+        });
+        let material = Material {
+            base_color: Vec3::new(r.next_f32(), r.next_f32(), r.next_f32()),
+            metallic: if k % 2 == 0 { 0.0 } else { r.next_f32() },
+            roughness: lerp(0.02, 1.0, r.next_f32()),
+            dielectric_f0: 0.04,
+        };
+        let horizon = [HorizonMode::Clip, HorizonMode::Clip, HorizonMode::Sphere, HorizonMode::SphereTable]
+            [k % 4 / 2 * 2 + k % 2];
+        let edge = if k % 7 == 3 { EdgeMode::Exact } else { EdgeMode::Polynomial };
+        let inp = Input {
+            family: if grazing { "shape, grazing" } else { "shape" },
+            light: light.light,
+            point,
+            material,
+            horizon,
+            edge,
+            shape: Some(light.clone()),
+        };
+        let mut case = pack(&inp, ggx);
+        case.light = GpuLight::for_area(&light);
+        if let Shape::Disk(d) = shape {
+            let (to_local, _) = shading_frame(point.normal, point.view);
+            let c = to_local * (d.center() - point.position);
+            case.ellipse = [v4(c), v4(to_local * d.axis_u()), v4(to_local * d.axis_v())];
+        }
+        inputs.push(inp);
+        cases.push(case);
+    }
+    let results =
+        ltc_render::conformance::run(&gpu.device, &gpu.queue, &lighting, &cases).expect("conformance kernel ran");
+    let mut rep = Report::default();
+    for (k, ((inp, case), res)) in inputs.iter().zip(&cases).zip(&results).enumerate() {
+        let area = inp.shape.as_ref().expect("shape case");
+        let light = area.shape_light().expect("shape light");
+        if let Some(Shape::Disk(_)) = area.shape {
+            // Stage cone: the same f32 steps on both sides (cubic root by the same polynomial
+            // start and two Newton steps); the GPU's sqrt/division are correctly rounded or
+            // within 1 ulp on the adapters we test, so 1e-4 relative plus 1e-6 absolute (an
+            // ellipse seen nearly edge-on is ill-conditioned: its form factor is ~0 there).
+            let (c, u, v) = (v3(case.ellipse[0]), v3(case.ellipse[1]), v3(case.ellipse[2]));
+            rep.vector(
+                "cone (form factor)",
+                k,
+                inp,
+                v3(res.ellipse_ff),
+                ltc_core::shapes::ellipse_form_factor(c, u, v),
+                1e-6,
+            );
+            rep.scalar("cone (z)", k, inp, res.ellipse_ff[3], ltc_core::shapes::ellipse_form_factor_z(c, u, v), 1e-6);
+        }
+        let opts = ShadeOptions { horizon: inp.horizon, edge: inp.edge };
+        let radiance = light.radiance.max_element();
+        for (disney, (spec, diff), stage) in [
+            (false, (res.specular_shape, res.diffuse_shape), "shape (Lambert)"),
+            (true, (res.specular_shape_disney, res.diffuse_shape_disney), "shape (Disney)"),
+        ] {
+            let tables = Tables { ggx, diffuse: disney.then_some(disney_table) };
+            let cpu = shade_shape(&inp.point, &light, &inp.material, tables, opts);
+            // The GPU's own frame and table lookup, its acos/sin/cos/atan2 (visible-part
+            // polygons, cap arcs) a few ulps off libm's, and at an ellipse's horizon test the two
+            // sides may take the other method (the exact cone, the 16-gon of its visible part),
+            // which differ by the 16-gon's approximation: 2e-3 relative (the bound of
+            // tests/render.rs's per-pixel shape test) plus 1e-5 of the radiance (measured worst: 0.22 of this bound, lavapipe).
+            let tol = |v: Vec3| 2e-3 * v.length() + 1e-5 * radiance;
+            rep.vector(stage, k, inp, v3(spec), cpu.specular, tol(cpu.specular));
+            rep.vector(stage, k, inp, v3(diff), cpu.diffuse, tol(cpu.diffuse));
+        }
+    }
+    eprintln!("conformance [shape lights]: {} cases, {} checks", inputs.len(), rep.checked);
+    eprintln!("  {:<32} {:>7} {:>12} {:>10}  worst case", "stage", "checks", "rel (>1e-3)", "max Δ/tol");
+    for (stage, n, rel, ratio, case) in &rep.stages {
+        eprintln!("  {stage:<32} {n:>7} {rel:>12.3e} {ratio:>10.3}  {case} ({})", inputs[*case].family);
+    }
+    assert!(rep.failures.is_empty(), "conformance [shape lights] failed:\n{}", rep.failures.join("\n"));
 }

@@ -27,6 +27,8 @@ struct ConfCase {
     params: vec4f,
     // x = light vertex count, y = CPU clipped count, z = horizon mode (LTC_HORIZON_*), w = edge mode (LTC_EDGE_*).
     counts: vec4u,
+    // Stage `cone` (shape lights): the CPU's ellipse in the local frame — centre, half-axes (xyz).
+    ellipse: array<vec4f, 3>,
 }
 
 struct ConfResult {
@@ -62,6 +64,14 @@ struct ConfResult {
     diffuse_quad: vec4f,
     specular_quad_disney: vec4f,
     diffuse_quad_disney: vec4f,
+    // Stage `cone`: ltc_ellipse_form_factor of the CPU's ellipse (xyz), ltc_ellipse_form_factor_z (w).
+    ellipse_ff: vec4f,
+    // The same end to end through ltc_shade_shape (shape lights, every kind compiled in; zero for
+    // polygons): Lambert, then Disney.
+    specular_shape: vec4f,
+    diffuse_shape: vec4f,
+    specular_shape_disney: vec4f,
+    diffuse_shape_disney: vec4f,
 }
 
 @group(1) @binding(0) var<storage, read> cases: array<ConfCase>;
@@ -158,6 +168,24 @@ fn conformance(@builtin(global_invocation_id) gid: vec3u) {
         let sqd = ltc_shade_convex_quad(prep_d, q, c.light.normal.xyz, c.light.radiance.xyz, two_sided, m, c.counts.z, edge, true);
         r.specular_quad_disney = vec4f(sqd.specular, 0.0);
         r.diffuse_quad_disney = vec4f(sqd.diffuse, 0.0);
+    }
+
+    // Stage: the ellipse's cone (shape lights).
+    let ec = c.ellipse[0].xyz;
+    let eu = c.ellipse[1].xyz;
+    let ev = c.ellipse[2].xyz;
+    r.ellipse_ff = vec4f(ltc_ellipse_form_factor(ec, eu, ev), ltc_ellipse_form_factor_z(ec, eu, ev));
+    let kind = (c.light.flags >> LTC_LIGHT_SHAPE_SHIFT) & 7u;
+    if (kind != 0u) {
+        let pa = c.light.vertices[LTC_SHAPE_SLOT];
+        let sp = LtcShapeParams(kind, pa.xyz, c.light.vertices[LTC_SHAPE_SLOT + 1u].xyz,
+            c.light.vertices[LTC_SHAPE_SLOT + 2u].xyz, c.light.normal.xyz, pa.w);
+        let ss = ltc_shade_shape(prep, sp, c.light.radiance.xyz, two_sided, m, c.counts.z, edge, false, LTC_PATHS_ALL);
+        r.specular_shape = vec4f(ss.specular, 0.0);
+        r.diffuse_shape = vec4f(ss.diffuse, 0.0);
+        let ssd = ltc_shade_shape(prep_d, sp, c.light.radiance.xyz, two_sided, m, c.counts.z, edge, true, LTC_PATHS_ALL);
+        r.specular_shape_disney = vec4f(ssd.specular, 0.0);
+        r.diffuse_shape_disney = vec4f(ssd.diffuse, 0.0);
     }
 
     results[idx] = r;

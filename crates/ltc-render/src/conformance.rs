@@ -39,6 +39,8 @@ pub struct ConfCase {
     pub params: [f32; 4],
     /// Vertex count, CPU clipped count, horizon mode (0 clip, 1 sphere, 2 sphere table), fast edges.
     pub counts: [u32; 4],
+    /// Stage cone input (shape lights): the CPU's ellipse in the local frame — centre, half-axes.
+    pub ellipse: [[f32; 4]; 3],
 }
 
 /// The GPU's answers for one case. WGSL twin: `ConfResult`.
@@ -83,6 +85,16 @@ pub struct ConfResult {
     pub specular_quad_disney: [f32; 4],
     /// End to end through the convex-quad path (Disney): diffuse.
     pub diffuse_quad_disney: [f32; 4],
+    /// `ltc_ellipse_form_factor` of the case's ellipse (xyz), `ltc_ellipse_form_factor_z` (w).
+    pub ellipse_ff: [f32; 4],
+    /// End to end through `ltc_shade_shape` (shape lights; zero for polygons, Lambert): specular.
+    pub specular_shape: [f32; 4],
+    /// End to end through `ltc_shade_shape` (Lambert): diffuse.
+    pub diffuse_shape: [f32; 4],
+    /// End to end through `ltc_shade_shape` (Disney): specular.
+    pub specular_shape_disney: [f32; 4],
+    /// End to end through `ltc_shade_shape` (Disney): diffuse.
+    pub diffuse_shape_disney: [f32; 4],
 }
 
 /// Runs the conformance kernel on `cases` with `lighting`'s group (its tables) as group 0, as
