@@ -61,8 +61,8 @@ fn main() {
         }
     };
     println!("adapter: {}, {n_cases} cases, {rounds} interleaved rounds (GPU timestamps)\n", gpu.describe());
-    println!("| kernel | ns / evaluation | × point light | × paper |\n|---|---:|---:|---:|");
+    println!("| kernel | ns / evaluation | × point light | × paper | × ltc quad |\n|---|---:|---:|---:|---:|");
     for r in rows {
-        println!("| {} | {:.1} | {:.2} | {:.2} |", r.name, r.ns, r.vs_point, r.vs_paper);
+        println!("| {} | {:.1} | {:.2} | {:.2} | {:.2} |", r.name, r.ns, r.vs_point, r.vs_paper, r.vs_quad);
     }
 }

@@ -61,13 +61,18 @@ pub struct KernelRow {
     pub vs_point: f64,
     /// Median over rounds of the ratio to the paper's shader in the same round.
     pub vs_paper: f64,
+    /// Median over rounds of the ratio to ltc's default convex-quad path on the quad in the same
+    /// round (what a shape light's cost is measured against).
+    pub vs_quad: f64,
 }
 
 /// The standard table of the kernel bench (`cargo bench -p ltc-render --bench kernel`,
 /// `ltc-report --gpu`): point light, the paper's shader and ltc's paths on `quad`, ltc's
-/// convex-quad path on `triangle`, and the shape path on a disk of the quad's area in its plane
-/// and a sphere, a tube and a line at its centre ([`shape_lights`]); `rounds` interleaved rounds
-/// after a warm-up pass of each.
+/// convex-quad path on `triangle`, and the shape path on a disk of the quad's area in its plane,
+/// a sphere, a tube and a line at its centre and the disk straddling the cases' horizon
+/// ([`shape_lights`]), each with only its kind's code compiled in, and the disk again with all
+/// four kinds' code (a scene with every kind); `rounds` interleaved rounds after a warm-up pass
+/// of each.
 ///
 /// # Errors
 /// As [`KernelBench::new`] and [`KernelBench::time`].
@@ -131,6 +136,7 @@ pub fn standard_table(
             ns: ns[k].iter().copied().fold(f64::INFINITY, f64::min),
             vs_point: median(ns[k].iter().zip(&ns[0]).map(|(a, b)| a / b).collect()),
             vs_paper: median(ns[k].iter().zip(&ns[1]).map(|(a, b)| a / b).collect()),
+            vs_quad: median(ns[k].iter().zip(&ns[2]).map(|(a, b)| a / b).collect()),
         })
         .collect())
 }

@@ -488,15 +488,17 @@ fn kernel_section(gpu: &ltc_render::GpuContext) -> Result<String, Box<dyn std::e
     )?;
     let mut s = format!(
         "\n### WGSL shading kernels\n\nOne compute pass per kernel over {n} stored cases (the CPU bench scene's \
-         points, normals, views and materials, jittered), each lit by one light (the bench scene's quad; the last \
-         row its first three vertices), table lookup included; GPU time from timestamp queries; {rounds} \
+         points, normals, views and materials, jittered), each lit by one light (the bench scene's quad; the \
+         triangle row its first three vertices, the shape rows the disk, sphere, tube and line of \
+         `ltc_render::kernel_bench::shape_lights` beside it, each compiled with only its own kind's code unless \
+         the row says otherwise), table lookup included; GPU time from timestamp queries; {rounds} \
          interleaved rounds after a warm-up pass; ns = the fastest round, ratios = the median of the per-round \
          ratios. `LP_NUM_THREADS` = {threads}. The same table: \
          `LP_NUM_THREADS=1 cargo bench -p ltc-render --bench kernel`.\n\n\
-         | kernel | ns / evaluation | × point light | × paper |\n|---|---:|---:|---:|\n"
+         | kernel | ns / evaluation | × point light | × paper | × ltc quad |\n|---|---:|---:|---:|---:|\n"
     );
     for r in rows {
-        s += &format!("| {} | {:.1} | {:.2} | {:.2} |\n", r.name, r.ns, r.vs_point, r.vs_paper);
+        s += &format!("| {} | {:.1} | {:.2} | {:.2} | {:.2} |\n", r.name, r.ns, r.vs_point, r.vs_paper, r.vs_quad);
     }
     Ok(s)
 }
