@@ -755,6 +755,24 @@ fn conformance_shape_lights() {
                 1e-6,
             );
             rep.scalar("cone (z)", k, inp, res.ellipse_ff[3], ltc_core::shapes::ellipse_form_factor_z(c, u, v), 1e-6);
+            // Stage visible part (an ellipse straddling z = 0): the CPU's 16-gon integrated with
+            // its clip (Ltc::integrate with the case's M⁻¹) and as it is (form_factor_z); the GPU
+            // generates the same vertices one by one (its sin/cos/acos a few ulps off libm's)
+            // and clips by segments: the polygon budget of the polygon stages (ff_tolerance).
+            let straddles = c.z * c.z <= u.z * u.z + v.z * v.z || c.z <= 0.0;
+            if let (true, Some(poly)) = (straddles, ltc_core::shapes::visible_ellipse_polygon(c, u, v)) {
+                rep.checked += 1;
+                if res.ellipse_visible[3] != 1.0 {
+                    rep.fail("visible part", k, inp, "the GPU found no visible part");
+                }
+                let (_, cos) = shading_frame(inp.point.normal, inp.point.view);
+                let (ltc, _) = specular_ltc(ggx, inp.material.roughness.clamp(0.0, 1.0), cos);
+                let tv: Vec<Vec3> = poly.iter().map(|p| ltc.inv_m * *p).collect();
+                let x = ltc.integrate(&poly, inp.edge).max(0.0);
+                let y = ltc_core::edge::form_factor_z(&poly, inp.edge).max(0.0);
+                rep.scalar("visible part (M⁻¹, clip)", k, inp, res.ellipse_visible[0], x, ff_tolerance(&tv, false));
+                rep.scalar("visible part (z)", k, inp, res.ellipse_visible[1], y, ff_tolerance(&poly, false));
+            }
         }
         let opts = ShadeOptions { horizon: inp.horizon, edge: inp.edge };
         let radiance = light.radiance.max_element();

@@ -600,6 +600,19 @@ pub const TUBE_ARC_POINTS: usize = 3;
 /// arc, both ends on the horizon (see the module docs).
 pub const ELLIPSE_POLYGON_VERTICES: usize = 16;
 
+/// The polygon of [`ELLIPSE_POLYGON_VERTICES`] vertices that stands for the part above `z = 0`
+/// of the ellipse `c + u cos t + v sin t` when the ellipse straddles that plane (the polygon
+/// [`shade_shape`] integrates there: its visible arc with both ends exactly on the plane,
+/// area-keeping vertices between, facing the origin); `None` where the ellipse is wholly below.
+/// Meaningful only for an ellipse that straddles `z = 0` (one wholly above needs no polygon).
+/// Twin: `ltc_ellipse_visible_polygon` (WGSL), which generates the same vertices one by one.
+#[must_use]
+pub fn visible_ellipse_polygon(c: Vec3, u: Vec3, v: Vec3) -> Option<[Vec3; ELLIPSE_POLYGON_VERTICES]> {
+    let mut out = [Vec3::ZERO; MAX_VERTICES];
+    let n = ellipse_visible_polygon(c, u, v, &mut out);
+    (n == ELLIPSE_POLYGON_VERTICES).then(|| std::array::from_fn(|i| out[i]))
+}
+
 /// Whether the ellipse `c + u cos t + v sin t` lies wholly above `z = 0`:
 /// `min_t z(t) = c_z − √(u_z² + v_z²) > 0`.
 #[inline(always)]

@@ -66,6 +66,9 @@ struct ConfResult {
     diffuse_quad_disney: vec4f,
     // Stage `cone`: ltc_ellipse_form_factor of the CPU's ellipse (xyz), ltc_ellipse_form_factor_z (w).
     ellipse_ff: vec4f,
+    // Stage `visible part`: ltc_visible_ellipse_lobes of the CPU's ellipse with the CPU's M⁻¹ —
+    // through M⁻¹ and the cosine's clip (x), the z of its form factor as it is (y); valid (w).
+    ellipse_visible: vec4f,
     // The same end to end through ltc_shade_shape (shape lights, every kind compiled in; zero for
     // polygons): Lambert, then Disney.
     specular_shape: vec4f,
@@ -175,6 +178,11 @@ fn conformance(@builtin(global_invocation_id) gid: vec3u) {
     let eu = c.ellipse[1].xyz;
     let ev = c.ellipse[2].xyz;
     r.ellipse_ff = vec4f(ltc_ellipse_form_factor(ec, eu, ev), ltc_ellipse_form_factor_z(ec, eu, ev));
+    let vis = ltc_ellipse_visible_polygon(ec, eu, ev);
+    var prep_cpu: LtcPrepared;
+    prep_cpu.spec_inv_m = inv_m;
+    prep_cpu.diff_inv_m = mat3x3f(vec3f(1.0, 0.0, 0.0), vec3f(0.0, 1.0, 0.0), vec3f(0.0, 0.0, 1.0));
+    r.ellipse_visible = vec4f(ltc_visible_ellipse_lobes(prep_cpu, vis, edge, false), 0.0, select(0.0, 1.0, vis.valid));
     let kind = (c.light.flags >> LTC_LIGHT_SHAPE_SHIFT) & 7u;
     if (kind != 0u) {
         let pa = c.light.vertices[LTC_SHAPE_SLOT];

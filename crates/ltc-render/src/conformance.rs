@@ -87,6 +87,9 @@ pub struct ConfResult {
     pub diffuse_quad_disney: [f32; 4],
     /// `ltc_ellipse_form_factor` of the case's ellipse (xyz), `ltc_ellipse_form_factor_z` (w).
     pub ellipse_ff: [f32; 4],
+    /// `ltc_visible_ellipse_lobes` of the case's ellipse with the case's `inv_m`: through `M⁻¹`
+    /// and the cosine's clip (x), the z of its form factor (y); 1 in w where the polygon exists.
+    pub ellipse_visible: [f32; 4],
     /// End to end through `ltc_shade_shape` (shape lights; zero for polygons, Lambert): specular.
     pub specular_shape: [f32; 4],
     /// End to end through `ltc_shade_shape` (Lambert): diffuse.
