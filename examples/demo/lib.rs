@@ -41,12 +41,13 @@ use egui::{Color32, RichText, Sense, Vec2};
 use glam::{Mat4, Vec3};
 use light::LightParams;
 use ltc_core::{EdgeMode, HorizonMode, LtcTable, ShadeOptions, TableBrdf};
+use ltc_render::bvh::Bvh;
 use ltc_render::{
     AreaLight, Camera, FrameStats, GpuScene, HdrImage, PbrMaterial, RenderError, RenderSettings, Renderer, Scene,
     Tonemap,
 };
 use pick::LightId;
-use reference::{Bvh, ErrorStats, Images, Job, Reference};
+use reference::{ErrorStats, Images, Job, Reference};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
@@ -504,7 +505,7 @@ impl DemoApp {
         }
         let bvh = &self.pick_bvh.as_ref()?.1;
         // Emissive geometry is coplanar with its own light: a tie is the light's.
-        let hidden = bvh.first_hit(o, d).is_some_and(|g| g < t * (1.0 - 1e-4) - 1e-5);
+        let hidden = bvh.occluded(o, d, t * (1.0 - 1e-4) - 1e-5);
         (!hidden).then_some(id)
     }
 

@@ -18,6 +18,7 @@ use ltc_core::ground_truth::{Strategy, integrate_polygon, lambert_form_factor};
 use ltc_core::shade::{LocalPolygon, shading_frame};
 use ltc_core::texture::{LightTexture, TextureFrame, polygon_mask, shade_textured};
 use ltc_core::{LtcTable, Material, ShadeOptions, ShadingPoint, Tables, shade};
+use ltc_render::bvh::{Bvh, ray_triangle};
 use ltc_render::tonemap::decode_srgb;
 use ltc_render::{Camera, Scene, Texture};
 use rayon::prelude::*;
@@ -524,11 +525,11 @@ fn trace(scene: &Scene, bvh: &Bvh, textures: &LightTextures, o: Vec3, d: Vec3, s
         return Traced::Light(c);
     }
     let Some(hit) = hit else { return Traced::Background };
-    let tri = &bvh.tris[hit.tri];
+    let tri = &bvh.triangles()[hit.triangle];
     let mat = &scene.materials[tri.material];
-    let w = Vec3::new(1.0 - hit.b.x - hit.b.y, hit.b.x, hit.b.y);
+    let w = Vec3::new(1.0 - hit.barycentrics.x - hit.barycentrics.y, hit.barycentrics.x, hit.barycentrics.y);
     let mut n = (tri.n[0] * w.x + tri.n[1] * w.y + tri.n[2] * w.z).normalize_or_zero();
-    let geo = (tri.p[1] - tri.p[0]).cross(tri.p[2] - tri.p[0]);
+    let geo = tri.geometric_normal();
     if geo.dot(d) >= 0.0 {
         if !mat.double_sided {
             return Traced::Background; // culled back face
@@ -571,148 +572,6 @@ fn sample_texture(tex: &Texture, uv: Vec2, srgb: bool) -> Vec4 {
     let top = at(x0, y0).lerp(at(x0 + 1.0, y0), fx);
     let bottom = at(x0, y0 + 1.0).lerp(at(x0 + 1.0, y0 + 1.0), fx);
     top.lerp(bottom, fy)
-}
-
-struct Tri {
-    p: [Vec3; 3],
-    n: [Vec3; 3],
-    uv: [Vec2; 3],
-    material: usize,
-}
-
-/// Leaf: `count > 0` triangles from `start`; inner: children `start`, `start + 1`.
-#[derive(Clone, Copy)]
-struct Node {
-    lo: Vec3,
-    hi: Vec3,
-    start: u32,
-    count: u32,
-}
-
-struct Hit {
-    t: f32,
-    tri: usize,
-    b: Vec2,
-}
-
-/// A median-split bounding-volume hierarchy of the scene's world-space triangles.
-/// The scene's triangles in a bounding volume hierarchy (the reference's tracer; the viewport's
-/// picking asks it what hides a light).
-pub(crate) struct Bvh {
-    tris: Vec<Tri>,
-    nodes: Vec<Node>,
-}
-
-impl Bvh {
-    /// Every instance's triangles, in world space.
-    pub(crate) fn new(scene: &Scene) -> Self {
-        let mut tris = Vec::new();
-        for inst in &scene.instances {
-            let Some(m) = scene.meshes.get(inst.mesh) else { continue };
-            let nm = inst.transform.inverse().transpose();
-            for t in m.indices.chunks_exact(3) {
-                let idx = [t[0], t[1], t[2]].map(|i| i as usize);
-                if idx.iter().any(|i| *i >= m.positions.len()) {
-                    continue;
-                }
-                tris.push(Tri {
-                    p: idx.map(|i| inst.transform.transform_point3(m.positions[i])),
-                    n: idx.map(|i| nm.transform_vector3(m.normals.get(i).copied().unwrap_or(Vec3::Y))),
-                    uv: idx.map(|i| m.uvs.get(i).copied().unwrap_or(Vec2::ZERO)),
-                    material: inst.material,
-                });
-            }
-        }
-        let n = tris.len() as u32;
-        let mut bvh = Self { tris, nodes: vec![Node { lo: Vec3::ZERO, hi: Vec3::ZERO, start: 0, count: n }] };
-        bvh.split(0);
-        bvh
-    }
-
-    fn split(&mut self, node: usize) {
-        let Node { start, count, .. } = self.nodes[node];
-        let slice = &mut self.tris[start as usize..(start + count) as usize];
-        let (lo, hi) = slice
-            .iter()
-            .flat_map(|t| t.p)
-            .fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(lo, hi), p| (lo.min(p), hi.max(p)));
-        self.nodes[node].lo = lo;
-        self.nodes[node].hi = hi;
-        if count <= 4 {
-            return;
-        }
-        let axis = (hi - lo).max_position();
-        slice.sort_by(|a, b| (a.p[0] + a.p[1] + a.p[2])[axis].total_cmp(&(b.p[0] + b.p[1] + b.p[2])[axis]));
-        let half = count / 2;
-        let left = self.nodes.len();
-        self.nodes.push(Node { lo, hi, start, count: half });
-        self.nodes.push(Node { lo, hi, start: start + half, count: count - half });
-        self.nodes[node].start = left as u32;
-        self.nodes[node].count = 0;
-        self.split(left);
-        self.split(left + 1);
-    }
-
-    /// The ray parameter of the first triangle the ray `o + t·d` hits (either face).
-    pub(crate) fn first_hit(&self, o: Vec3, d: Vec3) -> Option<f32> {
-        self.intersect(o, d).map(|h| h.t)
-    }
-
-    fn intersect(&self, o: Vec3, d: Vec3) -> Option<Hit> {
-        if self.tris.is_empty() {
-            return None;
-        }
-        let inv = d.recip();
-        let mut best: Option<Hit> = None;
-        let mut stack = vec![0usize];
-        while let Some(i) = stack.pop() {
-            let nd = self.nodes[i];
-            let t0 = (nd.lo - o) * inv;
-            let t1 = (nd.hi - o) * inv;
-            let tmin = t0.min(t1).max_element().max(0.0);
-            let tmax = t0.max(t1).min_element().min(best.as_ref().map_or(f32::INFINITY, |h| h.t));
-            if tmin.is_nan() || tmax.is_nan() || tmin > tmax {
-                continue;
-            }
-            if nd.count == 0 {
-                stack.push(nd.start as usize);
-                stack.push(nd.start as usize + 1);
-                continue;
-            }
-            for k in nd.start..nd.start + nd.count {
-                if let Some((t, b)) = ray_triangle(o, d, self.tris[k as usize].p)
-                    && best.as_ref().is_none_or(|h| t < h.t)
-                {
-                    best = Some(Hit { t, tri: k as usize, b });
-                }
-            }
-        }
-        best
-    }
-}
-
-/// Möller–Trumbore, both faces.
-fn ray_triangle(o: Vec3, d: Vec3, p: [Vec3; 3]) -> Option<(f32, Vec2)> {
-    let e1 = p[1] - p[0];
-    let e2 = p[2] - p[0];
-    let h = d.cross(e2);
-    let a = e1.dot(h);
-    if a.abs() < 1e-12 {
-        return None;
-    }
-    let f = 1.0 / a;
-    let s = o - p[0];
-    let u = f * s.dot(h);
-    if !(0.0..=1.0).contains(&u) {
-        return None;
-    }
-    let q = s.cross(e1);
-    let v = f * d.dot(q);
-    if v < 0.0 || u + v > 1.0 {
-        return None;
-    }
-    let t = f * e2.dot(q);
-    (t > 1e-5).then_some((t, Vec2::new(u, v)))
 }
 
 /// False colour for `x ∈ [0, 1]` (dark blue → blue → green → yellow → red).

@@ -1,5 +1,5 @@
 //! The CPU fallback: renders a [`Scene`] without a GPU through ltc-core's [`shade()`] (the Rust
-//! twin of the shaders), with primary rays against a BVH, in parallel over rows (rayon; the
+//! twin of the shaders), with primary rays against the scene's [`Bvh`], in parallel over rows (rayon; the
 //! image is the same on any thread count). Textures are sampled bilinearly from level 0 (no
 //! mipmaps), so minified textures alias where the GPU's are filtered; otherwise the image is
 //! the GPU's up to f32 rounding. Textured lights go through ltc-core's
@@ -7,6 +7,7 @@
 //! [`ltc_core::texture::LightTexture::prefilter`] (the CPU twins of the GPU's).
 
 use crate::RenderError;
+use crate::bvh::{Bvh, ray_triangle};
 use crate::image::HdrImage;
 use crate::scene::{Scene, Texture};
 use crate::settings::{DebugView, DiffuseModel, RenderSettings};
@@ -15,159 +16,6 @@ use glam::{Vec2, Vec3, Vec4};
 use ltc_core::texture::{LightTexture, TextureFrame, polygon_mask, shade_textured};
 use ltc_core::{Material, ShadeOptions, ShadingPoint, Tables, shade};
 use rayon::prelude::*;
-
-struct Tri {
-    p: [Vec3; 3],
-    n: [Vec3; 3],
-    uv: [Vec2; 3],
-    t: [Vec4; 3],
-    material: usize,
-}
-
-#[derive(Clone, Copy)]
-struct Node {
-    lo: Vec3,
-    hi: Vec3,
-    /// Leaf: first triangle and count; inner: left child index (right = left + 1), count 0.
-    start: u32,
-    count: u32,
-}
-
-/// A bounding-volume hierarchy over the scene's world-space triangles (median split).
-struct Bvh {
-    tris: Vec<Tri>,
-    nodes: Vec<Node>,
-}
-
-struct Hit {
-    t: f32,
-    tri: usize,
-    b: Vec2,
-}
-
-impl Bvh {
-    fn new(scene: &Scene) -> Self {
-        let mut tris = Vec::new();
-        for inst in &scene.instances {
-            let m = &scene.meshes[inst.mesh];
-            let nm = inst.transform.inverse().transpose();
-            let tangents = m.tangents.clone().unwrap_or_else(|| {
-                let mut mm = m.clone();
-                mm.compute_tangents();
-                mm.tangents.unwrap_or_default()
-            });
-            for t in m.indices.chunks_exact(3) {
-                let idx = [t[0], t[1], t[2]].map(|i| i as usize);
-                tris.push(Tri {
-                    p: idx.map(|i| inst.transform.transform_point3(m.positions[i])),
-                    n: idx.map(|i| nm.transform_vector3(m.normals[i])),
-                    uv: idx.map(|i| m.uvs[i]),
-                    t: idx.map(|i| {
-                        let tt = tangents.get(i).copied().unwrap_or(Vec4::X);
-                        inst.transform.transform_vector3(tt.truncate()).extend(tt.w)
-                    }),
-                    material: inst.material,
-                });
-            }
-        }
-        let mut bvh = Self { tris, nodes: Vec::new() };
-        let n = bvh.tris.len() as u32;
-        bvh.nodes.push(Node { lo: Vec3::ZERO, hi: Vec3::ZERO, start: 0, count: n });
-        bvh.split(0);
-        bvh
-    }
-
-    fn bounds(&self, start: u32, count: u32) -> (Vec3, Vec3) {
-        let mut lo = Vec3::splat(f32::INFINITY);
-        let mut hi = Vec3::splat(f32::NEG_INFINITY);
-        for t in &self.tris[start as usize..(start + count) as usize] {
-            for p in t.p {
-                lo = lo.min(p);
-                hi = hi.max(p);
-            }
-        }
-        (lo, hi)
-    }
-
-    fn split(&mut self, node: usize) {
-        let Node { start, count, .. } = self.nodes[node];
-        let (lo, hi) = self.bounds(start, count);
-        self.nodes[node].lo = lo;
-        self.nodes[node].hi = hi;
-        if count <= 4 {
-            return;
-        }
-        let axis = (hi - lo).max_position();
-        let slice = &mut self.tris[start as usize..(start + count) as usize];
-        let c = |t: &Tri| (t.p[0] + t.p[1] + t.p[2])[axis];
-        slice.sort_by(|a, b| c(a).total_cmp(&c(b)));
-        let half = count / 2;
-        let left = self.nodes.len();
-        self.nodes.push(Node { lo, hi, start, count: half });
-        self.nodes.push(Node { lo, hi, start: start + half, count: count - half });
-        self.nodes[node].start = left as u32;
-        self.nodes[node].count = 0;
-        self.split(left);
-        self.split(left + 1);
-    }
-
-    fn intersect(&self, o: Vec3, d: Vec3) -> Option<Hit> {
-        if self.tris.is_empty() {
-            return None;
-        }
-        let inv = d.recip();
-        let mut best: Option<Hit> = None;
-        let mut stack = vec![0usize];
-        while let Some(i) = stack.pop() {
-            let nd = self.nodes[i];
-            let t0 = (nd.lo - o) * inv;
-            let t1 = (nd.hi - o) * inv;
-            let tmin = t0.min(t1).max_element().max(0.0);
-            let tmax = t0.max(t1).min_element().min(best.as_ref().map_or(f32::INFINITY, |h| h.t));
-            if tmin > tmax {
-                continue;
-            }
-            if nd.count == 0 {
-                stack.push(nd.start as usize);
-                stack.push(nd.start as usize + 1);
-                continue;
-            }
-            for k in nd.start..nd.start + nd.count {
-                let tri = &self.tris[k as usize];
-                if let Some((t, b)) = ray_triangle(o, d, tri.p)
-                    && best.as_ref().is_none_or(|h| t < h.t)
-                {
-                    best = Some(Hit { t, tri: k as usize, b });
-                }
-            }
-        }
-        best
-    }
-}
-
-/// Möller–Trumbore; both faces (culling is decided by the material).
-fn ray_triangle(o: Vec3, d: Vec3, p: [Vec3; 3]) -> Option<(f32, Vec2)> {
-    let e1 = p[1] - p[0];
-    let e2 = p[2] - p[0];
-    let h = d.cross(e2);
-    let a = e1.dot(h);
-    if a.abs() < 1e-12 {
-        return None;
-    }
-    let f = 1.0 / a;
-    let s = o - p[0];
-    let u = f * s.dot(h);
-    if !(0.0..=1.0).contains(&u) {
-        return None;
-    }
-    let q = s.cross(e1);
-    let v = f * d.dot(q);
-    if v < 0.0 || u + v > 1.0 {
-        return None;
-    }
-    let t = f * e2.dot(q);
-    (t > 1e-5).then_some((t, Vec2::new(u, v)))
-}
 
 fn sample(tex: &Texture, uv: Vec2, srgb: bool) -> Vec4 {
     let (w, h) = (tex.width as f32, tex.height as f32);
@@ -287,12 +135,12 @@ fn shade_ray(
         return c;
     }
     let Some(hit) = hit else { return settings.background };
-    let tri = &bvh.tris[hit.tri];
+    let tri = &bvh.triangles()[hit.triangle];
     let mat = &scene.materials[tri.material];
-    let w = Vec3::new(1.0 - hit.b.x - hit.b.y, hit.b.x, hit.b.y);
+    let w = Vec3::new(1.0 - hit.barycentrics.x - hit.barycentrics.y, hit.barycentrics.x, hit.barycentrics.y);
     let p = o + d * hit.t;
     let mut n = (tri.n[0] * w.x + tri.n[1] * w.y + tri.n[2] * w.z).normalize_or_zero();
-    let geo = (tri.p[1] - tri.p[0]).cross(tri.p[2] - tri.p[0]);
+    let geo = tri.geometric_normal();
     let front = geo.dot(d) < 0.0;
     if !front {
         if !mat.double_sided {
@@ -306,7 +154,7 @@ fn shade_ray(
     let mr = tex(mat.metallic_roughness_texture, false);
     let emissive = mat.emissive * tex(mat.emissive_texture, true).truncate();
     if let Some(ni) = mat.normal_texture {
-        let tg = tri.t[0] * w.x + tri.t[1] * w.y + tri.t[2] * w.z;
+        let tg = tri.tangent[0] * w.x + tri.tangent[1] * w.y + tri.tangent[2] * w.z;
         let t = tg.truncate() - n * n.dot(tg.truncate());
         if t.length() > 1e-8 {
             let t = t.normalize();

@@ -88,6 +88,7 @@
 #[cfg(feature = "testing")]
 pub mod bench;
 pub mod bindings;
+pub mod bvh;
 #[cfg(feature = "testing")]
 pub mod conformance;
 pub mod context;
