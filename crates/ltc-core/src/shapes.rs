@@ -726,11 +726,13 @@ fn cap_arc(
     let out_dir = (away - away.dot(e) / e2 * e).normalize_or_zero();
     // The `+w` tangent point is at β from out_dir: (sin β, cos β)·ρ in (w_dir, out_dir).
     let y = (plus - centre).dot(out_dir);
-    let len = half.hypot(y);
+    // (Lengths of a light and its distance: no overflow to guard against, unlike hypot's.)
+    let len = (half * half + y * y).sqrt();
     let cos_b = if len > 0.0 { (y / len).clamp(-1.0, 1.0) } else { 1.0 };
     let (ch, sh) = ((0.5 * (1.0 + cos_b)).sqrt(), (0.5 * (1.0 - cos_b)).sqrt()); // cos, sin β/2
-    let delta = sh.atan2(ch);
-    let ratio = if sh > 1e-4 { delta / sh } else { 1.0 }; // Δ / sin Δ
+    // Δ / sin Δ for Δ = β/2 ∈ [0, π/2] from cos Δ by the edge integral's polynomial (relative
+    // error ≤ 2.6e-7 there), instead of atan2 and a division.
+    let ratio = crate::edge::theta_over_sin(1.0 - ch);
     let s = rho * 0.5 * ((1.0 + 8.0 * ratio).sqrt() - 1.0);
     let side = (s * sh * dir) * w_dir;
     let mid = centre + (s * ch) * out_dir;

@@ -433,11 +433,8 @@ fn ltc_cap_arc(e: vec3f, r: f32, away: vec3f, w_dir: vec3f, half: f32, plus: vec
     }
     let ch = sqrt(0.5 * (1.0 + cos_b));
     let sh = sqrt(0.5 * (1.0 - cos_b));
-    let delta = atan2(sh, ch);
-    var ratio = 1.0;
-    if (sh > 1e-4) {
-        ratio = delta / sh;
-    }
+    // Δ / sin Δ (Δ = β/2 ∈ [0, π/2]) by the edge integral's polynomial, as the Rust twin.
+    let ratio = ltc_theta_over_sin(1.0 - ch);
     let s = rho * 0.5 * (sqrt(1.0 + 8.0 * ratio) - 1.0);
     let side = (s * sh * dir) * w_dir;
     let mid = centre + (s * ch) * out_dir;
