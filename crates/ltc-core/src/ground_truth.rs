@@ -6,7 +6,9 @@
 //! the polygon is triangulated (ear clipping) and sampled uniformly in solid angle, one spherical
 //! triangle at a time (Arvo 1995, in pbrt-v4's formulation). For polygons subtending less than
 //! [`MIN_SPHERICAL_SOLID_ANGLE`] (where spherical sampling loses precision) the polygon is sampled
-//! uniformly by area instead, as pbrt-v4 does. All in f64, seeded.
+//! uniformly by area instead, as pbrt-v4 does. All in f64, seeded. With shadow rays
+//! ([`integrate_polygon_visible`], [`shadowed_polygon_integral`]) it is the ground truth of the
+//! ratio estimator of [`crate::shadow`].
 
 pub mod shapes;
 
@@ -277,6 +279,25 @@ pub fn integrate_polygon(
     strategy: Strategy,
     radiance: &dyn Fn(DVec3) -> f64,
 ) -> Estimate {
+    integrate_polygon_visible(brdf, wo, vertices, samples, seed, strategy, radiance, &mut |_, _| true)
+}
+
+/// [`integrate_polygon`] with shadow rays: `visible(ωi, t)` says whether the polygon point at
+/// distance `t` in the direction `ωi` (local frame, unit) is seen from the shading point. Asked
+/// only for samples that contribute; the random numbers drawn are those of
+/// [`integrate_polygon`], which this is with `visible` always true (bit for bit).
+#[must_use]
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_polygon_visible(
+    brdf: &dyn Brdf,
+    wo: DVec3,
+    vertices: &[DVec3],
+    samples: usize,
+    seed: u64,
+    strategy: Strategy,
+    radiance: &dyn Fn(DVec3) -> f64,
+    visible: &mut dyn FnMut(DVec3, f64) -> bool,
+) -> Estimate {
     let Some(poly) = PolygonSampler::new(vertices) else {
         return Estimate { value: 0.0, std_error: 0.0, samples };
     };
@@ -290,22 +311,28 @@ pub fn integrate_polygon(
             let wi = brdf.sample(wo, DVec2::new(rng.next_f64(), rng.next_f64()));
             let pb = brdf.pdf(wo, wi);
             if pb > 0.0 && wi.z > 0.0 && poly.contains(wi) {
-                let f = brdf.eval_cos(wo, wi) * radiance(hit_point(wi));
-                c += match strategy {
-                    Strategy::Brdf => f / pb,
-                    _ => f / (pb + poly.pdf(wi)),
-                };
+                let x = hit_point(wi);
+                let f = brdf.eval_cos(wo, wi) * radiance(x);
+                if f != 0.0 && visible(wi, x.length()) {
+                    c += match strategy {
+                        Strategy::Brdf => f / pb,
+                        _ => f / (pb + poly.pdf(wi)),
+                    };
+                }
             }
         }
         if strategy != Strategy::Brdf {
             let wi = poly.sample(DVec2::new(rng.next_f64(), rng.next_f64()), rng.next_f64());
             let pl = poly.pdf(wi);
             if pl > 0.0 && wi.z > 0.0 {
-                let f = brdf.eval_cos(wo, wi) * radiance(hit_point(wi));
-                c += match strategy {
-                    Strategy::Light => f / pl,
-                    _ => f / (brdf.pdf(wo, wi) + pl),
-                };
+                let x = hit_point(wi);
+                let f = brdf.eval_cos(wo, wi) * radiance(x);
+                if f != 0.0 && visible(wi, x.length()) {
+                    c += match strategy {
+                        Strategy::Light => f / pl,
+                        _ => f / (brdf.pdf(wo, wi) + pl),
+                    };
+                }
             }
         }
         sum += c;
@@ -315,6 +342,34 @@ pub fn integrate_polygon(
     let mean = sum / n;
     let var = (sum2 / n - mean * mean).max(0.0);
     Estimate { value: mean, std_error: (var / n).sqrt(), samples }
+}
+
+/// The shadowed ground truth of one polygon light at one world-space point:
+/// `∫_P V(ωi) f_r(ωi, ωo) cos θi dωi` by [`integrate_polygon_visible`] (MIS, unit radiance), with
+/// the same visibility closure as [`crate::shadow::shadow_ratio`]: `visible(origin, direction,
+/// t_max)` in world space, `t_max` the distance to the light shortened by
+/// [`crate::shadow::SHADOW_RAY_SHRINK`]. 0 behind a one-sided light or on its plane (the facing
+/// rule of [`crate::shade()`]); the view cosine is clamped as the shading frame clamps it.
+#[must_use]
+pub fn shadowed_polygon_integral(
+    brdf: &dyn Brdf,
+    point: &crate::ShadingPoint,
+    light: &crate::PolygonLight,
+    samples: usize,
+    seed: u64,
+    mut visible: impl FnMut(glam::Vec3, glam::Vec3, f32) -> bool,
+) -> Estimate {
+    let (to_local, cos_theta) = crate::shade::shading_frame(point.normal, point.view);
+    let local = crate::shade::LocalPolygon::new(&light.polygon, point.position, to_local);
+    if local.facing == 0.0 || (!light.two_sided && local.facing < 0.0) {
+        return Estimate { value: 0.0, std_error: 0.0, samples };
+    }
+    let v: Vec<DVec3> = local.vertices().iter().map(|x| x.as_dvec3()).collect();
+    let wo = crate::brdf::view_dir(f64::from(cos_theta));
+    let to_world = to_local.transpose().as_dmat3();
+    let shrink = 1.0 - f64::from(crate::shadow::SHADOW_RAY_SHRINK);
+    let mut vis = |w: DVec3, t: f64| visible(point.position, (to_world * w).normalize().as_vec3(), (t * shrink) as f32);
+    integrate_polygon_visible(brdf, wo, &v, samples, seed, Strategy::Mis, &|_| 1.0, &mut vis)
 }
 
 /// [`integrate_polygon`] with constant unit radiance and MIS: the ground truth of the LTC shading.
@@ -411,6 +466,26 @@ mod tests {
             let sd = (a.std_error.powi(2) + e.std_error.powi(2)).sqrt();
             // The missing band holds < 1e-4 of the lobe for these view angles.
             assert!((a.value - e.value).abs() < 5.0 * sd + 1e-4, "{a:?} vs {e:?}");
+        }
+    }
+
+    #[test]
+    fn visibility_hook_is_neutral_when_visible_and_zero_when_blocked() {
+        let poly = quad(-0.6, 0.4, -0.5, 0.5, 1.0);
+        let (b, wo) = (Ggx::new(0.3), view_dir(0.7));
+        for strategy in [Strategy::Brdf, Strategy::Light, Strategy::Mis] {
+            let plain = integrate_polygon(&b, wo, &poly, 2000, 5, strategy, &|_| 1.0);
+            let mut asked = 0;
+            let seen = integrate_polygon_visible(&b, wo, &poly, 2000, 5, strategy, &|_| 1.0, &mut |w, t| {
+                // The distance is to the polygon's plane z = 1 along w.
+                assert!((t * w.z - 1.0).abs() < 1e-9, "{w} {t}");
+                asked += 1;
+                true
+            });
+            assert_eq!(plain, seen);
+            assert!(asked > 200, "{asked}");
+            let hidden = integrate_polygon_visible(&b, wo, &poly, 2000, 5, strategy, &|_| 1.0, &mut |_, _| false);
+            assert!(plain.value > 0.05 && hidden.value == 0.0, "{plain:?} {hidden:?}");
         }
     }
 

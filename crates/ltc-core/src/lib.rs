@@ -52,6 +52,8 @@
 //! * [`ground_truth`]: MIS Monte Carlo over a polygon, exact Lambert form factor.
 //! * [`table`]: [`LtcTable`], bilinear lookup, versioned bytes.
 //! * [`shade`](mod@shade): one light at one point.
+//! * [`shadow`]: area-light shadows by the ratio estimator (Heitz, Hill & McGuire 2018),
+//!   [`shade_shadowed`].
 //! * [`shapes`]: disk (ellipse), sphere, line and tube lights (Heitz & Hill 2017), [`shade_shape`].
 //! * [`numerics`], [`rng`]: helpers.
 
@@ -73,6 +75,7 @@ pub mod polygon;
 mod polygon_serde;
 pub mod rng;
 pub mod shade;
+pub mod shadow;
 pub mod shapes;
 pub mod table;
 #[cfg(feature = "testing")]
@@ -86,5 +89,6 @@ pub use polygon::{
     ClippedPolygon, MAX_CLIPPED_VERTICES, MAX_ONCE_CLIPPED_VERTICES, MAX_VERTICES, Polygon, clip_to_horizon,
 };
 pub use shade::{HorizonMode, Material, PolygonLight, ShadeOptions, Shaded, ShadingPoint, Tables, shade, try_shade};
+pub use shadow::{ShadowRatio, ShadowSampling, shade_shadowed, shadow_ratio};
 pub use shapes::{Disk, Line, Shape, ShapeLight, Sphere, Tube, shade_shape, try_shade_shape};
 pub use table::{LtcTable, TableBrdf};

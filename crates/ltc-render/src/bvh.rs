@@ -1,5 +1,5 @@
 //! The project's one bounding-volume hierarchy over a [`Scene`]'s world-space triangles: the CPU
-//! fallback's primary rays ([`crate::cpu`]), its shadow rays ([`crate::cpu::render_shadowed`]),
+//! fallback's primary rays (`cpu::render`), its shadow rays (`cpu::render_shadowed`),
 //! and the demo's reference tracer and picking all ask this one.
 //!
 //! Queries: [`Bvh::intersect`] (closest hit: `t`, triangle index and barycentrics) and

@@ -1,0 +1,241 @@
+//! Area-light shadows by the ratio estimator (Heitz, Hill & McGuire, *Combining Analytic Direct
+//! Illumination and Stochastic Shadows*, I3D 2018): the unshadowed LTC result of [`shade()`],
+//! multiplied per lobe by a Monte Carlo estimate of the visible fraction of that lobe's light,
+//!
+//! `L_shadowed ≈ L_LTC · (Σ V(ωi)·g(ωi)/p(ωi)) / (Σ g(ωi)/p(ωi))`   (Heitz et al. 2018, eq. 3),
+//!
+//! where numerator and denominator share their samples ωi, `g` is the lobe's LTC density
+//! restricted to the light above the surface's horizon, and `V ∈ {0, 1}` is the caller's
+//! visibility (a shadow ray). Shared samples make the noise vanish where nothing is occluded:
+//! there every term of the numerator equals its term of the denominator.
+//!
+//! ## Samples
+//! `samples` directions, dealt round-robin to three strategies: the specular LTC
+//! ([`Ltc::sample`]), the diffuse LTC (the cosine for Lambert), and the light itself
+//! ([`PolygonSampler`]: uniform in solid angle, by area for tiny lights). They are combined by
+//! the balance heuristic in its multi-sample form (Veach 1997, §9.2.2): each sample is weighted
+//! by `1 / Σ_j n_j p_j(ω)`, the same weights for both lobes, so the sampler that suits a lobe
+//! (the light for a rough surface under a small light, the specular LTC for a mirror) carries
+//! it. Each sample draws three uniform numbers from a [`Pcg32`] seeded by the caller, whatever
+//! its strategy, so a sample's numbers depend only on its index.
+//!
+//! ## Exact where nothing or everything is occluded
+//! If no shadow ray is blocked the result *is* [`shade()`]'s, bit for bit (the ratio is not
+//! computed); if every ray is blocked it is 0. A lobe whose samples all missed it (the
+//! denominator is 0: no information) keeps its unshadowed value.
+//!
+//! ## Where it is biased, and how
+//! * **Ratio of estimates.** `E[X/Y] ≠ E[X]/E[Y]`: in penumbrae the ratio is biased by
+//!   `O(1/N)` for `N` samples (delta method: `(R·Var y − Cov(x, y)) / (N·E[y]²)` with `x = V·y`
+//!   the per-sample terms). It is consistent: the bias and the noise go to 0 as `N` grows; both
+//!   are 0 where the light is wholly visible or wholly hidden. The denoiser of the paper (applied
+//!   to numerator and denominator separately) trades this for spatial bias.
+//! * **LTC-weighted visibility.** The limit is `L_LTC · ∫V·D/∫D` with `D` the LTC, not the
+//!   BRDF-weighted `∫V·f cos`: the shadowed result is exact for a lobe whose LTC is its BRDF (the
+//!   Lambert diffuse, where the identity LTC is the cosine), and for the fitted GGX and Disney
+//!   lobes it errs where the LTC and the BRDF weight the occluded part of the light differently
+//!   (on top of the LTC's unshadowed fit error).
+//! * A lobe whose denominator is 0 keeps its unshadowed value (the estimator returns 1 where it
+//!   has no information); the probability of this falls exponentially with `N`.
+//!
+//! Shape lights ([`crate::shapes`]) are not handled here yet.
+
+use crate::error::LtcError;
+use crate::ground_truth::PolygonSampler;
+use crate::ltc::Ltc;
+use crate::rng::Pcg32;
+use crate::shade::{
+    LocalPolygon, Material, PolygonLight, ShadeOptions, Shaded, ShadingPoint, Tables, shade, shading_frame,
+    specular_ltc, validate_inputs,
+};
+use glam::{DVec3, Vec2, Vec3};
+
+/// A shadow ray towards a light point at distance `d` is tested up to `d·(1 − SHADOW_RAY_SHRINK)`:
+/// geometry that coincides with the light (its emissive mesh) must not shadow it. 1e-4 relative
+/// is ~800 f32 ulps, far above the rounding of the hit distance.
+pub const SHADOW_RAY_SHRINK: f32 = 1e-4;
+
+/// The PCG stream of the ratio estimator (the seed picks the sequence within it).
+const STREAM: u64 = 0x5ad0_1a71;
+
+/// How the ratio estimator samples.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct ShadowSampling {
+    /// Shadow rays (samples) per light per point; at least 1.
+    pub samples: usize,
+    /// Seed of the samples' [`Pcg32`].
+    pub seed: u64,
+}
+
+/// What [`shadow_ratio`] found: the visible fraction of each lobe and the rays it cast.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadowRatio {
+    /// Visible fraction of the specular lobe's light, in [0, 1].
+    pub specular: f32,
+    /// Visible fraction of the diffuse lobe's light, in [0, 1].
+    pub diffuse: f32,
+    /// Shadow rays cast (samples that reach the light with a non-zero weight).
+    pub rays: usize,
+    /// Shadow rays that were blocked.
+    pub blocked: usize,
+}
+
+impl ShadowRatio {
+    /// Nothing occluded (no ray blocked, or no ray needed).
+    pub const VISIBLE: Self = Self { specular: 1.0, diffuse: 1.0, rays: 0, blocked: 0 };
+
+    /// `unshadowed` with each lobe scaled by its ratio; `unshadowed` itself, bit for bit, when no
+    /// ray was blocked.
+    #[must_use]
+    pub fn apply(&self, unshadowed: Shaded) -> Shaded {
+        if self.blocked == 0 {
+            return unshadowed;
+        }
+        Shaded { specular: unshadowed.specular * self.specular, diffuse: unshadowed.diffuse * self.diffuse }
+    }
+}
+
+/// The ratio estimator's visible fractions for one polygon light at one point.
+///
+/// `visible(origin, direction, t_max)` answers one shadow ray in world space: `true` if nothing
+/// blocks `origin + t·direction` for `0 < t < t_max` (`direction` unit, `origin` the shading
+/// point: offsetting it off the surface, against self-intersection, is the caller's). `t_max` is
+/// the distance to the light shortened by [`SHADOW_RAY_SHRINK`].
+///
+/// # Errors
+/// [`LtcError::OutOfRange`] for zero samples; otherwise [`crate::try_shade`]'s errors for the
+/// point, the radiance and the material.
+pub fn shadow_ratio(
+    point: &ShadingPoint,
+    light: &PolygonLight,
+    material: &Material,
+    tables: Tables<'_>,
+    sampling: ShadowSampling,
+    visible: impl FnMut(Vec3, Vec3, f32) -> bool,
+) -> Result<ShadowRatio, LtcError> {
+    check_samples(sampling)?;
+    let p = validate_inputs(point, light.radiance, material)?;
+    Ok(ratio(&p, light, material, tables, sampling, visible))
+}
+
+/// The shadowed shading of one polygon light at one point: [`shade()`] × [`shadow_ratio`] per lobe.
+/// With nothing occluded it returns [`shade()`]'s result bit for bit; with everything occluded, 0.
+/// Never NaN, never negative (on inputs that pass validation).
+///
+/// # Errors
+/// As [`shadow_ratio`].
+pub fn shade_shadowed(
+    point: &ShadingPoint,
+    light: &PolygonLight,
+    material: &Material,
+    tables: Tables<'_>,
+    options: ShadeOptions,
+    sampling: ShadowSampling,
+    visible: impl FnMut(Vec3, Vec3, f32) -> bool,
+) -> Result<Shaded, LtcError> {
+    check_samples(sampling)?;
+    let p = validate_inputs(point, light.radiance, material)?;
+    let unshadowed = shade(&p, light, material, tables, options);
+    if unshadowed == Shaded::default() {
+        return Ok(unshadowed); // nothing to shadow: no rays
+    }
+    Ok(ratio(&p, light, material, tables, sampling, visible).apply(unshadowed))
+}
+
+fn check_samples(sampling: ShadowSampling) -> Result<(), LtcError> {
+    if sampling.samples == 0 {
+        return Err(LtcError::OutOfRange { what: "shadow samples", value: 0.0, range: "[1, ∞)" });
+    }
+    Ok(())
+}
+
+/// The sampling strategies, in the order samples are dealt to them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Strategy {
+    Specular,
+    Diffuse,
+    Light,
+}
+
+/// The body of [`shadow_ratio`] on validated inputs.
+fn ratio(
+    point: &ShadingPoint,
+    light: &PolygonLight,
+    material: &Material,
+    tables: Tables<'_>,
+    sampling: ShadowSampling,
+    mut visible: impl FnMut(Vec3, Vec3, f32) -> bool,
+) -> ShadowRatio {
+    let (to_local, cos_theta) = shading_frame(point.normal, point.view);
+    let local = LocalPolygon::new(&light.polygon, point.position, to_local);
+    if local.facing == 0.0 || (!light.two_sided && local.facing < 0.0) {
+        return ShadowRatio::VISIBLE; // shade() gives 0: nothing to shadow
+    }
+    let v64: Vec<DVec3> = local.vertices().iter().map(|v| v.as_dvec3()).collect();
+    let Some(sampler) = PolygonSampler::new(&v64) else {
+        return ShadowRatio::VISIBLE; // no solid angle: nothing to sample
+    };
+    let (plane_n, plane_d) = sampler.plane();
+    let roughness = material.roughness.clamp(0.0, 1.0);
+    // The lobes as `shade` uses them (the same table lookups, the same identity fallback).
+    let spec = specular_ltc(tables.ggx, roughness, cos_theta).0;
+    let diff = tables.diffuse.map_or(Ltc::IDENTITY, |t| specular_ltc(t, roughness, cos_theta).0);
+    const STRATEGIES: [Strategy; 3] = [Strategy::Specular, Strategy::Diffuse, Strategy::Light];
+    let n = sampling.samples;
+    // Samples dealt to each strategy: ⌈(n − j)/3⌉ for the j-th.
+    let counts: [f64; 3] = std::array::from_fn(|j| n.saturating_sub(j).div_ceil(3) as f64);
+    let to_world = to_local.transpose();
+    let mut rng = Pcg32::new(sampling.seed, STREAM);
+    let (mut num, mut den) = ([0.0f64; 2], [0.0f64; 2]);
+    let (mut rays, mut blocked) = (0, 0);
+    for i in 0..n {
+        let u = Vec2::new(rng.next_f32(), rng.next_f32());
+        let pick = rng.next_f64();
+        let w = match STRATEGIES[i % 3] {
+            Strategy::Specular => spec.sample(u).as_dvec3(),
+            Strategy::Diffuse => diff.sample(u).as_dvec3(),
+            Strategy::Light => sampler.sample(u.as_dvec2(), pick),
+        }
+        .normalize_or_zero();
+        // Only directions above the surface's horizon that reach the light count (the lobes'
+        // integrands are clipped there, as `shade` clips the polygon).
+        if !(w.z > 0.0) || !sampler.contains(w) {
+            continue;
+        }
+        let wf = w.as_vec3();
+        let d_spec = f64::from(spec.eval(wf));
+        let d_diff = f64::from(diff.eval(wf));
+        let pdf = counts[0] * d_spec + counts[1] * d_diff + counts[2] * sampler.pdf(w);
+        if !(pdf > 0.0) || !pdf.is_finite() {
+            continue;
+        }
+        let g = [d_spec / pdf, d_diff / pdf];
+        if !(g[0] + g[1] > 0.0) || !g.iter().all(|x| x.is_finite()) {
+            continue;
+        }
+        let cos_l = plane_n.dot(w);
+        let dist = plane_d / cos_l;
+        if !(dist > 0.0) || !dist.is_finite() {
+            continue;
+        }
+        let dir = (to_world * wf).normalize_or_zero();
+        let t_max = (dist as f32) * (1.0 - SHADOW_RAY_SHRINK);
+        rays += 1;
+        let seen = visible(point.position, dir, t_max);
+        for k in 0..2 {
+            den[k] += g[k];
+            if seen {
+                num[k] += g[k];
+            }
+        }
+        if !seen {
+            blocked += 1;
+        }
+    }
+    if blocked == 0 {
+        return ShadowRatio { rays, ..ShadowRatio::VISIBLE };
+    }
+    // In [0, 1] by construction (num ≤ den term by term); the clamp guards the f32 cast.
+    let r = |k: usize| if den[k] > 0.0 { ((num[k] / den[k]) as f32).clamp(0.0, 1.0) } else { 1.0 };
+    ShadowRatio { specular: r(0), diffuse: r(1), rays, blocked }
+}

@@ -1,0 +1,341 @@
+//! The ratio estimator of `ltc_core::shadow` (Heitz, Hill & McGuire 2018) against `shade` (no
+//! occluder: exactly equal), against 0 (everything occluded), against the shadowed ground truth
+//! and an exact clipped-polygon form factor (a half-plane occluder), its convergence, and its
+//! hard cases.
+
+use glam::{DVec3, Vec3};
+use ltc_core::brdf::{Ggx, Lambert};
+use ltc_core::ground_truth::{lambert_form_factor, shadowed_polygon_integral};
+use ltc_core::shade::shading_frame;
+use ltc_core::{
+    LtcError, Material, Polygon, PolygonLight, ShadeOptions, ShadingPoint, ShadowSampling, Tables, shade,
+    shade_shadowed, shadow_ratio,
+};
+
+fn tables() -> Tables<'static> {
+    Tables { ggx: ltc_core::defaults::ggx(), diffuse: None }
+}
+
+/// A 1 × 1 light at height 1 facing down (−Y).
+fn light() -> PolygonLight {
+    PolygonLight {
+        polygon: Polygon::rectangle(Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.5, 0.0, 0.0), Vec3::new(0.0, 0.0, 0.5)),
+        radiance: Vec3::new(4.0, 3.0, 2.0),
+        two_sided: false,
+    }
+}
+
+fn floor_point(x: f32, view: Vec3) -> ShadingPoint {
+    ShadingPoint { position: Vec3::new(x, 0.0, 0.0), normal: Vec3::Y, view: view.normalize() }
+}
+
+/// The occluder: the half-plane `y = 0.5, x < 0` (its edge runs along z). `true` = visible.
+fn half_plane(o: Vec3, d: Vec3, t_max: f32) -> bool {
+    if d.y.abs() < 1e-12 {
+        return true;
+    }
+    let t = (0.5 - o.y) / d.y;
+    !(t > 0.0 && t < t_max && (o + d * t).x < 0.0)
+}
+
+/// The exact visible part of the light from `p` behind [`half_plane`]: the light clipped by the
+/// plane through `p` and the occluder's edge (Sutherland–Hodgman, f64), relative to `p`.
+fn visible_part(p: Vec3, light: &PolygonLight) -> Vec<DVec3> {
+    let p = p.as_dvec3();
+    // The plane through p and the edge line {x = 0, y = 0.5}: its normal is (edge dir) × (p → edge).
+    let n = DVec3::Z.cross(DVec3::new(0.0, 0.5, p.z) - p);
+    // The visible side is the one of a light point at large +x.
+    let side = |x: DVec3| n.dot(x - p);
+    let s = side(DVec3::new(10.0, 1.0, 0.0)).signum();
+    let v: Vec<DVec3> = light.polygon.vertices().iter().map(|x| x.as_dvec3()).collect();
+    let mut out = Vec::new();
+    for i in 0..v.len() {
+        let (a, b) = (v[i], v[(i + 1) % v.len()]);
+        let (da, db) = (s * side(a), s * side(b));
+        if da >= 0.0 {
+            out.push(a - p);
+        }
+        if (da >= 0.0) != (db >= 0.0) {
+            out.push(a + (b - a) * (da / (da - db)) - p);
+        }
+    }
+    out
+}
+
+/// The exact shadowed Lambert integral at a floor point, in the local frame of the point.
+fn exact_lambert(point: &ShadingPoint, light: &PolygonLight) -> f64 {
+    let (to_local, _) = shading_frame(point.normal, point.view);
+    let v: Vec<DVec3> = visible_part(point.position, light).iter().map(|x| (to_local.as_dmat3()) * *x).collect();
+    if v.len() < 3 { 0.0 } else { lambert_form_factor(&v) }
+}
+
+fn sampling(samples: usize, seed: u64) -> ShadowSampling {
+    ShadowSampling { samples, seed }
+}
+
+/// A battery of unoccluded configurations: `shade_shadowed` with a visibility that says
+/// "visible" returns `shade`'s result bit for bit, while it did cast rays (so the test is not
+/// passed by an early return on every case), for both diffuse models and every horizon mode.
+#[test]
+fn unoccluded_is_exactly_shade() {
+    let disney = ltc_core::defaults::disney_diffuse();
+    let mut rng = ltc_core::rng::Pcg32::new(11, 3);
+    let mut cast = 0;
+    for k in 0..200u64 {
+        let x = rng.next_f32() * 3.0 - 1.5;
+        let view = Vec3::new(rng.next_f32() * 2.0 - 1.0, rng.next_f32() + 0.01, rng.next_f32() - 0.5);
+        let point = floor_point(x, view);
+        let material = Material {
+            base_color: Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()),
+            metallic: rng.next_f32(),
+            roughness: rng.next_f32(),
+            dielectric_f0: 0.04,
+        };
+        let tables =
+            if k % 2 == 0 { tables() } else { Tables { ggx: ltc_core::defaults::ggx(), diffuse: Some(disney) } };
+        let options = ShadeOptions {
+            horizon: [Default::default(), ltc_core::HorizonMode::Sphere][(k % 2) as usize],
+            ..Default::default()
+        };
+        let want = shade(&point, &light(), &material, tables, options);
+        // An occluder far away (below the floor) that no ray meets: the same code path as a
+        // real scene, not a constant closure.
+        let below = |o: Vec3, d: Vec3, t: f32| half_plane(o - Vec3::Y * 10.0, d, t);
+        let got = shade_shadowed(&point, &light(), &material, tables, options, sampling(16, k), below).unwrap();
+        assert_eq!(got, want, "case {k}");
+        let r = shadow_ratio(&point, &light(), &material, tables, sampling(16, k), |_, _, _| true).unwrap();
+        assert_eq!((r.specular, r.diffuse, r.blocked), (1.0, 1.0, 0));
+        cast += r.rays;
+    }
+    assert!(cast > 200 * 4, "{cast} rays");
+}
+
+#[test]
+fn fully_occluded_is_zero() {
+    for x in [-0.3, 0.0, 0.4] {
+        let point = floor_point(x, Vec3::new(0.3, 1.0, 0.2));
+        let m = Material::default();
+        let unshadowed = shade(&point, &light(), &m, tables(), ShadeOptions::default());
+        assert!(unshadowed.total().min_element() > 0.1, "{unshadowed:?}");
+        let got =
+            shade_shadowed(&point, &light(), &m, tables(), ShadeOptions::default(), sampling(8, 1), |_, _, _| false)
+                .unwrap();
+        assert_eq!(got.total(), Vec3::ZERO);
+    }
+}
+
+/// The diffuse lobe behind the half-plane: the identity LTC is Lambert, so the ratio estimator
+/// converges to the exact shadowed form factor (up to its O(1/N) ratio bias); it and the MC
+/// ground truth agree with the exact value within 4σ.
+///
+/// Bound: 4σ with σ the standard error of each estimate (for the ratio estimator, the spread of
+/// 32 independent seeds of N = 256 samples each, divided by √32), plus the ratio bias, which the
+/// delta method bounds by ~R(1−R)/N_eff ≈ 1e-3 relative for N = 256: below σ, so not added.
+#[test]
+fn half_occluded_lambert_matches_ground_truth() {
+    let m = Material { base_color: Vec3::ONE, metallic: 0.0, roughness: 0.6, dielectric_f0: 0.04 };
+    for (x, view) in
+        [(0.0, Vec3::new(0.0, 1.0, 0.0)), (-0.25, Vec3::new(0.5, 1.0, 0.3)), (0.3, Vec3::new(-1.0, 0.4, 0.0))]
+    {
+        let point = floor_point(x, view);
+        let exact = exact_lambert(&point, &light());
+        let unshadowed = shade(&point, &light(), &m, tables(), ShadeOptions::default()).diffuse.x / light().radiance.x;
+        let gt = shadowed_polygon_integral(&Lambert, &point, &light(), 200_000, 7, half_plane);
+        let runs: Vec<f64> = (0..32)
+            .map(|s| {
+                let d = shade_shadowed(
+                    &point,
+                    &light(),
+                    &m,
+                    tables(),
+                    ShadeOptions::default(),
+                    sampling(256, s),
+                    half_plane,
+                )
+                .unwrap()
+                .diffuse
+                .x;
+                f64::from(d / light().radiance.x)
+            })
+            .collect();
+        let mean = runs.iter().sum::<f64>() / 32.0;
+        let sd = (runs.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / 31.0).sqrt();
+        let se = sd / 32f64.sqrt();
+        println!(
+            "x={x}: exact {exact:.5}, unshadowed {unshadowed:.5}, GT {:.5} ± {:.5} ({:.2}σ), ratio est. {mean:.5} ± {se:.5} ({:.2}σ)",
+            gt.value,
+            gt.std_error,
+            (gt.value - exact) / gt.std_error,
+            (mean - exact) / se
+        );
+        assert!(exact > 0.02 && exact < 0.9 * f64::from(unshadowed), "the point must be in the penumbra: {exact}");
+        assert!((gt.value - exact).abs() < 4.0 * gt.std_error, "GT {gt:?} vs exact {exact}");
+        // f32 shading (the LTC form factor) has ~1e-6 relative error: far below σ.
+        assert!((mean - exact).abs() < 4.0 * se + 1e-5, "ratio estimator {mean} ± {se} vs exact {exact}");
+    }
+}
+
+/// The specular lobe behind the half-plane, twice:
+/// * against its own limit, the LTC-weighted visible fraction `∫_vis D / ∫_light D`, computed
+///   exactly by integrating the LTC over the exactly clipped visible polygon: within 4σ (σ from
+///   16 seeds of N = 512);
+/// * against the GGX ground truth with shadow rays, which weights visibility by the BRDF: the
+///   bound is, relative to the unshadowed ground truth, the unshadowed LTC's own fit error at the
+///   point plus 0.02 for the LTC-vs-BRDF weighting of the occluded part, plus 4σ. (Measured,
+///   printed.)
+#[test]
+fn half_occluded_specular_tracks_ground_truth() {
+    let m = Material { base_color: Vec3::ONE, metallic: 1.0, roughness: 0.5, dielectric_f0: 0.04 };
+    for (x, view) in
+        [(-0.1, Vec3::new(0.6, 1.0, 0.0)), (0.2, Vec3::new(-0.4, 1.0, 0.2)), (0.05, Vec3::new(0.0, 1.0, 1.0))]
+    {
+        let point = floor_point(x, view);
+        let (to_local, cos) = shading_frame(point.normal, point.view);
+        let (ltc, _) = ltc_core::shade::specular_ltc(tables().ggx, m.roughness, cos);
+        let ltc = ltc_core::LtcF64::from_inverse(ltc.inv_m.as_dmat3()).unwrap();
+        let local = |v: &[DVec3]| -> Vec<DVec3> { v.iter().map(|x| to_local.as_dmat3() * *x).collect() };
+        let whole: Vec<DVec3> = light().polygon.vertices().iter().map(|v| (*v - point.position).as_dvec3()).collect();
+        let clip = |v: Vec<DVec3>| ltc_core::polygon::clip_to_horizon_f64(&v);
+        let exact_ratio =
+            ltc.integrate(&clip(local(&visible_part(point.position, &light())))) / ltc.integrate(&clip(local(&whole)));
+        let ggx = Ggx::from_roughness(0.5);
+        // Metal with base colour 1: F0 = 1, so the specular is ∫ f cos exactly.
+        let gt = shadowed_polygon_integral(&ggx, &point, &light(), 100_000, 3, half_plane);
+        let gt_un = shadowed_polygon_integral(&ggx, &point, &light(), 100_000, 4, |_, _, _| true);
+        let un =
+            f64::from(shade(&point, &light(), &m, tables(), ShadeOptions::default()).specular.x / light().radiance.x);
+        let (mut vals, mut ratios) = (Vec::new(), Vec::new());
+        for s in 0..16 {
+            let r = shadow_ratio(&point, &light(), &m, tables(), sampling(512, s), half_plane).unwrap();
+            let v =
+                shade_shadowed(&point, &light(), &m, tables(), ShadeOptions::default(), sampling(512, s), half_plane)
+                    .unwrap();
+            vals.push(f64::from(v.specular.x / light().radiance.x));
+            ratios.push(f64::from(r.specular));
+        }
+        let stats = |v: &[f64]| {
+            let mean = v.iter().sum::<f64>() / v.len() as f64;
+            let sd = (v.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt();
+            (mean, sd / (v.len() as f64).sqrt())
+        };
+        let (mean, se) = stats(&vals);
+        let (r_mean, r_se) = stats(&ratios);
+        let fit = (un - gt_un.value).abs() / gt_un.value;
+        let err = (mean - gt.value).abs() / gt_un.value;
+        println!(
+            "x={x} cosθ={cos:.3}: LTC ratio exact {exact_ratio:.4}, estimated {r_mean:.4} ± {r_se:.4} ({:.2}σ); \
+             GT {:.5} ± {:.5} of {:.5}, ratio est. {mean:.5} ± {se:.5}: error {err:.4} of the unshadowed (its LTC fit error {fit:.4})",
+            (r_mean - exact_ratio) / r_se,
+            gt.value,
+            gt.std_error,
+            gt_un.value
+        );
+        assert!(exact_ratio > 0.05 && exact_ratio < 0.95, "penumbra: {exact_ratio}");
+        assert!((r_mean - exact_ratio).abs() < 4.0 * r_se, "ratio {r_mean} ± {r_se} vs exact {exact_ratio}");
+        let sigma = (gt.std_error.powi(2) + se * se).sqrt() / gt_un.value;
+        assert!(err < fit + 0.02 + 4.0 * sigma, "error {err} vs fit {fit} + 0.02 + 4σ ({sigma})");
+    }
+}
+
+/// RMS error against the exact value over 24 seeds falls as 1/√N: ×16 samples → ÷4 error; the
+/// test asks for ÷2.5 (the RMS of 24 runs has itself ~15% relative noise).
+#[test]
+fn converges_with_samples() {
+    let m = Material::default();
+    let point = floor_point(-0.1, Vec3::new(0.3, 1.0, 0.1));
+    let exact = exact_lambert(&point, &light());
+    let scale = f64::from(light().radiance.x * m.diffuse_color().x);
+    let rms = |n: usize| {
+        let s2: f64 = (0..24)
+            .map(|s| {
+                let d = shade_shadowed(
+                    &point,
+                    &light(),
+                    &m,
+                    tables(),
+                    ShadeOptions::default(),
+                    sampling(n, 100 + s),
+                    half_plane,
+                )
+                .unwrap()
+                .diffuse
+                .x;
+                (f64::from(d) / scale - exact).powi(2)
+            })
+            .sum();
+        (s2 / 24.0).sqrt() / exact
+    };
+    let (e16, e256, e4096) = (rms(16), rms(256), rms(4096));
+    println!("relative RMS error: N=16 {e16:.4}, N=256 {e256:.4}, N=4096 {e4096:.4}");
+    assert!(e256 < e16 / 2.5 && e4096 < e256 / 2.5, "{e16} {e256} {e4096}");
+}
+
+/// Hard cases, each half occluded: never NaN, never negative, never above the unshadowed value.
+#[test]
+fn hard_cases_stay_finite_and_bounded() {
+    let mut cases = vec![
+        // The point on the light's plane (facing 0), and just off it.
+        (ShadingPoint { position: Vec3::new(0.0, 1.0, 0.0), normal: Vec3::Y, view: Vec3::Y }, light()),
+        (ShadingPoint { position: Vec3::new(2.0, 1.0 - 1e-6, 0.0), normal: -Vec3::Y, view: -Vec3::Y }, light()),
+        // Grazing views.
+        (floor_point(0.1, Vec3::new(1.0, 1e-4, 0.0)), light()),
+        (floor_point(-0.2, Vec3::new(-1.0, 1e-7, 0.3)), light()),
+    ];
+    // A light touching the horizon: a vertical quad standing on the floor, and one crossing it.
+    for y0 in [0.0, -0.3] {
+        let l = PolygonLight {
+            polygon: Polygon::new(&[
+                Vec3::new(0.8, y0, -0.5),
+                Vec3::new(0.8, y0 + 1.0, -0.5),
+                Vec3::new(0.8, y0 + 1.0, 0.5),
+                Vec3::new(0.8, y0, 0.5),
+            ]),
+            radiance: Vec3::ONE,
+            two_sided: true,
+        };
+        cases.push((floor_point(0.0, Vec3::new(0.2, 1.0, 0.0)), l));
+        cases.push((floor_point(0.79, Vec3::new(1.0, 0.01, 0.0)), l));
+    }
+    // Tiny and huge lights.
+    for h in [1e-4, 1e3] {
+        let l = PolygonLight {
+            polygon: Polygon::rectangle(Vec3::new(0.0, 1.0, 0.0), Vec3::new(h, 0.0, 0.0), Vec3::new(0.0, 0.0, h)),
+            radiance: Vec3::ONE,
+            two_sided: false,
+        };
+        cases.push((floor_point(0.01, Vec3::new(0.3, 1.0, 0.0)), l));
+    }
+    for (k, (point, l)) in cases.iter().enumerate() {
+        for m in [Material::default(), Material { roughness: 0.0, metallic: 1.0, ..Material::default() }] {
+            let un = shade(point, l, &m, tables(), ShadeOptions::default());
+            for n in [1, 2, 3, 64] {
+                let s =
+                    shade_shadowed(point, l, &m, tables(), ShadeOptions::default(), sampling(n, k as u64), half_plane)
+                        .unwrap();
+                for (got, max) in [(s.specular, un.specular), (s.diffuse, un.diffuse)] {
+                    assert!(got.is_finite() && got.min_element() >= 0.0, "case {k}, n={n}: {s:?}");
+                    assert!(got.cmple(max).all(), "case {k}, n={n}: {got} above {max}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_input_is_a_typed_error_and_seeds_repeat() {
+    let point = floor_point(0.0, Vec3::Y);
+    let m = Material::default();
+    let o = ShadeOptions::default();
+    let err = shade_shadowed(&point, &light(), &m, tables(), o, sampling(0, 1), half_plane).unwrap_err();
+    assert!(matches!(err, LtcError::OutOfRange { what: "shadow samples", .. }), "{err}");
+    let nan = ShadingPoint { position: Vec3::new(f32::NAN, 0.0, 0.0), ..point };
+    assert!(matches!(
+        shadow_ratio(&nan, &light(), &m, tables(), sampling(4, 1), half_plane),
+        Err(LtcError::NonFinite { .. })
+    ));
+    let a = shade_shadowed(&point, &light(), &m, tables(), o, sampling(32, 5), half_plane).unwrap();
+    let b = shade_shadowed(&point, &light(), &m, tables(), o, sampling(32, 5), half_plane).unwrap();
+    let c = shade_shadowed(&point, &light(), &m, tables(), o, sampling(32, 6), half_plane).unwrap();
+    assert_eq!(a, b);
+    assert_ne!(a, c, "a penumbra's estimate depends on the seed");
+}
