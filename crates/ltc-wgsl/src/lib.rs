@@ -54,7 +54,9 @@ pub const LIGHT_TEXTURE_WGSL: &str = include_str!("../wgsl/light_texture.wgsl");
 /// buffer; it needs [`LTC_WGSL`] and [`LIGHT_TEXTURE_WGSL`] (compose with [`lighting_source`]).
 pub const LIGHTING_WGSL: &str = include_str!("../wgsl/lighting.wgsl");
 /// `shapes.wgsl`: disk (ellipse), sphere, line and tube lights (Heitz & Hill 2017), the twins of
-/// ltc-core's `shapes` module; composed after [`LTC_WGSL`] (it needs the 16-vertex polygon class).
+/// ltc-core's `shapes` module; composed with [`LTC_WGSL`] and [`LIGHTING_WGSL`] (its `LTC_PATH_*`
+/// bits select the kinds compiled in). It keeps its outlines in registers and needs no polygon
+/// buffers.
 pub const SHAPES_WGSL: &str = include_str!("../wgsl/shapes.wgsl");
 
 /// The kind of resource a binding holds, as the shaders declare it.
