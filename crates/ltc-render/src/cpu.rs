@@ -5,6 +5,10 @@
 //! the GPU's up to f32 rounding. Textured lights go through ltc-core's
 //! [`ltc_core::texture::shade_textured`] with pyramids from
 //! [`ltc_core::texture::LightTexture::prefilter`] (the CPU twins of the GPU's).
+//!
+//! [`render_shadowed`] adds area-light shadows for polygon lights: the ratio estimator of
+//! [`ltc_core::shadow`] with shadow rays through the same [`Bvh`] ([`CpuShadows`]: samples per
+//! pixel per light, seed). Shape lights and point lights stay unshadowed in this step.
 
 use crate::RenderError;
 use crate::bvh::{Bvh, ray_triangle};
@@ -13,8 +17,9 @@ use crate::scene::{Scene, Texture};
 use crate::settings::{DebugView, DiffuseModel, RenderSettings};
 use crate::tonemap::decode_srgb;
 use glam::{Vec2, Vec3, Vec4};
+use ltc_core::shadow::{ShadowSampling, shadow_ratio};
 use ltc_core::texture::{LightTexture, TextureFrame, polygon_mask, shade_textured};
-use ltc_core::{Material, ShadeOptions, ShadingPoint, Tables, shade};
+use ltc_core::{Material, ShadeOptions, Shaded, ShadingPoint, Tables, shade};
 use rayon::prelude::*;
 
 fn sample(tex: &Texture, uv: Vec2, srgb: bool) -> Vec4 {
@@ -50,6 +55,54 @@ pub const MAX_PIXELS: u64 = 1 << 26;
 /// [`RenderError::Scene`] if [`Scene::validate`] fails (as [`crate::Renderer::prepare`]);
 /// [`RenderError::Settings`] for a zero size; [`RenderError::Limit`] beyond [`MAX_PIXELS`].
 pub fn render(scene: &Scene, width: u32, height: u32, settings: &RenderSettings) -> Result<HdrImage, RenderError> {
+    render_with(scene, width, height, settings, None)
+}
+
+/// The shadow settings of [`render_shadowed`] (CPU only; the GPU's live in [`RenderSettings`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct CpuShadows {
+    /// Shadow rays per pixel per polygon light (the ratio estimator's samples); at least 1.
+    pub samples: usize,
+    /// Seed: each pixel and light draws from its own stream derived from it.
+    pub seed: u64,
+}
+
+impl Default for CpuShadows {
+    fn default() -> Self {
+        Self { samples: 16, seed: 0 }
+    }
+}
+
+/// [`render`] with area-light shadows: every polygon light's shading is multiplied, per lobe, by
+/// the visible fraction the ratio estimator of [`ltc_core::shadow`] finds with `shadows.samples`
+/// shadow rays through the scene's [`Bvh`] (Heitz, Hill & McGuire 2018). Pixels whose rays are
+/// all unblocked are [`render`]'s, bit for bit. Textured lights get the ratio of their
+/// untextured polygon (the texture's variation across the occluded part is ignored); shape
+/// lights (disk, sphere, tube, line) and point lights stay unshadowed. Same image on any thread
+/// count (per-pixel seeds).
+///
+/// # Errors
+/// As [`render`]; [`RenderError::Settings`] for zero samples.
+pub fn render_shadowed(
+    scene: &Scene,
+    width: u32,
+    height: u32,
+    settings: &RenderSettings,
+    shadows: &CpuShadows,
+) -> Result<HdrImage, RenderError> {
+    if shadows.samples == 0 {
+        return Err(RenderError::Settings("shadow samples per pixel must be at least 1".into()));
+    }
+    render_with(scene, width, height, settings, Some(shadows))
+}
+
+fn render_with(
+    scene: &Scene,
+    width: u32,
+    height: u32,
+    settings: &RenderSettings,
+    shadows: Option<&CpuShadows>,
+) -> Result<HdrImage, RenderError> {
     scene.validate()?;
     if width == 0 || height == 0 {
         return Err(RenderError::Settings(format!("image size {width}×{height}")));
@@ -68,7 +121,8 @@ pub fn render(scene: &Scene, width: u32, height: u32, settings: &RenderSettings)
             (0..width)
                 .map(|x| {
                     let (o, d) = camera.ray(Vec2::new(x as f32 + 0.5, y as f32 + 0.5), width, height);
-                    let c = shade_ray(scene, &bvh, &textures, o, d, tables, options, settings);
+                    let shadow = shadows.map(|s| (s, u64::from(y) * u64::from(width) + u64::from(x)));
+                    let c = shade_ray(scene, &bvh, &textures, o, d, tables, options, settings, shadow);
                     [c.x, c.y, c.z, 1.0]
                 })
                 .collect()
@@ -103,6 +157,7 @@ fn shade_ray(
     tables: Tables<'_>,
     options: ShadeOptions,
     settings: &RenderSettings,
+    shadows: Option<(&CpuShadows, u64)>,
 ) -> Vec3 {
     let hit = bvh.intersect(o, d);
     let mut t_hit = hit.as_ref().map_or(f32::INFINITY, |h| h.t);
@@ -174,7 +229,11 @@ fn shade_ray(
     let view = -d;
     let point = ShadingPoint { position: p, normal: n, view };
     let (mut spec, mut diff) = (Vec3::ZERO, Vec3::ZERO);
-    for (l, tex) in scene.lights.iter().zip(textures) {
+    // Shadow rays leave from just off the surface, on the side the eye sees (the geometric
+    // normal: the shading normal can point into a curved mesh), by a scene-scaled epsilon.
+    let shadow_origin =
+        p + geo.normalize_or_zero() * if front { 1.0 } else { -1.0 } * (1e-4 * (1.0 + p.abs().max_element()));
+    for (li, (l, tex)) in scene.lights.iter().zip(textures).enumerate() {
         if let Some(r) = l.range {
             let (c, rad) = crate::gpu::bounding_sphere(l.light.polygon.vertices());
             if c.distance(p) - rad > r {
@@ -187,6 +246,15 @@ fn shade_ray(
                 shade_textured(&point, &l.light, frame, pyramid, &material, tables, options)
             }
             (None, None) => shade(&point, &l.light, &material, tables, options),
+        };
+        let s = match shadows {
+            Some((sh, pixel)) if l.shape.is_none() && s != Shaded::default() => {
+                let sampling = ShadowSampling { samples: sh.samples, seed: shadow_seed(sh.seed, pixel, li) };
+                let visible = |_: Vec3, d: Vec3, t_max: f32| !bvh.occluded(shadow_origin, d, t_max);
+                // Inputs that `shade` accepted pass validation; an error leaves the light unshadowed.
+                shadow_ratio(&point, &l.light, &material, tables, sampling, visible).map_or(s, |r| r.apply(s))
+            }
+            _ => s,
         };
         spec += s.specular;
         diff += s.diffuse;
@@ -202,6 +270,14 @@ fn shade_ray(
         DebugView::Normal => n * 0.5 + Vec3::splat(0.5),
         DebugView::Full | DebugView::LightCount => spec + diff + emissive,
     }
+}
+
+/// The ratio estimator's seed for one pixel and light (SplitMix64 finalizer of the three).
+fn shadow_seed(seed: u64, pixel: u64, light: usize) -> u64 {
+    let mut z = seed ^ pixel.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ (light as u64).rotate_left(48);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
 }
 
 /// Twin of `shade_point` in `scene.wgsl`.
