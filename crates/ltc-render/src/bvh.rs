@@ -15,8 +15,9 @@
 //! static_assertions; bytemuck, half and log were already in the tree). Its traversal calls back
 //! for each primitive, so the ray–triangle test stays ours ([`ray_triangle`], Möller–Trumbore):
 //! `t` and the barycentrics are bit for bit what the two hand-written median-split BVHs that this
-//! module replaced computed, and the CPU fallback's images did not change (the four bundled scenes
-//! rendered before and after compared equal byte for byte). Its `ray_traverse_miss` is the
+//! module replaced computed, and the CPU fallback's images did not change (a built scene — floor,
+//! three 1152-triangle UV spheres, two rect lights, 160×120 — rendered by `cpu::render` before
+//! and after compared equal byte for byte; commit fef8063). Its `ray_traverse_miss` is the
 //! early-exit shadow query, and its flat node array (`min, count, max, first`, 32 bytes) is what a
 //! GPU traversal can upload as a storage buffer.
 
