@@ -262,11 +262,11 @@ pub(crate) fn scene_features(scene: &Scene) -> PipelineKey {
     if scene.has_two_sided_lights() {
         features |= PipelineKey::TWO_SIDED;
     }
-    // Light classes: untextured convex triangles and quads take the register-resident path,
-    // disks, spheres, lines and tubes the shape path, every other light the general one; each
-    // path is compiled in only if some light needs it.
+    // Light classes: convex triangles and quads take the register-resident path (textured ones
+    // its textured variant, with TEXTURED), disks, spheres, lines and tubes the shape path, every
+    // other light the general one; each path is compiled in only if some light needs it.
     let polygon = |l: &&crate::scene::AreaLight| l.shape.is_none();
-    let quad_path = |l: &&crate::scene::AreaLight| l.texture.is_none() && crate::gpu::is_convex_quad(&l.light.polygon);
+    let quad_path = |l: &&crate::scene::AreaLight| crate::gpu::is_convex_quad(&l.light.polygon);
     if scene.lights.iter().filter(polygon).any(|l| quad_path(&l)) {
         features |= PipelineKey::CONVEX_QUADS;
     }

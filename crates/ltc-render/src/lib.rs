@@ -53,9 +53,10 @@
 //! * **Specialization**: a [`PipelineKey`] (bitflags) derived from the scene and settings
 //!   (two-sided lights, textured lights, horizon and edge modes, light-count class, light-class
 //!   paths, ...) selects WGSL `override` constants; pipelines are cached per key.
-//! * **Light classes**: untextured convex triangles and quads ([`gpu::LIGHT_CONVEX_QUAD`]) take
-//!   the register-resident `ltc_shade_convex_quad` (constant-index vertex reads, fixed-size
-//!   segment clipping, no loops); other lights the general `ltc_shade_light`. Each path is
+//! * **Light classes**: convex triangles and quads ([`gpu::LIGHT_CONVEX_QUAD`]) take the
+//!   register-resident `ltc_shade_convex_quad` (constant-index vertex reads, fixed-size segment
+//!   clipping, no loops; textured ones `ltc_shade_textured_quad`); shape lights the shape path;
+//!   other lights the general `ltc_shade_light`. Each path is
 //!   compiled in only when the scene has such a light. [`kernel_bench`] times both against the
 //!   paper's quad shader (`shaders/paper.wgsl`) and a point light.
 //! * **Textured lights** ([`light_texture`], Heitz et al. 2016 §5.3): an [`AreaLight`] with a

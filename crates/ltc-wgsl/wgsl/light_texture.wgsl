@@ -101,6 +101,107 @@ fn ltc_shade_textured_light(p: LtcPrepared, light: LtcLight, tex: LtcLightTextur
     return s;
 }
 
+// ---- Textured convex quads: the register-resident path -----------------------------------------
+// ltc_shade_textured_light runs the general path and then, per lobe, clips the polygon again
+// for its fetch, all through function-local LtcPolygons, and reads the texture through an
+// LtcLightTexture copied by value (a 12-level array indexed at run time): 4.6× a constant light
+// on lavapipe. A textured convex triangle or quad takes this path instead: the convex-quad
+// path's segments (ltc_shade_convex_quad), whose vector form factor, the z of which is the
+// integral, is also where the lobe looks (the Rust twin computes that vector separately with
+// the libm edges; the edge modes differ by ≤ 2.6e-7 relative per edge), the fetch point from
+// the quad's four vertices by constant index, and the pyramid's levels read from storage.
+
+// Twin: ltc_core::texture::LightTexture::sample, the texture `t` of ltc_light_textures read in
+// place (no copy of its level array).
+fn ltc_texture_sample_stored(t: u32, uv: vec2f, lod_in: f32) -> vec3f {
+    let count = min(ltc_light_textures[t].level_count, LTC_MAX_TEXTURE_LEVELS);
+    let lod = clamp(lod_in, 0.0, f32(count - 1u));
+    let k0 = u32(floor(lod));
+    let k1 = min(k0 + 1u, count - 1u);
+    let f = lod - f32(k0);
+    let a = ltc_texture_bilinear(ltc_light_textures[t].levels[k0], uv);
+    let b = ltc_texture_bilinear(ltc_light_textures[t].levels[k1], uv);
+    return select(a * (1.0 - f) + b * f, a, f == 0.0 || k0 == k1);
+}
+
+// Twin: ltc_core::texture::fetch_point's second half for a quad (`count` 4) or a triangle (3,
+// its vertex 3 repeating vertex 0): `t` = M⁻¹ × the local quad, `f` the lobe's vector form factor
+// of its clipped region. Returns (uv, σ).
+fn ltc_quad_fetch_point(m: mat3x3f, t: LtcQuad, count: u32, f: vec3f, frame: LtcTextureFrame, footprint: f32) -> vec3f {
+    let tri = count < 4u;
+    let e1 = t.v[1] - t.v[0];
+    let e2 = select(t.v[3] - t.v[0], t.v[2] - t.v[0], tri);
+    // The largest fan cross product (first of equals, as the loop of the twin).
+    var nrm = cross(e1, e2);
+    let c1 = cross(e1, t.v[2] - t.v[0]);
+    let c2 = select(cross(t.v[2] - t.v[0], t.v[3] - t.v[0]), vec3f(0.0), tri);
+    if (dot(c1, c1) > dot(nrm, nrm)) {
+        nrm = c1;
+    }
+    if (dot(c2, c2) > dot(nrm, nrm)) {
+        nrm = c2;
+    }
+    let nn = nrm / sqrt(dot(nrm, nrm));
+    let dist = dot(nn, t.v[0]);
+    let denom = dot(nn, f);
+    // The form-factor vector running along the plane: the centroid.
+    let centroid = (t.v[0] + t.v[1] + t.v[2] + select(t.v[3], vec3f(0.0), tri)) / f32(select(4u, 3u, tri));
+    let along = !(abs(denom) > 1e-12 * length(f) && (dist / denom) > 0.0);
+    let x_prime = select(f * (dist / denom), centroid, along);
+    let uv = ltc_texture_frame_uv(frame, m * x_prime);
+    let area = 0.5 * length(c1 + c2);
+    let sigma = footprint * abs(dist) / sqrt(max(area, LTC_F32_MIN_POSITIVE));
+    return vec3f(uv, sigma);
+}
+
+// One lobe's fetch: the pyramid `t` where the lobe (M⁻¹ `inv_m`, M `m`, its clipped region's
+// vector form factor `f`) looks on the light, at the blur of its footprint.
+fn ltc_quad_fetch(t: u32, inv_m: mat3x3f, m: mat3x3f, local: LtcQuad, count: u32, f: vec3f, frame: LtcTextureFrame) -> vec3f {
+    let fp = ltc_quad_fetch_point(m, ltc_quad_transform(inv_m, local), count, f, frame, LTC_DEFAULT_FOOTPRINT);
+    let s0 = ltc_light_textures[t].origin.w;
+    return ltc_texture_sample_stored(t, fp.xy, ltc_lod_for_sigma(fp.z, s0, ltc_light_textures[t].level_count));
+}
+
+// Twin: ltc_core::texture::shade_textured for a light with LTC_LIGHT_CONVEX_QUAD and
+// LTC_LIGHT_TEXTURED: world-space vertices `w` (`count` 3 or 4; a triangle repeats vertex 0),
+// front normal, radiance, texture `t` (its index in ltc_light_textures). As
+// ltc_shade_convex_quad, each lobe × its fetch where the lobe's integral is positive.
+fn ltc_shade_textured_quad(p: LtcPrepared, w: LtcQuad, count: u32, normal: vec3f, radiance: vec3f, two_sided: bool, t: u32, m: LtcMaterial, horizon: u32, edge: u32, disney: bool) -> LtcShaded {
+    let lq = ltc_local_quad(p, w, normal);
+    let facing = lq.facing;
+    if (facing == 0.0 || (!two_sided && facing < 0.0)) {
+        return LtcShaded(vec3f(0.0), vec3f(0.0));
+    }
+    let local = lq.quad;
+    // Both lobes' clipped regions as segments (the surface's horizon once, then each lobe's);
+    // their vector form factors give the clip mode's integrals (z) and every mode's fetch.
+    let above = ltc_quad_clip(local);
+    let fs = ltc_segs6_form_factor(ltc_segs5_clip(ltc_segs5_transform(p.spec_inv_m, above)), edge);
+    var fd = ltc_segs5_form_factor(above, edge);
+    if (disney) {
+        fd = ltc_segs6_form_factor(ltc_segs5_clip(ltc_segs5_transform(p.diff_inv_m, above)), edge);
+    }
+    var i_spec = max(facing * fs.z, 0.0);
+    var i_diff = max(facing * fd.z, 0.0);
+    if (horizon != LTC_HORIZON_CLIP) {
+        i_spec = ltc_sphere_integral(facing * ltc_quad_form_factor(ltc_quad_transform(p.spec_inv_m, local), edge), horizon);
+        i_diff = ltc_sphere_integral(facing * ltc_quad_form_factor(ltc_quad_transform(p.diff_inv_m, local), edge), horizon);
+    }
+    var s = ltc_combine_lobes(p, m, radiance, i_spec, i_diff, disney);
+    let frame = LtcTextureFrame(
+        p.to_local * (ltc_light_textures[t].origin.xyz - p.position),
+        p.to_local * ltc_light_textures[t].u_axis.xyz,
+        p.to_local * ltc_light_textures[t].v_axis.xyz,
+    );
+    s.specular *= select(vec3f(0.0), ltc_quad_fetch(t, p.spec_inv_m, ltc_inverse(p.spec_inv_m), local, count, fs, frame), i_spec > 0.0);
+    var diff_m = mat3x3f(vec3f(1.0, 0.0, 0.0), vec3f(0.0, 1.0, 0.0), vec3f(0.0, 0.0, 1.0));
+    if (disney) {
+        diff_m = ltc_inverse(p.diff_inv_m);
+    }
+    s.diffuse *= select(vec3f(0.0), ltc_quad_fetch(t, p.diff_inv_m, diff_m, local, count, fd, frame), i_diff > 0.0);
+    return s;
+}
+
 // The texture of a textured light at a world point on it, finest level (what the light looks
 // like where it is drawn; twin of ltc_render::cpu's drawing of visible textured lights).
 fn ltc_light_texture_at(tex: LtcLightTexture, world: vec3f) -> vec3f {

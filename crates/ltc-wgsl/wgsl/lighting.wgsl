@@ -4,9 +4,10 @@
 // the tables, the light-texture pyramids, ltc_lights and ltc_lighting) for the caller's group.
 //
 // Each light takes the path of its class (ltc_shade_stored_light, which ltc-render's own forward
-// pass calls too): textured lights the textured path, untextured convex triangles and quads the
-// register-resident convex-quad path, every other light the general one; a light out of range or
-// wholly below the tangent plane is skipped. The sum runs in light order.
+// pass calls too): convex triangles and quads the register-resident convex-quad path (textured
+// ones its textured variant, ltc_shade_textured_quad), shape lights the shape path, every other
+// light the general one (textured: ltc_shade_textured_light); a light out of range or wholly
+// below the tangent plane is skipped. The sum runs in light order.
 
 // The layer's parameters. Twin: ltc_render::lighting::GpuLightingParams.
 struct LtcLightingParams {
@@ -25,7 +26,7 @@ struct LtcLightingParams {
 // constants), so the driver removes the paths a scene does not use.
 const LTC_PATH_TWO_SIDED: u32 = 1u;     // two-sided lights may occur
 const LTC_PATH_TEXTURED: u32 = 2u;      // textured lights may occur
-const LTC_PATH_CONVEX_QUADS: u32 = 4u;  // untextured convex triangles and quads take the quad path
+const LTC_PATH_CONVEX_QUADS: u32 = 4u;  // convex triangles and quads take the quad path (textured: with LTC_PATH_TEXTURED)
 const LTC_PATH_GENERAL: u32 = 8u;       // every other light takes the general path
 const LTC_PATH_DISKS: u32 = 16u;        // disk and ellipse lights (shapes.wgsl)
 const LTC_PATH_SPHERES: u32 = 32u;      // sphere lights
@@ -67,17 +68,23 @@ fn ltc_shade_stored_light(prep: LtcPrepared, i: u32, n: vec3f, m: LtcMaterial, h
         return ltc_shade_stored_shape(prep, i, shape, m, horizon, edge, disney, paths);
     }
     let textured = (paths & LTC_PATH_TEXTURED) != 0u && (flags & LTC_LIGHT_TEXTURED) != 0u;
-    if ((paths & LTC_PATH_CONVEX_QUADS) != 0u && (flags & LTC_LIGHT_CONVEX_QUAD) != 0u && !textured) {
+    if ((paths & LTC_PATH_CONVEX_QUADS) != 0u && (flags & LTC_LIGHT_CONVEX_QUAD) != 0u) {
         // Four vertices read by constant index from storage (a triangle repeats vertex 0).
+        let count = ltc_lights[i].count;
         let v0 = ltc_lights[i].vertices[0].xyz;
         let v1 = ltc_lights[i].vertices[1].xyz;
         let v2 = ltc_lights[i].vertices[2].xyz;
-        let v3 = select(ltc_lights[i].vertices[3].xyz, v0, ltc_lights[i].count < 4u);
+        let v3 = select(ltc_lights[i].vertices[3].xyz, v0, count < 4u);
         if (!(dot(v0 - p, n) > 0.0 || dot(v1 - p, n) > 0.0 || dot(v2 - p, n) > 0.0 || dot(v3 - p, n) > 0.0)) {
             return none;
         }
         let q = LtcQuad(array<vec3f, 4>(v0, v1, v2, v3));
-        return ltc_shade_convex_quad(prep, q, ltc_lights[i].normal.xyz, ltc_lights[i].radiance.xyz, two_sided, m, horizon, edge, disney);
+        let normal = ltc_lights[i].normal.xyz;
+        let radiance = ltc_lights[i].radiance.xyz;
+        if (textured) {
+            return ltc_shade_textured_quad(prep, q, count, normal, radiance, two_sided, ltc_lights[i].texture, m, horizon, edge, disney);
+        }
+        return ltc_shade_convex_quad(prep, q, normal, radiance, two_sided, m, horizon, edge, disney);
     }
     if ((paths & LTC_PATH_GENERAL) == 0u) {
         return none;

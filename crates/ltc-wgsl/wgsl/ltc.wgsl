@@ -682,6 +682,26 @@ fn ltc_segs6_form_factor_z(g: LtcSegs6, edge: u32) -> f32 {
     return -LTC_INV_TWO_PI * sum;
 }
 
+// The vector form factors of LtcSegs5 / LtcSegs6 (their z: ltc_segs5_form_factor_z /
+// ltc_segs6_form_factor_z, the same sums): what a textured quad's fetch looks along.
+fn ltc_segment_edge(s: vec3f, e: vec3f, edge: u32) -> vec3f {
+    return ltc_edge(ltc_normalize_or_zero(s), ltc_normalize_or_zero(e), edge);
+}
+
+fn ltc_segs5_form_factor(g: LtcSegs5, edge: u32) -> vec3f {
+    let sum = ltc_segment_edge(g.s[0], g.e[0], edge) + ltc_segment_edge(g.s[1], g.e[1], edge)
+        + ltc_segment_edge(g.s[2], g.e[2], edge) + ltc_segment_edge(g.s[3], g.e[3], edge)
+        + ltc_segment_edge(g.s[4], g.e[4], edge);
+    return -LTC_INV_TWO_PI * sum;
+}
+
+fn ltc_segs6_form_factor(g: LtcSegs6, edge: u32) -> vec3f {
+    let sum = ltc_segment_edge(g.s[0], g.e[0], edge) + ltc_segment_edge(g.s[1], g.e[1], edge)
+        + ltc_segment_edge(g.s[2], g.e[2], edge) + ltc_segment_edge(g.s[3], g.e[3], edge)
+        + ltc_segment_edge(g.s[4], g.e[4], edge) + ltc_segment_edge(g.s[5], g.e[5], edge);
+    return -LTC_INV_TWO_PI * sum;
+}
+
 // The signed LTC integral of a quad already clipped at the surface's horizon (5 segments): M⁻¹,
 // then the cosine's clip (5 → 6 segments), always: unlike the Rust twin, which skips a clip where
 // every vertex is above, a GPU runs the lanes of a group in lockstep and a branch that some lanes
@@ -695,26 +715,12 @@ fn ltc_segs5_integrate(inv_m: mat3x3f, g: LtcSegs5, edge: u32) -> f32 {
 // vertices `w` (a triangle repeats vertex 0), front normal and radiance. `identity_diffuse`:
 // Lambert (p.diff_inv_m is the identity; no transform, no second clip).
 fn ltc_shade_convex_quad(p: LtcPrepared, w: LtcQuad, normal: vec3f, radiance: vec3f, two_sided: bool, m: LtcMaterial, horizon: u32, edge: u32, disney: bool) -> LtcShaded {
-    // Local polygon and facing (ltc_local_polygon, unrolled).
-    let r0 = w.v[0] - p.position;
-    let r1 = w.v[1] - p.position;
-    let r2 = w.v[2] - p.position;
-    let r3 = w.v[3] - p.position;
-    let d0 = dot(r0, r0);
-    let d1 = dot(r1, r1);
-    let d2 = dot(r2, r2);
-    let d3 = dot(r3, r3);
-    // The nearest vertex (first of equals, as the loop of ltc_local_polygon).
-    var nearest = r0;
-    var best = d0;
-    if (d1 < best) { best = d1; nearest = r1; }
-    if (d2 < best) { best = d2; nearest = r2; }
-    if (d3 < best) { best = d3; nearest = r3; }
-    let facing = ltc_facing(normal, nearest);
+    let lq = ltc_local_quad(p, w, normal);
+    let facing = lq.facing;
     if (facing == 0.0 || (!two_sided && facing < 0.0)) {
         return LtcShaded(vec3f(0.0), vec3f(0.0));
     }
-    let local = LtcQuad(array<vec3f, 4>(p.to_local * r0, p.to_local * r1, p.to_local * r2, p.to_local * r3));
+    let local = lq.quad;
     var i_spec: f32;
     var i_diff: f32;
     if (horizon == LTC_HORIZON_CLIP) {
@@ -733,15 +739,44 @@ fn ltc_shade_convex_quad(p: LtcPrepared, w: LtcQuad, normal: vec3f, radiance: ve
     } else {
         let fs = facing * ltc_quad_form_factor(ltc_quad_transform(p.spec_inv_m, local), edge);
         let fd = facing * ltc_quad_form_factor(ltc_quad_transform(p.diff_inv_m, local), edge);
-        if (horizon == LTC_HORIZON_SPHERE_TABLE) {
-            i_spec = ltc_sphere_form_factor_table(fs);
-            i_diff = ltc_sphere_form_factor_table(fd);
-        } else {
-            i_spec = ltc_sphere_form_factor(fs);
-            i_diff = ltc_sphere_form_factor(fd);
-        }
+        i_spec = ltc_sphere_integral(fs, horizon);
+        i_diff = ltc_sphere_integral(fd, horizon);
     }
     return ltc_combine_lobes(p, m, radiance, i_spec, i_diff, disney);
+}
+
+// A convex quad light in the shading point's local frame, and its facing (ltc_local_polygon,
+// unrolled: the nearest vertex, first of equals).
+struct LtcLocalQuad {
+    quad: LtcQuad,
+    facing: f32,
+}
+
+fn ltc_local_quad(p: LtcPrepared, w: LtcQuad, normal: vec3f) -> LtcLocalQuad {
+    let r0 = w.v[0] - p.position;
+    let r1 = w.v[1] - p.position;
+    let r2 = w.v[2] - p.position;
+    let r3 = w.v[3] - p.position;
+    let d0 = dot(r0, r0);
+    let d1 = dot(r1, r1);
+    let d2 = dot(r2, r2);
+    let d3 = dot(r3, r3);
+    // The nearest vertex (first of equals, as the loop of ltc_local_polygon).
+    var nearest = r0;
+    var best = d0;
+    if (d1 < best) { best = d1; nearest = r1; }
+    if (d2 < best) { best = d2; nearest = r2; }
+    if (d3 < best) { best = d3; nearest = r3; }
+    let local = LtcQuad(array<vec3f, 4>(p.to_local * r0, p.to_local * r1, p.to_local * r2, p.to_local * r3));
+    return LtcLocalQuad(local, ltc_facing(normal, nearest));
+}
+
+// Twin: ltc_core::shade::sphere_integral.
+fn ltc_sphere_integral(f: vec3f, horizon: u32) -> f32 {
+    if (horizon == LTC_HORIZON_SPHERE_TABLE) {
+        return ltc_sphere_form_factor_table(f);
+    }
+    return ltc_sphere_form_factor(f);
 }
 
 // ---- Textured lights (Heitz et al. 2016 §5.3). Twin: ltc_core::texture. ----------------------

@@ -516,14 +516,6 @@ fn ltc_sphere_circle(c: vec3f, r: f32) -> LtcCircle {
 
 // ---- Integrals (twin: ltc_core::shapes::integrate_prepared) -----------------------------------
 
-// Twin: ltc_core::shade::sphere_integral.
-fn ltc_sphere_integral(f: vec3f, horizon: u32) -> f32 {
-    if (horizon == LTC_HORIZON_SPHERE_TABLE) {
-        return ltc_sphere_form_factor_table(f);
-    }
-    return ltc_sphere_form_factor(f);
-}
-
 // Both lobes' integrals (x: specular, y: diffuse), each clamped to [0, 1].
 fn ltc_clamp_lobes(i: vec2f) -> vec2f {
     return clamp(i, vec2f(0.0), vec2f(1.0));
