@@ -252,6 +252,7 @@ fn fetch_point_lod_and_sample_match_ltc_core() {
         (0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32);
     let (mut worst_fetched, mut worst_f, mut max_drift) = (0.0f32, 0.0f32, 0.0f32);
     let (mut valid, mut ill) = (0, 0);
+    let (mut worst_quad, mut quads) = (0.0f32, 0usize);
     let mut ill_by_family: std::collections::BTreeMap<&str, usize> = std::collections::BTreeMap::new();
     let mut fails = Vec::new();
     let mut fail = |i: usize, c: &Case, stage: &str, msg: String| {
@@ -313,6 +314,20 @@ fn fetch_point_lod_and_sample_match_ltc_core() {
         worst_at = worst_at.max(d / tol_at);
         if d > tol_at {
             fail(i, c, "fetch at", format!("GPU {at} vs CPU {uv} (tolerance {tol_at:.2e})"));
+        }
+        // Stage fetch-at of the textured convex-quad path (ltc_quad_fetch_point: the same
+        // arithmetic on constant-indexed vertices), for triangles and quads: the same bound.
+        if c.local.len <= 4 {
+            let q = Vec2::new(g.fetch_quad[0], g.fetch_quad[1]);
+            let dq = (clamp(q) - clamp(uv)).abs().max_element();
+            worst_quad = worst_quad.max(dq / tol_at);
+            quads += 1;
+            if dq > tol_at {
+                fail(i, c, "fetch at (quad path)", format!("GPU {q} vs CPU {uv} (tolerance {tol_at:.2e})"));
+            }
+            if (g.fetch_quad[2] - sigma).abs() / sigma.max(1e-30) > 1e-4 {
+                fail(i, c, "fetch σ (quad path)", format!("{} vs {sigma}", g.fetch_quad[2]));
+            }
         }
         // σ = footprint·|dist|/√area: f32 rounding of a few products.
         let ds = (g.fetch[2] - sigma).abs() / sigma.max(1e-30);
@@ -377,7 +392,7 @@ fn fetch_point_lod_and_sample_match_ltc_core() {
     eprintln!(
         "texture conformance: {valid}/{} lobes see the light; max |Δ| inverse {worst_inv:.2e} (rel), lod \
          {worst_lod:.2e}, sample {worst_sample:.2e} (rel), σ {worst_sigma:.2e} (rel); fetch-at {worst_at:.2} of \
-         its bound; form factor {worst_f:.2} of its bound; end-to-end uv {worst_uv:.2} of its bound, fetched \
+         its bound (quad path: {worst_quad:.2} over {quads} lobes); form factor {worst_f:.2} of its bound; end-to-end uv {worst_uv:.2} of its bound, fetched \
          value {worst_fetched:.2} of its bound; GPU vs CPU fetch uv: {ill} move > 0.01 (ill-conditioned), max \
          {max_drift:.2e}, by family {ill_by_family:?}",
         battery.len()

@@ -36,6 +36,9 @@ struct TexConfResult {
     sample: vec4f,
     // ltc_fetch_textured end to end.
     fetched: vec4f,
+    // ltc_quad_fetch_point(CPU M, CPU M⁻¹·local as a quad, CPU f, CPU frame, footprint) for 3 or
+    // 4 vertices (the textured convex-quad path's fetch point): uv, σ; zero otherwise.
+    fetch_quad: vec4f,
 }
 
 @group(1) @binding(0) var<storage, read> cases: array<TexConfCase>;
@@ -82,5 +85,10 @@ fn texture_conformance(@builtin(global_invocation_id) gid: vec3u) {
     );
     r.sample = vec4f(ltc_texture_sample(tex, c.sample.xy, c.sample.z), 0.0);
     r.fetched = vec4f(ltc_fetch_textured(tex, inv_m, m, &local, frame), 0.0);
+    if (n == 3u || n == 4u) {
+        let v3 = select(local.v[3], local.v[0], n == 3u);
+        let q = LtcQuad(array<vec3f, 4>(local.v[0], local.v[1], local.v[2], v3));
+        r.fetch_quad = vec4f(ltc_quad_fetch_point(m, ltc_quad_transform(inv_m, q), n, c.f.xyz, frame, footprint), 0.0);
+    }
     results[idx] = r;
 }

@@ -237,6 +237,8 @@ pub struct TexConfResult {
     pub sample: [f32; 4],
     /// `ltc_fetch_textured` end to end.
     pub fetched: [f32; 4],
+    /// `ltc_quad_fetch_point` from the CPU's form-factor vector, for 3 or 4 vertices: uv, σ.
+    pub fetch_quad: [f32; 4],
 }
 
 /// Runs the textured-light conformance kernel on `cases` against the pyramids `texels` described

@@ -215,7 +215,7 @@ fn struct_layouts_match_rust() {
         &texconf,
         "TexConfResult",
         size_of::<TexConfResult>(),
-        offsets!(TexConfResult; inverse, fetch, fetch_at, f_gpu, lod, sample, fetched),
+        offsets!(TexConfResult; inverse, fetch, fetch_at, f_gpu, lod, sample, fetched, fetch_quad),
     );
     let kb = naga::front::wgsl::parse_str(&ltc_render::kernel_bench::source()).unwrap();
     check_layout(
