@@ -37,7 +37,7 @@ fn main() {
             return;
         }
     };
-    let lighting = match LtcLighting::new(&gpu.device, &gpu.queue, ltc_core::defaults::ggx(), None) {
+    let mut lighting = match LtcLighting::new(&gpu.device, &gpu.queue, ltc_core::defaults::ggx(), None) {
         Ok(l) => l,
         Err(e) => {
             eprintln!("SKIPPED: {e}");
@@ -48,7 +48,7 @@ fn main() {
     let rows = match standard_table(
         &gpu.device,
         &gpu.queue,
-        &lighting,
+        &mut lighting,
         &cases,
         &scene::quad_light(),
         &scene::triangle_light(),

@@ -6,7 +6,9 @@
 
 // 0: point light (GGX + Lambert, analytic), 1: the paper's quad shader (paper.wgsl),
 // 2: ltc's convex-quad path (ltc_shade_convex_quad), 3: ltc's general path (ltc_shade_light),
-// 4: ltc's shape path (ltc_shade_shape; the light's kind and parameters as GpuLight::for_area packs them).
+// 4: ltc's shape path (ltc_shade_shape; the light's kind and parameters as GpuLight::for_area packs them),
+// 5: ltc's textured convex-quad path (ltc_shade_textured_quad), 6: ltc's general textured path
+// (ltc_shade_textured_light); both read the light's pyramid from the LtcLighting group.
 override BENCH_VARIANT: u32 = 0u;
 override BENCH_EDGE: u32 = 0u;     // LTC_EDGE_*
 override BENCH_HORIZON: u32 = 0u;  // LTC_HORIZON_*
@@ -62,6 +64,14 @@ fn bench(@builtin(global_invocation_id) gid: vec3u) {
                 let v3 = select(bench_lights[i].vertices[3].xyz, v0, bench_lights[i].count < 4u);
                 let q = LtcQuad(array<vec3f, 4>(v0, bench_lights[i].vertices[1].xyz, bench_lights[i].vertices[2].xyz, v3));
                 s = ltc_shade_convex_quad(prep, q, bench_lights[i].normal.xyz, bench_lights[i].radiance.xyz, two_sided, m, BENCH_HORIZON, BENCH_EDGE, false);
+            } else if (BENCH_VARIANT == 5u) {
+                let v0 = bench_lights[i].vertices[0].xyz;
+                let v3 = select(bench_lights[i].vertices[3].xyz, v0, bench_lights[i].count < 4u);
+                let q = LtcQuad(array<vec3f, 4>(v0, bench_lights[i].vertices[1].xyz, bench_lights[i].vertices[2].xyz, v3));
+                s = ltc_shade_textured_quad(prep, q, bench_lights[i].count, bench_lights[i].normal.xyz, bench_lights[i].radiance.xyz,
+                    two_sided, bench_lights[i].texture, m, BENCH_HORIZON, BENCH_EDGE, false);
+            } else if (BENCH_VARIANT == 6u) {
+                s = ltc_shade_textured_light(prep, bench_lights[i], ltc_light_textures[bench_lights[i].texture], m, BENCH_HORIZON, BENCH_EDGE, false, true);
             } else if (BENCH_VARIANT == 4u) {
                 let pa = bench_lights[i].vertices[LTC_SHAPE_SLOT];
                 let kind = (bench_lights[i].flags >> LTC_LIGHT_SHAPE_SHIFT) & 7u;

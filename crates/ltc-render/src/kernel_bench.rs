@@ -79,7 +79,7 @@ pub struct KernelRow {
 pub fn standard_table(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
-    lighting: &LtcLighting,
+    lighting: &mut LtcLighting,
     cases: &[BenchCase],
     quad: &ltc_core::PolygonLight,
     triangle: &ltc_core::PolygonLight,
@@ -88,7 +88,7 @@ pub fn standard_table(
     let clip = HorizonMode::Clip;
     let poly = EdgeMode::Polynomial;
     // (name, variant, light: 0 quad, 1 triangle, 2.. the shapes of `shape_lights`)
-    let rows: [(&'static str, KernelVariant, usize); 15] = [
+    let rows: [(&'static str, KernelVariant, usize); 17] = [
         ("point light (GGX + Lambert)", KernelVariant::Point, 0),
         ("paper's quad shader (`paper.wgsl`)", KernelVariant::Paper, 0),
         ("ltc convex-quad path, clip, polynomial edges (default)", KernelVariant::ConvexQuad(clip, poly), 0),
@@ -108,9 +108,23 @@ pub fn standard_table(
         ("ltc shape path: line, clip, polynomial", KernelVariant::Shape(clip, poly, ShapeKinds::One), 5),
         ("ltc shape path: disk straddling the horizon, clip", KernelVariant::Shape(clip, poly, ShapeKinds::One), 6),
         ("ltc shape path: disk, all four kinds compiled in", KernelVariant::Shape(clip, poly, ShapeKinds::All), 2),
+        ("ltc textured quad, convex-quad path (default)", KernelVariant::TexturedQuad(clip, poly), 7),
+        ("ltc textured quad, general path", KernelVariant::TexturedGeneral(clip, poly), 7),
     ];
     let [disk, sphere, tube, line, straddling] = shape_lights(quad);
-    let lights = [crate::AreaLight::new(*quad), crate::AreaLight::new(*triangle), disk, sphere, tube, line, straddling];
+    // The textured quad: the layer holds its pyramid (texture 0), read by the textured kernels.
+    let (textured, image) = textured_light(quad);
+    lighting.update_lights(queue, std::slice::from_ref(&textured), &[image])?;
+    let lights = [
+        crate::AreaLight::new(*quad),
+        crate::AreaLight::new(*triangle),
+        disk,
+        sphere,
+        tube,
+        line,
+        straddling,
+        textured,
+    ];
     let benches: Vec<(KernelBench, usize)> = rows
         .iter()
         .map(|(_, v, l)| Ok((KernelBench::new(device, queue, lighting, cases, &lights[*l], &[*v])?, 0)))
@@ -139,6 +153,22 @@ pub fn standard_table(
             vs_quad: median(ns[k].iter().zip(&ns[2]).map(|(a, b)| a / b).collect()),
         })
         .collect())
+}
+
+/// The bench's textured light: `quad` with a 64×36 HDR test pattern (smooth gradients and a
+/// checker of 4-texel squares, 0.05–2.0), its texture 0.
+#[must_use]
+pub fn textured_light(quad: &ltc_core::PolygonLight) -> (crate::AreaLight, crate::LightImage) {
+    let (w, h) = (64u32, 36u32);
+    let texels = (0..w * h)
+        .map(|i| {
+            let (x, y) = ((i % w) as f32 / w as f32, (i / w) as f32 / h as f32);
+            let check = if ((i % w) / 4 + (i / w) / 4) % 2 == 0 { 1.0 } else { 0.25 };
+            glam::Vec3::new(0.05 + 1.95 * x, 0.05 + 1.95 * y, 1.0) * check
+        })
+        .collect();
+    let image = crate::LightImage { width: w, height: h, texels, name: "kernel bench pattern".into() };
+    (crate::AreaLight::new(*quad).with_texture(0), image)
 }
 
 /// The bench's shape lights beside `quad` (a rectangle): the disk of its area in its plane, a
@@ -196,6 +226,10 @@ pub enum KernelVariant {
     /// The shape path (`ltc_shade_shape`, shapes.wgsl) for a disk, sphere, line or tube light,
     /// with the code of the kinds [`ShapeKinds`] compiled in.
     Shape(HorizonMode, EdgeMode, ShapeKinds),
+    /// A textured convex quad through its register-resident path (`ltc_shade_textured_quad`).
+    TexturedQuad(HorizonMode, EdgeMode),
+    /// A textured light through the general path (`ltc_shade_textured_light`).
+    TexturedGeneral(HorizonMode, EdgeMode),
 }
 
 /// The shape kinds a [`KernelVariant::Shape`] pipeline compiles in (`LTC_PATH_DISKS` ..
@@ -216,6 +250,8 @@ impl KernelVariant {
             Self::ConvexQuad(h, e) => (2.0, h, e),
             Self::General(h, e) | Self::General16(h, e) => (3.0, h, e),
             Self::Shape(h, e, _) => (4.0, h, e),
+            Self::TexturedQuad(h, e) => (5.0, h, e),
+            Self::TexturedGeneral(h, e) => (6.0, h, e),
         };
         let key = PipelineKey::from_horizon(horizon) | PipelineKey::from_edge(edge);
         let mut c: Vec<(&'static str, f64)> = key
@@ -308,11 +344,13 @@ impl KernelBench {
                 })
             };
             let case_buf = buf("ltc kernel bench cases", bytemuck::cast_slice(cases), wgpu::BufferUsages::STORAGE);
-            let light_buf = buf(
-                "ltc kernel bench light",
-                bytemuck::cast_slice(&[GpuLight::for_area(light)]),
-                wgpu::BufferUsages::STORAGE,
-            );
+            let mut packed = GpuLight::for_area(light);
+            if light.texture.is_some() {
+                // The layer's texture 0 (standard_table puts the light's pyramid there).
+                packed.flags |= crate::gpu::LIGHT_TEXTURED;
+                packed.texture = 0;
+            }
+            let light_buf = buf("ltc kernel bench light", bytemuck::cast_slice(&[packed]), wgpu::BufferUsages::STORAGE);
             let out = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("ltc kernel bench out"),
                 size: (cases.len() * 16) as u64,

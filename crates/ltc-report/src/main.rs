@@ -475,12 +475,12 @@ fn kernel_section(gpu: &ltc_render::GpuContext) -> Result<String, Box<dyn std::e
     use ltc_render::kernel_bench::{cases_from, standard_table};
     let threads = std::env::var("LP_NUM_THREADS").unwrap_or_else(|_| "unset (all cores)".into());
     let (n, rounds) = (1usize << 18, 5);
-    let lighting = ltc_render::LtcLighting::new(&gpu.device, &gpu.queue, ltc_core::defaults::ggx(), None)?;
+    let mut lighting = ltc_render::LtcLighting::new(&gpu.device, &gpu.queue, ltc_core::defaults::ggx(), None)?;
     let cases = cases_from(&scene::points(1), &scene::materials(1), n);
     let rows = standard_table(
         &gpu.device,
         &gpu.queue,
-        &lighting,
+        &mut lighting,
         &cases,
         &scene::quad_light(),
         &scene::triangle_light(),
