@@ -609,33 +609,42 @@ fn ltc_line_lobes(p: LtcPrepared, o: LtcLineOutline, horizon: u32, edge: u32, di
     return ltc_clamp_lobes(i);
 }
 
+// Vertex k (0..9) of a tube's outline: sa − w, sb − w, the cap arc at b, sb + w, sa + w, the
+// cap arc at a (selects, not an array: it stays in registers).
+fn ltc_capsule_vertex(o: LtcCapsuleOutline, k: u32) -> vec3f {
+    var v = o.sa_minus;
+    v = select(v, o.sb_minus, k == 1u);
+    v = select(v, o.cap_b.a, k == 2u);
+    v = select(v, o.cap_b.b, k == 3u);
+    v = select(v, o.cap_b.c, k == 4u);
+    v = select(v, o.sb_plus, k == 5u);
+    v = select(v, o.sa_plus, k == 6u);
+    v = select(v, o.cap_a.a, k == 7u);
+    v = select(v, o.cap_a.b, k == 8u);
+    v = select(v, o.cap_a.c, k == 9u);
+    return v;
+}
+
 // Both lobes of a tube's outline, streamed vertex by vertex (Clip: the surface's clip, then
-// M⁻¹ and the cosine's; the sphere modes: the vector form factors).
+// M⁻¹ and the cosine's; the sphere modes: the vector form factors). One loop (constant trip
+// count), so that the driver compiles one copy of the edge code, not ten.
 fn ltc_tube_lobes(p: LtcPrepared, o: LtcCapsuleOutline, horizon: u32, edge: u32, disney: bool) -> vec2f {
     var i: vec2f;
+    let n = 4u + 2u * LTC_TUBE_ARC_POINTS;
     if (horizon == LTC_HORIZON_CLIP) {
         var s = ltc_stream_begin(p, o.sa_minus, o.sb_minus, edge, disney);
-        s = ltc_stream_edge(s, p, o.sb_minus, o.cap_b.a, edge, disney);
-        s = ltc_stream_edge(s, p, o.cap_b.a, o.cap_b.b, edge, disney);
-        s = ltc_stream_edge(s, p, o.cap_b.b, o.cap_b.c, edge, disney);
-        s = ltc_stream_edge(s, p, o.cap_b.c, o.sb_plus, edge, disney);
-        s = ltc_stream_edge(s, p, o.sb_plus, o.sa_plus, edge, disney);
-        s = ltc_stream_edge(s, p, o.sa_plus, o.cap_a.a, edge, disney);
-        s = ltc_stream_edge(s, p, o.cap_a.a, o.cap_a.b, edge, disney);
-        s = ltc_stream_edge(s, p, o.cap_a.b, o.cap_a.c, edge, disney);
-        s = ltc_stream_edge(s, p, o.cap_a.c, o.sa_minus, edge, disney);
+        var a = o.sb_minus;
+        for (var k = 2u; k <= n; k++) {
+            let b = ltc_capsule_vertex(o, k % n);
+            s = ltc_stream_edge(s, p, a, b, edge, disney);
+            a = b;
+        }
         i = ltc_stream_close(s, p, o.sign, edge, disney);
     } else {
         var f = ltc_vector_begin(p, o.sa_minus);
-        f = ltc_vector_edge(f, p, o.sb_minus, edge);
-        f = ltc_vector_edge(f, p, o.cap_b.a, edge);
-        f = ltc_vector_edge(f, p, o.cap_b.b, edge);
-        f = ltc_vector_edge(f, p, o.cap_b.c, edge);
-        f = ltc_vector_edge(f, p, o.sb_plus, edge);
-        f = ltc_vector_edge(f, p, o.sa_plus, edge);
-        f = ltc_vector_edge(f, p, o.cap_a.a, edge);
-        f = ltc_vector_edge(f, p, o.cap_a.b, edge);
-        f = ltc_vector_edge(f, p, o.cap_a.c, edge);
+        for (var k = 1u; k < n; k++) {
+            f = ltc_vector_edge(f, p, ltc_capsule_vertex(o, k), edge);
+        }
         i = ltc_vector_close(f, o.sign, horizon, edge);
     }
     return ltc_clamp_lobes(i);
@@ -651,16 +660,22 @@ fn ltc_shade_shape(p: LtcPrepared, s: LtcShapeParams, radiance: vec3f, two_sided
     let a = p.to_local * (s.pa - p.position);
     var i = vec2f(0.0);
     var inside = false;
+    // The ellipse a disk, a sphere or a tube's near cap integrates (one call below for all three,
+    // so that the driver compiles one copy of it).
+    var ellipse = false;
+    var k = LtcCircle(a, p.to_local * s.pb, p.to_local * s.pc, vec3f(0.0));
+    var has_exact = false;
     if (s.kind == LTC_SHAPE_DISK && (paths & LTC_PATH_DISKS) != 0u) {
         let facing = ltc_facing(s.normal, s.pa - p.position);
         if (facing == 0.0 || (!two_sided && facing < 0.0)) {
             return LtcShaded(vec3f(0.0), vec3f(0.0));
         }
-        i = ltc_ellipse_lobes(p, a, p.to_local * s.pb, p.to_local * s.pc, vec3f(0.0), false, horizon, edge, disney);
+        ellipse = true;
     } else if (s.kind == LTC_SHAPE_SPHERE && (paths & LTC_PATH_SPHERES) != 0u) {
         inside = length(a) <= s.radius;
-        let k = ltc_sphere_circle(a, s.radius);
-        i = ltc_ellipse_lobes(p, k.c, k.u, k.v, k.exact, true, horizon, edge, disney);
+        k = ltc_sphere_circle(a, s.radius);
+        has_exact = true;
+        ellipse = true;
     } else if (s.kind == LTC_SHAPE_LINE && (paths & LTC_PATH_LINES) != 0u) {
         let b = p.to_local * (s.pb - p.position);
         inside = ltc_segment_distance(a, b) <= s.radius;
@@ -676,11 +691,15 @@ fn ltc_shade_shape(p: LtcPrepared, s: LtcShapeParams, radiance: vec3f, two_sided
             if (dot(a, a) <= dot(b, b)) {
                 near = a;
             }
-            let k = ltc_sphere_circle(near, s.radius);
-            i = ltc_ellipse_lobes(p, k.c, k.u, k.v, k.exact, true, horizon, edge, disney);
+            k = ltc_sphere_circle(near, s.radius);
+            has_exact = true;
+            ellipse = true;
         } else {
             i = ltc_tube_lobes(p, ltc_capsule_outline(a, b, s.radius), horizon, edge, disney);
         }
+    }
+    if (ellipse) {
+        i = ltc_ellipse_lobes(p, k.c, k.u, k.v, k.exact, has_exact, horizon, edge, disney);
     }
     if (inside) {
         // The point inside the emitter (whatever the lines above computed for it).
