@@ -44,6 +44,8 @@ pub const SHAPE_SLOT: usize = 13;
 pub const PATH_DISKS: u32 = 16;
 /// `LTC_PATH_SHAPES`: the code of all four shape kinds.
 pub const PATH_SHAPES: u32 = 0xF0;
+/// `LTC_PATH_TEXTURED_GENERAL`: the general path's textured variant.
+pub const PATH_TEXTURED_GENERAL: u32 = 0x100;
 
 /// The `LTC_PATH_*` bit that compiles in the code of shape kind `kind` ([`SHAPE_DISK`] ..
 /// [`SHAPE_TUBE`]); 0 for a polygon (kind 0).

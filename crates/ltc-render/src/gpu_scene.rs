@@ -273,6 +273,9 @@ pub(crate) fn scene_features(scene: &Scene) -> PipelineKey {
     if scene.lights.iter().filter(polygon).any(|l| !quad_path(&l)) {
         features |= PipelineKey::GENERAL_LIGHTS;
     }
+    if scene.lights.iter().filter(polygon).any(|l| l.texture.is_some() && !quad_path(&l)) {
+        features |= PipelineKey::TEXTURED_GENERAL;
+    }
     for l in &scene.lights {
         features |= match l.shape {
             None => PipelineKey::empty(),

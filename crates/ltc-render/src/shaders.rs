@@ -256,6 +256,9 @@ bitflags! {
         const LINES = 1 << 16;
         /// Some light is a tube: its code in the shape path is compiled in.
         const TUBES = 1 << 17;
+        /// Some textured light is not a convex triangle or quad: the general path's textured
+        /// variant (`ltc_shade_textured_light`) is compiled in (with [`Self::TEXTURED`]).
+        const TEXTURED_GENERAL = 1 << 18;
         /// All four shape kinds.
         const SHAPES = Self::DISKS.bits() | Self::SPHERES.bits() | Self::LINES.bits() | Self::TUBES.bits();
     }
@@ -350,6 +353,7 @@ impl PipelineKey {
             ("LTC_DISNEY", b(Self::DISNEY_DIFFUSE)),
             ("LTC_TWO_SIDED", b(Self::TWO_SIDED)),
             ("LTC_TEXTURED", b(Self::TEXTURED)),
+            ("LTC_TEXTURED_GENERAL", b(Self::TEXTURED_GENERAL)),
             ("LTC_TILED", b(Self::TILED)),
             ("LTC_AREA_LIGHTS", b(Self::AREA_LIGHTS)),
             ("LTC_POINT_LIGHTS", b(Self::POINT_LIGHTS)),
@@ -392,6 +396,7 @@ impl PipelineKey {
                         Self::LINES,
                         Self::TUBES,
                         both | Self::SHAPES,
+                        both | Self::TEXTURED_GENERAL,
                     ]
                 } else {
                     vec![Self::empty()]

@@ -302,7 +302,9 @@ fn wgsl_constants_match_ltc_core() {
             assert_eq!(constant(&m, name), naga::Literal::U32(shape_path(kind)), "{name}");
         }
         assert_eq!(constant(&m, "LTC_PATH_SHAPES"), naga::Literal::U32(PATH_SHAPES));
-        assert_eq!(constant(&m, "LTC_PATHS_ALL"), naga::Literal::U32(PATH_SHAPES | 15));
+        let general = ltc_render::gpu::PATH_TEXTURED_GENERAL;
+        assert_eq!(constant(&m, "LTC_PATH_TEXTURED_GENERAL"), naga::Literal::U32(general));
+        assert_eq!(constant(&m, "LTC_PATHS_ALL"), naga::Literal::U32(PATH_SHAPES | general | 15));
     }
     // The edge modes follow ltc_core::EdgeMode's order.
     assert_eq!(constant(&m, "LTC_EDGE_POLYNOMIAL"), naga::Literal::U32(0));

@@ -33,7 +33,8 @@ const LTC_PATH_SPHERES: u32 = 32u;      // sphere lights
 const LTC_PATH_LINES: u32 = 64u;        // line lights
 const LTC_PATH_TUBES: u32 = 128u;       // tube lights
 const LTC_PATH_SHAPES: u32 = 240u;      // every shape kind
-const LTC_PATHS_ALL: u32 = 255u;
+const LTC_PATH_TEXTURED_GENERAL: u32 = 256u; // textured lights the general path takes (not convex quads), with LTC_PATH_TEXTURED
+const LTC_PATHS_ALL: u32 = 511u;
 
 // Can light `i` reach `p` at all? Beyond the light's range (range ≥ 0), or, one-sided, `p` on
 // or behind the light's plane: then its result is 0 and it is skipped. Reads the light's fields
@@ -98,9 +99,10 @@ fn ltc_shade_stored_light(prep: LtcPrepared, i: u32, n: vec3f, m: LtcMaterial, h
         return none;
     }
     let sided = (paths & LTC_PATH_TWO_SIDED) != 0u;
-    if (textured) {
+    if (textured && (paths & LTC_PATH_TEXTURED_GENERAL) != 0u) {
         // Heitz et al. 2016 §5.3: each lobe × the prefiltered texture where its form-factor
-        // vector points on the light (light.texture = its index in ltc_light_textures).
+        // vector points on the light (light.texture = its index in ltc_light_textures). Its
+        // own bit: a scene whose textured lights are all convex quads compiles it out.
         return ltc_shade_textured_light(prep, light, ltc_light_textures[light.texture], m, horizon, edge, disney, sided);
     }
     return ltc_shade_light(prep, light, m, horizon, edge, disney, sided);
