@@ -754,7 +754,20 @@ fn conformance_shape_lights() {
                 ltc_core::shapes::ellipse_form_factor(c, u, v),
                 1e-6,
             );
-            rep.scalar("cone (z)", k, inp, res.ellipse_ff[3], ltc_core::shapes::ellipse_form_factor_z(c, u, v), 1e-6);
+            // Its z only where it is meant: for an ellipse wholly above z = 0 (a straddling one
+            // takes its visible part, the stage below; there the adjugate's z is ill-conditioned
+            // and used by nothing: GL's llvmpipe differed by 2e-3 relative on one such case).
+            let above = c.z > 0.0 && c.z * c.z > u.z * u.z + v.z * v.z;
+            if above {
+                rep.scalar(
+                    "cone (z)",
+                    k,
+                    inp,
+                    res.ellipse_ff[3],
+                    ltc_core::shapes::ellipse_form_factor_z(c, u, v),
+                    1e-6,
+                );
+            }
             // Stage visible part (an ellipse straddling z = 0): the CPU's 16-gon integrated with
             // its clip (Ltc::integrate with the case's M⁻¹) and as it is (form_factor_z); the GPU
             // generates the same vertices one by one (its sin/cos/acos a few ulps off libm's)
