@@ -16,8 +16,11 @@
 //! the balance heuristic in its multi-sample form (Veach 1997, §9.2.2): each sample is weighted
 //! by `1 / Σ_j n_j p_j(ω)`, the same weights for both lobes, so the sampler that suits a lobe
 //! (the light for a rough surface under a small light, the specular LTC for a mirror) carries
-//! it. Each sample draws three uniform numbers from a [`Pcg32`] seeded by the caller, whatever
-//! its strategy, so a sample's numbers depend only on its index.
+//! it. Sample `i` draws its three uniform numbers from the counter-based hash
+//! [`pcg4d`]`(seed low, seed high, i, stream)` whatever its strategy, so a sample's numbers depend
+//! only on the seed and its index, and a WGSL shader (32-bit integers only) draws the same ones.
+//! [`pixel_seed`] is the seed the renderers (the CPU fallback and the GPU pass) give each pixel
+//! and light.
 //!
 //! ## Exact where nothing or everything is occluded
 //! If no shadow ray is blocked the result *is* [`shade()`]'s, bit for bit (the ratio is not
@@ -43,7 +46,7 @@
 use crate::error::LtcError;
 use crate::ground_truth::PolygonSampler;
 use crate::ltc::Ltc;
-use crate::rng::Pcg32;
+use crate::rng::{pcg4d, unit_f32};
 use crate::shade::{
     LocalPolygon, Material, PolygonLight, ShadeOptions, Shaded, ShadingPoint, Tables, shade, shading_frame,
     specular_ltc, validate_inputs,
@@ -55,15 +58,32 @@ use glam::{DVec3, Vec2, Vec3};
 /// is ~800 f32 ulps, far above the rounding of the hit distance.
 pub const SHADOW_RAY_SHRINK: f32 = 1e-4;
 
-/// The PCG stream of the ratio estimator (the seed picks the sequence within it).
-const STREAM: u64 = 0x5ad0_1a71;
+/// The fourth word of the ratio estimator's [`pcg4d`] input (the seed and the sample index are the
+/// others). Twin: `LTC_SHADOW_STREAM` in `shadow.wgsl`.
+pub const SHADOW_STREAM: u32 = 0x5ad0_1a71;
+
+/// The seed of pixel `pixel` (`y·width + x`) and light `light` for a frame seeded `seed`: the
+/// pixel in the low word, `seed + light·φ` (φ = 0x9e3779b9, the golden ratio in 32 bits) in the
+/// high one; [`pcg4d`] mixes them. Twin: `ltc_shadow_pixel_seed` in `shadow.wgsl`.
+#[must_use]
+pub fn pixel_seed(seed: u32, pixel: u32, light: u32) -> u64 {
+    let hi = seed.wrapping_add(light.wrapping_mul(0x9e37_79b9));
+    (u64::from(hi) << 32) | u64::from(pixel)
+}
+
+/// Sample `i`'s three uniform numbers in `[0, 1)` for `seed`. Twin: `ltc_shadow_numbers`.
+#[must_use]
+pub fn sample_numbers(seed: u64, i: u32) -> [f32; 3] {
+    let h = pcg4d([seed as u32, (seed >> 32) as u32, i, SHADOW_STREAM]);
+    [unit_f32(h[0]), unit_f32(h[1]), unit_f32(h[2])]
+}
 
 /// How the ratio estimator samples.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct ShadowSampling {
     /// Shadow rays (samples) per light per point; at least 1.
     pub samples: usize,
-    /// Seed of the samples' [`Pcg32`].
+    /// Seed of the samples ([`sample_numbers`]; [`pixel_seed`] for a pixel of a frame).
     pub seed: u64,
 }
 
@@ -185,12 +205,12 @@ fn ratio(
     // Samples dealt to each strategy: ⌈(n − j)/3⌉ for the j-th.
     let counts: [f64; 3] = std::array::from_fn(|j| n.saturating_sub(j).div_ceil(3) as f64);
     let to_world = to_local.transpose();
-    let mut rng = Pcg32::new(sampling.seed, STREAM);
     let (mut num, mut den) = ([0.0f64; 2], [0.0f64; 2]);
     let (mut rays, mut blocked) = (0, 0);
     for i in 0..n {
-        let u = Vec2::new(rng.next_f32(), rng.next_f32());
-        let pick = rng.next_f64();
+        let [u0, u1, u2] = sample_numbers(sampling.seed, i as u32);
+        let u = Vec2::new(u0, u1);
+        let pick = f64::from(u2);
         let w = match STRATEGIES[i % 3] {
             Strategy::Specular => spec.sample(u).as_dvec3(),
             Strategy::Diffuse => diff.sample(u).as_dvec3(),

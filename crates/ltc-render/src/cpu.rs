@@ -17,7 +17,7 @@ use crate::scene::{Scene, Texture};
 use crate::settings::{DebugView, DiffuseModel, RenderSettings};
 use crate::tonemap::decode_srgb;
 use glam::{Vec2, Vec3, Vec4};
-use ltc_core::shadow::{ShadowSampling, shadow_ratio};
+use ltc_core::shadow::{ShadowSampling, pixel_seed, shadow_ratio};
 use ltc_core::texture::{LightTexture, TextureFrame, polygon_mask, shade_textured};
 use ltc_core::{Material, ShadeOptions, Shaded, ShadingPoint, Tables, shade};
 use rayon::prelude::*;
@@ -63,8 +63,9 @@ pub fn render(scene: &Scene, width: u32, height: u32, settings: &RenderSettings)
 pub struct CpuShadows {
     /// Shadow rays per pixel per polygon light (the ratio estimator's samples); at least 1.
     pub samples: usize,
-    /// Seed: each pixel and light draws from its own stream derived from it.
-    pub seed: u64,
+    /// Seed: each pixel and light draws from its own sequence derived from it
+    /// ([`ltc_core::shadow::pixel_seed`], the GPU pass's too).
+    pub seed: u32,
 }
 
 impl Default for CpuShadows {
@@ -121,7 +122,7 @@ fn render_with(
             (0..width)
                 .map(|x| {
                     let (o, d) = camera.ray(Vec2::new(x as f32 + 0.5, y as f32 + 0.5), width, height);
-                    let shadow = shadows.map(|s| (s, u64::from(y) * u64::from(width) + u64::from(x)));
+                    let shadow = shadows.map(|s| (s, y * width + x));
                     let c = shade_ray(scene, &bvh, &textures, o, d, tables, options, settings, shadow);
                     [c.x, c.y, c.z, 1.0]
                 })
@@ -157,7 +158,7 @@ fn shade_ray(
     tables: Tables<'_>,
     options: ShadeOptions,
     settings: &RenderSettings,
-    shadows: Option<(&CpuShadows, u64)>,
+    shadows: Option<(&CpuShadows, u32)>,
 ) -> Vec3 {
     let hit = bvh.intersect(o, d);
     let mut t_hit = hit.as_ref().map_or(f32::INFINITY, |h| h.t);
@@ -249,7 +250,7 @@ fn shade_ray(
         };
         let s = match shadows {
             Some((sh, pixel)) if l.shape.is_none() && s != Shaded::default() => {
-                let sampling = ShadowSampling { samples: sh.samples, seed: shadow_seed(sh.seed, pixel, li) };
+                let sampling = ShadowSampling { samples: sh.samples, seed: pixel_seed(sh.seed, pixel, li as u32) };
                 let visible = |_: Vec3, d: Vec3, t_max: f32| !bvh.occluded(shadow_origin, d, t_max);
                 // Inputs that `shade` accepted pass validation; an error leaves the light unshadowed.
                 shadow_ratio(&point, &l.light, &material, tables, sampling, visible).map_or(s, |r| r.apply(s))
@@ -270,14 +271,6 @@ fn shade_ray(
         DebugView::Normal => n * 0.5 + Vec3::splat(0.5),
         DebugView::Full | DebugView::LightCount => spec + diff + emissive,
     }
-}
-
-/// The ratio estimator's seed for one pixel and light (SplitMix64 finalizer of the three).
-fn shadow_seed(seed: u64, pixel: u64, light: usize) -> u64 {
-    let mut z = seed ^ pixel.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ (light as u64).rotate_left(48);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
 }
 
 /// Twin of `shade_point` in `scene.wgsl`.
