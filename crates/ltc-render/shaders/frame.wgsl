@@ -1,8 +1,8 @@
 // frame.wgsl — the renderer's per-frame uniform, declared once and composed before the stages
 // that use it (scene.wgsl, lights.wgsl, cull.wgsl; ltc_render::shaders). The lights, tables and
 // light-texture pyramids are the LtcLighting group's (group 0, ltc_wgsl::LIGHTING_BINDINGS).
-// Binding numbers of group 1: ltc_render::bindings::FRAME (0 frame, 1 light indices, 2 tile
-// lists, 3 point lights).
+// Binding numbers of group 1: ltc_render::bindings::frame (0 frame, 1 light indices, 2 tile
+// lists, 3 point lights, 4 the shadow BVH).
 
 // Twin: ltc_render::gpu::GpuFrame.
 struct Frame {
@@ -16,8 +16,8 @@ struct Frame {
     tiles_x: u32,
     tiles_y: u32,
     tile_capacity: u32,
-    _pad0: u32,
-    _pad1: u32,
+    shadow_samples: u32,  // shadow rays per pixel per shadowed light (RenderSettings::shadows)
+    shadow_seed: u32,
 }
 
 @group(1) @binding(0) var<uniform> frame: Frame;

@@ -19,6 +19,7 @@ override LTC_DISKS: bool = false;        // some light is a disk (or ellipse)
 override LTC_SPHERES: bool = false;      // some light is a sphere
 override LTC_LINES: bool = false;        // some light is a line
 override LTC_TUBES: bool = false;        // some light is a tube
+override LTC_SHADOWS: bool = false;      // area-light shadows (RenderSettings::shadows, shadow.wgsl + bvh.wgsl)
 override LTC_DEBUG_VIEW: u32 = 0u;      // 0 full, 1 specular, 2 diffuse, 3 normal, 4 light count
 
 // Twin: ltc_render::gpu::GpuPointLight.
@@ -112,10 +113,42 @@ fn key_paths() -> u32 {
         | select(0u, LTC_PATH_LINES, LTC_LINES) | select(0u, LTC_PATH_TUBES, LTC_TUBES);
 }
 
+// Where a pixel's shadow rays leave from (just off its surface, on the side the eye sees) and
+// its index y·width + x (the pixel word of its seed).
+struct ShadowOrigin {
+    origin: vec3f,
+    pixel: u32,
+}
+
+// RenderSettings::shadows: a convex triangle or quad light's lobes × their visible fractions
+// (ltc-wgsl's ltc_shadow_ratio through this scene's BVH). Twin: ltc_render::cpu::render_shadowed
+// (ltc_core::shadow::shadow_ratio(..).apply): the same seed per pixel and light, the same
+// numbers; a light whose rays are all unblocked keeps its unshadowed value bit for bit.
+fn shadow_area(s: LtcShaded, prep: LtcPrepared, i: u32, sh: ShadowOrigin) -> LtcShaded {
+    let flags = ltc_lights[i].flags;
+    let lit = any(s.specular != vec3f(0.0)) || any(s.diffuse != vec3f(0.0));
+    if ((flags & LTC_LIGHT_CONVEX_QUAD) == 0u || ((flags >> LTC_LIGHT_SHAPE_SHIFT) & 7u) != 0u || !lit) {
+        return s;
+    }
+    let count = ltc_lights[i].count;
+    let v0 = ltc_lights[i].vertices[0].xyz;
+    let v3 = select(ltc_lights[i].vertices[3].xyz, v0, count < 4u);
+    let q = LtcQuad(array<vec3f, 4>(v0, ltc_lights[i].vertices[1].xyz, ltc_lights[i].vertices[2].xyz, v3));
+    let seed = ltc_shadow_pixel_seed(frame.shadow_seed, sh.pixel, i);
+    let r = ltc_shadow_ratio(prep, q, count, sh.origin, seed, frame.shadow_samples);
+    if (r.blocked == 0u) {
+        return s;
+    }
+    return LtcShaded(s.specular * r.specular, s.diffuse * r.diffuse);
+}
+
 // Light `index` through ltc-wgsl's per-light function (lighting.wgsl), the one an engine's
 // material calls through ltc_shade_lights; a light counts (debug view) when it contributes.
-fn shade_area(acc: ptr<function, Accum>, prep: LtcPrepared, index: u32, n: vec3f, m: LtcMaterial) {
-    let s = ltc_shade_stored_light(prep, index, n, m, LTC_HORIZON, LTC_EDGE, LTC_DISNEY, key_paths());
+fn shade_area(acc: ptr<function, Accum>, prep: LtcPrepared, index: u32, n: vec3f, m: LtcMaterial, sh: ShadowOrigin) {
+    var s = ltc_shade_stored_light(prep, index, n, m, LTC_HORIZON, LTC_EDGE, LTC_DISNEY, key_paths());
+    if (LTC_SHADOWS) {
+        s = shadow_area(s, prep, index, sh);
+    }
     (*acc).specular += s.specular;
     (*acc).diffuse += s.diffuse;
     (*acc).count += select(0u, 1u, any(s.specular + s.diffuse > vec3f(0.0)));
@@ -135,6 +168,10 @@ fn shade_point(acc: ptr<function, Accum>, light: PointLight, p: vec3f, n: vec3f,
 
 @fragment
 fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4f {
+    // The triangle's plane from the position's screen derivatives (uniform control flow here):
+    // shadow rays leave from just off it, towards the eye, by a scene-scaled epsilon (the CPU's
+    // offset: cpu::shade_ray).
+    let geo = ltc_normalize_or_zero(cross(dpdx(in.world), dpdy(in.world)));
     var n = normalize(in.normal);
     if (!front) {
         n = -n; // a double-sided material seen from behind (single-sided ones are culled)
@@ -171,17 +208,23 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4f 
     acc.count = 0u;
     if (LTC_AREA_LIGHTS) {
         let prep = ltc_prepare(p, n, v, roughness, LTC_DISNEY);
+        var sh: ShadowOrigin;
+        if (LTC_SHADOWS) {
+            let side = select(-1.0, 1.0, dot(geo, v) >= 0.0);
+            sh.origin = p + geo * side * (1e-4 * (1.0 + max(max(abs(p.x), abs(p.y)), abs(p.z))));
+            sh.pixel = u32(in.clip.y) * u32(frame.viewport.x) + u32(in.clip.x);
+        }
         if (LTC_TILED) {
             let tile = vec2u(in.clip.xy) / frame.tile_size;
             let t = min(tile.y, frame.tiles_y - 1u) * frame.tiles_x + min(tile.x, frame.tiles_x - 1u);
             let start = t * (frame.tile_capacity + 1u);
             let count = min(tile_light(start), frame.tile_capacity);
             for (var i = 0u; i < count; i++) {
-                shade_area(&acc, prep, tile_light(start + 1u + i), n, m);
+                shade_area(&acc, prep, tile_light(start + 1u + i), n, m, sh);
             }
         } else {
             for (var i = 0u; i < draw.light_count; i++) {
-                shade_area(&acc, prep, light_index(draw.light_offset + i), n, m);
+                shade_area(&acc, prep, light_index(draw.light_offset + i), n, m, sh);
             }
         }
     }

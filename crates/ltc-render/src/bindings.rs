@@ -100,4 +100,6 @@ pub mod frame {
     pub const TILE_LISTS: u32 = 2;
     /// Point lights.
     pub const POINT_LIGHTS: u32 = 3;
+    /// The scene's BVH for shadow rays (`gpu::pack_bvh`; storage-buffer devices only).
+    pub const SHADOW_BVH: u32 = 4;
 }

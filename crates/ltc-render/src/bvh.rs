@@ -136,6 +136,11 @@ impl Bvh {
         &self.triangles
     }
 
+    /// The obvhs tree (for [`crate::gpu::pack_bvh`], the GPU's copy).
+    pub(crate) fn tree(&self) -> &obvhs::bvh2::Bvh2 {
+        &self.tree
+    }
+
     fn ray(o: Vec3, d: Vec3, t_max: f32) -> Ray {
         Ray::new(Vec3A::from(o), Vec3A::from(d), 0.0, t_max)
     }

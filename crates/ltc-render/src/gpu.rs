@@ -183,8 +183,11 @@ pub struct GpuFrame {
     pub tiles_y: u32,
     /// Light indices a tile list holds.
     pub tile_capacity: u32,
-    /// Padding.
-    pub _pad: [u32; 2],
+    /// Shadow rays per pixel per shadowed light ([`crate::Shadows::samples_per_pixel`]; 0
+    /// without shadows).
+    pub shadow_samples: u32,
+    /// The frame's shadow seed ([`crate::Shadows::seed`]).
+    pub shadow_seed: u32,
 }
 
 /// Per-material uniforms. WGSL twin: `Material` in `scene.wgsl`.
@@ -271,4 +274,60 @@ pub const DRAW_STRIDE: u64 = 256;
 #[must_use]
 pub fn v4(v: Vec3, w: f32) -> [f32; 4] {
     Vec4::new(v.x, v.y, v.z, w).to_array()
+}
+
+/// Deepest tree the WGSL traversal's fixed stack (`LTC_BVH_STACK` in `shaders/bvh.wgsl`) holds.
+pub const BVH_MAX_DEPTH: usize = 64;
+
+/// A [`crate::bvh::Bvh`] as the shadow pass reads it (`shaders/bvh.wgsl`), one `array<vec4f>`:
+/// `[0]` a header (node count, the triangles' first element; bit patterns of `u32`s), node `k`
+/// at `1 + 2k` (`min.xyz, prim_count` and `max.xyz, first_index`: obvhs's BVH2 node, an inner node
+/// has `prim_count` 0 and its children at `first_index` and `first_index + 1`), then the
+/// triangles in leaf order (obvhs's `primitive_indices`), three positions each. The boxes are
+/// widened by a relative 1e-6 of the scene's extent (plus 1e-30), so that the f32 slab test in
+/// WGSL cannot reject a ray the CPU's traversal lets through: the triangles themselves are tested
+/// exactly as [`crate::bvh::ray_triangle`] tests them.
+///
+/// Returns the words and the tree's depth.
+#[must_use]
+pub fn pack_bvh(bvh: &crate::bvh::Bvh) -> (Vec<[f32; 4]>, usize) {
+    let tree = bvh.tree();
+    let nodes = &tree.nodes;
+    let triangles = bvh.triangles();
+    let base = 1 + 2 * nodes.len();
+    let mut out = Vec::with_capacity(base + 3 * tree.primitive_indices.len());
+    let word = |x: u32| f32::from_bits(x);
+    out.push([word(nodes.len() as u32), word(base as u32), 0.0, 0.0]);
+    let extent = nodes.first().map_or(0.0, |n| (n.aabb.max - n.aabb.min).abs().max_element());
+    let pad = Vec3::splat(1e-6 * extent + 1e-30);
+    for n in nodes {
+        let (lo, hi) = (Vec3::from(n.aabb.min) - pad, Vec3::from(n.aabb.max) + pad);
+        out.push([lo.x, lo.y, lo.z, word(n.prim_count)]);
+        out.push([hi.x, hi.y, hi.z, word(n.first_index)]);
+    }
+    for &k in &tree.primitive_indices {
+        for p in triangles[k as usize].p {
+            out.push(v4(p, 0.0));
+        }
+    }
+    (out, depth(nodes))
+}
+
+/// Depth of an obvhs BVH2 (1 for a lone leaf, 0 for an empty tree).
+fn depth(nodes: &[obvhs::bvh2::node::Bvh2Node]) -> usize {
+    if nodes.is_empty() {
+        return 0;
+    }
+    let mut deepest = 0;
+    let mut stack = vec![(0usize, 1usize)];
+    while let Some((i, d)) = stack.pop() {
+        deepest = deepest.max(d);
+        let n = &nodes[i];
+        if n.prim_count == 0 {
+            let c = n.first_index as usize;
+            stack.push((c, d + 1));
+            stack.push((c + 1, d + 1));
+        }
+    }
+    deepest
 }

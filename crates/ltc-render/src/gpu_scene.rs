@@ -35,6 +35,11 @@ pub struct GpuScene {
     pub(crate) lighting: LtcLighting,
     pub(crate) light_indices: wgpu::Buffer,
     pub(crate) point_lights: wgpu::Buffer,
+    /// The scene's BVH for shadow rays (`gpu::pack_bvh`), or a header-only placeholder (no
+    /// nodes: nothing occludes) until [`crate::Renderer::prepare_shadows`].
+    pub(crate) shadow_bvh: wgpu::Buffer,
+    /// Whether `shadow_bvh` holds the scene's BVH.
+    pub(crate) shadows_prepared: bool,
     pub(crate) light_count: usize,
     pub(crate) visible_light_count: usize,
     pub(crate) point_light_count: usize,
@@ -53,6 +58,11 @@ impl GpuScene {
     #[must_use]
     pub fn features(&self) -> PipelineKey {
         self.features
+    }
+    /// Whether [`crate::Renderer::prepare_shadows`] uploaded the scene's BVH.
+    #[must_use]
+    pub fn has_shadows(&self) -> bool {
+        self.shadows_prepared
     }
     /// Polygon lights.
     #[must_use]

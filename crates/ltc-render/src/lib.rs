@@ -132,7 +132,7 @@ pub use renderer::{FrameStats, Renderer};
 pub use scene::{
     AreaLight, Camera, Instance, LightImage, LightTextureRef, Mesh, PbrMaterial, PointLight, Projection, Scene, Texture,
 };
-pub use settings::{DebugView, DiffuseModel, HdrFormat, LightLists, RenderSettings};
+pub use settings::{DebugView, DiffuseModel, HdrFormat, LightLists, RenderSettings, Shadows};
 pub use shaders::PipelineKey;
 pub use timing::PassTimings;
 pub use tonemap::Tonemap;

@@ -116,6 +116,10 @@ impl<'a> Frame<'a> {
             // No tile lists on uniform-array devices (no compute, no storage buffers).
             entries
                 .push(wgpu::BindGroupEntry { binding: frame::TILE_LISTS, resource: targets.tiles.as_entire_binding() });
+            entries.push(wgpu::BindGroupEntry {
+                binding: frame::SHADOW_BVH,
+                resource: scene.shadow_bvh.as_entire_binding(),
+            });
         }
         let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("ltc frame"),

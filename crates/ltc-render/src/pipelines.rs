@@ -53,6 +53,7 @@ impl Layouts {
                 storage_entry(frame::LIGHT_INDICES, fs, true),
                 storage_entry(frame::TILE_LISTS, fs, true),
                 storage_entry(frame::POINT_LIGHTS, fs, true),
+                storage_entry(frame::SHADOW_BVH, fs, true),
             ],
             // Uniform arrays, no tile lists (WebGL2 class: no storage buffers, no compute).
             LightStorage::Uniform { .. } => vec![

@@ -17,7 +17,7 @@ use crate::lighting::LtcLighting;
 use crate::passes::{Frame, Targets};
 use crate::pipelines::Pipelines;
 use crate::scene::Scene;
-pub use crate::settings::{DebugView, DiffuseModel, HdrFormat, LightLists, RenderSettings};
+pub use crate::settings::{DebugView, DiffuseModel, HdrFormat, LightLists, RenderSettings, Shadows};
 use crate::shaders::{LightStorage, PipelineKey};
 use crate::tables::TablePlanes;
 use crate::timing::{GpuTimer, PassTimings};
@@ -68,9 +68,9 @@ pub struct Renderer {
 }
 
 /// Storage buffers the shading pass binds in its fragment stage: the lighting group's three
-/// (light-texture descriptors and texels, lights) and the frame group's three (light lists, tile
-/// lists, point lights).
-const FRAME_STORAGE_BUFFERS: u32 = 6;
+/// (light-texture descriptors and texels, lights) and the frame group's four (light lists, tile
+/// lists, point lights, the shadow BVH). WebGPU guarantees 8.
+const FRAME_STORAGE_BUFFERS: u32 = 7;
 
 impl Renderer {
     /// A renderer with ltc-core's default tables ([`ltc_core::defaults`]).
@@ -232,6 +232,9 @@ impl Renderer {
         if tiled {
             key |= PipelineKey::TILED;
         }
+        if settings.shadows.is_some() && scene.shadows_prepared && key.contains(PipelineKey::CONVEX_QUADS) {
+            key |= PipelineKey::SHADOWS;
+        }
         key
     }
 
@@ -392,6 +395,8 @@ impl Renderer {
             light_count: scene.lights.len(),
             visible_light_count: scene.lights.iter().filter(|l| l.visible).count(),
             point_light_count: scene.point_lights.len(),
+            shadow_bvh: self.shadow_bvh_buffer(&[[0.0; 4]]),
+            shadows_prepared: false,
             features: scene_features(scene),
             camera: scene.camera_or_default(),
             mean_lights_per_draw,
@@ -440,7 +445,61 @@ impl Renderer {
             prepared.visible_light_count = scene.lights.iter().filter(|l| l.visible).count();
             prepared.features = scene_features(scene);
             Ok(())
-        })?
+        })??;
+        if prepared.shadows_prepared {
+            self.prepare_shadows(prepared, scene)?; // the instances may have moved
+        }
+        Ok(())
+    }
+
+    /// Uploads `scene`'s BVH for shadow rays ([`RenderSettings::shadows`]; `prepared` must have
+    /// been made from `scene`): its world-space triangles in the project's one BVH
+    /// ([`crate::bvh::Bvh`]), packed by [`crate::gpu::pack_bvh`]. [`Renderer::update`] rebuilds
+    /// it when it has been uploaded. Costs a BVH build (obvhs, single-threaded) and 32 bytes per
+    /// node plus 48 per triangle of GPU memory.
+    ///
+    /// # Errors
+    /// [`RenderError::Unsupported`] on a device without storage buffers ([`LightStorage::Uniform`]);
+    /// [`RenderError::Limit`] for a scene whose BVH exceeds the device's storage binding size or
+    /// is deeper than [`crate::gpu::BVH_MAX_DEPTH`]; [`RenderError::Wgpu`].
+    pub fn prepare_shadows(&self, prepared: &mut GpuScene, scene: &Scene) -> Result<(), RenderError> {
+        use crate::error::check_limit;
+        if self.pipelines.storage != LightStorage::Storage {
+            return Err(RenderError::Unsupported {
+                what: "storage buffers in fragment shaders (the shadow rays' BVH)".into(),
+                backend: format!("{:?}", self.device.adapter_info().backend),
+            });
+        }
+        let bvh = crate::bvh::Bvh::new(scene);
+        let (words, depth) = crate::gpu::pack_bvh(&bvh);
+        check_limit("shadow BVH depth", depth as u64, crate::gpu::BVH_MAX_DEPTH as u64, "gpu::BVH_MAX_DEPTH")?;
+        let bytes = (words.len() * 16) as u64;
+        let limits = self.device.limits();
+        check_limit(
+            "shadow BVH (bytes)",
+            bytes,
+            limits.max_storage_buffer_binding_size,
+            "max_storage_buffer_binding_size",
+        )?;
+        check_limit("shadow BVH (bytes)", bytes, limits.max_buffer_size, "max_buffer_size")?;
+        prepared.shadow_bvh =
+            crate::error::captured(&self.device, "uploading the shadow BVH", || self.shadow_bvh_buffer(&words))?;
+        prepared.shadows_prepared = true;
+        Ok(())
+    }
+
+    /// A storage buffer holding `words` (on uniform-array devices, where it is never bound, a
+    /// plain one).
+    fn shadow_bvh_buffer(&self, words: &[[f32; 4]]) -> wgpu::Buffer {
+        let usage = match self.pipelines.storage {
+            LightStorage::Storage => wgpu::BufferUsages::STORAGE,
+            LightStorage::Uniform { .. } => wgpu::BufferUsages::COPY_DST,
+        };
+        self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("ltc shadow bvh"),
+            contents: bytemuck::cast_slice(words),
+            usage,
+        })
     }
 
     /// Re-prefilters every textured light of `scene` from its current source texels (what
@@ -553,6 +612,16 @@ impl Renderer {
         if size.0 == 0 || size.1 == 0 {
             return Err(RenderError::Settings(format!("target size {}×{}", size.0, size.1)));
         }
+        if let Some(s) = settings.shadows {
+            if s.samples_per_pixel == 0 {
+                return Err(RenderError::Settings("shadow samples per pixel must be at least 1".into()));
+            }
+            if !scene.shadows_prepared {
+                return Err(RenderError::Settings(
+                    "RenderSettings::shadows needs the scene's BVH: call Renderer::prepare_shadows first".into(),
+                ));
+            }
+        }
         let key = self.key(scene, settings);
         let tiled = key.contains(PipelineKey::TILED);
         let cull_pipeline = match (&self.pipelines.cull, tiled) {
@@ -653,7 +722,8 @@ impl Renderer {
             tiles_x: targets.tiles_x,
             tiles_y: targets.tiles_y,
             tile_capacity: targets.tile_capacity,
-            _pad: [0; 2],
+            shadow_samples: settings.shadows.map_or(0, |s| s.samples_per_pixel),
+            shadow_seed: settings.shadows.map_or(0, |s| s.seed),
         };
         self.queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
         let post = GpuPost { exposure: exposure_scale(settings.exposure_ev), _pad: [0.0; 3] };

@@ -77,6 +77,28 @@ impl HdrFormat {
     }
 }
 
+/// Area-light shadows on the GPU: the ratio estimator of Heitz, Hill & McGuire 2018 (the twin of
+/// `ltc_core::shadow`, drawing the same numbers), with shadow rays through the scene's BVH
+/// ([`crate::Renderer::prepare_shadows`] uploads it). Each convex triangle and quad light's
+/// LTC result is multiplied, per lobe, by the visible fraction its `samples_per_pixel` rays find;
+/// a pixel whose rays are all unblocked keeps the unshadowed value bit for bit. Other lights
+/// (n-gons, concave polygons, disks, spheres, lines, tubes, point lights) are not shadowed yet.
+/// No denoiser yet: at a few samples per pixel penumbrae are noisy.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Shadows {
+    /// Shadow rays per pixel per shadowed light (the estimator's samples); at least 1.
+    pub samples_per_pixel: u32,
+    /// Seed of the samples (`ltc_core::shadow::pixel_seed` of the seed, pixel and light): the
+    /// same seed gives the same image; a new seed per frame lets a caller accumulate.
+    pub seed: u32,
+}
+
+impl Default for Shadows {
+    fn default() -> Self {
+        Self { samples_per_pixel: 8, seed: 0 }
+    }
+}
+
 /// Per-frame settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderSettings {
@@ -104,6 +126,9 @@ pub struct RenderSettings {
     pub hdr_format: HdrFormat,
     /// Measure GPU pass times with timestamp queries (blocks until the frame is done).
     pub gpu_timing: bool,
+    /// Area-light shadows ([`Shadows`]; `None`: unshadowed, and the shadow code is not compiled
+    /// in).
+    pub shadows: Option<Shadows>,
 }
 
 impl Default for RenderSettings {
@@ -121,6 +146,7 @@ impl Default for RenderSettings {
             light_lists: LightLists::Auto,
             hdr_format: HdrFormat::F16,
             gpu_timing: false,
+            shadows: None,
         }
     }
 }

@@ -29,6 +29,9 @@ pub const SCENE_WGSL: &str = include_str!("../shaders/scene.wgsl");
 pub const LIGHTS_WGSL: &str = include_str!("../shaders/lights.wgsl");
 /// `cull.wgsl`: the tiled light-culling compute pass.
 pub const CULL_WGSL: &str = include_str!("../shaders/cull.wgsl");
+/// `shaders/bvh.wgsl`: the shadow rays' BVH traversal (`ltc_shadow_visible`, the visibility
+/// query of ltc-wgsl's `shadow.wgsl`).
+pub const BVH_WGSL: &str = include_str!("../shaders/bvh.wgsl");
 /// `tonemap.wgsl`: exposure, tone mapping, sRGB encoding (standalone, not composed).
 pub const TONEMAP_WGSL: &str = include_str!("../shaders/tonemap.wgsl");
 /// `conformance.wgsl`: the conformance kernel (test support).
@@ -85,10 +88,21 @@ fn with_frame(stage: &str) -> String {
 
 /// The frame group's light lists and point lights for `storage` (binding numbers from
 /// [`crate::bindings::frame`]) and their accessors, `light_index(k)`, `tile_light(k)` and
-/// `point_light(i)`, which `scene.wgsl` reads them through.
+/// `point_light(i)`, which `scene.wgsl` reads them through; and the shadow rays' visibility
+/// query `ltc_shadow_visible` (the BVH traversal where there are storage buffers, else "nothing
+/// occludes": shadows need storage buffers, and `Renderer::prepare_shadows` refuses them there).
 fn frame_lists(storage: LightStorage) -> String {
-    use crate::bindings::frame::{LIGHT_INDICES, POINT_LIGHTS, TILE_LISTS};
-    match storage {
+    use crate::bindings::frame::{LIGHT_INDICES, POINT_LIGHTS, SHADOW_BVH, TILE_LISTS};
+    let visibility = match storage {
+        LightStorage::Storage => format!(
+            "// The scene's BVH for shadow rays (ltc_render::gpu::pack_bvh).\n\
+             @group(1) @binding({SHADOW_BVH}) var<storage, read> shadow_bvh: array<vec4f>;\n{BVH_WGSL}"
+        ),
+        LightStorage::Uniform { .. } => {
+            "fn ltc_shadow_visible(o: vec3f, d: vec3f, t_max: f32) -> bool { return true; }\n".to_owned()
+        }
+    };
+    let lists = match storage {
         LightStorage::Storage => format!(
             "// Per-draw light lists (CPU culling), indexed by draw.light_offset.\n\
              @group(1) @binding({LIGHT_INDICES}) var<storage, read> light_indices: array<u32>;\n\
@@ -109,7 +123,8 @@ fn frame_lists(storage: LightStorage) -> String {
              fn point_light(i: u32) -> PointLight {{ return point_lights[i]; }}\n",
             indices / 4
         ),
-    }
+    };
+    format!("{lists}\n{visibility}\n{}", ltc_wgsl::SHADOW_WGSL)
 }
 
 /// The composed forward-shading source for lights of at most `max_vertices` vertices: the
@@ -259,6 +274,10 @@ bitflags! {
         /// Some textured light is not a convex triangle or quad: the general path's textured
         /// variant (`ltc_shade_textured_light`) is compiled in (with [`Self::TEXTURED`]).
         const TEXTURED_GENERAL = 1 << 18;
+        /// Area-light shadows ([`crate::RenderSettings::shadows`], a scene with convex triangle
+        /// or quad lights and its BVH uploaded): the ratio estimator (ltc-wgsl's `shadow.wgsl`)
+        /// and the BVH traversal (`shaders/bvh.wgsl`) are compiled in.
+        const SHADOWS = 1 << 19;
         /// All four shape kinds.
         const SHAPES = Self::DISKS.bits() | Self::SPHERES.bits() | Self::LINES.bits() | Self::TUBES.bits();
     }
@@ -363,6 +382,7 @@ impl PipelineKey {
             ("LTC_SPHERES", b(Self::SPHERES)),
             ("LTC_LINES", b(Self::LINES)),
             ("LTC_TUBES", b(Self::TUBES)),
+            ("LTC_SHADOWS", b(Self::SHADOWS)),
             ("LTC_DEBUG_VIEW", f64::from(debug_view)),
         ]
     }
@@ -397,6 +417,8 @@ impl PipelineKey {
                         Self::TUBES,
                         both | Self::SHAPES,
                         both | Self::TEXTURED_GENERAL,
+                        Self::CONVEX_QUADS | Self::SHADOWS,
+                        both | Self::SHAPES | Self::SHADOWS,
                     ]
                 } else {
                     vec![Self::empty()]

@@ -129,8 +129,8 @@ fn struct_layouts_match_rust() {
             ("tiles_x", offset_of!(GpuFrame, tiles_x)),
             ("tiles_y", offset_of!(GpuFrame, tiles_y)),
             ("tile_capacity", offset_of!(GpuFrame, tile_capacity)),
-            ("_pad0", offset_of!(GpuFrame, _pad)),
-            ("_pad1", offset_of!(GpuFrame, _pad) + 4),
+            ("shadow_samples", offset_of!(GpuFrame, shadow_samples)),
+            ("shadow_seed", offset_of!(GpuFrame, shadow_seed)),
         ],
     );
     check_layout(&scene, "PointLight", size_of::<GpuPointLight>(), offsets!(GpuPointLight; position, intensity));
@@ -328,6 +328,15 @@ fn wgsl_constants_match_ltc_core() {
         naga::Literal::U32(ltc_render::light_texture::MAX_LEVELS as u32)
     );
     let s = naga::front::wgsl::parse_str(&shaders::scene_source(16)).unwrap();
+    // Shadows (ltc_core::shadow, ltc_render::bvh and gpu::pack_bvh).
+    assert_eq!(constant(&s, "LTC_SHADOW_STREAM"), naga::Literal::U32(ltc_core::shadow::SHADOW_STREAM));
+    assert_eq!(constant(&s, "LTC_SHADOW_RAY_SHRINK"), naga::Literal::F32(ltc_core::shadow::SHADOW_RAY_SHRINK));
+    assert_eq!(
+        constant(&s, "LTC_MIN_SPHERICAL_SOLID_ANGLE"),
+        naga::Literal::F32(ltc_core::ground_truth::MIN_SPHERICAL_SOLID_ANGLE as f32)
+    );
+    assert_eq!(constant(&s, "LTC_BVH_T_MIN"), naga::Literal::F32(ltc_render::bvh::T_MIN));
+    assert_eq!(constant(&s, "LTC_BVH_STACK"), naga::Literal::U32(ltc_render::gpu::BVH_MAX_DEPTH as u32));
     assert_eq!(constant(&s, "MATERIAL_NORMAL_MAP"), naga::Literal::U32(ltc_render::gpu::MATERIAL_NORMAL_MAP));
     assert_eq!(constant(&s, "MATERIAL_DOUBLE_SIDED"), naga::Literal::U32(ltc_render::gpu::MATERIAL_DOUBLE_SIDED));
 }
@@ -376,6 +385,22 @@ fn every_twin_function_exists() {
     ] {
         assert!(m.functions.iter().any(|(_, x)| x.name.as_deref() == Some(f)), "{f} missing from ltc.wgsl");
     }
+    // Twins of ltc_core::shadow, ltc_core::rng, ground_truth's polygon sampler (shadow.wgsl) and
+    // ltc_render::bvh (bvh.wgsl), in the forward pass.
+    let s = naga::front::wgsl::parse_str(&shaders::scene_source(16)).unwrap();
+    for f in [
+        "ltc_pcg4d",
+        "ltc_unit_float",
+        "ltc_shadow_pixel_seed",
+        "ltc_shadow_numbers",
+        "ltc_concentric_disk",
+        "ltc_triangle_solid_angle",
+        "ltc_sample_spherical_triangle",
+        "ltc_shadow_ratio",
+        "ltc_shadow_visible",
+    ] {
+        assert!(s.functions.iter().any(|(_, x)| x.name.as_deref() == Some(f)), "{f} missing from the scene shader");
+    }
     // Twins of ltc_core::texture's sampling and shading in light_texture.wgsl.
     let t = naga::front::wgsl::parse_str(&shaders::compose("")).unwrap();
     for f in ["ltc_texture_bilinear", "ltc_texture_sample", "ltc_fetch_textured", "ltc_shade_textured_light"] {
@@ -396,6 +421,7 @@ fn ltc_wgsl_bindings_match_the_rust_layouts() {
         ("light_indices", frame::LIGHT_INDICES),
         ("tile_lights", frame::TILE_LISTS),
         ("point_lights", frame::POINT_LIGHTS),
+        ("shadow_bvh", frame::SHADOW_BVH),
     ] {
         let (_, g) = module.global_variables.iter().find(|(_, g)| g.name.as_deref() == Some(name)).expect(name);
         let rb = g.binding.as_ref().expect("bound");

@@ -59,6 +59,15 @@ pub const LIGHTING_WGSL: &str = include_str!("../wgsl/lighting.wgsl");
 /// buffers.
 pub const SHAPES_WGSL: &str = include_str!("../wgsl/shapes.wgsl");
 
+/// `shadow.wgsl`: area-light shadows by the ratio estimator (Heitz, Hill & McGuire 2018) for
+/// convex triangle and quad lights, `ltc_shadow_ratio(prepared, quad, count, origin, seed,
+/// samples)` — the twin of ltc-core's `shadow::shadow_ratio`, drawing the same numbers
+/// (`ltc_pcg4d`). Compose it after [`lighting_source`] (or [`LTC_WGSL`]); the including shader
+/// defines the visibility query it calls,
+/// `fn ltc_shadow_visible(origin: vec3f, direction: vec3f, t_max: f32) -> bool` (its own BVH,
+/// ray query or depth-buffer march): the estimator binds nothing.
+pub const SHADOW_WGSL: &str = include_str!("../wgsl/shadow.wgsl");
+
 /// The kind of resource a binding holds, as the shaders declare it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Resource {

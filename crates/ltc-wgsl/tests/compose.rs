@@ -183,6 +183,31 @@ fn the_lighting_layer_validates_in_any_group_with_naga_30_and_29() {
     }
 }
 
+/// The shadow estimator composes after the lighting source with the caller's visibility query
+/// (here: nothing is ever occluded) and validates with naga 30.
+#[test]
+fn the_shadow_estimator_validates_with_a_callers_visibility_query() {
+    let fragment = r"
+fn ltc_shadow_visible(origin: vec3f, direction: vec3f, t_max: f32) -> bool {
+    return dot(origin, direction) < t_max;
+}
+
+@fragment
+fn fs_main(@location(0) world: vec3f, @location(1) normal: vec3f) -> @location(0) vec4f {
+    let p = ltc_prepare(world, normalize(normal), vec3f(0.0, 0.0, 1.0), 0.4, false);
+    let q = LtcQuad(array<vec3f, 4>(vec3f(-1.0, -1.0, 2.0), vec3f(1.0, -1.0, 2.0), vec3f(1.0, 1.0, 2.0), vec3f(-1.0, 1.0, 2.0)));
+    let seed = ltc_shadow_pixel_seed(7u, 0u, 1u);
+    let r = ltc_shadow_ratio(p, q, 4u, world, seed, 16u);
+    return vec4f(r.specular, r.diffuse, f32(r.rays), f32(r.blocked));
+}
+";
+    let src = format!("{}\n{}\n{fragment}", ltc_wgsl::lighting_source(0), ltc_wgsl::SHADOW_WGSL);
+    let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty())
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+}
+
 /// The uniform flavour (WebGL2 / GLES 3.0 class: no storage buffers) validates with naga 30 in
 /// any group, binds exactly `LIGHTING_UNIFORM_BINDINGS`, no storage buffer at all, and the GLSL
 /// ES 3.0 writer (what wgpu's GL backend runs on WebGL2) accepts it.

@@ -1,0 +1,148 @@
+//! Area-light shadows on the GPU (`RenderSettings::shadows`: ltc-wgsl's `shadow.wgsl` through
+//! `shaders/bvh.wgsl`) against the CPU reference `cpu::render_shadowed`, which draws the same
+//! numbers for the same seed, pixel and light: unoccluded pixels are the unshadowed render bit
+//! for bit, a hidden light gives black, and a penumbra matches the CPU's sample for sample.
+
+use glam::{Mat4, Vec3};
+use ltc_render::cpu::{CpuShadows, render, render_shadowed};
+use ltc_render::{Camera, HdrImage, Mesh, PbrMaterial, RenderError, RenderSettings, Renderer, Scene, Shadows, Tonemap};
+
+const W: u32 = 64;
+const H: u32 = 48;
+
+/// A floor lit by a 1 × 1 light at y = 2 (rough dielectric: both lobes), optionally with an
+/// occluder plane at y = 1 spanning x ∈ `occluder` (the light spans x ∈ [−0.5, 0.5]); the eye
+/// below the occluder looks down at the floor, so every pixel shows the floor.
+fn scene(occluder: Option<(f32, f32)>) -> Scene {
+    let mut scene = Scene::new("shadows");
+    let floor = scene.add_mesh(Mesh::floor(3.0));
+    let m = scene.add_material(PbrMaterial::new(Vec3::splat(0.8), 0.0, 0.5));
+    scene.add_instance(floor, m, Mat4::IDENTITY);
+    if let Some((x0, x1)) = occluder {
+        let quad = scene.add_mesh(Mesh::floor(0.5));
+        let t = Mat4::from_translation(Vec3::new(0.5 * (x0 + x1), 1.0, 0.0))
+            * Mat4::from_scale(Vec3::new(x1 - x0, 1.0, 8.0));
+        scene.add_instance(quad, m, t);
+    }
+    scene.add_rect_light(Vec3::new(0.0, 2.0, 0.0), Vec3::X * 0.5, Vec3::Z * 0.5, Vec3::splat(6.0), false).unwrap();
+    scene.camera = Some(Camera::look_at(Vec3::new(0.0, 0.8, 0.0), Vec3::ZERO, -Vec3::Z, 1.2));
+    scene
+}
+
+/// Linear HDR output (f32 where the device renders it), no light polygons.
+fn settings(renderer: &Renderer, shadows: Option<Shadows>) -> RenderSettings {
+    let (hdr_format, _) = ltc_tests::linear_hdr(renderer);
+    RenderSettings { tonemap: Tonemap::None, hdr_format, show_lights: false, shadows, ..RenderSettings::default() }
+}
+
+fn gpu_render(renderer: &Renderer, scene: &Scene, shadows: Option<Shadows>) -> HdrImage {
+    let mut prepared = renderer.prepare(scene).unwrap();
+    renderer.prepare_shadows(&mut prepared, scene).unwrap();
+    let frame = renderer.render_offscreen(&prepared, W, H, &settings(renderer, shadows)).unwrap();
+    assert_eq!(frame.stats.key.contains(ltc_render::PipelineKey::SHADOWS), shadows.is_some());
+    frame.hdr
+}
+
+fn lum(c: &[f32; 4]) -> f32 {
+    c[0] + c[1] + c[2]
+}
+
+#[test]
+fn unoccluded_pixels_are_the_unshadowed_render_bit_for_bit() {
+    let Some((gpu, _lock)) = ltc_tests::gpu("unoccluded_pixels_are_the_unshadowed_render_bit_for_bit") else { return };
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
+    // An occluder beside the light, out of every shadow ray's way: every ray traverses the BVH
+    // (its root box holds the occluder) and none is blocked.
+    let s = scene(Some((2.0, 2.5)));
+    let plain = gpu_render(&renderer, &s, None);
+    let shadowed = gpu_render(&renderer, &s, Some(Shadows { samples_per_pixel: 8, seed: 3 }));
+    assert!(plain.rgba.iter().all(|c| c[0] > 0.0), "every pixel is lit floor");
+    assert_eq!(plain.rgba, shadowed.rgba);
+}
+
+#[test]
+fn a_hidden_light_gives_black() {
+    let Some((gpu, _lock)) = ltc_tests::gpu("a_hidden_light_gives_black") else { return };
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
+    let s = scene(Some((-3.0, 3.0)));
+    let plain = gpu_render(&renderer, &s, None);
+    let shadowed = gpu_render(&renderer, &s, Some(Shadows::default()));
+    assert!(plain.rgba.iter().all(|c| c[0] > 0.0));
+    assert!(shadowed.rgba.iter().all(|c| c[..3] == [0.0; 3]), "the occluder hides the light from every pixel");
+}
+
+/// The same seed gives the CPU and the GPU the same sample numbers for each pixel and light, so
+/// their visible fractions agree pixel by pixel, penumbra included — where two independent
+/// estimates at 16 samples would differ by ~0.1 (their noise). What may differ: the shading
+/// positions (rasterized vs ray-traced, ~1e-6 m), the light sampler (f32 vs f64) and so the
+/// rays' directions by ~1e-6, which flips a ray only where it grazes the occluder's edge.
+#[test]
+fn a_penumbra_matches_the_cpu_reference_sample_for_sample() {
+    let Some((gpu, _lock)) = ltc_tests::gpu("a_penumbra_matches_the_cpu_reference_sample_for_sample") else {
+        return;
+    };
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
+    let s = scene(Some((-3.0, 0.0)));
+    let (samples, seed) = (16, 5);
+    let gpu_plain = gpu_render(&renderer, &s, None);
+    let gpu_shadowed = gpu_render(&renderer, &s, Some(Shadows { samples_per_pixel: samples, seed }));
+    let st = settings(&renderer, None);
+    let cpu_plain = render(&s, W, H, &st).unwrap();
+    let cpu_shadowed = render_shadowed(&s, W, H, &st, &CpuShadows { samples: samples as usize, seed }).unwrap();
+    let ratio = |shadowed: &HdrImage, plain: &HdrImage, i: usize| lum(&shadowed.rgba[i]) / lum(&plain.rgba[i]);
+    let (mut penumbra, mut umbra, mut lit, mut off, mut worst) = (0, 0, 0, 0, 0.0f32);
+    let mut sum = 0.0f64;
+    for i in 0..(W * H) as usize {
+        let r_gpu = ratio(&gpu_shadowed, &gpu_plain, i);
+        let r_cpu = ratio(&cpu_shadowed, &cpu_plain, i);
+        assert!(r_gpu.is_finite() && (0.0..=1.0 + 1e-6).contains(&r_gpu), "pixel {i}: {r_gpu}");
+        if r_cpu == 0.0 {
+            umbra += 1;
+        } else if r_cpu == 1.0 {
+            lit += 1;
+        } else {
+            penumbra += 1;
+        }
+        let d = (r_gpu - r_cpu).abs();
+        sum += f64::from(d);
+        worst = worst.max(d);
+        if d > 0.02 {
+            off += 1;
+        }
+    }
+    let n = (W * H) as f64;
+    eprintln!(
+        "umbra {umbra}, penumbra {penumbra}, lit {lit} pixels; |GPU − CPU| visible fraction: mean {:.2e}, max {worst:.3}, {off} pixels over 0.02",
+        sum / n
+    );
+    // The scene has all three regions (the half-plane's shadow edge crosses the image).
+    assert!(umbra > 100 && penumbra > 300 && lit > 100, "{umbra} {penumbra} {lit}");
+    // One flipped ray of 16 moves a fraction by ~1/16 (its weight's share): allow a few such
+    // pixels along the occluder's edge, 1% of the image; independent seeds would put most of the
+    // penumbra over 0.02.
+    assert!(off as f64 <= 0.01 * n, "{off} pixels differ by more than 0.02");
+    assert!(sum / n < 2e-3, "mean difference {}", sum / n);
+}
+
+#[test]
+fn shadows_without_their_bvh_or_samples_are_typed_errors() {
+    let Some((gpu, _lock)) = ltc_tests::gpu("shadows_without_their_bvh_or_samples_are_typed_errors") else { return };
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
+    let s = scene(Some((-3.0, 0.0)));
+    let mut prepared = renderer.prepare(&s).unwrap();
+    let st = settings(&renderer, Some(Shadows::default()));
+    let e = renderer.render_offscreen(&prepared, W, H, &st).unwrap_err();
+    assert!(matches!(e, RenderError::Settings(_)), "{e}");
+    assert!(!prepared.has_shadows());
+    renderer.prepare_shadows(&mut prepared, &s).unwrap();
+    assert!(prepared.has_shadows());
+    let zero = settings(&renderer, Some(Shadows { samples_per_pixel: 0, seed: 0 }));
+    let e = renderer.render_offscreen(&prepared, W, H, &zero).unwrap_err();
+    assert!(matches!(e, RenderError::Settings(_)), "{e}");
+    // Moving the occluder away through Renderer::update rebuilds the BVH: the floor is lit again.
+    let moved = scene(Some((2.0, 2.5)));
+    renderer.update(&mut prepared, &moved).unwrap();
+    let after = renderer.render_offscreen(&prepared, W, H, &st).unwrap().hdr;
+    let plain = renderer.render_offscreen(&prepared, W, H, &settings(&renderer, None)).unwrap().hdr;
+    assert_eq!(after.rgba, plain.rgba);
+}
