@@ -9,6 +9,11 @@
 //! [`render_shadowed`] adds area-light shadows for polygon lights: the ratio estimator of
 //! [`ltc_core::shadow`] with shadow rays through the same [`Bvh`] ([`CpuShadows`]: samples per
 //! pixel per light, seed). Shape lights and point lights stay unshadowed in this step.
+//!
+//! [`render_monte_carlo`] is the competitor and the ground truth of both: the same primary hits,
+//! materials and shadow rays, with each polygon light's reflected radiance estimated by Monte
+//! Carlo of the true BRDF (no LTC), [`CpuMonteCarlo`] samples per pixel per light, and a
+//! standard error per pixel.
 
 use crate::RenderError;
 use crate::bvh::{Bvh, ray_triangle};
@@ -16,8 +21,12 @@ use crate::image::HdrImage;
 use crate::scene::{Scene, Texture};
 use crate::settings::{DebugView, DiffuseModel, RenderSettings};
 use crate::tonemap::decode_srgb;
-use glam::{Vec2, Vec3, Vec4};
-use ltc_core::shadow::{ShadowSampling, pixel_seed, shadow_ratio};
+use glam::{DVec2, DVec3, Vec2, Vec3, Vec4};
+use ltc_core::brdf::{Brdf, DisneyDiffuse, Ggx, Lambert, schlick_weight, view_dir};
+use ltc_core::ground_truth::PolygonSampler;
+use ltc_core::rng::pcg4d;
+use ltc_core::shade::{LocalPolygon, shading_frame};
+use ltc_core::shadow::{SHADOW_RAY_SHRINK, ShadowSampling, pixel_seed, shadow_ratio};
 use ltc_core::texture::{LightTexture, TextureFrame, polygon_mask, shade_textured};
 use ltc_core::{Material, ShadeOptions, Shaded, ShadingPoint, Tables, shade};
 use rayon::prelude::*;
@@ -55,7 +64,7 @@ pub const MAX_PIXELS: u64 = 1 << 26;
 /// [`RenderError::Scene`] if [`Scene::validate`] fails (as [`crate::Renderer::prepare`]);
 /// [`RenderError::Settings`] for a zero size; [`RenderError::Limit`] beyond [`MAX_PIXELS`].
 pub fn render(scene: &Scene, width: u32, height: u32, settings: &RenderSettings) -> Result<HdrImage, RenderError> {
-    render_with(scene, width, height, settings, None)
+    render_with(scene, width, height, settings, Lighting::Ltc).map(|(image, _)| image)
 }
 
 /// The shadow settings of [`render_shadowed`] (CPU only; the GPU's live in [`RenderSettings`]).
@@ -94,16 +103,116 @@ pub fn render_shadowed(
     if shadows.samples == 0 {
         return Err(RenderError::Settings("shadow samples per pixel must be at least 1".into()));
     }
-    render_with(scene, width, height, settings, Some(shadows))
+    render_with(scene, width, height, settings, Lighting::Shadowed(shadows)).map(|(image, _)| image)
 }
 
+/// The settings of [`render_monte_carlo`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct CpuMonteCarlo {
+    /// Samples (and so at most as many shadow rays) per pixel per polygon light; at least 1, at
+    /// most `u32::MAX`.
+    pub samples: usize,
+    /// Seed: each pixel and light draws from its own sequence ([`ltc_core::shadow::pixel_seed`]
+    /// of it, hashed with a stream of its own, so the samples are independent of
+    /// [`render_shadowed`]'s for the same seed).
+    pub seed: u32,
+    /// Cast shadow rays (`false`: every sample is visible — the unshadowed ground truth of
+    /// [`render`]).
+    pub visibility: bool,
+}
+
+impl Default for CpuMonteCarlo {
+    fn default() -> Self {
+        Self { samples: 16, seed: 0, visibility: true }
+    }
+}
+
+/// What [`render_monte_carlo`] returns: the estimate and its standard error.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MonteCarloImage {
+    /// The estimated radiance (linear HDR, alpha 1).
+    pub image: HdrImage,
+    /// Per pixel and channel, the standard error of [`MonteCarloImage::image`] (alpha 0): per
+    /// polygon light from the sample variance within each strategy (see
+    /// [`render_monte_carlo`]), added in quadrature over the lights (sampled independently). 0
+    /// for what is analytic (shape and point lights, emission, a light seen directly) and where
+    /// no strategy was dealt two samples; an underestimate where a strategy hit the light only a
+    /// few times (its sample variance is then noisy itself).
+    pub std_error: HdrImage,
+}
+
+/// The stream word of [`render_monte_carlo`]'s `pcg4d` input (the ratio estimator's is
+/// [`ltc_core::shadow::SHADOW_STREAM`]).
+const MONTE_CARLO_STREAM: u32 = 0x6d63_7274;
+
+/// A Monte Carlo direct-lighting render of `scene`, the same scene, camera, primary hits,
+/// materials and shadow rays (from the same offset origin, through the same [`Bvh`]) as
+/// [`render`] and [`render_shadowed`], without LTCs: for each polygon light it estimates
+///
+/// `L = ∫_light V(ωi) L_e(x(ωi)) f_r(ωi, ωo) cos θi dωi`
+///
+/// with `f_r` the true BRDF the tables were fitted to — GGX (height-correlated Smith, α =
+/// roughness²) with Schlick's Fresnel on `ωo·h` per channel, plus the diffuse colour × Lambert or
+/// Burley's diffuse ([`RenderSettings::diffuse`]) — in the shading frame of `shade()` (the same
+/// normal, the view cosine clamped to [1e-4, 1]). The `N = mc.samples` samples are dealt
+/// round-robin to three strategies — the light (uniform in solid angle, by area for tiny lights:
+/// [`PolygonSampler`]), GGX visible normals and the cosine (the diffuse lobe; not dealt to for a
+/// material with no diffuse colour) — and combined by the multi-sample balance heuristic
+/// `Σ_i f(ωi)/Σ_j n_j p_j(ωi)` (Veach 1997, §9.2.2; `n_j` the samples dealt to strategy `j`, the
+/// ratio estimator's scheme): unbiased at any `N`; one sample is one light sample. The standard
+/// error is `√(Σ_j n_j s_j²)` with `s_j²` the sample variance within strategy `j` (a strategy
+/// with one sample adds none). A sample that reaches the light casts one shadow ray
+/// (`V = 1` without [`CpuMonteCarlo::visibility`]), so `N` samples cost at most `N` shadow rays
+/// per light and pixel — the ratio estimator's count. Textured lights emit their texture's finest
+/// level at the point hit (the texture [`render`] draws on the light), not a prefiltered
+/// lookup. Shape lights (disk, sphere, tube, line), point lights and emission are
+/// [`render`]'s, analytic and unshadowed, as in [`render_shadowed`].
+///
+/// Small `samples` make the plain-Monte-Carlo competitor of [`render_shadowed`] at equal shadow
+/// rays; large `samples` (with [`MonteCarloImage::std_error`]) its path-traced ground truth.
+/// Cost: per pixel, per polygon light and sample, a GGX sample or a light sample, three
+/// densities, a point-in-polygon test and at most one BVH shadow ray (f64 throughout); nothing
+/// is cached between pixels. Same image on any thread count (per-pixel, per-light seeds).
+///
+/// # Errors
+/// As [`render`]; [`RenderError::Settings`] for zero samples or more than `u32::MAX`.
+pub fn render_monte_carlo(
+    scene: &Scene,
+    width: u32,
+    height: u32,
+    settings: &RenderSettings,
+    mc: &CpuMonteCarlo,
+) -> Result<MonteCarloImage, RenderError> {
+    if mc.samples == 0 || u32::try_from(mc.samples).is_err() {
+        return Err(RenderError::Settings(format!(
+            "Monte Carlo samples per pixel must be in [1, {}], not {}",
+            u32::MAX,
+            mc.samples
+        )));
+    }
+    let (image, std_error) = render_with(scene, width, height, settings, Lighting::MonteCarlo(mc))?;
+    Ok(MonteCarloImage { image, std_error })
+}
+
+/// How [`shade_ray`] lights a point with the polygon lights.
+#[derive(Clone, Copy, Debug)]
+enum Lighting<'a> {
+    /// `shade()` (LTC, unshadowed): [`render`].
+    Ltc,
+    /// LTC × the ratio estimator: [`render_shadowed`].
+    Shadowed(&'a CpuShadows),
+    /// Monte Carlo of the true BRDF: [`render_monte_carlo`].
+    MonteCarlo(&'a CpuMonteCarlo),
+}
+
+/// The image and the per-pixel standard error (0 but for [`Lighting::MonteCarlo`]).
 fn render_with(
     scene: &Scene,
     width: u32,
     height: u32,
     settings: &RenderSettings,
-    shadows: Option<&CpuShadows>,
-) -> Result<HdrImage, RenderError> {
+    lighting: Lighting<'_>,
+) -> Result<(HdrImage, HdrImage), RenderError> {
     scene.validate()?;
     if width == 0 || height == 0 {
         return Err(RenderError::Settings(format!("image size {width}×{height}")));
@@ -116,20 +225,22 @@ fn render_with(
     let tables = Tables { ggx, diffuse: (settings.diffuse == DiffuseModel::Disney).then_some(disney) };
     let options = ShadeOptions { horizon: settings.horizon, edge: settings.edge };
     let textures = light_textures(scene);
-    let rows: Vec<Vec<[f32; 4]>> = (0..height)
+    let rows: Vec<Vec<([f32; 4], [f32; 4])>> = (0..height)
         .into_par_iter()
         .map(|y| {
             (0..width)
                 .map(|x| {
                     let (o, d) = camera.ray(Vec2::new(x as f32 + 0.5, y as f32 + 0.5), width, height);
-                    let shadow = shadows.map(|s| (s, y * width + x));
-                    let c = shade_ray(scene, &bvh, &textures, o, d, tables, options, settings, shadow);
-                    [c.x, c.y, c.z, 1.0]
+                    let pixel = y * width + x;
+                    let (c, var) = shade_ray(scene, &bvh, &textures, o, d, tables, options, settings, lighting, pixel);
+                    let se = var.max(Vec3::ZERO).map(f32::sqrt);
+                    ([c.x, c.y, c.z, 1.0], [se.x, se.y, se.z, 0.0])
                 })
                 .collect()
         })
         .collect();
-    Ok(HdrImage { width, height, rgba: rows.into_iter().flatten().collect() })
+    let (rgba, se): (Vec<_>, Vec<_>) = rows.into_iter().flatten().unzip();
+    Ok((HdrImage { width, height, rgba }, HdrImage { width, height, rgba: se }))
 }
 
 /// The prefiltered texture of every textured light (`None` for the others), masked by the
@@ -158,8 +269,9 @@ fn shade_ray(
     tables: Tables<'_>,
     options: ShadeOptions,
     settings: &RenderSettings,
-    shadows: Option<(&CpuShadows, u32)>,
-) -> Vec3 {
+    lighting: Lighting<'_>,
+    pixel: u32,
+) -> (Vec3, Vec3) {
     let hit = bvh.intersect(o, d);
     let mut t_hit = hit.as_ref().map_or(f32::INFINITY, |h| h.t);
     // Visible light polygons in front of the surface.
@@ -188,9 +300,9 @@ fn shade_ray(
         }
     }
     if let Some(c) = light_color {
-        return c;
+        return (c, Vec3::ZERO);
     }
-    let Some(hit) = hit else { return settings.background };
+    let Some(hit) = hit else { return (settings.background, Vec3::ZERO) };
     let tri = &bvh.triangles()[hit.triangle];
     let mat = &scene.materials[tri.material];
     let w = Vec3::new(1.0 - hit.barycentrics.x - hit.barycentrics.y, hit.barycentrics.x, hit.barycentrics.y);
@@ -200,7 +312,7 @@ fn shade_ray(
     let front = geo.dot(d) < 0.0;
     if !front {
         if !mat.double_sided {
-            return settings.background; // back face of a single-sided surface: culled
+            return (settings.background, Vec3::ZERO); // back face of a single-sided surface: culled
         }
         n = -n;
     }
@@ -230,6 +342,15 @@ fn shade_ray(
     let view = -d;
     let point = ShadingPoint { position: p, normal: n, view };
     let (mut spec, mut diff) = (Vec3::ZERO, Vec3::ZERO);
+    // The variance of the output's Monte Carlo estimate (Monte Carlo lighting only), and which
+    // lobes the output shows (the variance is that of their sum).
+    let mut variance = Vec3::ZERO;
+    let lobes = match settings.debug_view {
+        DebugView::Specular => (1.0, 0.0),
+        DebugView::Diffuse => (0.0, 1.0),
+        DebugView::Normal => (0.0, 0.0),
+        DebugView::Full | DebugView::LightCount => (1.0, 1.0),
+    };
     // Shadow rays leave from just off the surface, on the side the eye sees (the geometric
     // normal: the shading normal can point into a curved mesh), by a scene-scaled epsilon.
     let shadow_origin =
@@ -241,15 +362,32 @@ fn shade_ray(
                 continue;
             }
         }
-        let s = match (tex, l.shape_light()) {
-            (_, Some(shape)) => ltc_core::shapes::shade_shape(&point, &shape, &material, tables, options),
-            (Some((pyramid, frame)), None) => {
+        let s = match (tex, l.shape_light(), lighting) {
+            (_, Some(shape), _) => ltc_core::shapes::shade_shape(&point, &shape, &material, tables, options),
+            (_, None, Lighting::MonteCarlo(mc)) => {
+                let seed = pixel_seed(mc.seed, pixel, li as u32);
+                let visible = |d: Vec3, t_max: f32| !mc.visibility || !bvh.occluded(shadow_origin, d, t_max);
+                let (s, var) = monte_carlo_light(
+                    &point,
+                    &l.light,
+                    tex.as_ref(),
+                    &material,
+                    settings.diffuse,
+                    mc.samples,
+                    seed,
+                    lobes,
+                    visible,
+                );
+                variance += var;
+                s
+            }
+            (Some((pyramid, frame)), None, _) => {
                 shade_textured(&point, &l.light, frame, pyramid, &material, tables, options)
             }
-            (None, None) => shade(&point, &l.light, &material, tables, options),
+            (None, None, _) => shade(&point, &l.light, &material, tables, options),
         };
-        let s = match shadows {
-            Some((sh, pixel)) if l.shape.is_none() && s != Shaded::default() => {
+        let s = match lighting {
+            Lighting::Shadowed(sh) if l.shape.is_none() && s != Shaded::default() => {
                 let sampling = ShadowSampling { samples: sh.samples, seed: pixel_seed(sh.seed, pixel, li as u32) };
                 let visible = |_: Vec3, d: Vec3, t_max: f32| !bvh.occluded(shadow_origin, d, t_max);
                 // Inputs that `shade` accepted pass validation; an error leaves the light unshadowed.
@@ -265,12 +403,152 @@ fn shade_ray(
         spec += s;
         diff += dd;
     }
-    match settings.debug_view {
+    let c = match settings.debug_view {
         DebugView::Specular => spec,
         DebugView::Diffuse => diff,
         DebugView::Normal => n * 0.5 + Vec3::splat(0.5),
         DebugView::Full | DebugView::LightCount => spec + diff + emissive,
+    };
+    (c, variance)
+}
+
+/// `x`'s 32 bits as a uniform number in `[0, 1)`.
+fn unit_f64(x: u32) -> f64 {
+    f64::from(x) * (1.0 / 4_294_967_296.0)
+}
+
+/// One polygon light's reflected radiance at `point` by Monte Carlo (the body of
+/// [`render_monte_carlo`], whose docs give the estimator), and the variance of the mean of
+/// `lobes.0 · specular + lobes.1 · diffuse`. `visible(direction, t_max)` answers a world-space
+/// shadow ray towards the light point at distance `t_max / (1 − SHADOW_RAY_SHRINK)`.
+#[allow(clippy::too_many_arguments)]
+fn monte_carlo_light(
+    point: &ShadingPoint,
+    light: &ltc_core::PolygonLight,
+    texture: Option<&(LightTexture, TextureFrame)>,
+    material: &Material,
+    diffuse: DiffuseModel,
+    samples: usize,
+    seed: u64,
+    lobes: (f64, f64),
+    mut visible: impl FnMut(Vec3, f32) -> bool,
+) -> (Shaded, Vec3) {
+    let nothing = (Shaded::default(), Vec3::ZERO);
+    let (to_local, cos_theta) = shading_frame(point.normal, point.view);
+    let local = LocalPolygon::new(&light.polygon, point.position, to_local);
+    // The facing rule of `shade()`: nothing behind a one-sided light or on its plane.
+    if local.facing == 0.0 || (!light.two_sided && local.facing < 0.0) {
+        return nothing;
     }
+    let v64: Vec<DVec3> = local.vertices().iter().map(|v| v.as_dvec3()).collect();
+    let Some(sampler) = PolygonSampler::new(&v64) else { return nothing };
+    let (plane_n, plane_d) = sampler.plane();
+    // `shade()` looks its tables up at the clamped cosine; the BRDFs are 0 at exactly 0 (the
+    // floor is `point_light`'s).
+    let wo = view_dir(f64::from(cos_theta).max(1e-4));
+    let roughness = f64::from(material.roughness.clamp(0.0, 1.0));
+    let ggx = Ggx::from_roughness(roughness);
+    let disney = DisneyDiffuse::new(roughness);
+    let diff_brdf: &dyn Brdf = match diffuse {
+        DiffuseModel::Lambert => &Lambert,
+        DiffuseModel::Disney => &disney,
+    };
+    let f0 = material.f0().as_dvec3();
+    let kd = material.diffuse_color().as_dvec3();
+    // The strategies in the order samples are dealt to them (light first: one sample is a light
+    // sample), and the samples each gets: ⌈(N − j)/k⌉ for the j-th of k.
+    let k = if kd.max_element() > 0.0 { 3 } else { 2 };
+    let counts: [usize; 3] = std::array::from_fn(|j| if j < k { samples.saturating_sub(j).div_ceil(k) } else { 0 });
+    let [n_light, n_spec, n_diff] = counts.map(|c| c as f64);
+    let radiance = light.radiance.as_dvec3();
+    let to_world = to_local.transpose();
+    let (mut sum_s, mut sum_d) = (DVec3::ZERO, DVec3::ZERO);
+    // Per strategy, the sum and the sum of squares of the output's terms.
+    let mut moments = [(DVec3::ZERO, DVec3::ZERO); 3];
+    for i in 0..samples {
+        let h = pcg4d([seed as u32, (seed >> 32) as u32, i as u32, MONTE_CARLO_STREAM]);
+        let u = DVec2::new(unit_f64(h[0]), unit_f64(h[1]));
+        let strategy = i % k;
+        let wi = match strategy {
+            0 => sampler.sample(u, unit_f64(h[2])),
+            1 => ggx.sample(wo, u),
+            _ => diff_brdf.sample(wo, u),
+        }
+        .normalize_or_zero();
+        let (cs, cd) = monte_carlo_sample(
+            wi,
+            wo,
+            &sampler,
+            (plane_n, plane_d),
+            &ggx,
+            diff_brdf,
+            [n_light, n_spec, n_diff],
+            f0,
+            kd,
+            |wi, dist| {
+                let dir = (to_world * wi.as_vec3()).normalize_or_zero();
+                let le =
+                    texture.map_or(Vec3::ONE, |(p, frame)| p.sample(frame.uv(point.position + dir * dist as f32), 0.0));
+                let le = radiance * le.as_dvec3();
+                let seen = le != DVec3::ZERO && visible(dir, dist as f32 * (1.0 - SHADOW_RAY_SHRINK));
+                if seen { le } else { DVec3::ZERO }
+            },
+        );
+        sum_s += cs;
+        sum_d += cd;
+        let c = cs * lobes.0 + cd * lobes.1;
+        moments[strategy].0 += c;
+        moments[strategy].1 += c * c;
+    }
+    // Var(Σ_i) = Σ_j n_j Var_j, Var_j by the unbiased sample variance of strategy j's terms.
+    let mut var = DVec3::ZERO;
+    for (&(s1, s2), &nj) in moments.iter().zip(&counts) {
+        if nj > 1 {
+            let nj = nj as f64;
+            var += nj * ((s2 - s1 * s1 / nj) / (nj - 1.0)).max(DVec3::ZERO);
+        }
+    }
+    (Shaded { specular: sum_s.as_vec3(), diffuse: sum_d.as_vec3() }, var.as_vec3())
+}
+
+/// One sample of [`monte_carlo_light`] in the direction `wi` (local frame): the (specular,
+/// diffuse) terms `L_e V f_r cos θi / Σ_j n_j p_j(ωi)` (`counts`: light, GGX, cosine), 0 for a
+/// direction below the horizon or off the light. `emitted(ωi, distance)` is `L_e V` of the
+/// light point hit.
+#[allow(clippy::too_many_arguments)]
+fn monte_carlo_sample(
+    wi: DVec3,
+    wo: DVec3,
+    sampler: &PolygonSampler,
+    (plane_n, plane_d): (DVec3, f64),
+    ggx: &Ggx,
+    diff: &dyn Brdf,
+    [n_light, n_spec, n_diff]: [f64; 3],
+    f0: DVec3,
+    kd: DVec3,
+    emitted: impl FnOnce(DVec3, f64) -> DVec3,
+) -> (DVec3, DVec3) {
+    let zero = (DVec3::ZERO, DVec3::ZERO);
+    let above_and_on_light = wi.z > 0.0 && sampler.contains(wi);
+    if !above_and_on_light {
+        return zero;
+    }
+    let q = n_light * sampler.pdf(wi) + n_spec * ggx.pdf(wo, wi) + n_diff * diff.pdf(wo, wi);
+    let dist = plane_d / plane_n.dot(wi);
+    let usable = q > 0.0 && q.is_finite() && dist > 0.0 && dist.is_finite();
+    if !usable {
+        return zero;
+    }
+    let h = (wo + wi).normalize();
+    // Schlick per channel (Schlick 1994): F0 + (1 − F0)(1 − ωo·h)⁵.
+    let fresnel = f0 + (DVec3::ONE - f0) * schlick_weight(wo.dot(h));
+    let fs = fresnel * ggx.eval_cos(wo, wi);
+    let fd = kd * diff.eval_cos(wo, wi);
+    if fs == DVec3::ZERO && fd == DVec3::ZERO {
+        return zero;
+    }
+    let le = emitted(wi, dist) / q;
+    (le * fs, le * fd)
 }
 
 /// Twin of `shade_point` in `scene.wgsl`.

@@ -81,3 +81,154 @@ fn half_occluded_has_umbra_penumbra_and_lit_side() {
     let mid = lum(&a, W / 2, y) / lum(&plain, W / 2, y);
     assert!(mid > 0.3 && mid < 0.7, "penumbra ratio under the edge {mid}");
 }
+
+// ---- `cpu::render_monte_carlo`: the plain Monte Carlo competitor and the ground truth ----
+
+use glam::{DVec3, Vec2};
+use ltc_core::brdf::{Ggx, schlick_fresnel, view_dir};
+use ltc_core::ground_truth::{Strategy, integrate_polygon, lambert_form_factor};
+use ltc_core::shade::shading_frame;
+use ltc_render::DebugView;
+use ltc_render::cpu::{CpuMonteCarlo, MonteCarloImage, render_monte_carlo};
+
+/// The light's radiance and extent in [`scene`].
+const RADIANCE: f64 = 6.0;
+const LIGHT_Y: f32 = 2.0;
+
+/// The floor point seen by pixel `(x, y)` of a `w × h` image, with its view direction.
+fn floor_point(settings: &RenderSettings, x: u32, y: u32, w: u32, h: u32) -> (Vec3, Vec3) {
+    let (o, d) = settings.camera.unwrap().ray(Vec2::new(x as f32 + 0.5, y as f32 + 0.5), w, h);
+    (o + d * (-o.y / d.y), -d)
+}
+
+/// The light of [`scene`] (x, z ∈ [−0.5, 0.5] at y = 2) clipped to `x ≥ x_min`, relative to
+/// `p`, in the shading frame of the floor (normal +Y) for the view `v`.
+fn light_in_frame(p: Vec3, v: Vec3, x_min: f32) -> Vec<DVec3> {
+    let x0 = x_min.clamp(-0.5, 0.5);
+    let poly = [
+        Vec3::new(x0, LIGHT_Y, -0.5),
+        Vec3::new(0.5, LIGHT_Y, -0.5),
+        Vec3::new(0.5, LIGHT_Y, 0.5),
+        Vec3::new(x0, LIGHT_Y, 0.5),
+    ];
+    let (to_local, _) = shading_frame(Vec3::Y, v);
+    poly.iter().map(|x| (to_local * (*x - p)).as_dvec3()).collect()
+}
+
+/// How `mc` differs from `reference` in units of its standard error, over the pixels with a
+/// non-zero one: per channel the z-score of the image mean's difference `Σ(a − b)/√Σσ²`, and the
+/// RMS of the per-pixel `(a − b)/σ`. A pixel without variance must equal the reference, or be a
+/// sliver of light that no sample hit: below 1% of the brightest reference pixel (a visible
+/// fraction f of the light is missed by all ~340 light samples with probability (1 − f)³⁴⁰,
+/// which is not small for f ≲ 1%).
+fn z_scores(mc: &MonteCarloImage, reference: &[[f64; 3]]) -> ([f64; 3], f64) {
+    let r_max = reference.iter().map(|c| c[0]).fold(0.0, f64::max);
+    let (mut sum, mut var, mut z2, mut n) = ([0.0f64; 3], [0.0f64; 3], 0.0, 0);
+    for ((m, s), r) in mc.image.rgba.iter().zip(&mc.std_error.rgba).zip(reference) {
+        for k in 0..3 {
+            let d = f64::from(m[k]) - r[k];
+            if s[k] == 0.0 {
+                assert!(d.abs() <= 1e-6 * r[k] || r[k] < 0.01 * r_max, "no variance but {} vs {}", m[k], r[k]);
+                continue;
+            }
+            sum[k] += d;
+            var[k] += f64::from(s[k]).powi(2);
+            z2 += (d / f64::from(s[k])).powi(2);
+            n += 1;
+        }
+    }
+    (std::array::from_fn(|k| sum[k] / var[k].sqrt()), (z2 / f64::from(n)).sqrt())
+}
+
+/// The bounds of [`z_scores`]: the image mean's z is one (near-)Gaussian draw, |z| < 4 has
+/// probability 1 − 6e-5. The per-pixel RMS z of a calibrated standard error is 1 ± O(1/√pixels);
+/// the sample variance of a strategy that hits the light only a few times is itself noisy (a
+/// draw with no hit has variance 0 for a term that is not), which inflates the RMS: measured
+/// 1.02–1.05 at 1024 samples over 3 seeds. 0.8 and 1.3 catch a standard error off by 25%.
+fn assert_calibrated(what: &str, z: [f64; 3], rms: f64) {
+    println!("{what}: image-mean z {z:.3?}, per-pixel RMS z {rms:.3}");
+    assert!(z.iter().all(|z| z.abs() < 4.0), "{what}: {z:?}");
+    assert!(rms > 0.8 && rms < 1.3, "{what}: RMS z {rms}");
+}
+
+#[test]
+fn monte_carlo_lambert_is_the_exact_form_factor_unoccluded_and_half_occluded() {
+    // Lambert's LTC is the identity, i.e. the cosine: `render`'s diffuse lobe is the exact form
+    // factor, and so is the closed form of the visible part of the light behind the half-plane
+    // (its edge x = 0 at y = 1 hides, from a floor point at x = p, the light's x < −p). The
+    // Monte Carlo estimate of the same integrals differs from them by its noise only.
+    let mc = CpuMonteCarlo { samples: 1024, seed: 5, visibility: true };
+    for occluder in [None, Some((-3.0, 0.0))] {
+        let (s, st) = scene(occluder);
+        let st = RenderSettings { debug_view: DebugView::Diffuse, ..st };
+        let image = render_monte_carlo(&s, W, H, &st, &mc).unwrap();
+        let albedo = 0.8 * RADIANCE;
+        let exact: Vec<[f64; 3]> = (0..W * H)
+            .map(|i| {
+                let (p, v) = floor_point(&st, i % W, i / W, W, H);
+                let x_min = if occluder.is_some() { -p.x } else { -1.0 };
+                [albedo * lambert_form_factor(&light_in_frame(p, v, x_min)); 3]
+            })
+            .collect();
+        if occluder.is_none() {
+            // `render` is the same closed form (in f32).
+            let ltc = render(&s, W, H, &st).unwrap();
+            for (a, b) in ltc.rgba.iter().zip(&exact) {
+                assert!((f64::from(a[0]) - b[0]).abs() < 1e-4 * b[0], "{a:?} {b:?}");
+            }
+        } else {
+            assert!(exact.iter().any(|c| c[0] == 0.0) && exact.iter().any(|c| c[0] > 0.3), "umbra and lit floor");
+        }
+        let (z, rms) = z_scores(&image, &exact);
+        assert_calibrated(if occluder.is_none() { "unoccluded" } else { "half-occluded" }, z, rms);
+    }
+}
+
+#[test]
+fn monte_carlo_glossy_dielectric_matches_the_ground_truth() {
+    // A black dielectric (F0 = 0.04, no diffuse colour: the two-strategy path) is GGX × Schlick
+    // only; its independent ground truth is ltc-core's MIS estimator with the Fresnel factor as
+    // the "radiance" of each light point.
+    let (mut s, st) = scene(None);
+    s.materials[0] = PbrMaterial::new(Vec3::ZERO, 0.0, 0.3);
+    let (w, h) = (16, 12);
+    let image = render_monte_carlo(&s, w, h, &st, &CpuMonteCarlo { samples: 1024, seed: 9, visibility: true }).unwrap();
+    let (mut truth, mut truth_var) = (Vec::new(), 0.0);
+    for i in 0..w * h {
+        let (p, v) = floor_point(&st, i % w, i / w, w, h);
+        let (_, cos) = shading_frame(Vec3::Y, v);
+        let wo = view_dir(f64::from(cos));
+        let local = light_in_frame(p, v, -1.0);
+        let fresnel = |x: DVec3| schlick_fresnel(0.04, wo.dot((wo + x.normalize()).normalize()));
+        let e = integrate_polygon(&Ggx::from_roughness(0.3), wo, &local, 65_536, u64::from(i), Strategy::Mis, &fresnel);
+        truth.push([RADIANCE * e.value; 3]);
+        truth_var += (RADIANCE * e.std_error).powi(2);
+    }
+    // The ground truth's own noise is ~1/8 of the renderer's (64× the samples): small against σ.
+    let mc_var: f64 = image.std_error.rgba.iter().map(|c| f64::from(c[0]).powi(2)).sum();
+    assert!(truth_var < 0.05 * mc_var, "{truth_var} vs {mc_var}");
+    let (z, rms) = z_scores(&image, &truth);
+    assert_calibrated("glossy dielectric", z, rms);
+}
+
+#[test]
+fn monte_carlo_fully_occluded_is_black_and_is_deterministic() {
+    let mc = CpuMonteCarlo { samples: 8, seed: 2, visibility: true };
+    let (s, st) = scene(Some((-3.0, 3.0)));
+    let hidden = render_monte_carlo(&s, W, H, &st, &mc).unwrap();
+    assert!(hidden.image.rgba.iter().all(|c| c[..3] == [0.0; 3]), "the occluder hides the light from every pixel");
+    assert!(hidden.std_error.rgba.iter().all(|c| c[..3] == [0.0; 3]));
+    // Without shadow rays the occluder (out of the primary rays' way) changes nothing: the same
+    // samples as without it, bit for bit.
+    let seen = render_monte_carlo(&s, W, H, &st, &CpuMonteCarlo { visibility: false, ..mc }).unwrap();
+    let (s0, _) = scene(None);
+    let free = render_monte_carlo(&s0, W, H, &st, &mc).unwrap();
+    assert_eq!(seen, free);
+    assert!(free.image.rgba.iter().all(|c| c[0] > 0.0));
+    // Same image on one thread as on the pool; another seed, another image.
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    assert_eq!(one.install(|| render_monte_carlo(&s0, W, H, &st, &mc).unwrap()), free);
+    assert_ne!(render_monte_carlo(&s0, W, H, &st, &CpuMonteCarlo { seed: 3, ..mc }).unwrap().image, free.image);
+    let err = render_monte_carlo(&s0, W, H, &st, &CpuMonteCarlo { samples: 0, ..mc }).unwrap_err();
+    assert!(matches!(err, ltc_render::RenderError::Settings(_)), "{err}");
+}
