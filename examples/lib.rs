@@ -100,7 +100,9 @@ impl Backend {
         }
     }
 
-    /// Renders `scene` at `width × height`.
+    /// Renders `scene` at `width × height`; with [`RenderSettings::shadows`], the scene's BVH is
+    /// uploaded first on the GPU (its time counts as setup), and the CPU renders with
+    /// `cpu::render_shadowed` (the same samples).
     ///
     /// # Errors
     /// The scene's or the renderer's [`RenderError`].
@@ -115,7 +117,10 @@ impl Backend {
             Self::Gpu(g) => {
                 let renderer = &g.1;
                 let t = Instant::now();
-                let prepared = renderer.prepare(scene)?;
+                let mut prepared = renderer.prepare(scene)?;
+                if settings.shadows.is_some() {
+                    renderer.prepare_shadows(&mut prepared, scene)?;
+                }
                 let setup = t.elapsed();
                 let t = Instant::now();
                 let frame = renderer.render_offscreen(&prepared, width, height, settings)?;
@@ -123,7 +128,14 @@ impl Backend {
             }
             Self::Cpu => {
                 let t = Instant::now();
-                let hdr = ltc_render::cpu::render(scene, width, height, settings)?;
+                let hdr = match settings.shadows {
+                    Some(s) => {
+                        let shadows =
+                            ltc_render::cpu::CpuShadows { samples: s.samples_per_pixel as usize, seed: s.seed };
+                        ltc_render::cpu::render_shadowed(scene, width, height, settings, &shadows)?
+                    }
+                    None => ltc_render::cpu::render(scene, width, height, settings)?,
+                };
                 let wall = t.elapsed();
                 Ok(Rendered {
                     ldr: hdr.to_ldr(settings.tonemap, settings.exposure_ev),

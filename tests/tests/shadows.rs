@@ -60,6 +60,32 @@ fn unoccluded_pixels_are_the_unshadowed_render_bit_for_bit() {
     assert_eq!(plain.rgba, shadowed.rgba);
 }
 
+/// A light 0.25 m over the floor with its own emissive panel in the BVH, coincident with it (as
+/// glTF emissive primitives are): the panel must not shadow its light. (Rays from the shading
+/// point offset off the floor, ~1.1e-4 here, once overshot the light, shortened by only 1e-4 of
+/// the distance, 2.5e-5 here, into the panel: regression test.)
+#[test]
+fn a_lights_own_panel_does_not_shadow_it() {
+    let Some((gpu, _lock)) = ltc_tests::gpu("a_lights_own_panel_does_not_shadow_it") else { return };
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
+    let mut s = Scene::new("panel");
+    let floor = s.add_mesh(Mesh::floor(3.0));
+    let m = s.add_material(PbrMaterial::new(Vec3::splat(0.8), 0.0, 0.5));
+    s.add_instance(floor, m, Mat4::IDENTITY);
+    let panel = s.add_mesh(Mesh::floor(0.5));
+    s.add_instance(panel, m, Mat4::from_translation(Vec3::new(0.0, 0.25, 0.0)));
+    s.add_rect_light(Vec3::new(0.0, 0.25, 0.0), Vec3::X * 0.5, Vec3::Z * 0.5, Vec3::splat(6.0), false).unwrap();
+    s.camera = Some(Camera::look_at(Vec3::new(0.0, 0.2, 0.0), Vec3::ZERO, -Vec3::Z, 1.6));
+    let plain = gpu_render(&renderer, &s, None);
+    let shadowed = gpu_render(&renderer, &s, Some(Shadows { samples_per_pixel: 8, seed: 1 }));
+    assert!(plain.rgba.iter().all(|c| c[0] > 0.0), "every pixel is lit floor");
+    assert_eq!(plain.rgba, shadowed.rgba);
+    let st = settings(&renderer, None);
+    let cpu_plain = render(&s, W, H, &st).unwrap();
+    let cpu_shadowed = render_shadowed(&s, W, H, &st, &CpuShadows { samples: 8, seed: 1 }).unwrap();
+    assert_eq!(cpu_plain.rgba, cpu_shadowed.rgba, "the CPU reference too");
+}
+
 #[test]
 fn a_hidden_light_gives_black() {
     let Some((gpu, _lock)) = ltc_tests::gpu("a_hidden_light_gives_black") else { return };

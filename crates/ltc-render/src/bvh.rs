@@ -180,6 +180,19 @@ impl Bvh {
     }
 }
 
+impl Bvh {
+    /// Whether nothing blocks the segment from `from` to `to` (exclusive of both ends within
+    /// [`T_MIN`]): a shadow ray from an offset shading point to a point just short of the light,
+    /// aimed at that point, so that moving the origin off the surface cannot carry the ray past
+    /// the light into the light's own geometry.
+    #[must_use]
+    pub fn segment_visible(&self, from: Vec3, to: Vec3) -> bool {
+        let v = to - from;
+        let len = v.length();
+        !(len > 0.0) || !self.occluded(from, v / len, len)
+    }
+}
+
 /// Möller–Trumbore ray–triangle intersection, both faces: `(t, (u, v))` for a hit at
 /// `t > T_MIN`.
 #[inline]

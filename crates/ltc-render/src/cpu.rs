@@ -366,7 +366,9 @@ fn shade_ray(
             (_, Some(shape), _) => ltc_core::shapes::shade_shape(&point, &shape, &material, tables, options),
             (_, None, Lighting::MonteCarlo(mc)) => {
                 let seed = pixel_seed(mc.seed, pixel, li as u32);
-                let visible = |d: Vec3, t_max: f32| !mc.visibility || !bvh.occluded(shadow_origin, d, t_max);
+                // Aimed from the offset origin at the point the ray from `p` ends at (see the
+                // ratio estimator's closure below).
+                let visible = |d: Vec3, t_max: f32| !mc.visibility || bvh.segment_visible(shadow_origin, p + d * t_max);
                 let (s, var) = monte_carlo_light(
                     &point,
                     &l.light,
@@ -389,7 +391,10 @@ fn shade_ray(
         let s = match lighting {
             Lighting::Shadowed(sh) if l.shape.is_none() && s != Shaded::default() => {
                 let sampling = ShadowSampling { samples: sh.samples, seed: pixel_seed(sh.seed, pixel, li as u32) };
-                let visible = |_: Vec3, d: Vec3, t_max: f32| !bvh.occluded(shadow_origin, d, t_max);
+                // Aimed from the offset origin at the light point the estimator's ray (from `o`,
+                // the shading point) ends at: offsetting the origin must not carry the ray past
+                // the light into its own emissive geometry.
+                let visible = |o: Vec3, d: Vec3, t_max: f32| bvh.segment_visible(shadow_origin, o + d * t_max);
                 // Inputs that `shade` accepted pass validation; an error leaves the light unshadowed.
                 shadow_ratio(&point, &l.light, &material, tables, sampling, visible).map_or(s, |r| r.apply(s))
             }

@@ -286,10 +286,15 @@ fn ltc_shadow_ratio(p: LtcPrepared, q: LtcQuad, count: u32, origin: vec3f, seed:
         if (!(dist > 0.0) || !(dist - dist == 0.0)) {
             continue;
         }
-        let dir = ltc_normalize_or_zero(to_world * w);
+        // The ray's end: just short of the light, on the line from the shading point (the
+        // reference's ray); aimed at from the caller's offset origin, so that the offset cannot
+        // carry the ray past the light into its own geometry.
+        let end = p.position + ltc_normalize_or_zero(to_world * w) * (dist * (1.0 - LTC_SHADOW_RAY_SHRINK));
+        let seg = end - origin;
+        let len = length(seg);
         out.rays += 1u;
         den += g;
-        if (ltc_shadow_visible(origin, dir, dist * (1.0 - LTC_SHADOW_RAY_SHRINK))) {
+        if (!(len > 0.0) || ltc_shadow_visible(origin, seg / len, len)) {
             num += g;
         } else {
             out.blocked += 1u;
