@@ -32,7 +32,8 @@ pub fn light_grid_scene(lights: usize, point: bool) -> Scene {
 }
 
 /// Median GPU time (ms) of the shading pass over `frames` frames of `scene` at `size`², after
-/// one warm-up frame that compiles the pipelines; `None` without timestamp queries.
+/// one warm-up frame that compiles the pipelines; `None` without timestamp queries. With
+/// [`RenderSettings::shadows`] the scene's BVH is uploaded first.
 ///
 /// # Errors
 /// Preparing or rendering the scene failed.
@@ -43,7 +44,10 @@ pub fn shading_ms(
     frames: u32,
     settings: &RenderSettings,
 ) -> Result<Option<f64>, RenderError> {
-    let prepared = renderer.prepare(scene)?;
+    let mut prepared = renderer.prepare(scene)?;
+    if settings.shadows.is_some() {
+        renderer.prepare_shadows(&mut prepared, scene)?;
+    }
     let settings = RenderSettings { gpu_timing: true, ..*settings };
     let mut t = Vec::new();
     for i in 0..=frames.max(1) {

@@ -1,0 +1,104 @@
+//! GPU frame time of area-light shadows (`RenderSettings::shadows`, the ratio estimator through
+//! the scene's BVH, no denoiser) on the shipped default scene, at 0, 1, 4 and 16 shadow rays per
+//! pixel per shadowed light:
+//!
+//! ```text
+//! LP_NUM_THREADS=1 cargo bench -p ltc-render --bench shadows -- [--size 256] [--frames 3]
+//! ```
+//!
+//! The variants run interleaved, round after round (median per variant), so that a machine's
+//! drift hits them alike. The last column is the time above the unshadowed frame divided by
+//! pixels × samples × the scene's shadowed lights (more than the rays cast: a pixel that a light
+//! does not reach casts none for it, but on a GPU that runs a group's lanes in lockstep it waits
+//! for the others). Prints a Markdown table (the one in docs/BENCHMARKS.md).
+
+use ltc_render::bench::shading_ms;
+use ltc_render::{GpuContext, RenderSettings, Renderer, Scene, Shadows};
+use std::path::Path;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let arg = |name: &str, default: u32| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1))
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(default)
+    };
+    let size = arg("--size", 256);
+    let frames = arg("--frames", 3).max(1);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/default.gltf");
+    let scene = match Scene::load_gltf(&path) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("SKIPPED: {}: {e}", path.display());
+            return;
+        }
+    };
+    let gpu = match GpuContext::new_headless() {
+        Ok(g) => g,
+        Err(e) => {
+            eprintln!("SKIPPED: {e}");
+            return;
+        }
+    };
+    let renderer = match Renderer::new(&gpu.device, &gpu.queue) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("SKIPPED: {e}");
+            return;
+        }
+    };
+    if !renderer.has_gpu_timing() {
+        eprintln!("SKIPPED: the adapter has no timestamp queries");
+        return;
+    }
+    // The lights the GPU shadows: convex triangles and quads.
+    let shadowed =
+        scene.lights.iter().filter(|l| l.shape.is_none() && ltc_render::gpu::is_convex_quad(&l.light.polygon)).count();
+    let triangles = ltc_render::bvh::Bvh::new(&scene).triangles().len();
+    println!(
+        "adapter: {}, assets/scenes/default.gltf at {size}×{size} ({} lights, {shadowed} shadowed, {triangles} triangles in the BVH), \
+         median of {frames} interleaved rounds (GPU timestamps, shading pass)\n",
+        gpu.describe(),
+        scene.lights.len()
+    );
+    let spps = [0u32, 1, 4, 16];
+    let settings = |spp: u32| RenderSettings {
+        show_lights: false,
+        shadows: (spp > 0).then_some(Shadows { samples_per_pixel: spp, seed: 0 }),
+        ..RenderSettings::default()
+    };
+    let mut times: Vec<Vec<f64>> = vec![Vec::new(); spps.len()];
+    for _ in 0..frames {
+        for (k, &spp) in spps.iter().enumerate() {
+            match shading_ms(&renderer, &scene, size, 1, &settings(spp)) {
+                Ok(Some(t)) => times[k].push(t),
+                Ok(None) => {
+                    eprintln!("SKIPPED: no GPU timing");
+                    return;
+                }
+                Err(e) => {
+                    eprintln!("FAILED: {e}");
+                    std::process::exit(1);
+                }
+            }
+        }
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let t: Vec<f64> = times.iter_mut().map(median).collect();
+    println!("| shadow rays per pixel per light | shading (ms) | × unshadowed | per pixel × ray × light (ns) |");
+    println!("|---:|---:|---:|---:|");
+    let pixels = f64::from(size) * f64::from(size);
+    for (k, &spp) in spps.iter().enumerate() {
+        let per_ray = if spp == 0 || shadowed == 0 {
+            "—".to_owned()
+        } else {
+            format!("{:.0}", (t[k] - t[0]) * 1e6 / (pixels * f64::from(spp) * shadowed as f64))
+        };
+        println!("| {spp} | {:.1} | {:.2} | {per_ray} |", t[k], t[k] / t[0]);
+    }
+}
