@@ -256,6 +256,8 @@ pub struct DemoApp {
     continuous: bool,
     /// Offscreen resolution relative to the panel's pixels (software adapters are slow).
     render_scale: f32,
+    /// Shadow rays per pixel per light when shadows are on (`settings.shadows`).
+    shadow_spp: u32,
     table_source: TableSource,
     bake_size: usize,
     bake_samples: usize,
@@ -320,6 +322,7 @@ impl DemoApp {
             reference_divisor: options.reference_divisor.unwrap_or(6).clamp(1, 16),
             continuous: false,
             render_scale: 1.0,
+            shadow_spp: 8,
             table_source: TableSource::Shipped,
             bake_size: 32,
             bake_samples: 512,
@@ -722,8 +725,12 @@ impl DemoApp {
         let key = self.scene_key();
         let settings = self.render_settings();
         let table_version = self.table_version;
+        // Shadows need the scene's BVH in the prepared scene, made from the scene itself.
+        let needs_bvh =
+            settings.shadows.is_some() && self.gpu.as_ref()?.prepared.as_ref().is_some_and(|(_, p)| !p.has_shadows());
         let needs_scene = self.gpu.as_ref()?.prepared.as_ref().is_none_or(|(k, _)| *k != key)
-            || self.gpu.as_ref()?.table != table_version;
+            || self.gpu.as_ref()?.table != table_version
+            || needs_bvh;
         let scene = if needs_scene { Some(self.build_scene()) } else { None };
         let table = Arc::clone(&self.table);
         let continuous = self.continuous;
@@ -742,7 +749,7 @@ impl DemoApp {
             gpu.prepared = None;
             gpu.rendered = None;
         }
-        match scene {
+        match &scene {
             Some(Ok(scene)) => {
                 // A drag moves lights and instances: update the prepared scene in place (no mesh,
                 // material or pyramid upload); anything else prepares it again.
@@ -764,8 +771,15 @@ impl DemoApp {
                     }
                 }
             }
-            Some(Err(e)) => self.prepare_error = Some(e),
+            Some(Err(e)) => self.prepare_error = Some(e.clone()),
             None => {}
+        }
+        if let (Some(Ok(scene)), Some((_, p))) = (&scene, &mut gpu.prepared)
+            && settings.shadows.is_some()
+            && !p.has_shadows()
+            && let Err(e) = gpu.renderer.prepare_shadows(p, scene)
+        {
+            self.prepare_error = Some(e.to_string());
         }
         let max = gpu.render_state.device.limits().max_texture_dimension_2d;
         let size = (size.0.min(max), size.1.min(max));
@@ -1244,6 +1258,21 @@ impl DemoApp {
         );
         ui.add(egui::Slider::new(&mut self.render_scale, 0.25..=1.0).text("resolution scale"));
         ui.checkbox(&mut self.settings.show_lights, "draw light polygons");
+        let mut shadows = self.settings.shadows.is_some();
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut shadows, "area-light shadows").on_hover_text(
+                "the ratio estimator (Heitz et al. 2018) with shadow rays through the scene's BVH, for convex \
+                 triangle and quad lights; no denoiser yet",
+            );
+            ui.add_enabled(
+                shadows,
+                egui::Slider::new(&mut self.shadow_spp, 1..=64).logarithmic(true).text("rays / pixel / light"),
+            );
+        });
+        self.settings.shadows = shadows.then_some(ltc_render::Shadows { samples_per_pixel: self.shadow_spp, seed: 0 });
+        if shadows && self.view != ViewMode::Ltc {
+            ui.label("the ground-truth and error views trace no shadow rays yet: they compare unshadowed");
+        }
         ui.checkbox(&mut self.continuous, "render every frame (for timing)");
         let timing = self.gpu.as_ref().is_some_and(|g| g.renderer.has_gpu_timing());
         ui.add_enabled(timing, egui::Checkbox::new(&mut self.settings.gpu_timing, "GPU timestamps"))

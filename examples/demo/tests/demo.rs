@@ -3,7 +3,8 @@
 //! rendered viewport and keeps it finite ("all materials" sets every material), resizes and a
 //! zero-sized viewport are survived, a broken glTF shows an error, a scene light is picked by
 //! a click and moved by dragging (in XZ, and vertically with ctrl) while a drag elsewhere
-//! orbits, and the error view produces finite statistics.
+//! orbits, the shadows checkbox shadows the floor, and the error view produces finite
+//! statistics.
 //!
 //! Nothing here knows the default scene's layout: lights and materials come from `app.scene()`.
 //!
@@ -144,6 +145,30 @@ fn demo_starts_and_roughness_slider_changes_the_viewport() {
     let dt = mean_abs_diff(&ldr1.rgba8, &ldr_t.rgba8);
     assert!(dt > 0.05, "the textured light changed nothing (mean |Δ| = {dt:.3} levels)");
     assert!(h.state().frame_stats().is_some_and(|s| s.key.contains(ltc_render::PipelineKey::TEXTURED)));
+
+    // Area-light shadows: the checkbox uploads the scene's BVH and compiles the shadow path in;
+    // the default scene's spheres and box shadow the floor, so the image darkens somewhere and
+    // brightens nowhere (the estimator only removes light).
+    let ts = std::time::Instant::now();
+    h.get_by_label("area-light shadows").click_accesskit();
+    h.run_steps(2);
+    assert!(h.state().scene_error().is_none(), "{:?}", h.state().scene_error());
+    assert!(
+        h.state().frame_stats().is_some_and(|s| s.key.contains(ltc_render::PipelineKey::SHADOWS)),
+        "{:?}",
+        h.state().frame_stats().map(|s| s.key)
+    );
+    let (ldr_s, hdr_s) = h.state().read_viewport().expect("frame with shadows");
+    assert!(hdr_s.rgba.iter().all(|p| p.iter().all(|c| c.is_finite() && *c >= 0.0)), "shadowed HDR pixel");
+    let darker =
+        hdr_t.rgba.iter().zip(&hdr_s.rgba).filter(|(a, b)| b[0] + b[1] + b[2] < 0.9 * (a[0] + a[1] + a[2])).count();
+    assert!(darker > 100, "shadows darkened only {darker} pixels");
+    eprintln!(
+        "shadows: {:.2} s for 2 steps, {darker} pixels darker, mean |Δ| {:.2} levels, GPU {:?}",
+        ts.elapsed().as_secs_f64(),
+        mean_abs_diff(&ldr_t.rgba8, &ldr_s.rgba8),
+        h.state().frame_stats().and_then(|s| s.gpu.clone())
+    );
 
     // A broken file is an error in the UI, the scene stays.
     let dir = std::env::temp_dir().join(format!("ltc-demo-test-{}", std::process::id()));
