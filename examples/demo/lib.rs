@@ -755,14 +755,14 @@ impl DemoApp {
                 // material or pyramid upload); anything else prepares it again.
                 let moved = match &mut gpu.prepared {
                     Some((k, p)) if k.same_but_positions(&key) => {
-                        gpu.renderer.update(p, &scene).is_ok().then(|| *k = key.clone()).is_some()
+                        gpu.renderer.update(p, scene).is_ok().then(|| *k = key.clone()).is_some()
                     }
                     _ => false,
                 };
                 if moved {
                     self.prepare_error = None;
                 } else {
-                    match gpu.renderer.prepare(&scene) {
+                    match gpu.renderer.prepare(scene) {
                         Ok(p) => {
                             gpu.prepared = Some((key.clone(), p));
                             self.prepare_error = None;

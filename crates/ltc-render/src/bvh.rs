@@ -189,7 +189,8 @@ impl Bvh {
     pub fn segment_visible(&self, from: Vec3, to: Vec3) -> bool {
         let v = to - from;
         let len = v.length();
-        !(len > 0.0) || !self.occluded(from, v / len, len)
+        // A zero-length (or NaN) segment has nothing on it.
+        if len > 0.0 { !self.occluded(from, v / len, len) } else { true }
     }
 }
 
