@@ -1,0 +1,366 @@
+//! Image-level accuracy of the ratio estimator (issue 15, item 4, CPU part) on a glTF scene (the
+//! shipped default scene when none is given):
+//!
+//! ```text
+//! cargo run --release -p ltc-examples --example shadow_accuracy -- [scene.gltf]
+//!     [--width 240 --height 135] [--gt-samples 8192] [--spp 1,4,16] [--seed 0]
+//!     [--exr-dir DIR]
+//! ```
+//!
+//! All on the CPU (`ltc_render::cpu`), all seeded:
+//! * the **ground truth**: [`cpu::render_monte_carlo`] (MIS Monte Carlo of the true BRDF with
+//!   shadow rays through the scene's BVH) at `--gt-samples` samples per light per pixel, with its
+//!   own standard error, and the same without shadow rays (the unshadowed ground truth);
+//! * the **unshadowed LTC** image ([`cpu::render`]);
+//! * the **ratio estimator** ([`cpu::render_shadowed`]) at each `--spp`;
+//! * **plain Monte Carlo** ([`cpu::render_monte_carlo`]) at each `--spp`: the same number of
+//!   shadow rays per light per pixel (at most; both skip samples that miss the light).
+//!
+//! The metric is the mean relative error of the luminance, `|Y − Y_gt| / Y_gt`, over three sets
+//! of pixels (defined where the table is printed, [`Masks`]). No denoiser is applied: the
+//! paper's (issue 15, item 2) is not built yet. Shape lights and point lights are analytic and
+//! unshadowed in every image (as `render_shadowed` leaves them); the default scene has none.
+
+use clap::Parser;
+use ltc_render::cpu::{self, CpuMonteCarlo, CpuShadows, MonteCarloImage};
+use ltc_render::{HdrImage, RenderSettings, Scene};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Parser, Debug)]
+#[command(
+    about = "Shadowed-image error of the ratio estimator and of plain Monte Carlo against a Monte Carlo ground truth"
+)]
+struct Args {
+    /// glTF scene; default: the shipped assets/scenes/default.gltf.
+    scene: Option<PathBuf>,
+    #[arg(long, default_value_t = 240)]
+    width: u32,
+    #[arg(long, default_value_t = 135)]
+    height: u32,
+    /// Samples per polygon light per pixel of the ground truth (each of the two).
+    #[arg(long, default_value_t = 8192)]
+    gt_samples: usize,
+    /// Samples (shadow rays) per light per pixel of the ratio estimator and of plain Monte Carlo.
+    #[arg(long, value_delimiter = ',', default_values_t = [1, 4, 16])]
+    spp: Vec<usize>,
+    /// Seed (the ground truths, the ratio estimator and plain Monte Carlo each derive their own).
+    #[arg(long, default_value_t = 0)]
+    seed: u32,
+    /// A pixel is shadowed where the shadowed ground truth is below this fraction of the
+    /// unshadowed one by more than `--sigmas` of their combined standard error.
+    #[arg(long, default_value_t = 0.95)]
+    shadow_fraction: f64,
+    #[arg(long, default_value_t = 3.0)]
+    sigmas: f64,
+    /// Pixels darker than this fraction of the mean lit luminance are left out of the relative
+    /// errors (umbrae: the relative error of a value near 0 says nothing).
+    #[arg(long, default_value_t = 0.02)]
+    floor: f64,
+    /// Also write every image as linear OpenEXR into this folder.
+    #[arg(long)]
+    exr_dir: Option<PathBuf>,
+}
+
+fn main() -> ExitCode {
+    ltc_examples::exit_code(run())
+}
+
+/// Rec. 709 luminance weights.
+const LUMA: [f64; 3] = [0.2126, 0.7152, 0.0722];
+
+fn luminance(c: &[f32; 4]) -> f64 {
+    (0..3).map(|k| LUMA[k] * f64::from(c[k])).sum()
+}
+
+/// A bound on the luminance's standard error from the channels' (`Σ w_k σ_k`, exact when the
+/// channels are fully correlated — one sample feeds all three — and an upper bound otherwise).
+fn luminance_sigma(s: &[f32; 4]) -> f64 {
+    (0..3).map(|k| LUMA[k] * f64::from(s[k])).sum()
+}
+
+/// The pixel sets of the metric.
+struct Masks {
+    /// The pixel shows a surface lit by some polygon light (the unshadowed ground truth has a
+    /// non-zero standard error: not the background, not a light seen directly) and the shadowed
+    /// ground truth is above the floor.
+    lit: Vec<bool>,
+    /// Lit, and the shadowed ground truth is below `shadow_fraction` × the unshadowed one by
+    /// more than `sigmas` combined standard errors.
+    shadowed: Vec<bool>,
+    /// A surface whose unshadowed ground truth is above the floor but whose shadowed one is not
+    /// (umbrae: counted, left out of the relative errors).
+    dark: Vec<bool>,
+    /// The floor (absolute luminance).
+    floor: f64,
+}
+
+impl Masks {
+    fn new(gt: &MonteCarloImage, gt_free: &MonteCarloImage, args: &Args) -> Self {
+        let n = gt.image.rgba.len();
+        let surface: Vec<bool> = gt_free.std_error.rgba.iter().map(|s| luminance_sigma(s) > 0.0).collect();
+        let lum_free: Vec<f64> = gt_free.image.rgba.iter().map(luminance).collect();
+        let lum: Vec<f64> = gt.image.rgba.iter().map(luminance).collect();
+        let count = surface.iter().filter(|s| **s).count().max(1);
+        let mean = (0..n).filter(|&i| surface[i]).map(|i| lum_free[i]).sum::<f64>() / count as f64;
+        let floor = args.floor * mean;
+        let lit: Vec<bool> = (0..n).map(|i| surface[i] && lum[i] > floor).collect();
+        let shadowed = (0..n)
+            .map(|i| {
+                let (s, s_free) = (luminance_sigma(&gt.std_error.rgba[i]), luminance_sigma(&gt_free.std_error.rgba[i]));
+                let sigma = (s * s + (args.shadow_fraction * s_free).powi(2)).sqrt();
+                lit[i] && lum[i] < args.shadow_fraction * lum_free[i] - args.sigmas * sigma
+            })
+            .collect();
+        let dark = (0..n).map(|i| surface[i] && lum_free[i] > floor && lum[i] <= floor).collect();
+        Self { lit, shadowed, dark, floor }
+    }
+
+    /// The three sets of the table: shadowed, lit but not shadowed, all lit.
+    fn sets(&self) -> [Vec<bool>; 3] {
+        let unshadowed = self.lit.iter().zip(&self.shadowed).map(|(l, s)| *l && !*s).collect();
+        [self.shadowed.clone(), unshadowed, self.lit.clone()]
+    }
+}
+
+/// Mean and median of `|Y − Y_ref| / Y_ref` over `mask`.
+fn relative_error(image: &HdrImage, reference: &HdrImage, mask: &[bool]) -> (f64, f64) {
+    let mut e: Vec<f64> = image
+        .rgba
+        .iter()
+        .zip(&reference.rgba)
+        .zip(mask)
+        .filter(|(_, m)| **m)
+        .map(|((a, r), _)| (luminance(a) - luminance(r)).abs() / luminance(r))
+        .collect();
+    if e.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    e.sort_by(f64::total_cmp);
+    (e.iter().sum::<f64>() / e.len() as f64, e[e.len() / 2])
+}
+
+/// Mean relative standard error `σ_Y / Y` of a Monte Carlo image over `mask`.
+fn relative_sigma(mc: &MonteCarloImage, mask: &[bool]) -> f64 {
+    let (sum, n) = mc
+        .image
+        .rgba
+        .iter()
+        .zip(&mc.std_error.rgba)
+        .zip(mask)
+        .filter(|(_, m)| **m)
+        .fold((0.0, 0), |(s, n), ((c, e), _)| (s + luminance_sigma(e) / luminance(c), n + 1));
+    sum / f64::from(n.max(1))
+}
+
+fn pct(x: f64) -> String {
+    format!("{:.2}%", 100.0 * x)
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
+    let start = Instant::now();
+    let args = Args::parse();
+    ltc_examples::check_size(args.width, args.height)?;
+    if args.spp.is_empty() || args.spp.contains(&0) || args.gt_samples == 0 {
+        return Err("--spp and --gt-samples must be positive".into());
+    }
+    if let Some(dir) = &args.exr_dir {
+        std::fs::create_dir_all(dir)?;
+    }
+    let path = args.scene.clone().unwrap_or_else(ltc_examples::default_scene_path);
+    let scene = Scene::load_gltf(&path)?;
+    let shapes = scene.lights.iter().filter(|l| l.shape.is_some()).count();
+    let textured = scene.lights.iter().filter(|l| l.texture.is_some()).count();
+    println!(
+        "{}: {} polygon lights ({textured} textured), {shapes} shape lights, {} point lights; {}×{}, {} hardware threads",
+        path.display(),
+        scene.lights.len() - shapes,
+        scene.point_lights.len(),
+        args.width,
+        args.height,
+        std::thread::available_parallelism().map_or(1, usize::from)
+    );
+    if shapes + scene.point_lights.len() > 0 {
+        println!("note: shape and point lights are analytic and unshadowed in every image below");
+    }
+    let settings = RenderSettings::default();
+    let (w, h) = (args.width, args.height);
+    let write = |name: &str, image: &HdrImage| -> Result<(), Box<dyn std::error::Error>> {
+        if let Some(dir) = &args.exr_dir {
+            ltc_render::write_exr(&dir.join(format!("{name}.exr")), image)?;
+        }
+        Ok(())
+    };
+    let timed = |what: &str, f: &mut dyn FnMut() -> Result<(), ltc_render::RenderError>| {
+        let t = Instant::now();
+        let r = f();
+        let s = t.elapsed().as_secs_f64();
+        println!("{what}: {s:.1} s");
+        r.map(|()| s)
+    };
+
+    let gt_settings = CpuMonteCarlo { samples: args.gt_samples, seed: args.seed, visibility: true };
+    let mut gt = None;
+    timed(&format!("ground truth, shadowed ({} samples/light/pixel)", args.gt_samples), &mut || {
+        gt = Some(cpu::render_monte_carlo(&scene, w, h, &settings, &gt_settings)?);
+        Ok(())
+    })?;
+    let mut gt_free = None;
+    // Another seed: the two ground truths' noise is independent.
+    let free_settings = CpuMonteCarlo { seed: args.seed.wrapping_add(1), visibility: false, ..gt_settings };
+    timed("ground truth, unshadowed", &mut || {
+        gt_free = Some(cpu::render_monte_carlo(&scene, w, h, &settings, &free_settings)?);
+        Ok(())
+    })?;
+    let (gt, gt_free) = (gt.expect("rendered"), gt_free.expect("rendered"));
+    write("ground_truth", &gt.image)?;
+    write("ground_truth_unshadowed", &gt_free.image)?;
+    let mut ltc = None;
+    let ltc_s = timed("LTC, unshadowed", &mut || {
+        ltc = Some(cpu::render(&scene, w, h, &settings)?);
+        Ok(())
+    })?;
+    let ltc = ltc.expect("rendered");
+    write("ltc", &ltc)?;
+    let mut ratio = Vec::new();
+    let mut plain = Vec::new();
+    for &n in &args.spp {
+        let mut im = None;
+        let s = timed(&format!("ratio estimator, {n} spp"), &mut || {
+            im = Some(cpu::render_shadowed(&scene, w, h, &settings, &CpuShadows { samples: n, seed: args.seed })?);
+            Ok(())
+        })?;
+        let im = im.expect("rendered");
+        write(&format!("ratio_{n}spp"), &im)?;
+        ratio.push((n, im, s));
+        let mut im = None;
+        let mc = CpuMonteCarlo { samples: n, seed: args.seed.wrapping_add(2), visibility: true };
+        let s = timed(&format!("plain Monte Carlo, {n} spp"), &mut || {
+            im = Some(cpu::render_monte_carlo(&scene, w, h, &settings, &mc)?);
+            Ok(())
+        })?;
+        let im = im.expect("rendered").image;
+        write(&format!("monte_carlo_{n}spp"), &im)?;
+        plain.push((n, im, s));
+    }
+
+    let masks = Masks::new(&gt, &gt_free, &args);
+    let sets = masks.sets();
+    let count = |m: &[bool]| m.iter().filter(|x| **x).count();
+    let pixels = (w * h) as usize;
+    let surface = gt_free.std_error.rgba.iter().filter(|s| luminance_sigma(s) > 0.0).count();
+    println!();
+    println!(
+        "Pixels: {pixels}; lit by a polygon light {surface}; lit above the floor (Y > {:.4}, {} of the mean lit Y) {}; \
+         shadowed {} ({:.1}% of the lit); lit but not shadowed {}; umbra (unshadowed above the floor, shadowed below) {}.",
+        masks.floor,
+        pct(args.floor),
+        count(&masks.lit),
+        count(&masks.shadowed),
+        100.0 * count(&masks.shadowed) as f64 / count(&masks.lit).max(1) as f64,
+        count(&sets[1]),
+        count(&masks.dark)
+    );
+    let depth = {
+        let (s, n) = (0..pixels).filter(|&i| masks.shadowed[i]).fold((0.0, 0), |(s, n), i| {
+            (s + 1.0 - luminance(&gt.image.rgba[i]) / luminance(&gt_free.image.rgba[i]), n + 1)
+        });
+        s / f64::from(n.max(1))
+    };
+    println!("Mean shadow depth over the shadowed pixels (1 − Y_gt / Y_gt,unshadowed): {}.", pct(depth));
+    println!();
+    println!(
+        "Shadowed: lit, and Y_gt < {} · Y_gt,unshadowed − {}σ (σ: both ground truths' standard errors combined). \
+         Error: mean (median) of |Y − Y_gt| / Y_gt, luminance Y, no denoiser (issue 15 item 2's is not built yet).",
+        args.shadow_fraction, args.sigmas
+    );
+    println!();
+    println!(
+        "| image | shadow rays / light / pixel | shadowed pixels | lit, unshadowed pixels | all lit pixels | time |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|");
+    let row = |name: &str, rays: String, errs: [(f64, f64); 3], secs: Option<f64>| {
+        let e = errs.map(|(m, med)| format!("{} ({})", pct(m), pct(med)));
+        let t = secs.map_or("—".to_owned(), |s| format!("{s:.1} s"));
+        println!("| {name} | {rays} | {} | {} | {} | {t} |", e[0], e[1], e[2]);
+    };
+    let errs = |im: &HdrImage, reference: &HdrImage| -> [(f64, f64); 3] {
+        std::array::from_fn(|k| relative_error(im, reference, &sets[k]))
+    };
+    let sig: [f64; 3] = std::array::from_fn(|k| relative_sigma(&gt, &sets[k]));
+    println!(
+        "| ground truth's own σ_Y / Y (mean) | {} | {} | {} | {} | — |",
+        args.gt_samples,
+        pct(sig[0]),
+        pct(sig[1]),
+        pct(sig[2])
+    );
+    row("LTC unshadowed vs unshadowed ground truth (the floor)", "0".into(), errs(&ltc, &gt_free.image), Some(ltc_s));
+    row("LTC unshadowed vs shadowed ground truth", "0".into(), errs(&ltc, &gt.image), Some(ltc_s));
+    for ((n, r, rs), (_, p, ps)) in ratio.iter().zip(&plain) {
+        row(&format!("ratio estimator, {n} spp"), format!("≤ {n}"), errs(r, &gt.image), Some(*rs));
+        row(&format!("plain Monte Carlo, {n} spp"), format!("≤ {n}"), errs(p, &gt.image), Some(*ps));
+    }
+    println!();
+    for ((n, r, _), (_, p, _)) in ratio.iter().zip(&plain) {
+        let (er, ep) = (relative_error(r, &gt.image, &sets[0]).0, relative_error(p, &gt.image, &sets[0]).0);
+        let (ur, up) = (relative_error(r, &gt.image, &sets[1]).0, relative_error(p, &gt.image, &sets[1]).0);
+        println!(
+            "{n} spp: plain Monte Carlo / ratio estimator mean error = {:.2}× on shadowed pixels, {:.2}× on lit unshadowed ones",
+            ep / er,
+            up / ur
+        );
+    }
+    // Where the error is: the shadowed pixels by the material the primary ray hits, and the ratio
+    // estimator's visible fraction against the true one (which takes the LTC's own error out).
+    let bvh = ltc_render::bvh::Bvh::new(&scene);
+    let camera = settings.camera.unwrap_or_else(|| scene.camera_or_default());
+    let material: Vec<Option<usize>> = (0..pixels)
+        .map(|i| {
+            let (x, y) = ((i as u32 % w) as f32 + 0.5, (i as u32 / w) as f32 + 0.5);
+            let (o, d) = camera.ray(glam::Vec2::new(x, y), w, h);
+            bvh.intersect(o, d).map(|hit| bvh.triangles()[hit.triangle].material)
+        })
+        .collect();
+    let last = ratio.len() - 1;
+    let (n_last, ratio_last, plain_last) = (ratio[last].0, &ratio[last].1, &plain[last].1);
+    println!();
+    println!(
+        "Shadowed pixels by material (mean relative error; the ratio estimator and plain Monte Carlo at {n_last} spp):"
+    );
+    println!();
+    println!("| material | shadowed pixels | LTC floor | ratio estimator | plain Monte Carlo |");
+    println!("|---|---:|---:|---:|---:|");
+    for (m, mat) in scene.materials.iter().enumerate() {
+        let mask: Vec<bool> = (0..pixels).map(|i| masks.shadowed[i] && material[i] == Some(m)).collect();
+        if count(&mask) > 0 {
+            println!(
+                "| {} | {} | {} | {} | {} |",
+                mat.name,
+                count(&mask),
+                pct(relative_error(&ltc, &gt_free.image, &mask).0),
+                pct(relative_error(ratio_last, &gt.image, &mask).0),
+                pct(relative_error(plain_last, &gt.image, &mask).0)
+            );
+        }
+    }
+    println!();
+    let shadowed: Vec<usize> = (0..pixels).filter(|&i| masks.shadowed[i]).collect();
+    for (n, r, _) in &ratio {
+        let e = shadowed
+            .iter()
+            .map(|&i| {
+                let est = luminance(&r.rgba[i]) / luminance(&ltc.rgba[i]);
+                let truth = luminance(&gt.image.rgba[i]) / luminance(&gt_free.image.rgba[i]);
+                (est - truth).abs()
+            })
+            .sum::<f64>()
+            / shadowed.len().max(1) as f64;
+        println!(
+            "{n} spp: ratio estimator's visible fraction Y_ratio / Y_LTC against Y_gt / Y_gt,unshadowed, mean |Δ| over the shadowed pixels: {e:.4}"
+        );
+    }
+    println!("Total {:.1} s.", start.elapsed().as_secs_f64());
+    Ok(())
+}
