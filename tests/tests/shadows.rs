@@ -4,8 +4,11 @@
 //! for bit, a hidden light gives black, and a penumbra matches the CPU's sample for sample.
 
 use glam::{Mat4, Vec3};
+use ltc_core::{Polygon, PolygonLight};
 use ltc_render::cpu::{CpuShadows, render, render_shadowed};
-use ltc_render::{Camera, HdrImage, Mesh, PbrMaterial, RenderError, RenderSettings, Renderer, Scene, Shadows, Tonemap};
+use ltc_render::{
+    AreaLight, Camera, HdrImage, Mesh, PbrMaterial, RenderError, RenderSettings, Renderer, Scene, Shadows, Tonemap,
+};
 
 const W: u32 = 64;
 const H: u32 = 48;
@@ -97,24 +100,14 @@ fn a_hidden_light_gives_black() {
     assert!(shadowed.rgba.iter().all(|c| c[..3] == [0.0; 3]), "the occluder hides the light from every pixel");
 }
 
-/// The same seed gives the CPU and the GPU the same sample numbers for each pixel and light, so
-/// their visible fractions agree pixel by pixel, penumbra included — where two independent
-/// estimates at 16 samples would differ by ~0.1 (their noise). What may differ: the shading
-/// positions (rasterized vs ray-traced, ~1e-6 m), the light sampler (f32 vs f64) and so the
-/// rays' directions by ~1e-6, which flips a ray only where it grazes the occluder's edge.
-#[test]
-fn a_penumbra_matches_the_cpu_reference_sample_for_sample() {
-    let Some((gpu, _lock)) = ltc_tests::gpu("a_penumbra_matches_the_cpu_reference_sample_for_sample") else {
-        return;
-    };
-    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
-    let s = scene(Some((-3.0, 0.0)));
-    let (samples, seed) = (16, 5);
-    let gpu_plain = gpu_render(&renderer, &s, None);
-    let gpu_shadowed = gpu_render(&renderer, &s, Some(Shadows { samples_per_pixel: samples, seed }));
-    let st = settings(&renderer, None);
-    let cpu_plain = render(&s, W, H, &st).unwrap();
-    let cpu_shadowed = render_shadowed(&s, W, H, &st, &CpuShadows { samples: samples as usize, seed }).unwrap();
+/// Visible fractions (shadowed / unshadowed luminance) of the GPU against the CPU reference,
+/// pixel by pixel: (umbra, penumbra, lit pixels of the CPU's, pixels over 0.02, mean |Δ|).
+fn against_cpu(renderer: &Renderer, s: &Scene, samples: u32, seed: u32) -> (usize, usize, usize, usize, f64) {
+    let gpu_plain = gpu_render(renderer, s, None);
+    let gpu_shadowed = gpu_render(renderer, s, Some(Shadows { samples_per_pixel: samples, seed }));
+    let st = settings(renderer, None);
+    let cpu_plain = render(s, W, H, &st).unwrap();
+    let cpu_shadowed = render_shadowed(s, W, H, &st, &CpuShadows { samples: samples as usize, seed }).unwrap();
     let ratio = |shadowed: &HdrImage, plain: &HdrImage, i: usize| lum(&shadowed.rgba[i]) / lum(&plain.rgba[i]);
     let (mut penumbra, mut umbra, mut lit, mut off, mut worst) = (0, 0, 0, 0, 0.0f32);
     let mut sum = 0.0f64;
@@ -136,18 +129,42 @@ fn a_penumbra_matches_the_cpu_reference_sample_for_sample() {
             off += 1;
         }
     }
-    let n = (W * H) as f64;
+    let mean = sum / f64::from(W * H);
     eprintln!(
-        "umbra {umbra}, penumbra {penumbra}, lit {lit} pixels; |GPU − CPU| visible fraction: mean {:.2e}, max {worst:.3}, {off} pixels over 0.02",
-        sum / n
+        "{}: umbra {umbra}, penumbra {penumbra}, lit {lit} pixels; |GPU − CPU| visible fraction: mean {mean:.2e}, max {worst:.3}, {off} pixels over 0.02",
+        s.name
     );
-    // The scene has all three regions (the half-plane's shadow edge crosses the image).
-    assert!(umbra > 100 && penumbra > 300 && lit > 100, "{umbra} {penumbra} {lit}");
-    // One flipped ray of 16 moves a fraction by ~1/16 (its weight's share): allow a few such
-    // pixels along the occluder's edge, 1% of the image; independent seeds would put most of the
-    // penumbra over 0.02.
-    assert!(off as f64 <= 0.01 * n, "{off} pixels differ by more than 0.02");
-    assert!(sum / n < 2e-3, "mean difference {}", sum / n);
+    (umbra, penumbra, lit, off, mean)
+}
+
+/// The same seed gives the CPU and the GPU the same sample numbers for each pixel and light, so
+/// their visible fractions agree pixel by pixel, penumbra included — where two independent
+/// estimates at 16 samples would differ by ~0.1 (their noise). What may differ: the shading
+/// positions (rasterized vs ray-traced, ~1e-6 m), the light sampler (f32 vs f64) and so the
+/// rays' directions by ~1e-6, which flips a ray only where it grazes the occluder's edge. Under a
+/// quad light and under a convex hexagon (the sampler's fan of four triangles).
+#[test]
+fn a_penumbra_matches_the_cpu_reference_sample_for_sample() {
+    let Some((gpu, _lock)) = ltc_tests::gpu("a_penumbra_matches_the_cpu_reference_sample_for_sample") else {
+        return;
+    };
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
+    let quad = scene(Some((-3.0, 0.0)));
+    let mut hexagon = scene(Some((-3.0, 0.0)));
+    hexagon.name = "hexagon".into();
+    hexagon.lights.clear();
+    let polygon = Polygon::regular(Vec3::new(0.0, 2.0, 0.0), Vec3::X, Vec3::Z, 0.6, 6);
+    hexagon.add_light(AreaLight::new(PolygonLight { polygon, radiance: Vec3::splat(6.0), two_sided: false }));
+    for s in [quad, hexagon] {
+        let (umbra, penumbra, lit, off, mean) = against_cpu(&renderer, &s, 16, 5);
+        // The scene has all three regions (the half-plane's shadow edge crosses the image).
+        assert!(umbra > 100 && penumbra > 300 && lit > 100, "{}: {umbra} {penumbra} {lit}", s.name);
+        // One flipped ray of 16 moves a fraction by ~1/16 (its weight's share): allow a few such
+        // pixels along the occluder's edge, 1% of the image; independent seeds would put most
+        // of the penumbra over 0.02.
+        assert!(off as f64 <= 0.01 * f64::from(W * H), "{}: {off} pixels differ by more than 0.02", s.name);
+        assert!(mean < 2e-3, "{}: mean difference {mean}", s.name);
+    }
 }
 
 #[test]

@@ -53,9 +53,8 @@ fn main() {
         eprintln!("SKIPPED: the adapter has no timestamp queries");
         return;
     }
-    // The lights the GPU shadows: convex triangles and quads.
-    let shadowed =
-        scene.lights.iter().filter(|l| l.shape.is_none() && ltc_render::gpu::is_convex_quad(&l.light.polygon)).count();
+    // The lights the GPU shadows: convex polygons.
+    let shadowed = scene.lights.iter().filter(|l| l.shape.is_none() && l.light.polygon.is_convex()).count();
     let triangles = ltc_render::bvh::Bvh::new(&scene).triangles().len();
     println!(
         "adapter: {}, assets/scenes/default.gltf at {size}×{size} ({} lights, {shadowed} shadowed, {triangles} triangles in the BVH), \

@@ -120,22 +120,23 @@ struct ShadowOrigin {
     pixel: u32,
 }
 
-// RenderSettings::shadows: a convex triangle or quad light's lobes × their visible fractions
+// shadow.wgsl's access to a light's vertices (world space).
+fn ltc_shadow_vertex(light: u32, k: u32) -> vec3f {
+    return ltc_lights[light].vertices[k].xyz;
+}
+
+// RenderSettings::shadows: a convex polygon light's lobes × their visible fractions
 // (ltc-wgsl's ltc_shadow_ratio through this scene's BVH). Twin: ltc_render::cpu::render_shadowed
 // (ltc_core::shadow::shadow_ratio(..).apply): the same seed per pixel and light, the same
 // numbers; a light whose rays are all unblocked keeps its unshadowed value bit for bit.
 fn shadow_area(s: LtcShaded, prep: LtcPrepared, i: u32, sh: ShadowOrigin) -> LtcShaded {
     let flags = ltc_lights[i].flags;
     let lit = any(s.specular != vec3f(0.0)) || any(s.diffuse != vec3f(0.0));
-    if ((flags & LTC_LIGHT_CONVEX_QUAD) == 0u || ((flags >> LTC_LIGHT_SHAPE_SHIFT) & 7u) != 0u || !lit) {
-        return s;
+    if ((flags & LTC_LIGHT_CONVEX) == 0u || !lit) {
+        return s; // shapes and concave polygons are not shadowed yet
     }
-    let count = ltc_lights[i].count;
-    let v0 = ltc_lights[i].vertices[0].xyz;
-    let v3 = select(ltc_lights[i].vertices[3].xyz, v0, count < 4u);
-    let q = LtcQuad(array<vec3f, 4>(v0, ltc_lights[i].vertices[1].xyz, ltc_lights[i].vertices[2].xyz, v3));
     let seed = ltc_shadow_pixel_seed(frame.shadow_seed, sh.pixel, i);
-    let r = ltc_shadow_ratio(prep, q, count, sh.origin, seed, frame.shadow_samples);
+    let r = ltc_shadow_ratio(prep, i, min(ltc_lights[i].count, LTC_MAX_VERTICES), sh.origin, seed, frame.shadow_samples);
     if (r.blocked == 0u) {
         return s;
     }

@@ -20,6 +20,10 @@ pub const LIGHT_HIDDEN: u32 = 4;
 /// by the register-resident convex-quad path (`ltc_shade_convex_quad`). WGSL twin:
 /// `LTC_LIGHT_CONVEX_QUAD`.
 pub const LIGHT_CONVEX_QUAD: u32 = 8;
+/// Light flag: a convex polygon of any vertex count ([`ltc_core::Polygon::is_convex`]; not a
+/// shape): the shadow estimator's polygon sampler (ltc-wgsl's `shadow.wgsl`, a fan of
+/// triangles) applies. WGSL twin: `LTC_LIGHT_CONVEX`.
+pub const LIGHT_CONVEX: u32 = 16;
 
 /// The bits of a light's flags holding its shape kind (`flags >> LIGHT_SHAPE_SHIFT & 7`): 0 a
 /// polygon, else one of [`SHAPE_DISK`], [`SHAPE_SPHERE`], [`SHAPE_LINE`], [`SHAPE_TUBE`]. WGSL
@@ -104,7 +108,8 @@ impl GpuLight {
             bounds: centre.extend(radius).to_array(),
             count: verts.len() as u32,
             flags: if light.two_sided { LIGHT_TWO_SIDED } else { 0 }
-                | if is_convex_quad(&light.polygon) { LIGHT_CONVEX_QUAD } else { 0 },
+                | if is_convex_quad(&light.polygon) { LIGHT_CONVEX_QUAD } else { 0 }
+                | if light.polygon.is_convex() { LIGHT_CONVEX } else { 0 },
             range: range.unwrap_or(-1.0),
             texture: 0,
         }
@@ -130,7 +135,7 @@ impl GpuLight {
         if let Shape::Disk(d) = shape {
             g.normal = d.normal().extend(0.0).to_array(); // the disk's own (f64-computed) normal
         }
-        g.flags = (g.flags & !LIGHT_CONVEX_QUAD) | (kind << LIGHT_SHAPE_SHIFT);
+        g.flags = (g.flags & !(LIGHT_CONVEX_QUAD | LIGHT_CONVEX)) | (kind << LIGHT_SHAPE_SHIFT);
         g
     }
 

@@ -232,7 +232,10 @@ impl Renderer {
         if tiled {
             key |= PipelineKey::TILED;
         }
-        if settings.shadows.is_some() && scene.shadows_prepared && key.contains(PipelineKey::CONVEX_QUADS) {
+        if settings.shadows.is_some()
+            && scene.shadows_prepared
+            && key.intersects(PipelineKey::CONVEX_QUADS | PipelineKey::GENERAL_LIGHTS)
+        {
             key |= PipelineKey::SHADOWS;
         }
         key

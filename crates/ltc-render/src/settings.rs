@@ -79,10 +79,10 @@ impl HdrFormat {
 
 /// Area-light shadows on the GPU: the ratio estimator of Heitz, Hill & McGuire 2018 (the twin of
 /// `ltc_core::shadow`, drawing the same numbers), with shadow rays through the scene's BVH
-/// ([`crate::Renderer::prepare_shadows`] uploads it). Each convex triangle and quad light's
-/// LTC result is multiplied, per lobe, by the visible fraction its `samples_per_pixel` rays find;
-/// a pixel whose rays are all unblocked keeps the unshadowed value bit for bit. Other lights
-/// (n-gons, concave polygons, disks, spheres, lines, tubes, point lights) are not shadowed yet.
+/// ([`crate::Renderer::prepare_shadows`] uploads it). Each convex polygon light's LTC result is
+/// multiplied, per lobe, by the visible fraction its `samples_per_pixel` rays find; a pixel whose
+/// rays are all unblocked keeps the unshadowed value bit for bit. Other lights (concave
+/// polygons, disks, spheres, lines, tubes, point lights) are not shadowed yet.
 /// No denoiser yet: at a few samples per pixel penumbrae are noisy.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Shadows {

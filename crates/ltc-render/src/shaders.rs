@@ -274,8 +274,8 @@ bitflags! {
         /// Some textured light is not a convex triangle or quad: the general path's textured
         /// variant (`ltc_shade_textured_light`) is compiled in (with [`Self::TEXTURED`]).
         const TEXTURED_GENERAL = 1 << 18;
-        /// Area-light shadows ([`crate::RenderSettings::shadows`], a scene with convex triangle
-        /// or quad lights and its BVH uploaded): the ratio estimator (ltc-wgsl's `shadow.wgsl`)
+        /// Area-light shadows ([`crate::RenderSettings::shadows`], a scene with polygon lights
+        /// and its BVH uploaded; the convex ones are shadowed): the ratio estimator (ltc-wgsl's `shadow.wgsl`)
         /// and the BVH traversal (`shaders/bvh.wgsl`) are compiled in.
         const SHADOWS = 1 << 19;
         /// All four shape kinds.

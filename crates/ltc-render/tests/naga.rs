@@ -277,6 +277,7 @@ fn wgsl_constants_match_ltc_core() {
     assert_eq!(constant(&m, "LTC_LIGHT_TEXTURED"), naga::Literal::U32(ltc_render::gpu::LIGHT_TEXTURED));
     assert_eq!(constant(&m, "LTC_LIGHT_HIDDEN"), naga::Literal::U32(ltc_render::gpu::LIGHT_HIDDEN));
     assert_eq!(constant(&m, "LTC_LIGHT_CONVEX_QUAD"), naga::Literal::U32(ltc_render::gpu::LIGHT_CONVEX_QUAD));
+    assert_eq!(constant(&m, "LTC_LIGHT_CONVEX"), naga::Literal::U32(ltc_render::gpu::LIGHT_CONVEX));
     // Shape lights (ltc_core::shapes; ltc_render::gpu::GpuLight::for_area's packing).
     {
         use ltc_render::gpu::{LIGHT_SHAPE_SHIFT, SHAPE_DISK, SHAPE_LINE, SHAPE_SLOT, SHAPE_SPHERE, SHAPE_TUBE};

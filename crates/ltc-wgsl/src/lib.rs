@@ -60,10 +60,11 @@ pub const LIGHTING_WGSL: &str = include_str!("../wgsl/lighting.wgsl");
 pub const SHAPES_WGSL: &str = include_str!("../wgsl/shapes.wgsl");
 
 /// `shadow.wgsl`: area-light shadows by the ratio estimator (Heitz, Hill & McGuire 2018) for
-/// convex triangle and quad lights, `ltc_shadow_ratio(prepared, quad, count, origin, seed,
-/// samples)` — the twin of ltc-core's `shadow::shadow_ratio`, drawing the same numbers
-/// (`ltc_pcg4d`). Compose it after [`lighting_source`] (or [`LTC_WGSL`]); the including shader
-/// defines the visibility query it calls,
+/// convex polygon lights, `ltc_shadow_ratio(prepared, light, count, origin, seed, samples)` —
+/// the twin of ltc-core's `shadow::shadow_ratio`, drawing the same numbers (`ltc_pcg4d`).
+/// Compose it after [`lighting_source`] (or [`LTC_WGSL`]); the including shader defines the
+/// light's vertices, `fn ltc_shadow_vertex(light: u32, k: u32) -> vec3f`, and the visibility
+/// query it calls,
 /// `fn ltc_shadow_visible(origin: vec3f, direction: vec3f, t_max: f32) -> bool` (its own BVH,
 /// ray query or depth-buffer march): the estimator binds nothing.
 pub const SHADOW_WGSL: &str = include_str!("../wgsl/shadow.wgsl");

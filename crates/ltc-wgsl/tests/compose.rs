@@ -184,7 +184,7 @@ fn the_lighting_layer_validates_in_any_group_with_naga_30_and_29() {
 }
 
 /// The shadow estimator composes after the lighting source with the caller's visibility query
-/// (here: nothing is ever occluded) and validates with naga 30.
+/// and vertex access (here: the layer's lights) and validates with naga 30.
 #[test]
 fn the_shadow_estimator_validates_with_a_callers_visibility_query() {
     let fragment = r"
@@ -192,12 +192,15 @@ fn ltc_shadow_visible(origin: vec3f, direction: vec3f, t_max: f32) -> bool {
     return dot(origin, direction) < t_max;
 }
 
+fn ltc_shadow_vertex(light: u32, k: u32) -> vec3f {
+    return ltc_lights[light].vertices[k].xyz;
+}
+
 @fragment
 fn fs_main(@location(0) world: vec3f, @location(1) normal: vec3f) -> @location(0) vec4f {
     let p = ltc_prepare(world, normalize(normal), vec3f(0.0, 0.0, 1.0), 0.4, false);
-    let q = LtcQuad(array<vec3f, 4>(vec3f(-1.0, -1.0, 2.0), vec3f(1.0, -1.0, 2.0), vec3f(1.0, 1.0, 2.0), vec3f(-1.0, 1.0, 2.0)));
     let seed = ltc_shadow_pixel_seed(7u, 0u, 1u);
-    let r = ltc_shadow_ratio(p, q, 4u, world, seed, 16u);
+    let r = ltc_shadow_ratio(p, 0u, ltc_lights[0].count, world, seed, 16u);
     return vec4f(r.specular, r.diffuse, f32(r.rays), f32(r.blocked));
 }
 ";

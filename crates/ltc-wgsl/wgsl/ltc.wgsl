@@ -55,6 +55,7 @@ const LTC_LIGHT_TWO_SIDED: u32 = 1u;
 const LTC_LIGHT_TEXTURED: u32 = 2u;
 const LTC_LIGHT_HIDDEN: u32 = 4u;  // renderer only: not drawn by lights.wgsl
 const LTC_LIGHT_CONVEX_QUAD: u32 = 8u;  // convex, ≤ 4 vertices: ltc_shade_convex_quad applies
+const LTC_LIGHT_CONVEX: u32 = 16u;      // a convex polygon (any count): shadow.wgsl's sampler applies
 // Bits 8..10 of the flags: the light's shape kind (0: a polygon; shapes.wgsl). A shape light
 // keeps its outline in vertices[0..count] (≤ 12) and its parameters in vertices[LTC_SHAPE_SLOT..+3]
 // (twin: ltc_render::gpu::GpuLight::for_area).

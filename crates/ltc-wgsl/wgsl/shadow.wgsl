@@ -1,12 +1,15 @@
 // shadow.wgsl — area-light shadows by the ratio estimator (Heitz, Hill & McGuire, I3D 2018) for a
-// convex triangle or quad light: the twin of ltc_core::shadow::shadow_ratio, sample for sample
+// convex polygon light: the twin of ltc_core::shadow::shadow_ratio, sample for sample
 // (the same numbers from the counter-based hash ltc_pcg4d, the same strategies, weights and
 // rays; f32 where the reference uses f64 for the light sampler and the sums).
 //
-// Composed after ltc.wgsl. The stage that includes it defines the visibility query
+// Composed after ltc.wgsl. The stage that includes it defines the visibility query and the
+// light's vertices:
 //     fn ltc_shadow_visible(origin: vec3f, direction: vec3f, t_max: f32) -> bool
 // (true if nothing blocks origin + t·direction for 0 < t < t_max): ltc-render's is a BVH
-// traversal (bvh.wgsl), an engine's can be its own ray query or BVH.
+// traversal (bvh.wgsl), an engine's can be its own ray query or BVH;
+//     fn ltc_shadow_vertex(light: u32, k: u32) -> vec3f
+// (vertex k of light `light`, world space): ltc-render's reads ltc_lights.
 
 // Twin: ltc_core::shadow::SHADOW_STREAM.
 const LTC_SHADOW_STREAM: u32 = 0x5ad01a71u;
@@ -139,73 +142,100 @@ fn ltc_sample_spherical_triangle(a: vec3f, b: vec3f, c: vec3f, u: vec2f) -> vec3
     return normalize(cos_theta * b + sin_theta * ltc_normalize_or_zero(cp - dot(cp, b) * b));
 }
 
-// Twin: ltc_core::ground_truth::PolygonSampler for a convex triangle or quad (vertices relative
-// to the shading point, local frame): its ear-clipping triangulation of such a polygon is
-// (v3, v0, v1), (v1, v2, v3) for a quad and (v0, v1, v2) for a triangle.
-struct LtcQuadSampler {
-    a0: vec3f,
-    b0: vec3f,
-    c0: vec3f,
-    a1: vec3f,
-    b1: vec3f,
-    c1: vec3f,
-    w0: f32,     // the first triangle's solid angle (spherical) or area
-    total: f32,  // both triangles' (the first's alone for a triangle)
+// Twin: ltc_core::ground_truth::PolygonSampler for a convex polygon light of `count` ≤ 16
+// vertices, read through the includer's `ltc_shadow_vertex(light, k)` (world space) and taken
+// relative to the shading point in its local frame. Its ear clipping cuts a convex polygon into
+// the fan t_k = (v[n−1], v[k], v[k+1]) for k < n − 3 and t_{n−3} = (v[n−3], v[n−2], v[n−1]) —
+// for a quad (v3, v0, v1), (v1, v2, v3), for a triangle (v0, v1, v2) — sampled by solid angle
+// (by area below LTC_MIN_SPHERICAL_SOLID_ANGLE), a triangle picked in proportion to its weight.
+// No arrays: every vertex is read where it is used, in loops whose trip counts are the light's
+// (measured on lavapipe: copying the vertices into a 16-slot array cost every light of the frame
+// 2.6× the frame's shadows, whatever path it took).
+struct LtcPolygonSampler {
+    light: u32,
+    count: u32,
+    to_local: mat3x3f,
+    position: vec3f,
+    total: f32,
     normal: vec3f,
     plane_d: f32,
-    two: bool,       // a quad: the second triangle exists
     spherical: bool, // sampled by solid angle (else by area)
     valid: bool,     // it subtends a solid angle (PolygonSampler::new would give Some)
 }
 
-fn ltc_quad_sampler(v0: vec3f, v1: vec3f, v2: vec3f, v3: vec3f, count: u32) -> LtcQuadSampler {
-    var s: LtcQuadSampler;
-    let quad = count >= 4u;
-    let n = select(3.0, 4.0, quad);
-    let c = (v0 + v1 + v2 + select(vec3f(0.0), v3, quad)) / n;
-    var area_vec = cross(v0 - c, v1 - c) + cross(v1 - c, v2 - c);
-    if (quad) {
-        area_vec += cross(v2 - c, v3 - c) + cross(v3 - c, v0 - c);
-    } else {
-        area_vec += cross(v2 - c, v0 - c);
+// Vertex k of the sampler's light, relative to the point, local frame.
+fn ltc_sampler_vertex(s: LtcPolygonSampler, k: u32) -> vec3f {
+    return s.to_local * (ltc_shadow_vertex(s.light, k) - s.position);
+}
+
+// The vertex indices of fan triangle k of a convex `count`-gon.
+fn ltc_fan_triangle(k: u32, count: u32) -> vec3u {
+    if (k + 3u < count) {
+        return vec3u(count - 1u, k, k + 1u);
+    }
+    return vec3u(count - 3u, count - 2u, count - 1u);
+}
+
+// Fan triangle k's weight: its solid angle, or its area.
+fn ltc_fan_weight(s: LtcPolygonSampler, k: u32, spherical: bool) -> f32 {
+    let t = ltc_fan_triangle(k, s.count);
+    let a = ltc_sampler_vertex(s, t.x);
+    let b = ltc_sampler_vertex(s, t.y);
+    let c = ltc_sampler_vertex(s, t.z);
+    if (spherical) {
+        return ltc_triangle_solid_angle(a, b, c);
+    }
+    return 0.5 * length(cross(b - a, c - a));
+}
+
+fn ltc_polygon_sampler(p: LtcPrepared, light: u32, count: u32) -> LtcPolygonSampler {
+    var s: LtcPolygonSampler;
+    s.light = light;
+    s.count = clamp(count, 3u, LTC_MAX_VERTICES);
+    s.to_local = p.to_local;
+    s.position = p.position;
+    let n = s.count;
+    var c = vec3f(0.0);
+    for (var i = 0u; i < n; i++) {
+        c += ltc_sampler_vertex(s, i);
+    }
+    c = c / f32(n);
+    var area_vec = vec3f(0.0);
+    for (var i = 0u; i < n; i++) {
+        area_vec += cross(ltc_sampler_vertex(s, i) - c, ltc_sampler_vertex(s, (i + 1u) % n) - c);
     }
     s.normal = ltc_normalize_or_zero(area_vec);
     s.plane_d = dot(s.normal, c);
-    s.two = quad;
-    if (quad) {
-        s.a0 = v3;
-        s.b0 = v0;
-        s.c0 = v1;
-        s.a1 = v1;
-        s.b1 = v2;
-        s.c1 = v3;
-    } else {
-        s.a0 = v0;
-        s.b0 = v1;
-        s.c0 = v2;
+    var solid = 0.0;
+    for (var k = 0u; k + 2u < n; k++) {
+        solid += ltc_fan_weight(s, k, true);
     }
-    var w0 = ltc_triangle_solid_angle(s.a0, s.b0, s.c0);
-    var w1 = select(0.0, ltc_triangle_solid_angle(s.a1, s.b1, s.c1), quad);
-    s.spherical = w0 + w1 >= LTC_MIN_SPHERICAL_SOLID_ANGLE;
-    s.valid = !all(s.normal == vec3f(0.0)) && w0 + w1 > 0.0 && s.plane_d != 0.0;
+    s.spherical = solid >= LTC_MIN_SPHERICAL_SOLID_ANGLE;
+    s.valid = !all(s.normal == vec3f(0.0)) && solid > 0.0 && s.plane_d != 0.0;
+    s.total = solid;
     if (!s.spherical) {
-        w0 = 0.5 * length(cross(s.b0 - s.a0, s.c0 - s.a0));
-        w1 = select(0.0, 0.5 * length(cross(s.b1 - s.a1, s.c1 - s.a1)), quad);
+        var area = 0.0;
+        for (var k = 0u; k + 2u < n; k++) {
+            area += ltc_fan_weight(s, k, false);
+        }
+        s.total = area;
     }
-    s.w0 = w0;
-    s.total = w0 + w1;
     return s;
 }
 
-fn ltc_quad_sampler_contains(s: LtcQuadSampler, w: vec3f) -> bool {
-    return ltc_inside_triangle(s.a0, s.b0, s.c0, w) || (s.two && ltc_inside_triangle(s.a1, s.b1, s.c1, w));
+// Twin: PolygonSampler::contains.
+fn ltc_polygon_sampler_contains(s: LtcPolygonSampler, w: vec3f) -> bool {
+    for (var k = 0u; k + 2u < s.count; k++) {
+        let t = ltc_fan_triangle(k, s.count);
+        if (ltc_inside_triangle(ltc_sampler_vertex(s, t.x), ltc_sampler_vertex(s, t.y), ltc_sampler_vertex(s, t.z), w)) {
+            return true;
+        }
+    }
+    return false;
 }
 
-// Twin: PolygonSampler::pdf (solid-angle density; 0 where w misses).
-fn ltc_quad_sampler_pdf(s: LtcQuadSampler, w: vec3f) -> f32 {
-    if (!ltc_quad_sampler_contains(s, w)) {
-        return 0.0;
-    }
+// Twin: PolygonSampler::pdf, for a direction on the light (`contains`).
+fn ltc_polygon_sampler_pdf_on(s: LtcPolygonSampler, w: vec3f) -> f32 {
     if (s.spherical) {
         return 1.0 / s.total;
     }
@@ -215,11 +245,22 @@ fn ltc_quad_sampler_pdf(s: LtcQuadSampler, w: vec3f) -> f32 {
 }
 
 // Twin: PolygonSampler::sample.
-fn ltc_quad_sampler_sample(s: LtcQuadSampler, u: vec2f, pick: f32) -> vec3f {
-    let second = s.two && !(pick * s.total < s.w0);
-    let a = select(s.a0, s.a1, second);
-    let b = select(s.b0, s.b1, second);
-    let c = select(s.c0, s.c1, second);
+fn ltc_polygon_sampler_sample(s: LtcPolygonSampler, u: vec2f, pick: f32) -> vec3f {
+    let triangles = s.count - 2u;
+    var target_weight = pick * s.total;
+    var idx = triangles - 1u;
+    for (var k = 0u; k < triangles; k++) {
+        let w = ltc_fan_weight(s, k, s.spherical);
+        if (target_weight < w) {
+            idx = k;
+            break;
+        }
+        target_weight -= w;
+    }
+    let t = ltc_fan_triangle(idx, s.count);
+    let a = ltc_sampler_vertex(s, t.x);
+    let b = ltc_sampler_vertex(s, t.y);
+    let c = ltc_sampler_vertex(s, t.z);
     if (s.spherical) {
         return ltc_sample_spherical_triangle(normalize(a), normalize(b), normalize(c), u);
     }
@@ -227,83 +268,105 @@ fn ltc_quad_sampler_sample(s: LtcQuadSampler, u: vec2f, pick: f32) -> vec3f {
     return normalize((1.0 - su) * a + su * (1.0 - u.y) * b + su * u.y * c);
 }
 
-// The visible fractions of the specular and diffuse lobes of the convex triangle or quad light
-// `q` (world space; `count` 3 or 4) at the prepared point, from `samples` shadow rays leaving
-// `origin` (the point, offset off its surface by the caller) with the numbers of `seed`
-// (ltc_shadow_pixel_seed). Twin: ltc_core::shadow::shadow_ratio for a light that the point sees
-// (the caller shades it first and asks only where the result is not 0).
-fn ltc_shadow_ratio(p: LtcPrepared, q: LtcQuad, count: u32, origin: vec3f, seed: vec2u, samples: u32) -> LtcShadowRatio {
-    var out = LtcShadowRatio(1.0, 1.0, 0u, 0u);
-    let s = ltc_quad_sampler(
-        p.to_local * (q.v[0] - p.position),
-        p.to_local * (q.v[1] - p.position),
-        p.to_local * (q.v[2] - p.position),
-        p.to_local * (q.v[3] - p.position),
-        count,
-    );
-    if (!s.valid) {
-        return out; // no solid angle: nothing to sample
+// What every sample needs of the point: the lobes as shading uses them, M for sampling them
+// (Ltc::try_from_inverse), the strategies' sample counts ⌈(n − j)/3⌉, and the running sums.
+struct LtcShadowState {
+    spec_m: mat3x3f,
+    spec_det: f32,
+    diff_m: mat3x3f,
+    diff_det: f32,
+    counts: vec3f,
+    to_world: mat3x3f,
+    num: vec2f,
+    den: vec2f,
+    rays: u32,
+    blocked: u32,
+}
+
+fn ltc_shadow_state(p: LtcPrepared, samples: u32) -> LtcShadowState {
+    var st: LtcShadowState;
+    st.spec_m = ltc_inverse(p.spec_inv_m);
+    st.spec_det = abs(determinant(p.spec_inv_m));
+    st.diff_m = ltc_inverse(p.diff_inv_m);
+    st.diff_det = abs(determinant(p.diff_inv_m));
+    st.counts = vec3f(f32((samples + 2u) / 3u), f32((max(samples, 1u) + 1u) / 3u), f32(max(samples, 2u) / 3u));
+    st.to_world = transpose(p.to_local);
+    return st;
+}
+
+// Sample i's direction for the two lobe strategies (i % 3 = 0 specular, 1 diffuse).
+fn ltc_shadow_lobe_sample(st: ptr<function, LtcShadowState>, i: u32, u: vec2f) -> vec3f {
+    if (i % 3u == 0u) {
+        return ltc_sample_lobe((*st).spec_m, u);
     }
-    // The lobes as shading uses them, and M for sampling them (Ltc::try_from_inverse).
-    let spec_m = ltc_inverse(p.spec_inv_m);
-    let spec_det = abs(determinant(p.spec_inv_m));
-    let diff_m = ltc_inverse(p.diff_inv_m);
-    let diff_det = abs(determinant(p.diff_inv_m));
-    // Samples dealt to each strategy: ⌈(n − j)/3⌉ for the j-th.
-    let n0 = f32((samples + 2u) / 3u);
-    let n1 = f32((max(samples, 1u) - 1u + 2u) / 3u);
-    let n2 = f32((max(samples, 2u) - 2u + 2u) / 3u);
-    let to_world = transpose(p.to_local);
-    var num = vec2f(0.0);
-    var den = vec2f(0.0);
-    for (var i = 0u; i < samples; i++) {
-        let r = ltc_shadow_numbers(seed, i);
-        let strategy = i % 3u;
-        var w: vec3f;
-        if (strategy == 0u) {
-            w = ltc_sample_lobe(spec_m, r.xy);
-        } else if (strategy == 1u) {
-            w = ltc_sample_lobe(diff_m, r.xy);
-        } else {
-            w = ltc_quad_sampler_sample(s, r.xy, r.z);
-        }
-        w = ltc_normalize_or_zero(w);
-        if (!(w.z > 0.0) || !ltc_quad_sampler_contains(s, w)) {
-            continue;
-        }
-        let d_spec = ltc_eval_lobe(p.spec_inv_m, spec_det, w);
-        let d_diff = ltc_eval_lobe(p.diff_inv_m, diff_det, w);
-        let pdf = n0 * d_spec + n1 * d_diff + n2 * ltc_quad_sampler_pdf(s, w);
-        // (x − x == 0 is false for infinities and NaN: a finiteness test.)
-        if (!(pdf > 0.0) || !(pdf - pdf == 0.0)) {
-            continue;
-        }
-        let g = vec2f(d_spec, d_diff) / pdf;
-        if (!(g.x + g.y > 0.0) || !all(g - g == vec2f(0.0))) {
-            continue;
-        }
-        let dist = s.plane_d / dot(s.normal, w);
-        if (!(dist > 0.0) || !(dist - dist == 0.0)) {
-            continue;
-        }
-        // The ray's end: just short of the light, on the line from the shading point (the
-        // reference's ray); aimed at from the caller's offset origin, so that the offset cannot
-        // carry the ray past the light into its own geometry.
-        let end = p.position + ltc_normalize_or_zero(to_world * w) * (dist * (1.0 - LTC_SHADOW_RAY_SHRINK));
-        let seg = end - origin;
-        let len = length(seg);
-        out.rays += 1u;
-        den += g;
-        if (!(len > 0.0) || ltc_shadow_visible(origin, seg / len, len)) {
-            num += g;
-        } else {
-            out.blocked += 1u;
-        }
+    return ltc_sample_lobe((*st).diff_m, u);
+}
+
+// One sample w (local, unit, above the horizon, on the light: the caller checked), whose light
+// density is `light_pdf`, towards the light's plane (normal, plane_d): its weights, its ray.
+fn ltc_shadow_accumulate(p: LtcPrepared, st: ptr<function, LtcShadowState>, w: vec3f, light_pdf: f32, normal: vec3f, plane_d: f32, origin: vec3f) {
+    let d_spec = ltc_eval_lobe(p.spec_inv_m, (*st).spec_det, w);
+    let d_diff = ltc_eval_lobe(p.diff_inv_m, (*st).diff_det, w);
+    let pdf = dot((*st).counts, vec3f(d_spec, d_diff, light_pdf));
+    // (x − x == 0 is false for infinities and NaN: a finiteness test.)
+    if (!(pdf > 0.0) || !(pdf - pdf == 0.0)) {
+        return;
     }
-    if (out.blocked > 0u) {
-        let ratio = clamp(num / max(den, vec2f(1e-30)), vec2f(0.0), vec2f(1.0));
+    let g = vec2f(d_spec, d_diff) / pdf;
+    if (!(g.x + g.y > 0.0) || !all(g - g == vec2f(0.0))) {
+        return;
+    }
+    let dist = plane_d / dot(normal, w);
+    if (!(dist > 0.0) || !(dist - dist == 0.0)) {
+        return;
+    }
+    // The ray's end: just short of the light, on the line from the shading point (the
+    // reference's ray); aimed at from the caller's offset origin, so that the offset cannot
+    // carry the ray past the light into its own geometry.
+    let end = p.position + ltc_normalize_or_zero((*st).to_world * w) * (dist * (1.0 - LTC_SHADOW_RAY_SHRINK));
+    let seg = end - origin;
+    let len = length(seg);
+    (*st).rays += 1u;
+    (*st).den += g;
+    if (!(len > 0.0) || ltc_shadow_visible(origin, seg / len, len)) {
+        (*st).num += g;
+    } else {
+        (*st).blocked += 1u;
+    }
+}
+
+fn ltc_shadow_finish(st: ptr<function, LtcShadowState>) -> LtcShadowRatio {
+    var out = LtcShadowRatio(1.0, 1.0, (*st).rays, (*st).blocked);
+    if ((*st).blocked > 0u) {
+        let den = (*st).den;
+        let ratio = clamp((*st).num / max(den, vec2f(1e-30)), vec2f(0.0), vec2f(1.0));
         out.specular = select(1.0, ratio.x, den.x > 0.0);
         out.diffuse = select(1.0, ratio.y, den.y > 0.0);
     }
     return out;
+}
+
+// The visible fractions of the specular and diffuse lobes of convex polygon light `light`
+// (`count` vertices, 3 ≤ count ≤ 16, read through `ltc_shadow_vertex`) at the prepared point,
+// from `samples` shadow rays leaving `origin` (the point, offset off its surface by the caller)
+// with the numbers of `seed` (ltc_shadow_pixel_seed). Twin: ltc_core::shadow::shadow_ratio for a
+// light that the point sees (the caller shades it first and asks only where the result is not 0).
+fn ltc_shadow_ratio(p: LtcPrepared, light: u32, count: u32, origin: vec3f, seed: vec2u, samples: u32) -> LtcShadowRatio {
+    let s = ltc_polygon_sampler(p, light, count);
+    var st = ltc_shadow_state(p, samples);
+    if (!s.valid) {
+        return ltc_shadow_finish(&st); // no solid angle: nothing to sample
+    }
+    for (var i = 0u; i < samples; i++) {
+        let r = ltc_shadow_numbers(seed, i);
+        var w = ltc_shadow_lobe_sample(&st, i, r.xy);
+        if (i % 3u == 2u) {
+            w = ltc_polygon_sampler_sample(s, r.xy, r.z);
+        }
+        w = ltc_normalize_or_zero(w);
+        if (w.z > 0.0 && ltc_polygon_sampler_contains(s, w)) {
+            ltc_shadow_accumulate(p, &st, w, ltc_polygon_sampler_pdf_on(s, w), s.normal, s.plane_d, origin);
+        }
+    }
+    return ltc_shadow_finish(&st);
 }
