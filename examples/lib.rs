@@ -101,8 +101,7 @@ impl Backend {
     }
 
     /// Renders `scene` at `width × height`; with [`RenderSettings::shadows`], the scene's BVH is
-    /// uploaded first on the GPU (its time counts as setup), and the CPU renders with
-    /// `cpu::render_shadowed` (the same samples).
+    /// uploaded first on the GPU (its time counts as setup); the CPU draws the same samples.
     ///
     /// # Errors
     /// The scene's or the renderer's [`RenderError`].
@@ -128,14 +127,7 @@ impl Backend {
             }
             Self::Cpu => {
                 let t = Instant::now();
-                let hdr = match settings.shadows {
-                    Some(s) => {
-                        let shadows =
-                            ltc_render::cpu::CpuShadows { samples: s.samples_per_pixel as usize, seed: s.seed };
-                        ltc_render::cpu::render_shadowed(scene, width, height, settings, &shadows)?
-                    }
-                    None => ltc_render::cpu::render(scene, width, height, settings)?,
-                };
+                let hdr = ltc_render::cpu::render(scene, width, height, settings)?;
                 let wall = t.elapsed();
                 Ok(Rendered {
                     ldr: hdr.to_ldr(settings.tonemap, settings.exposure_ev),

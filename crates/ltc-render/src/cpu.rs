@@ -58,12 +58,20 @@ fn sample(tex: &Texture, uv: Vec2, srgb: bool) -> Vec4 {
 pub const MAX_PIXELS: u64 = 1 << 26;
 
 /// Renders `scene` at `width × height` on the CPU: linear HDR radiance (apply
-/// [`HdrImage::to_ldr`] for display). Uses ltc-core's default tables.
+/// [`HdrImage::to_ldr`] for display). Uses ltc-core's default tables. With
+/// [`RenderSettings::shadows`] it is [`render_shadowed`] with their samples and seed: the GPU's
+/// image for the same settings, sample for sample (the GPU shadows convex polygon lights; the
+/// CPU every polygon light).
 ///
 /// # Errors
 /// [`RenderError::Scene`] if [`Scene::validate`] fails (as [`crate::Renderer::prepare`]);
-/// [`RenderError::Settings`] for a zero size; [`RenderError::Limit`] beyond [`MAX_PIXELS`].
+/// [`RenderError::Settings`] for a zero size or zero shadow samples; [`RenderError::Limit`]
+/// beyond [`MAX_PIXELS`].
 pub fn render(scene: &Scene, width: u32, height: u32, settings: &RenderSettings) -> Result<HdrImage, RenderError> {
+    if let Some(s) = settings.shadows {
+        let shadows = CpuShadows { samples: s.samples_per_pixel as usize, seed: s.seed };
+        return render_shadowed(scene, width, height, &RenderSettings { shadows: None, ..*settings }, &shadows);
+    }
     render_with(scene, width, height, settings, Lighting::Ltc).map(|(image, _)| image)
 }
 
