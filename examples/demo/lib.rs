@@ -1270,6 +1270,11 @@ impl DemoApp {
             );
         });
         self.settings.shadows = shadows.then_some(ltc_render::Shadows { samples_per_pixel: self.shadow_spp, seed: 0 });
+        let mut ratio = self.settings.debug_view == ltc_render::DebugView::ShadowRatio;
+        ui.add_enabled(shadows, egui::Checkbox::new(&mut ratio, "show the visible fraction"))
+            .on_hover_text("shadowed over unshadowed reflected light: 0 in umbrae, 1 where nothing is shadowed");
+        self.settings.debug_view =
+            if ratio && shadows { ltc_render::DebugView::ShadowRatio } else { ltc_render::DebugView::Full };
         if shadows && self.view != ViewMode::Ltc {
             ui.label("the ground-truth and error views trace no shadow rays yet: they compare unshadowed");
         }

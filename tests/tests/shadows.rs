@@ -167,6 +167,33 @@ fn a_penumbra_matches_the_cpu_reference_sample_for_sample() {
     }
 }
 
+/// `DebugView::ShadowRatio` (shadowed over unshadowed reflected light) on the GPU and on the CPU
+/// fallback, which take the same `RenderSettings::shadows`: 0 in the umbra, 1 on the lit side,
+/// the same fractions in between (the same samples).
+#[test]
+fn the_shadow_ratio_view_is_the_cpus() {
+    let Some((gpu, _lock)) = ltc_tests::gpu("the_shadow_ratio_view_is_the_cpus") else { return };
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
+    let s = scene(Some((-3.0, 0.0)));
+    let shadows = Some(Shadows { samples_per_pixel: 16, seed: 2 });
+    let st = RenderSettings { debug_view: ltc_render::DebugView::ShadowRatio, ..settings(&renderer, shadows) };
+    let mut prepared = renderer.prepare(&s).unwrap();
+    renderer.prepare_shadows(&mut prepared, &s).unwrap();
+    let g = renderer.render_offscreen(&prepared, W, H, &st).unwrap().hdr;
+    let c = render(&s, W, H, &st).unwrap();
+    let (mut zero, mut one, mut off) = (0, 0, 0);
+    for (a, b) in g.rgba.iter().zip(&c.rgba) {
+        assert!((0.0..=1.0 + 1e-6).contains(&a[0]) && a[0] == a[1] && a[1] == a[2], "{a:?}");
+        zero += usize::from(b[0] == 0.0 && a[0] == 0.0);
+        one += usize::from(b[0] == 1.0 && a[0] == 1.0);
+        // As in the penumbra test: a flipped ray moves a fraction by ~1/16.
+        off += usize::from((a[0] - b[0]).abs() > 0.02);
+    }
+    eprintln!("shadow-ratio view: {zero} pixels 0 on both, {one} pixels 1 on both, {off} differ by more than 0.02");
+    assert!(zero > 100 && one > 100, "{zero} {one}");
+    assert!(off as f64 <= 0.01 * f64::from(W * H), "{off}");
+}
+
 #[test]
 fn shadows_without_their_bvh_or_samples_are_typed_errors() {
     let Some((gpu, _lock)) = ltc_tests::gpu("shadows_without_their_bvh_or_samples_are_typed_errors") else { return };

@@ -20,7 +20,7 @@ override LTC_SPHERES: bool = false;      // some light is a sphere
 override LTC_LINES: bool = false;        // some light is a line
 override LTC_TUBES: bool = false;        // some light is a tube
 override LTC_SHADOWS: bool = false;      // area-light shadows (RenderSettings::shadows, shadow.wgsl + bvh.wgsl)
-override LTC_DEBUG_VIEW: u32 = 0u;      // 0 full, 1 specular, 2 diffuse, 3 normal, 4 light count
+override LTC_DEBUG_VIEW: u32 = 0u;      // 0 full, 1 specular, 2 diffuse, 3 normal, 4 light count, 5 shadow ratio
 
 // Twin: ltc_render::gpu::GpuPointLight.
 struct PointLight {
@@ -101,6 +101,7 @@ struct Accum {
     specular: vec3f,
     diffuse: vec3f,
     count: u32,
+    unshadowed: vec3f, // specular + diffuse before the shadow ratios (the shadow-ratio view)
 }
 
 // The pipeline key's light paths as ltc_shade_stored_light's LTC_PATH_* bits (constants once the
@@ -147,6 +148,7 @@ fn shadow_area(s: LtcShaded, prep: LtcPrepared, i: u32, sh: ShadowOrigin) -> Ltc
 // material calls through ltc_shade_lights; a light counts (debug view) when it contributes.
 fn shade_area(acc: ptr<function, Accum>, prep: LtcPrepared, index: u32, n: vec3f, m: LtcMaterial, sh: ShadowOrigin) {
     var s = ltc_shade_stored_light(prep, index, n, m, LTC_HORIZON, LTC_EDGE, LTC_DISNEY, key_paths());
+    (*acc).unshadowed += s.specular + s.diffuse;
     if (LTC_SHADOWS) {
         s = shadow_area(s, prep, index, sh);
     }
@@ -164,6 +166,7 @@ fn shade_point(acc: ptr<function, Accum>, light: PointLight, p: vec3f, n: vec3f,
     let s = ltc_shade_point_light(light.position.xyz, light.intensity.xyz, p, n, v, m);
     (*acc).specular += s.specular;
     (*acc).diffuse += s.diffuse;
+    (*acc).unshadowed += s.specular + s.diffuse;
     (*acc).count += 1u;
 }
 
@@ -207,6 +210,7 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4f 
     acc.specular = vec3f(0.0);
     acc.diffuse = vec3f(0.0);
     acc.count = 0u;
+    acc.unshadowed = vec3f(0.0);
     if (LTC_AREA_LIGHTS) {
         let prep = ltc_prepare(p, n, v, roughness, LTC_DISNEY);
         var sh: ShadowOrigin;
@@ -240,6 +244,11 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4f 
         case 2u: { color = acc.diffuse; }
         case 3u: { color = n * 0.5 + 0.5; }
         case 4u: { color = vec3f(f32(acc.count) / max(f32(frame.area_light_count + frame.point_light_count), 1.0)); }
+        case 5u: {
+            // The lights' visible fraction: shadowed over unshadowed reflected light (RGB sums).
+            let u = dot(acc.unshadowed, vec3f(1.0));
+            color = vec3f(select(1.0, dot(acc.specular + acc.diffuse, vec3f(1.0)) / u, u > 0.0));
+        }
         default: {}
     }
     return vec4f(color, 1.0);

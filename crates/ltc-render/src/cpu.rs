@@ -350,6 +350,8 @@ fn shade_ray(
     let view = -d;
     let point = ShadingPoint { position: p, normal: n, view };
     let (mut spec, mut diff) = (Vec3::ZERO, Vec3::ZERO);
+    // Specular + diffuse before the shadow ratios (the shadow-ratio view).
+    let mut unshadowed = Vec3::ZERO;
     // The variance of the output's Monte Carlo estimate (Monte Carlo lighting only), and which
     // lobes the output shows (the variance is that of their sum).
     let mut variance = Vec3::ZERO;
@@ -357,7 +359,7 @@ fn shade_ray(
         DebugView::Specular => (1.0, 0.0),
         DebugView::Diffuse => (0.0, 1.0),
         DebugView::Normal => (0.0, 0.0),
-        DebugView::Full | DebugView::LightCount => (1.0, 1.0),
+        DebugView::Full | DebugView::LightCount | DebugView::ShadowRatio => (1.0, 1.0),
     };
     // Shadow rays leave from just off the surface, on the side the eye sees (the geometric
     // normal: the shading normal can point into a curved mesh), by a scene-scaled epsilon.
@@ -396,6 +398,7 @@ fn shade_ray(
             }
             (None, None, _) => shade(&point, &l.light, &material, tables, options),
         };
+        unshadowed += s.specular + s.diffuse;
         let s = match lighting {
             Lighting::Shadowed(sh) if l.shape.is_none() && s != Shaded::default() => {
                 let sampling = ShadowSampling { samples: sh.samples, seed: pixel_seed(sh.seed, pixel, li as u32) };
@@ -415,12 +418,18 @@ fn shade_ray(
         let (s, dd) = point_light(pl.position, pl.intensity, p, n, view, &material);
         spec += s;
         diff += dd;
+        unshadowed += s + dd;
     }
     let c = match settings.debug_view {
         DebugView::Specular => spec,
         DebugView::Diffuse => diff,
         DebugView::Normal => n * 0.5 + Vec3::splat(0.5),
         DebugView::Full | DebugView::LightCount => spec + diff + emissive,
+        // Twin of scene.wgsl's debug view 5.
+        DebugView::ShadowRatio => {
+            let u = unshadowed.element_sum();
+            Vec3::splat(if u > 0.0 { (spec + diff).element_sum() / u } else { 1.0 })
+        }
     };
     (c, variance)
 }

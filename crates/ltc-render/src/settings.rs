@@ -29,6 +29,10 @@ pub enum DebugView {
     Normal,
     /// Lights shaded per pixel after culling, over the scene's light count.
     LightCount,
+    /// The visible fraction of the reflected light ([`RenderSettings::shadows`]): shadowed over
+    /// unshadowed specular + diffuse (sums of RGB) of every light, grey; 1 where nothing is
+    /// shadowed or nothing is lit.
+    ShadowRatio,
 }
 
 impl DebugView {
@@ -39,6 +43,7 @@ impl DebugView {
             Self::Diffuse => 2,
             Self::Normal => 3,
             Self::LightCount => 4,
+            Self::ShadowRatio => 5,
         }
     }
 }
