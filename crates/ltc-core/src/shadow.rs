@@ -10,9 +10,10 @@
 //! there every term of the numerator equals its term of the denominator.
 //!
 //! ## Samples
-//! `samples` directions, dealt round-robin to three strategies: the specular LTC
-//! ([`Ltc::sample`]), the diffuse LTC (the cosine for Lambert), and the light itself
-//! ([`PolygonSampler`]: uniform in solid angle, by area for tiny lights). They are combined by
+//! `samples` directions, dealt round-robin to three strategies: the light itself
+//! ([`PolygonSampler`]: uniform in solid angle, by area for tiny lights; first, so that a lone
+//! sample always reaches the light), the specular LTC ([`Ltc::sample`]) and the diffuse LTC
+//! (the cosine for Lambert). They are combined by
 //! the balance heuristic in its multi-sample form (Veach 1997, §9.2.2): each sample is weighted
 //! by `1 / Σ_j n_j p_j(ω)`, the same weights for both lobes, so the sampler that suits a lobe
 //! (the light for a rough surface under a small light, the specular LTC for a mirror) carries
@@ -200,7 +201,9 @@ fn ratio(
     // The lobes as `shade` uses them (the same table lookups, the same identity fallback).
     let spec = specular_ltc(tables.ggx, roughness, cos_theta).0;
     let diff = tables.diffuse.map_or(Ltc::IDENTITY, |t| specular_ltc(t, roughness, cos_theta).0);
-    const STRATEGIES: [Strategy; 3] = [Strategy::Specular, Strategy::Diffuse, Strategy::Light];
+    // The light first: a lone sample (1 ray per pixel) then always reaches the light and
+    // carries its visibility, where a lobe's sample may miss it and leave the pixel unshadowed.
+    const STRATEGIES: [Strategy; 3] = [Strategy::Light, Strategy::Specular, Strategy::Diffuse];
     let n = sampling.samples;
     // Samples dealt to each strategy: ⌈(n − j)/3⌉ for the j-th.
     let counts: [f64; 3] = std::array::from_fn(|j| n.saturating_sub(j).div_ceil(3) as f64);
@@ -225,7 +228,7 @@ fn ratio(
         let wf = w.as_vec3();
         let d_spec = f64::from(spec.eval(wf));
         let d_diff = f64::from(diff.eval(wf));
-        let pdf = counts[0] * d_spec + counts[1] * d_diff + counts[2] * sampler.pdf(w);
+        let pdf = counts[1] * d_spec + counts[2] * d_diff + counts[0] * sampler.pdf(w);
         if !(pdf > 0.0) || !pdf.is_finite() {
             continue;
         }

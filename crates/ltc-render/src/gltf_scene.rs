@@ -501,7 +501,9 @@ fn planar_boundary(p: &[Vec3], tris: &[[u32; 3]]) -> Option<Vec<Vec3>> {
             return None; // a vertex with two outgoing boundary edges: not one simple loop
         }
     }
-    let start = *boundary.first().map(|(a, _)| a)?;
+    // The smallest vertex index starts the loop: the HashMap's order changes from process to
+    // process, and with it would the polygon's first vertex (and its f32 rounding everywhere).
+    let start = boundary.iter().map(|(a, _)| *a).min()?;
     let mut loop_ = vec![start];
     let mut cur = start;
     loop {

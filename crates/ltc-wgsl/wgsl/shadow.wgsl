@@ -269,7 +269,8 @@ fn ltc_polygon_sampler_sample(s: LtcPolygonSampler, u: vec2f, pick: f32) -> vec3
 }
 
 // What every sample needs of the point: the lobes as shading uses them, M for sampling them
-// (Ltc::try_from_inverse), the strategies' sample counts ⌈(n − j)/3⌉, and the running sums.
+// (Ltc::try_from_inverse), the strategies' sample counts ⌈(n − j)/3⌉ (j = 0 the light, 1 the
+// specular lobe, 2 the diffuse one), and the running sums.
 struct LtcShadowState {
     spec_m: mat3x3f,
     spec_det: f32,
@@ -294,9 +295,10 @@ fn ltc_shadow_state(p: LtcPrepared, samples: u32) -> LtcShadowState {
     return st;
 }
 
-// Sample i's direction for the two lobe strategies (i % 3 = 0 specular, 1 diffuse).
+// Sample i's direction for the two lobe strategies (i % 3 = 1 specular, 2 diffuse; 0 is the
+// light's, the sampler's own).
 fn ltc_shadow_lobe_sample(st: ptr<function, LtcShadowState>, i: u32, u: vec2f) -> vec3f {
-    if (i % 3u == 0u) {
+    if (i % 3u == 1u) {
         return ltc_sample_lobe((*st).spec_m, u);
     }
     return ltc_sample_lobe((*st).diff_m, u);
@@ -307,7 +309,7 @@ fn ltc_shadow_lobe_sample(st: ptr<function, LtcShadowState>, i: u32, u: vec2f) -
 fn ltc_shadow_accumulate(p: LtcPrepared, st: ptr<function, LtcShadowState>, w: vec3f, light_pdf: f32, normal: vec3f, plane_d: f32, origin: vec3f) {
     let d_spec = ltc_eval_lobe(p.spec_inv_m, (*st).spec_det, w);
     let d_diff = ltc_eval_lobe(p.diff_inv_m, (*st).diff_det, w);
-    let pdf = dot((*st).counts, vec3f(d_spec, d_diff, light_pdf));
+    let pdf = dot((*st).counts, vec3f(light_pdf, d_spec, d_diff));
     // (x − x == 0 is false for infinities and NaN: a finiteness test.)
     if (!(pdf > 0.0) || !(pdf - pdf == 0.0)) {
         return;
@@ -360,7 +362,7 @@ fn ltc_shadow_ratio(p: LtcPrepared, light: u32, count: u32, origin: vec3f, seed:
     for (var i = 0u; i < samples; i++) {
         let r = ltc_shadow_numbers(seed, i);
         var w = ltc_shadow_lobe_sample(&st, i, r.xy);
-        if (i % 3u == 2u) {
+        if (i % 3u == 0u) {
             w = ltc_polygon_sampler_sample(s, r.xy, r.z);
         }
         w = ltc_normalize_or_zero(w);
