@@ -32,6 +32,10 @@ struct Args {
     reference: Option<PathBuf>,
 }
 
+/// Everything from this line on in the output file is kept when the report is regenerated: the
+/// sections that other commands measure (each says which).
+const KEPT_MARKER: &str = "<!-- ltc-accuracy:end — the sections below come from the commands they name -->";
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args = Args::parse();
     let t0 = Instant::now();
@@ -240,6 +244,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     writeln!(md, "\nTotal run time {:.0} s.", t0.elapsed().as_secs_f64())?;
     let md = md.replacen("; it took 0 s.", &format!("; it took {:.0} s.", t0.elapsed().as_secs_f64()), 1);
+    // Sections measured by other commands (shape lights, shadows) follow the marker in the
+    // existing file and are kept as they are.
+    let kept = std::fs::read_to_string(&args.out)
+        .ok()
+        .and_then(|old| old.find(KEPT_MARKER).map(|i| old[i..].to_owned()))
+        .unwrap_or_else(|| format!("{KEPT_MARKER}\n"));
+    let md = format!("{md}\n{kept}");
     if let Some(parent) = args.out.parent() {
         std::fs::create_dir_all(parent)?;
     }
