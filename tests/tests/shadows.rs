@@ -13,23 +13,10 @@ use ltc_render::{
 const W: u32 = 64;
 const H: u32 = 48;
 
-/// A floor lit by a 1 × 1 light at y = 2 (rough dielectric: both lobes), optionally with an
-/// occluder plane at y = 1 spanning x ∈ `occluder` (the light spans x ∈ [−0.5, 0.5]); the eye
-/// below the occluder looks down at the floor, so every pixel shows the floor.
+/// `bench::half_plane_scene` (roughness 0.5): a floor under a 1 × 1 light at y = 2, optionally
+/// an occluder plane at y = 1 spanning x ∈ `occluder`; every pixel shows the floor.
 fn scene(occluder: Option<(f32, f32)>) -> Scene {
-    let mut scene = Scene::new("shadows");
-    let floor = scene.add_mesh(Mesh::floor(3.0));
-    let m = scene.add_material(PbrMaterial::new(Vec3::splat(0.8), 0.0, 0.5));
-    scene.add_instance(floor, m, Mat4::IDENTITY);
-    if let Some((x0, x1)) = occluder {
-        let quad = scene.add_mesh(Mesh::floor(0.5));
-        let t = Mat4::from_translation(Vec3::new(0.5 * (x0 + x1), 1.0, 0.0))
-            * Mat4::from_scale(Vec3::new(x1 - x0, 1.0, 8.0));
-        scene.add_instance(quad, m, t);
-    }
-    scene.add_rect_light(Vec3::new(0.0, 2.0, 0.0), Vec3::X * 0.5, Vec3::Z * 0.5, Vec3::splat(6.0), false).unwrap();
-    scene.camera = Some(Camera::look_at(Vec3::new(0.0, 0.8, 0.0), Vec3::ZERO, -Vec3::Z, 1.2));
-    scene
+    ltc_render::bench::half_plane_scene(occluder, 0.5)
 }
 
 /// Linear HDR output (f32 where the device renders it), no light polygons.

@@ -10,38 +10,13 @@
 //! lights. Prints a Markdown table (the one in docs/BENCHMARKS.md).
 
 use ltc_core::{EdgeMode, HorizonMode};
-use ltc_render::bench::{light_grid_scene, shading_ms};
-use ltc_render::{GpuContext, LightLists, RenderSettings, Renderer};
+use ltc_render::bench::{arg, light_grid_scene, shading_ms, timed_renderer};
+use ltc_render::{LightLists, RenderSettings};
 
 fn main() {
-    let args: Vec<String> = std::env::args().collect();
-    let arg = |name: &str, default: u32| {
-        args.iter()
-            .position(|a| a == name)
-            .and_then(|i| args.get(i + 1))
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(default)
-    };
     let size = arg("--size", 512);
     let frames = arg("--frames", 3).max(1);
-    let gpu = match GpuContext::new_headless() {
-        Ok(g) => g,
-        Err(e) => {
-            eprintln!("SKIPPED: {e}");
-            return;
-        }
-    };
-    let renderer = match Renderer::new(&gpu.device, &gpu.queue) {
-        Ok(r) => r,
-        Err(e) => {
-            eprintln!("SKIPPED: {e}");
-            return;
-        }
-    };
-    if !renderer.has_gpu_timing() {
-        eprintln!("SKIPPED: the adapter has no timestamp queries");
-        return;
-    }
+    let Some((gpu, renderer)) = timed_renderer() else { return };
     println!("adapter: {}, {size}×{size}, median of {frames} frames (GPU timestamps, shading pass)\n", gpu.describe());
     // Two LTC paths: the exact-quality default (clip + polynomial edges) and the cheapest one
     // (sphere approximation through the table + the fast edge fit); the point light is the floor.

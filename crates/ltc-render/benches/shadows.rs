@@ -12,19 +12,11 @@
 //! does not reach casts none for it, but on a GPU that runs a group's lanes in lockstep it waits
 //! for the others). Prints a Markdown table (the one in docs/BENCHMARKS.md).
 
-use ltc_render::bench::shading_ms;
-use ltc_render::{GpuContext, RenderSettings, Renderer, Scene, Shadows};
+use ltc_render::bench::{arg, shading_ms, timed_renderer};
+use ltc_render::{RenderSettings, Scene, Shadows};
 use std::path::Path;
 
 fn main() {
-    let args: Vec<String> = std::env::args().collect();
-    let arg = |name: &str, default: u32| {
-        args.iter()
-            .position(|a| a == name)
-            .and_then(|i| args.get(i + 1))
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(default)
-    };
     let size = arg("--size", 256);
     let frames = arg("--frames", 3).max(1);
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/default.gltf");
@@ -35,24 +27,7 @@ fn main() {
             return;
         }
     };
-    let gpu = match GpuContext::new_headless() {
-        Ok(g) => g,
-        Err(e) => {
-            eprintln!("SKIPPED: {e}");
-            return;
-        }
-    };
-    let renderer = match Renderer::new(&gpu.device, &gpu.queue) {
-        Ok(r) => r,
-        Err(e) => {
-            eprintln!("SKIPPED: {e}");
-            return;
-        }
-    };
-    if !renderer.has_gpu_timing() {
-        eprintln!("SKIPPED: the adapter has no timestamp queries");
-        return;
-    }
+    let Some((gpu, renderer)) = timed_renderer() else { return };
     // The lights the GPU shadows: convex polygons.
     let shadowed = scene.lights.iter().filter(|l| l.shape.is_none() && l.light.polygon.is_convex()).count();
     let triangles = ltc_render::bvh::Bvh::new(&scene).triangles().len();

@@ -2,7 +2,7 @@
 //! `ltc-report --gpu`: a floor lit by `n` quad lights (or `n` point lights, the floor of what a
 //! light can cost), every light reaching every pixel, timed with GPU timestamp queries.
 
-use crate::{AreaLight, Camera, Mesh, PbrMaterial, RenderError, RenderSettings, Renderer, Scene};
+use crate::{AreaLight, Camera, GpuContext, Mesh, PbrMaterial, RenderError, RenderSettings, Renderer, Scene};
 use glam::{Mat4, Vec3};
 use ltc_core::{Polygon, PolygonLight};
 
@@ -61,4 +61,47 @@ pub fn shading_ms(
     }
     t.sort_by(f64::total_cmp);
     Ok(Some(t[t.len() / 2]))
+}
+
+/// The value after `--name` in the process's arguments, or `default` (the frame benches' flags).
+#[must_use]
+pub fn arg(name: &str, default: u32) -> u32 {
+    let args: Vec<String> = std::env::args().collect();
+    args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).and_then(|v| v.parse().ok()).unwrap_or(default)
+}
+
+/// A headless device and a renderer on it that has GPU timestamps, or `None` after a
+/// `SKIPPED: why` line on stderr (no adapter, no renderer, no timestamp queries): the frame
+/// benches' start.
+#[must_use]
+pub fn timed_renderer() -> Option<(GpuContext, Renderer)> {
+    let gpu = GpuContext::new_headless().map_err(|e| eprintln!("SKIPPED: {e}")).ok()?;
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).map_err(|e| eprintln!("SKIPPED: {e}")).ok()?;
+    if !renderer.has_gpu_timing() {
+        eprintln!("SKIPPED: the adapter has no timestamp queries");
+        return None;
+    }
+    Some((gpu, renderer))
+}
+
+/// The shadow tests' scene: a floor lit by a 1 × 1 light at y = 2 facing it (radiance 6), a
+/// rough dielectric (both lobes), optionally an occluder plane at y = 1 spanning x ∈ `occluder`
+/// (the light spans x ∈ [−0.5, 0.5]); the eye at y = 0.8, below the occluder, looks straight
+/// down, so every pixel shows the floor. Used by ltc-render's CPU shadow tests and the GPU ones.
+#[must_use]
+pub fn half_plane_scene(occluder: Option<(f32, f32)>, roughness: f32) -> Scene {
+    let mut scene = Scene::new("shadows");
+    let floor = scene.add_mesh(Mesh::floor(3.0));
+    let m = scene.add_material(PbrMaterial::new(Vec3::splat(0.8), 0.0, roughness));
+    scene.add_instance(floor, m, Mat4::IDENTITY);
+    if let Some((x0, x1)) = occluder {
+        let quad = scene.add_mesh(Mesh::floor(0.5));
+        let t = Mat4::from_translation(Vec3::new(0.5 * (x0 + x1), 1.0, 0.0))
+            * Mat4::from_scale(Vec3::new(x1 - x0, 1.0, 8.0));
+        scene.add_instance(quad, m, t);
+    }
+    let light = Polygon::rectangle(Vec3::new(0.0, 2.0, 0.0), Vec3::X * 0.5, Vec3::Z * 0.5);
+    scene.add_light(AreaLight::new(PolygonLight { polygon: light, radiance: Vec3::splat(6.0), two_sided: false }));
+    scene.camera = Some(Camera::look_at(Vec3::new(0.0, 0.8, 0.0), Vec3::ZERO, -Vec3::Z, 1.2));
+    scene
 }

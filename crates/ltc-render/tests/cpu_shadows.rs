@@ -2,30 +2,19 @@
 //! is `cpu::render` byte for byte; under a plane that hides the light the floor is black; under
 //! a half-plane the far sides are black and unchanged, and the penumbra between is in between.
 
-use glam::{Mat4, Vec3};
+use glam::Vec3;
 use ltc_render::cpu::{CpuShadows, render, render_shadowed};
-use ltc_render::{Camera, HdrImage, Mesh, PbrMaterial, RenderSettings, Scene};
+use ltc_render::{HdrImage, PbrMaterial, RenderSettings, Scene};
 
 const W: u32 = 48;
 const H: u32 = 32;
 
-/// A floor lit by a 1 × 1 light at y = 2, optionally with an occluder plane at y = 1 whose
-/// x-extent is `occluder` (the light spans x ∈ [−0.5, 0.5]).
+/// `bench::half_plane_scene` (roughness 0.6), with the settings of an HDR render without the
+/// light polygons.
 fn scene(occluder: Option<(f32, f32)>) -> (Scene, RenderSettings) {
-    let mut scene = Scene::new("shadows");
-    let floor = scene.add_mesh(Mesh::floor(3.0));
-    let m = scene.add_material(PbrMaterial::new(Vec3::splat(0.8), 0.0, 0.6));
-    scene.add_instance(floor, m, Mat4::IDENTITY);
-    if let Some((x0, x1)) = occluder {
-        let quad = scene.add_mesh(Mesh::floor(0.5));
-        let t = Mat4::from_translation(Vec3::new(0.5 * (x0 + x1), 1.0, 0.0))
-            * Mat4::from_scale(Vec3::new(x1 - x0, 1.0, 8.0));
-        scene.add_instance(quad, m, t);
-    }
-    scene.add_rect_light(Vec3::new(0.0, 2.0, 0.0), Vec3::X * 0.5, Vec3::Z * 0.5, Vec3::splat(6.0), false).unwrap();
-    // The eye below the occluder, looking down at the floor: every pixel shows the floor.
+    let scene = ltc_render::bench::half_plane_scene(occluder, 0.6);
     let settings = RenderSettings {
-        camera: Some(Camera::look_at(Vec3::new(0.0, 0.8, 0.0), Vec3::ZERO, -Vec3::Z, 1.2)),
+        camera: scene.camera,
         show_lights: false,
         background: Vec3::ZERO,
         ..RenderSettings::default()
