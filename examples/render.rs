@@ -3,7 +3,7 @@
 //! ```text
 //! cargo run --release --example render -- [scene.gltf] --out out.png [--exr out.exr]
 //!     [--width 960 --height 540] [--horizon clip|sphere|sphere-analytic] [--exposure 0] [--cpu]
-//!     [--shadows 8]
+//!     [--shadows 4 [--denoise 3]]
 //! ```
 //!
 //! Renders on the GPU when an adapter exists; otherwise (or with `--cpu`) on the CPU through
@@ -52,9 +52,12 @@ struct Args {
     #[arg(long)]
     cpu: bool,
     /// Area-light shadows with this many shadow rays per pixel per light (convex polygon lights;
-    /// the ratio estimator, no denoiser yet). Default: no shadows.
+    /// the ratio estimator). Default: no shadows.
     #[arg(long)]
     shadows: Option<u32>,
+    /// With --shadows: the denoiser's à-trous iterations (0: none).
+    #[arg(long, default_value_t = 3)]
+    denoise: u32,
 }
 
 fn main() -> ExitCode {
@@ -89,7 +92,11 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         },
         exposure_ev: args.exposure,
         gpu_timing: true,
-        shadows: args.shadows.map(|samples_per_pixel| ltc_render::Shadows { samples_per_pixel, seed: 0 }),
+        shadows: args.shadows.map(|samples_per_pixel| ltc_render::Shadows {
+            samples_per_pixel,
+            denoise: args.denoise,
+            seed: 0,
+        }),
         ..RenderSettings::default()
     };
     let backend = ltc_examples::Backend::new(args.cpu);

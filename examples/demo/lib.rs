@@ -258,6 +258,8 @@ pub struct DemoApp {
     render_scale: f32,
     /// Shadow rays per pixel per light when shadows are on (`settings.shadows`).
     shadow_spp: u32,
+    /// The shadow denoiser's à-trous iterations (0: none).
+    shadow_denoise: u32,
     table_source: TableSource,
     bake_size: usize,
     bake_samples: usize,
@@ -322,7 +324,8 @@ impl DemoApp {
             reference_divisor: options.reference_divisor.unwrap_or(6).clamp(1, 16),
             continuous: false,
             render_scale: 1.0,
-            shadow_spp: 8,
+            shadow_spp: 4,
+            shadow_denoise: 3,
             table_source: TableSource::Shipped,
             bake_size: 32,
             bake_samples: 512,
@@ -1262,14 +1265,23 @@ impl DemoApp {
         ui.horizontal(|ui| {
             ui.checkbox(&mut shadows, "area-light shadows").on_hover_text(
                 "the ratio estimator (Heitz et al. 2018) with shadow rays through the scene's BVH, for convex \
-                 triangle and quad lights; no denoiser yet",
+                 polygon lights, its sums denoised by an à-trous filter",
             );
             ui.add_enabled(
                 shadows,
                 egui::Slider::new(&mut self.shadow_spp, 1..=64).logarithmic(true).text("rays / pixel / light"),
             );
         });
-        self.settings.shadows = shadows.then_some(ltc_render::Shadows { samples_per_pixel: self.shadow_spp, seed: 0 });
+        ui.add_enabled(
+            shadows,
+            egui::Slider::new(&mut self.shadow_denoise, 0..=ltc_render::Shadows::MAX_DENOISE)
+                .text("denoiser iterations"),
+        );
+        self.settings.shadows = shadows.then_some(ltc_render::Shadows {
+            samples_per_pixel: self.shadow_spp,
+            denoise: self.shadow_denoise,
+            seed: 0,
+        });
         let mut ratio = self.settings.debug_view == ltc_render::DebugView::ShadowRatio;
         ui.add_enabled(shadows, egui::Checkbox::new(&mut ratio, "show the visible fraction"))
             .on_hover_text("shadowed over unshadowed reflected light: 0 in umbrae, 1 where nothing is shadowed");

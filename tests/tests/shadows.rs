@@ -45,7 +45,7 @@ fn unoccluded_pixels_are_the_unshadowed_render_bit_for_bit() {
     // (its root box holds the occluder) and none is blocked.
     let s = scene(Some((2.0, 2.5)));
     let plain = gpu_render(&renderer, &s, None);
-    let shadowed = gpu_render(&renderer, &s, Some(Shadows { samples_per_pixel: 8, seed: 3 }));
+    let shadowed = gpu_render(&renderer, &s, Some(Shadows { samples_per_pixel: 8, denoise: 0, seed: 3 }));
     assert!(plain.rgba.iter().all(|c| c[0] > 0.0), "every pixel is lit floor");
     assert_eq!(plain.rgba, shadowed.rgba);
 }
@@ -67,7 +67,7 @@ fn a_lights_own_panel_does_not_shadow_it() {
     s.add_rect_light(Vec3::new(0.0, 0.25, 0.0), Vec3::X * 0.5, Vec3::Z * 0.5, Vec3::splat(6.0), false).unwrap();
     s.camera = Some(Camera::look_at(Vec3::new(0.0, 0.2, 0.0), Vec3::ZERO, -Vec3::Z, 1.6));
     let plain = gpu_render(&renderer, &s, None);
-    let shadowed = gpu_render(&renderer, &s, Some(Shadows { samples_per_pixel: 8, seed: 1 }));
+    let shadowed = gpu_render(&renderer, &s, Some(Shadows { samples_per_pixel: 8, denoise: 0, seed: 1 }));
     assert!(plain.rgba.iter().all(|c| c[0] > 0.0), "every pixel is lit floor");
     assert_eq!(plain.rgba, shadowed.rgba);
     let st = settings(&renderer, None);
@@ -91,7 +91,7 @@ fn a_hidden_light_gives_black() {
 /// pixel by pixel: (umbra, penumbra, lit pixels of the CPU's, pixels over 0.02, mean |Δ|).
 fn against_cpu(renderer: &Renderer, s: &Scene, samples: u32, seed: u32) -> (usize, usize, usize, usize, f64) {
     let gpu_plain = gpu_render(renderer, s, None);
-    let gpu_shadowed = gpu_render(renderer, s, Some(Shadows { samples_per_pixel: samples, seed }));
+    let gpu_shadowed = gpu_render(renderer, s, Some(Shadows { samples_per_pixel: samples, denoise: 0, seed }));
     let st = settings(renderer, None);
     let cpu_plain = render(s, W, H, &st).unwrap();
     let cpu_shadowed = render_shadowed(s, W, H, &st, &CpuShadows { samples: samples as usize, seed }).unwrap();
@@ -162,7 +162,7 @@ fn the_shadow_ratio_view_is_the_cpus() {
     let Some((gpu, _lock)) = ltc_tests::gpu("the_shadow_ratio_view_is_the_cpus") else { return };
     let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
     let s = scene(Some((-3.0, 0.0)));
-    let shadows = Some(Shadows { samples_per_pixel: 16, seed: 2 });
+    let shadows = Some(Shadows { samples_per_pixel: 16, denoise: 0, seed: 2 });
     let st = RenderSettings { debug_view: ltc_render::DebugView::ShadowRatio, ..settings(&renderer, shadows) };
     let mut prepared = renderer.prepare(&s).unwrap();
     renderer.prepare_shadows(&mut prepared, &s).unwrap();
@@ -181,6 +181,46 @@ fn the_shadow_ratio_view_is_the_cpus() {
     assert!(off as f64 <= 0.01 * f64::from(W * H), "{off}");
 }
 
+/// Denoised shadows (`Shadows::denoise`): the numerator and denominator sums filtered apart.
+/// Where no ray is blocked anywhere near, the image is the unshadowed one bit for bit; a hidden
+/// light stays black; and at 4 rays the visible fraction is closer to the converged one (the
+/// CPU reference at 1024 rays) than the undenoised estimate's, pixel by pixel on average.
+#[test]
+fn denoising_keeps_the_exact_cases_and_lowers_the_noise() {
+    let Some((gpu, _lock)) = ltc_tests::gpu("denoising_keeps_the_exact_cases_and_lowers_the_noise") else { return };
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
+    let denoised = |spp: u32| Some(Shadows { samples_per_pixel: spp, denoise: 3, seed: 4 });
+    let free = scene(Some((2.0, 2.5)));
+    assert_eq!(gpu_render(&renderer, &free, None).rgba, gpu_render(&renderer, &free, denoised(4)).rgba);
+    let hidden = scene(Some((-3.0, 3.0)));
+    assert!(gpu_render(&renderer, &hidden, denoised(4)).rgba.iter().all(|c| c[..3] == [0.0; 3]));
+
+    let s = scene(Some((-3.0, 0.0)));
+    let st = settings(&renderer, None);
+    let plain = render(&s, W, H, &st).unwrap();
+    let reference = render_shadowed(&s, W, H, &st, &CpuShadows { samples: 1024, seed: 9 }).unwrap();
+    let noisy = gpu_render(&renderer, &s, Some(Shadows { samples_per_pixel: 4, denoise: 0, seed: 4 }));
+    let smooth = gpu_render(&renderer, &s, denoised(4));
+    let (mut e_noisy, mut e_smooth, mut n) = (0.0f64, 0.0f64, 0usize);
+    for i in 0..(W * H) as usize {
+        let u = lum(&plain.rgba[i]);
+        let r = lum(&reference.rgba[i]) / u;
+        if r > 0.999 {
+            continue; // the lit side: both exact
+        }
+        n += 1;
+        e_noisy += f64::from((lum(&noisy.rgba[i]) / u - r).abs());
+        e_smooth += f64::from((lum(&smooth.rgba[i]) / u - r).abs());
+        assert!(smooth.rgba[i].iter().all(|c| c.is_finite() && *c >= 0.0), "{:?}", smooth.rgba[i]);
+    }
+    let (e_noisy, e_smooth) = (e_noisy / n as f64, e_smooth / n as f64);
+    eprintln!(
+        "visible fraction vs 1024 rays over {n} shadowed pixels: 4 rays {e_noisy:.4}, 4 rays denoised {e_smooth:.4}"
+    );
+    assert!(n > 1000, "{n}");
+    assert!(e_smooth < 0.5 * e_noisy, "denoised {e_smooth} vs {e_noisy}");
+}
+
 #[test]
 fn shadows_without_their_bvh_or_samples_are_typed_errors() {
     let Some((gpu, _lock)) = ltc_tests::gpu("shadows_without_their_bvh_or_samples_are_typed_errors") else { return };
@@ -193,7 +233,7 @@ fn shadows_without_their_bvh_or_samples_are_typed_errors() {
     assert!(!prepared.has_shadows());
     renderer.prepare_shadows(&mut prepared, &s).unwrap();
     assert!(prepared.has_shadows());
-    let zero = settings(&renderer, Some(Shadows { samples_per_pixel: 0, seed: 0 }));
+    let zero = settings(&renderer, Some(Shadows { samples_per_pixel: 0, denoise: 0, seed: 0 }));
     let e = renderer.render_offscreen(&prepared, W, H, &zero).unwrap_err();
     assert!(matches!(e, RenderError::Settings(_)), "{e}");
     // Moving the occluder away through Renderer::update rebuilds the BVH: the floor is lit again.

@@ -1,6 +1,7 @@
 //! GPU frame time of area-light shadows (`RenderSettings::shadows`, the ratio estimator through
-//! the scene's BVH, no denoiser) on the shipped default scene, at 0, 1, 4 and 16 shadow rays per
-//! pixel per shadowed light:
+//! the scene's BVH) on the shipped default scene, at 0, 1, 4 and 16 shadow rays per pixel per
+//! shadowed light, and at 4 rays denoised (3 à-trous iterations: the G-buffer, estimate and
+//! denoiser passes count with the shading pass):
 //!
 //! ```text
 //! LP_NUM_THREADS=1 cargo bench -p ltc-render --bench shadows -- [--size 256] [--frames 3]
@@ -37,16 +38,17 @@ fn main() {
         gpu.describe(),
         scene.lights.len()
     );
-    let spps = [0u32, 1, 4, 16];
-    let settings = |spp: u32| RenderSettings {
+    // (rays per pixel per light, à-trous iterations)
+    let variants = [(0u32, 0u32), (1, 0), (4, 0), (16, 0), (4, 3)];
+    let settings = |(spp, denoise): (u32, u32)| RenderSettings {
         show_lights: false,
-        shadows: (spp > 0).then_some(Shadows { samples_per_pixel: spp, seed: 0 }),
+        shadows: (spp > 0).then_some(Shadows { samples_per_pixel: spp, denoise, seed: 0 }),
         ..RenderSettings::default()
     };
-    let mut times: Vec<Vec<f64>> = vec![Vec::new(); spps.len()];
+    let mut times: Vec<Vec<f64>> = vec![Vec::new(); variants.len()];
     for _ in 0..frames {
-        for (k, &spp) in spps.iter().enumerate() {
-            match shading_ms(&renderer, &scene, size, 1, &settings(spp)) {
+        for (k, &v) in variants.iter().enumerate() {
+            match shading_ms(&renderer, &scene, size, 1, &settings(v)) {
                 Ok(Some(t)) => times[k].push(t),
                 Ok(None) => {
                     eprintln!("SKIPPED: no GPU timing");
@@ -64,15 +66,17 @@ fn main() {
         v[v.len() / 2]
     };
     let t: Vec<f64> = times.iter_mut().map(median).collect();
-    println!("| shadow rays per pixel per light | shading (ms) | × unshadowed | per pixel × ray × light (ns) |");
-    println!("|---:|---:|---:|---:|");
+    println!(
+        "| shadow rays per pixel per light | denoiser iterations | shading + shadow passes (ms) | × unshadowed | per pixel × ray × light (ns) |"
+    );
+    println!("|---:|---:|---:|---:|---:|");
     let pixels = f64::from(size) * f64::from(size);
-    for (k, &spp) in spps.iter().enumerate() {
+    for (k, &(spp, denoise)) in variants.iter().enumerate() {
         let per_ray = if spp == 0 || shadowed == 0 {
             "—".to_owned()
         } else {
             format!("{:.0}", (t[k] - t[0]) * 1e6 / (pixels * f64::from(spp) * shadowed as f64))
         };
-        println!("| {spp} | {:.1} | {:.2} | {per_ray} |", t[k], t[k] / t[0]);
+        println!("| {spp} | {denoise} | {:.1} | {:.2} | {per_ray} |", t[k], t[k] / t[0]);
     }
 }

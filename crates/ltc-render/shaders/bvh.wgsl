@@ -3,10 +3,13 @@
 // triangles and the same ray–triangle test). Composed by ltc_render::shaders after the frame
 // group's declaration of `shadow_bvh` (binding bindings::frame::SHADOW_BVH), whose layout is
 // ltc_render::gpu::pack_bvh's:
-//   [0]            header: node count, first triangle element (u32 bit patterns)
+//   [0]            header: node count, first triangle element, shadow slots, slot table's
+//                  first element (u32 bit patterns)
 //   [1 + 2k]       node k: min.xyz, prim_count (0: inner node, children at first_index, +1)
 //   [2 + 2k]               max.xyz, first_index (leaf: its first triangle slot)
 //   [base + 3j]    triangle slot j (leaf order): p0, p1, p2
+//   [table + i]    x: light i's shadow slot (LTC_NO_SHADOW_SLOT: none), y: slot i's light
+// A shadow slot is a light the denoised shadows keep sums for (the convex polygons).
 
 // Twin: ltc_render::bvh::T_MIN.
 const LTC_BVH_T_MIN: f32 = 1e-5;
@@ -81,4 +84,25 @@ fn ltc_shadow_visible(o: vec3f, d: vec3f, t_max: f32) -> bool {
         node = stack[min(sp, LTC_BVH_STACK - 1u)];
     }
     return true;
+}
+
+// Twin: ltc_render::gpu::NO_SHADOW_SLOT.
+const LTC_NO_SHADOW_SLOT: u32 = 0xffffffffu;
+
+// The number of shadow slots (denoised shadows).
+fn shadow_slot_count() -> u32 {
+    return bitcast<u32>(shadow_bvh[0].z);
+}
+
+// Light `i`'s shadow slot, or LTC_NO_SHADOW_SLOT.
+fn shadow_slot(i: u32) -> u32 {
+    if (shadow_slot_count() == 0u) {
+        return LTC_NO_SHADOW_SLOT;
+    }
+    return bitcast<u32>(shadow_bvh[bitcast<u32>(shadow_bvh[0].w) + i].x);
+}
+
+// The light of shadow slot `k`.
+fn shadow_slot_light(k: u32) -> u32 {
+    return bitcast<u32>(shadow_bvh[bitcast<u32>(shadow_bvh[0].w) + k].y);
 }

@@ -47,12 +47,7 @@ fn cull_tiles(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index)
     if (pixel.x < size.x && pixel.y < size.y) {
         let d = textureLoad(depth, vec2i(pixel), 0).r;
         if (d < 1.0) {
-            let ndc = vec2f(
-                (f32(pixel.x) + 0.5) * frame.viewport.z * 2.0 - 1.0,
-                1.0 - (f32(pixel.y) + 0.5) * frame.viewport.w * 2.0,
-            );
-            let w = frame.inv_view_proj * vec4f(ndc, d, 1.0);
-            let p = w.xyz / w.w;
+            let p = frame_world_position(pixel.xy, d);
             // Grow by a small relative margin: the rasterized depth is quantized.
             let eps = vec3f(1e-3 * (1.0 + length(p)));
             lo = p - eps;

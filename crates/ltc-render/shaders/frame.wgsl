@@ -21,3 +21,20 @@ struct Frame {
 }
 
 @group(1) @binding(0) var<uniform> frame: Frame;
+
+// The world position seen at the centre of `pixel` whose depth buffer holds `depth`.
+fn frame_world_position(pixel: vec2u, depth: f32) -> vec3f {
+    let ndc = vec2f(
+        (f32(pixel.x) + 0.5) * frame.viewport.z * 2.0 - 1.0,
+        1.0 - (f32(pixel.y) + 0.5) * frame.viewport.w * 2.0,
+    );
+    let w = frame.inv_view_proj * vec4f(ndc, depth, 1.0);
+    return w.xyz / w.w;
+}
+
+// The frame group's point lights (declared by the composer per light storage).
+// Twin: ltc_render::gpu::GpuPointLight.
+struct PointLight {
+    position: vec4f,
+    intensity: vec4f,
+}

@@ -20,13 +20,8 @@ override LTC_SPHERES: bool = false;      // some light is a sphere
 override LTC_LINES: bool = false;        // some light is a line
 override LTC_TUBES: bool = false;        // some light is a tube
 override LTC_SHADOWS: bool = false;      // area-light shadows (RenderSettings::shadows, shadow.wgsl + bvh.wgsl)
+override LTC_SHADOWS_DENOISED: bool = false; // with LTC_SHADOWS: the ratios from the denoised sums (shadow_estimate.wgsl, denoise.wgsl)
 override LTC_DEBUG_VIEW: u32 = 0u;      // 0 full, 1 specular, 2 diffuse, 3 normal, 4 light count, 5 shadow ratio
-
-// Twin: ltc_render::gpu::GpuPointLight.
-struct PointLight {
-    position: vec4f,
-    intensity: vec4f,
-}
 
 // Twin: ltc_render::gpu::GpuMaterial.
 struct Material {
@@ -136,6 +131,16 @@ fn shadow_area(s: LtcShaded, prep: LtcPrepared, i: u32, sh: ShadowOrigin) -> Ltc
     if ((flags & LTC_LIGHT_CONVEX) == 0u || !lit) {
         return s; // shapes and concave polygons are not shadowed yet
     }
+    if (LTC_SHADOWS_DENOISED) {
+        // The ratios of the denoised sums of this pixel and light (exactly 1 where no ray was
+        // blocked around it: the numerator's sums are then the denominator's).
+        let slot = shadow_slot(i);
+        if (slot == LTC_NO_SHADOW_SLOT) {
+            return s;
+        }
+        let r = ltc_shadow_ratio_from_sums(shadow_sums(slot, sh.pixel));
+        return LtcShaded(s.specular * r.x, s.diffuse * r.y);
+    }
     let seed = ltc_shadow_pixel_seed(frame.shadow_seed, sh.pixel, i);
     let r = ltc_shadow_ratio(prep, i, min(ltc_lights[i].count, LTC_MAX_VERTICES), sh.origin, seed, frame.shadow_samples);
     if (r.blocked == 0u) {
@@ -170,11 +175,22 @@ fn shade_point(acc: ptr<function, Accum>, light: PointLight, p: vec3f, n: vec3f,
     (*acc).count += 1u;
 }
 
-@fragment
-fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4f {
-    // The triangle's plane from the position's screen derivatives (uniform control flow here):
-    // shadow rays leave from just off it, towards the eye, by a scene-scaled epsilon (the CPU's
+// What the fragment stages need of the surface under a fragment.
+struct Surface {
+    p: vec3f,
+    n: vec3f,
+    v: vec3f,
+    m: LtcMaterial,
+    emissive: vec3f,
+    // Where shadow rays leave from, relative to p: just off the triangle's plane (from the
+    // position's screen derivatives), towards the eye, by a scene-scaled epsilon (the CPU's
     // offset: cpu::shade_ray).
+    shadow_offset: vec3f,
+}
+
+// The shading normal (normal map applied), material and view of a fragment. Called first in the
+// entry points: its derivatives need uniform control flow.
+fn surface(in: VsOut, front: bool) -> Surface {
     let geo = ltc_normalize_or_zero(cross(dpdx(in.world), dpdy(in.world)));
     var n = normalize(in.normal);
     if (!front) {
@@ -200,11 +216,43 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4f 
             n = normalize(t * tn.x + b * tn.y + n * tn.z);
         }
     }
-    let p = in.world;
-    let v = normalize(frame.camera_position.xyz - p);
+    var sf: Surface;
+    sf.p = in.world;
+    sf.n = n;
+    sf.v = normalize(frame.camera_position.xyz - sf.p);
     let roughness = clamp(material.roughness * mr.y, 0.0, 1.0);
     let metallic = clamp(material.metallic * mr.z, 0.0, 1.0);
-    let m = LtcMaterial(base.xyz, metallic, roughness, material.dielectric_f0);
+    sf.m = LtcMaterial(base.xyz, metallic, roughness, material.dielectric_f0);
+    sf.emissive = emissive;
+    let side = select(-1.0, 1.0, dot(geo, sf.v) >= 0.0);
+    let p = sf.p;
+    sf.shadow_offset = geo * side * (1e-4 * (1.0 + max(max(abs(p.x), abs(p.y)), abs(p.z))));
+    return sf;
+}
+
+// Denoised shadows' G-buffer (ltc_render::passes::shadow_passes): what shadow_estimate.wgsl
+// needs of each pixel's surface.
+// (The position comes from the pass's depth buffer.)
+struct GBufferOut {
+    @location(0) normal: vec4f,        // shading normal (0: no surface), roughness
+    @location(1) shadow_offset: vec4f, // Surface::shadow_offset
+}
+
+@fragment
+fn fs_gbuffer(in: VsOut, @builtin(front_facing) front: bool) -> GBufferOut {
+    let sf = surface(in, front);
+    return GBufferOut(vec4f(sf.n, sf.m.roughness), vec4f(sf.shadow_offset, 0.0));
+}
+
+@fragment
+fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4f {
+    let sf = surface(in, front);
+    let p = sf.p;
+    let n = sf.n;
+    let v = sf.v;
+    let m = sf.m;
+    let roughness = m.roughness;
+    let emissive = sf.emissive;
 
     var acc: Accum;
     acc.specular = vec3f(0.0);
@@ -215,8 +263,7 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4f 
         let prep = ltc_prepare(p, n, v, roughness, LTC_DISNEY);
         var sh: ShadowOrigin;
         if (LTC_SHADOWS) {
-            let side = select(-1.0, 1.0, dot(geo, v) >= 0.0);
-            sh.origin = p + geo * side * (1e-4 * (1.0 + max(max(abs(p.x), abs(p.y)), abs(p.z))));
+            sh.origin = p + sf.shadow_offset;
             sh.pixel = u32(in.clip.y) * u32(frame.viewport.x) + u32(in.clip.x);
         }
         if (LTC_TILED) {

@@ -33,7 +33,8 @@ pub fn light_grid_scene(lights: usize, point: bool) -> Scene {
 
 /// Median GPU time (ms) of the shading pass over `frames` frames of `scene` at `size`², after
 /// one warm-up frame that compiles the pipelines; `None` without timestamp queries. With
-/// [`RenderSettings::shadows`] the scene's BVH is uploaded first.
+/// [`RenderSettings::shadows`] the scene's BVH is uploaded first, and the denoised shadows'
+/// passes (G-buffer, estimates, à-trous) count with the shading pass.
 ///
 /// # Errors
 /// Preparing or rendering the scene failed.
@@ -54,7 +55,7 @@ pub fn shading_ms(
         let f = renderer.render_offscreen(&prepared, size, size, &settings)?;
         if i > 0 {
             match f.stats.gpu {
-                Some(g) => t.push(g.shading_ms),
+                Some(g) => t.push(g.shading_ms + g.shadow_ms.unwrap_or(0.0)),
                 None => return Ok(None),
             }
         }

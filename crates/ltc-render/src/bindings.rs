@@ -100,6 +100,10 @@ pub mod frame {
     pub const TILE_LISTS: u32 = 2;
     /// Point lights.
     pub const POINT_LIGHTS: u32 = 3;
-    /// The scene's BVH for shadow rays (`gpu::pack_bvh`; storage-buffer devices only).
+    /// The scene's BVH for shadow rays and the shadow slots (`gpu::pack_bvh`; storage-buffer
+    /// devices only).
     pub const SHADOW_BVH: u32 = 4;
+    /// Denoised shadows' filtered sums (`shaders/denoise.wgsl`'s output; storage-buffer devices
+    /// only).
+    pub const SHADOW_SUMS: u32 = 5;
 }

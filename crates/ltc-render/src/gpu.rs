@@ -284,25 +284,35 @@ pub fn v4(v: Vec3, w: f32) -> [f32; 4] {
 /// Deepest tree the WGSL traversal's fixed stack (`LTC_BVH_STACK` in `shaders/bvh.wgsl`) holds.
 pub const BVH_MAX_DEPTH: usize = 64;
 
-/// A [`crate::bvh::Bvh`] as the shadow pass reads it (`shaders/bvh.wgsl`), one `array<vec4f>`:
-/// `[0]` a header (node count, the triangles' first element; bit patterns of `u32`s), node `k`
-/// at `1 + 2k` (`min.xyz, prim_count` and `max.xyz, first_index`: obvhs's BVH2 node, an inner node
-/// has `prim_count` 0 and its children at `first_index` and `first_index + 1`), then the
-/// triangles in leaf order (obvhs's `primitive_indices`), three positions each. The boxes are
+/// "No shadow slot" in the slot table of [`pack_bvh`]. WGSL twin: `LTC_NO_SHADOW_SLOT`.
+pub const NO_SHADOW_SLOT: u32 = u32::MAX;
+
+/// A [`crate::bvh::Bvh`] and the shadow slots as the shadow passes read them
+/// (`shaders/bvh.wgsl`), one `array<vec4f>`: `[0]` a header (node count, the triangles' first
+/// element, the number of shadow slots, the slot table's first element; bit patterns of `u32`s),
+/// node `k` at `1 + 2k` (`min.xyz, prim_count` and `max.xyz, first_index`: obvhs's BVH2 node, an
+/// inner node has `prim_count` 0 and its children at `first_index` and `first_index + 1`), the
+/// triangles in leaf order (obvhs's `primitive_indices`), three positions each, then one element
+/// per light: `x` its shadow slot ([`NO_SHADOW_SLOT`] if `shadowed[i]` is false), `y` the light
+/// of slot `i` (slots number the shadowed lights in order: denoised shadows keep sums per slot).
+/// The boxes are
 /// widened by a relative 1e-6 of the scene's extent (plus 1e-30), so that the f32 slab test in
 /// WGSL cannot reject a ray the CPU's traversal lets through: the triangles themselves are tested
 /// exactly as [`crate::bvh::ray_triangle`] tests them.
 ///
-/// Returns the words and the tree's depth.
+/// Returns the words, the tree's depth and the number of slots.
 #[must_use]
-pub fn pack_bvh(bvh: &crate::bvh::Bvh) -> (Vec<[f32; 4]>, usize) {
+pub fn pack_bvh(bvh: &crate::bvh::Bvh, shadowed: &[bool]) -> (Vec<[f32; 4]>, usize, u32) {
     let tree = bvh.tree();
     let nodes = &tree.nodes;
     let triangles = bvh.triangles();
     let base = 1 + 2 * nodes.len();
-    let mut out = Vec::with_capacity(base + 3 * tree.primitive_indices.len());
+    let table = base + 3 * tree.primitive_indices.len();
+    let mut out = Vec::with_capacity(table + shadowed.len());
     let word = |x: u32| f32::from_bits(x);
-    out.push([word(nodes.len() as u32), word(base as u32), 0.0, 0.0]);
+    let slot_lights: Vec<u32> = (0..shadowed.len() as u32).filter(|&i| shadowed[i as usize]).collect();
+    let slots = slot_lights.len() as u32;
+    out.push([word(nodes.len() as u32), word(base as u32), word(slots), word(table as u32)]);
     let extent = nodes.first().map_or(0.0, |n| (n.aabb.max - n.aabb.min).abs().max_element());
     let pad = Vec3::splat(1e-6 * extent + 1e-30);
     for n in nodes {
@@ -315,7 +325,31 @@ pub fn pack_bvh(bvh: &crate::bvh::Bvh) -> (Vec<[f32; 4]>, usize) {
             out.push(v4(p, 0.0));
         }
     }
-    (out, depth(nodes))
+    let mut next = 0;
+    for (i, &s) in shadowed.iter().enumerate() {
+        let slot = if s {
+            next += 1;
+            next - 1
+        } else {
+            NO_SHADOW_SLOT
+        };
+        out.push([word(slot), word(slot_lights.get(i).copied().unwrap_or(NO_SHADOW_SLOT)), 0.0, 0.0]);
+    }
+    (out, depth(nodes), slots)
+}
+
+/// One à-trous iteration's parameters. WGSL twin: `Denoise` in `shaders/denoise.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct GpuDenoise {
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Shadow slots.
+    pub slots: u32,
+    /// Pixels between the taps (2^iteration).
+    pub step: u32,
 }
 
 /// Depth of an obvhs BVH2 (1 for a lone leaf, 0 for an empty tree).

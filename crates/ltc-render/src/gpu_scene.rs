@@ -40,6 +40,8 @@ pub struct GpuScene {
     pub(crate) shadow_bvh: wgpu::Buffer,
     /// Whether `shadow_bvh` holds the scene's BVH.
     pub(crate) shadows_prepared: bool,
+    /// The shadowed (convex polygon) lights: denoised shadows' slots.
+    pub(crate) shadow_slots: u32,
     pub(crate) light_count: usize,
     pub(crate) visible_light_count: usize,
     pub(crate) point_light_count: usize,

@@ -24,6 +24,59 @@ pub(crate) struct Targets {
     pub(crate) tile_capacity: u32,
     pub(crate) tiles_x: u32,
     pub(crate) tiles_y: u32,
+    /// The frame group's shadow sums when the frame has no denoised shadows (a binding may not
+    /// be empty).
+    pub(crate) no_sums: wgpu::Buffer,
+    /// Denoised shadows' G-buffer and sums, made for the first frame that asks for them.
+    pub(crate) shadow: Option<ShadowTargets>,
+}
+
+/// Denoised shadows' G-buffer (`pipelines::GBUFFER_FORMATS`; the position from the depth
+/// buffer) and the two sum buffers the
+/// estimate pass and the à-trous iterations write in turn: per pixel the denoiser's guide, then
+/// slot k's sums at (k + 1)·pixels + pixel.
+pub(crate) struct ShadowTargets {
+    pub(crate) slots: u32,
+    pub(crate) gbuffer: Vec<wgpu::TextureView>,
+    pub(crate) sums: [wgpu::Buffer; 2],
+}
+
+impl ShadowTargets {
+    /// Bytes of one sum buffer for `size` and `slots`.
+    pub(crate) fn sum_bytes(size: (u32, u32), slots: u32) -> u64 {
+        u64::from(size.0) * u64::from(size.1) * (u64::from(slots) + 1) * 16
+    }
+
+    /// Targets for `size` and `slots` (the byte count checked against the limits by the caller).
+    pub(crate) fn new(device: &wgpu::Device, size: (u32, u32), slots: u32) -> Self {
+        let extent = wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 };
+        let gbuffer = crate::pipelines::GBUFFER_FORMATS
+            .iter()
+            .map(|&format| {
+                device
+                    .create_texture(&wgpu::TextureDescriptor {
+                        label: Some("ltc shadow G-buffer"),
+                        size: extent,
+                        mip_level_count: 1,
+                        sample_count: 1,
+                        dimension: wgpu::TextureDimension::D2,
+                        format,
+                        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+                        view_formats: &[],
+                    })
+                    .create_view(&wgpu::TextureViewDescriptor::default())
+            })
+            .collect();
+        let sums = || {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("ltc shadow sums"),
+                size: Self::sum_bytes(size, slots),
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            })
+        };
+        Self { slots, gbuffer, sums: [sums(), sums()] }
+    }
 }
 
 impl Targets {
@@ -73,7 +126,19 @@ impl Targets {
             usage,
             mapped_at_creation: false,
         });
+        let no_sums = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("ltc no shadow sums"),
+            size: 16,
+            usage: if storage == LightStorage::Storage {
+                wgpu::BufferUsages::STORAGE
+            } else {
+                wgpu::BufferUsages::COPY_DST
+            },
+            mapped_at_creation: false,
+        });
         Self {
+            no_sums,
+            shadow: None,
             size,
             hdr_format,
             hdr_view: hdr.create_view(&wgpu::TextureViewDescriptor::default()),
@@ -97,7 +162,9 @@ pub(crate) struct Frame<'a> {
 }
 
 impl<'a> Frame<'a> {
-    /// The frame group of `scene` with the frame uniform `frame_buffer`.
+    /// The frame group of `scene` with the frame uniform `frame_buffer` and the shadow sums
+    /// `sums` (the denoiser's output, or `targets.no_sums`).
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn new(
         device: &wgpu::Device,
         layouts: &Layouts,
@@ -106,7 +173,25 @@ impl<'a> Frame<'a> {
         frame_buffer: &wgpu::Buffer,
         timer: Option<&'a GpuTimer>,
         storage: LightStorage,
+        sums: &wgpu::Buffer,
     ) -> Self {
+        let group = frame_group(device, layouts, scene, targets, frame_buffer, storage, sums);
+        Self { scene, targets, group, timer }
+    }
+}
+
+/// The frame group (group 1): the frame uniform, light lists, tile lists, point lights, the
+/// shadow BVH and `sums` at `bindings::frame`'s numbers.
+fn frame_group(
+    device: &wgpu::Device,
+    layouts: &Layouts,
+    scene: &GpuScene,
+    targets: &Targets,
+    frame_buffer: &wgpu::Buffer,
+    storage: LightStorage,
+    sums: &wgpu::Buffer,
+) -> wgpu::BindGroup {
+    {
         let mut entries = vec![
             wgpu::BindGroupEntry { binding: frame::FRAME, resource: frame_buffer.as_entire_binding() },
             wgpu::BindGroupEntry { binding: frame::LIGHT_INDICES, resource: scene.light_indices.as_entire_binding() },
@@ -120,15 +205,17 @@ impl<'a> Frame<'a> {
                 binding: frame::SHADOW_BVH,
                 resource: scene.shadow_bvh.as_entire_binding(),
             });
+            entries.push(wgpu::BindGroupEntry { binding: frame::SHADOW_SUMS, resource: sums.as_entire_binding() });
         }
-        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("ltc frame"),
             layout: &layouts.frame,
             entries: &entries,
-        });
-        Self { scene, targets, group, timer }
+        })
     }
+}
 
+impl Frame<'_> {
     /// Every draw of the scene with the pipelines `(double-sided, depth only)`.
     fn draw_all(
         &self,
@@ -177,6 +264,122 @@ pub(crate) fn depth_prepass(
         multiview_mask: None,
     });
     f.draw_all(&mut pass, pipelines, true);
+}
+
+/// Denoised shadows ([`crate::Shadows::denoise`] > 0), before the shading pass: the G-buffer
+/// pass (scene.wgsl's `fs_gbuffer` into `st.gbuffer`, the depth cleared first), the estimate
+/// pass (shadow_estimate.wgsl: every pixel's sums for every slot into `st.sums[0]`, its frame
+/// group's `SHADOW_SUMS` the placeholder, which it does not read), then `iterations` à-trous
+/// iterations (denoise.wgsl) from one sum buffer into the other. Timestamps slot 4 spans all of
+/// it. Returns the index of the buffer that holds the result.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn shadow_passes(
+    enc: &mut wgpu::CommandEncoder,
+    device: &wgpu::Device,
+    f: &Frame<'_>,
+    layouts: &Layouts,
+    frame_buffer: &wgpu::Buffer,
+    storage: LightStorage,
+    gbuffer: &HashMap<(bool, bool), wgpu::RenderPipeline>,
+    estimate: &wgpu::ComputePipeline,
+    denoise: &wgpu::ComputePipeline,
+    iterations: u32,
+) -> usize {
+    let Some(st) = f.targets.shadow.as_ref() else { return 0 };
+    let (w, h) = f.targets.size;
+    let timer = f.timer;
+    {
+        let attachments: Vec<Option<wgpu::RenderPassColorAttachment<'_>>> = st
+            .gbuffer
+            .iter()
+            .map(|view| {
+                Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })
+            })
+            .collect();
+        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("ltc shadow G-buffer"),
+            color_attachments: &attachments,
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &f.targets.depth_view,
+                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: timer
+                .map(|t| wgpu::RenderPassTimestampWrites { end_of_pass_write_index: None, ..t.render_writes(4) }),
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        f.draw_all(&mut pass, gbuffer, false);
+    }
+    let estimate_frame = frame_group(device, layouts, f.scene, f.targets, frame_buffer, storage, &f.targets.no_sums);
+    let view = |k: usize| wgpu::BindingResource::TextureView(&st.gbuffer[k]);
+    let io = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("ltc shadow estimate"),
+        layout: &layouts.shadow_estimate,
+        entries: &[
+            wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&f.targets.depth_view) },
+            wgpu::BindGroupEntry { binding: 1, resource: view(0) },
+            wgpu::BindGroupEntry { binding: 2, resource: view(1) },
+            wgpu::BindGroupEntry { binding: 3, resource: st.sums[0].as_entire_binding() },
+        ],
+    });
+    let groups = (w.div_ceil(8), h.div_ceil(8));
+    {
+        let last = iterations == 0;
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("ltc shadow estimate"),
+            timestamp_writes: timer.filter(|_| last).map(|t| wgpu::ComputePassTimestampWrites {
+                beginning_of_pass_write_index: None,
+                ..t.compute_writes(4)
+            }),
+        });
+        pass.set_pipeline(estimate);
+        pass.set_bind_group(0, f.scene.lighting.bind_group(), &[]);
+        pass.set_bind_group(1, &estimate_frame, &[]);
+        pass.set_bind_group(2, &io, &[]);
+        pass.dispatch_workgroups(groups.0, groups.1, 1);
+    }
+    for it in 0..iterations {
+        let params = crate::gpu::GpuDenoise { width: w, height: h, slots: st.slots, step: 1 << it };
+        let uniform = wgpu::util::DeviceExt::create_buffer_init(
+            device,
+            &wgpu::util::BufferInitDescriptor {
+                label: Some("ltc shadow denoise"),
+                contents: bytemuck::bytes_of(&params),
+                usage: wgpu::BufferUsages::UNIFORM,
+            },
+        );
+        let (src, dst) = (it as usize % 2, (it as usize + 1) % 2);
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("ltc shadow denoise"),
+            layout: &layouts.denoise,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: st.sums[src].as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: st.sums[dst].as_entire_binding() },
+            ],
+        });
+        let last = it + 1 == iterations;
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("ltc shadow denoise"),
+            timestamp_writes: timer.filter(|_| last).map(|t| wgpu::ComputePassTimestampWrites {
+                beginning_of_pass_write_index: None,
+                ..t.compute_writes(4)
+            }),
+        });
+        pass.set_pipeline(denoise);
+        pass.set_bind_group(0, &group, &[]);
+        pass.dispatch_workgroups(groups.0, groups.1, st.slots.max(1));
+    }
+    iterations as usize % 2
 }
 
 /// Tile culling (compute, timestamps slot 1): per-tile light lists from the prepass depth.

@@ -29,7 +29,23 @@ pub(crate) enum PipelineId {
     Lights(HdrFormat),
     /// Tone mapping into a target format.
     Tonemap(wgpu::TextureFormat, Tonemap),
+    /// Denoised shadows' G-buffer pass, double-sided or not.
+    GBuffer(bool),
 }
+
+/// What a cached compute pipeline is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) enum ComputeId {
+    /// Denoised shadows' estimate pass, with the Disney diffuse table or not.
+    ShadowEstimate(bool),
+    /// One à-trous iteration.
+    Denoise,
+}
+
+/// Denoised shadows' G-buffer formats: shading normal + roughness, shadow-ray origin offset (the
+/// position comes from the depth buffer: renderable everywhere, unlike `Rgba32Float`).
+pub(crate) const GBUFFER_FORMATS: [wgpu::TextureFormat; 2] =
+    [wgpu::TextureFormat::Rgba16Float, wgpu::TextureFormat::Rgba16Float];
 
 /// The bind group layouts of the renderer's own groups (the lighting group's is the layer's).
 pub(crate) struct Layouts {
@@ -40,6 +56,10 @@ pub(crate) struct Layouts {
     pub(crate) material: wgpu::BindGroupLayout,
     pub(crate) draw: wgpu::BindGroupLayout,
     pub(crate) tonemap: wgpu::BindGroupLayout,
+    /// The estimate pass's group 2: the G-buffer and the sums it writes.
+    pub(crate) shadow_estimate: wgpu::BindGroupLayout,
+    /// The à-trous iteration's one group: parameters, sums in, sums out.
+    pub(crate) denoise: wgpu::BindGroupLayout,
 }
 
 impl Layouts {
@@ -53,7 +73,8 @@ impl Layouts {
                 storage_entry(frame::LIGHT_INDICES, fs, true),
                 storage_entry(frame::TILE_LISTS, fs, true),
                 storage_entry(frame::POINT_LIGHTS, fs, true),
-                storage_entry(frame::SHADOW_BVH, fs, true),
+                storage_entry(frame::SHADOW_BVH, fs | cs, true),
+                storage_entry(frame::SHADOW_SUMS, fs, true),
             ],
             // Uniform arrays, no tile lists (WebGL2 class: no storage buffers, no compute).
             LightStorage::Uniform { .. } => vec![
@@ -133,7 +154,27 @@ impl Layouts {
                 uniform_entry(1, fs, false),
             ],
         });
+        let unfilterable = |binding: u32| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: cs,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        };
+        let shadow_estimate = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("ltc shadow estimate"),
+            entries: &[unfilterable(0), unfilterable(1), unfilterable(2), storage_entry(3, cs, false)],
+        });
+        let denoise = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("ltc shadow denoise"),
+            entries: &[uniform_entry(0, cs, false), storage_entry(1, cs, true), storage_entry(2, cs, false)],
+        });
         Self {
+            shadow_estimate,
+            denoise,
             lighting: crate::LtcLighting::create_layout(device, storage),
             frame: frame_layout,
             cull_frame: cull_frame_layout,
@@ -162,6 +203,7 @@ pub(crate) struct Pipelines {
     /// Scene modules by vertex class ([`capacity_for`]).
     modules: Mutex<HashMap<usize, wgpu::ShaderModule>>,
     pipelines: Mutex<HashMap<PipelineId, wgpu::RenderPipeline>>,
+    computes: Mutex<HashMap<ComputeId, wgpu::ComputePipeline>>,
 }
 
 /// `cache[key]`, made by `make` inside an error scope the first time (the lock is not held
@@ -231,7 +273,96 @@ impl Pipelines {
             storage,
             modules: Mutex::new(HashMap::new()),
             pipelines: Mutex::new(HashMap::new()),
+            computes: Mutex::new(HashMap::new()),
         }
+    }
+
+    /// Denoised shadows' G-buffer pipeline (scene.wgsl's `fs_gbuffer`).
+    pub(crate) fn gbuffer_pipeline(&self, double_sided: bool) -> Result<wgpu::RenderPipeline, RenderError> {
+        cached(
+            &self.device,
+            &self.pipelines,
+            PipelineId::GBuffer(double_sided),
+            || "pipeline 'ltc shadow G-buffer'".into(),
+            || {
+                let module = self.scene_module(4)?;
+                let targets: Vec<Option<wgpu::ColorTargetState>> =
+                    GBUFFER_FORMATS.iter().map(|&format| Some(format.into())).collect();
+                Ok(self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some("ltc shadow G-buffer"),
+                    layout: Some(&self.scene_layout),
+                    vertex: wgpu::VertexState {
+                        module: &module,
+                        entry_point: Some("vs_main"),
+                        compilation_options: wgpu::PipelineCompilationOptions::default(),
+                        buffers: &[Some(vertex_layout())],
+                    },
+                    primitive: primitive(double_sided),
+                    depth_stencil: Some(depth_state(true)),
+                    multisample: wgpu::MultisampleState::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &module,
+                        entry_point: Some("fs_gbuffer"),
+                        compilation_options: wgpu::PipelineCompilationOptions::default(),
+                        targets: &targets,
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                }))
+            },
+        )
+    }
+
+    /// A compute pipeline of denoised shadows.
+    pub(crate) fn shadow_compute(&self, id: ComputeId) -> Result<wgpu::ComputePipeline, RenderError> {
+        cached(
+            &self.device,
+            &self.computes,
+            id,
+            || format!("compute pipeline {id:?}"),
+            || {
+                let l = &self.layouts;
+                let (label, source, entry, groups): (&str, String, &str, Vec<Option<&wgpu::BindGroupLayout>>) = match id
+                {
+                    ComputeId::ShadowEstimate(_) => (
+                        "ltc shadow_estimate.wgsl",
+                        crate::shaders::shadow_estimate_source(),
+                        "cs_estimate",
+                        vec![Some(&l.lighting), Some(&l.frame), Some(&l.shadow_estimate)],
+                    ),
+                    ComputeId::Denoise => (
+                        "ltc denoise.wgsl",
+                        crate::shaders::DENOISE_WGSL.to_owned(),
+                        "cs_atrous",
+                        vec![Some(&l.denoise)],
+                    ),
+                };
+                let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(label),
+                    source: wgpu::ShaderSource::Wgsl(source.into()),
+                });
+                let layout = self.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some(label),
+                    bind_group_layouts: &groups,
+                    immediate_size: 0,
+                });
+                let constants: Vec<(&str, f64)> = match id {
+                    ComputeId::ShadowEstimate(disney) => vec![("LTC_DISNEY", if disney { 1.0 } else { 0.0 })],
+                    ComputeId::Denoise => Vec::new(),
+                };
+                Ok(self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(label),
+                    layout: Some(&layout),
+                    module: &module,
+                    entry_point: Some(entry),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        ..Default::default()
+                    },
+                    cache: None,
+                }))
+            },
+        )
     }
 
     /// Specialized shading pipelines built so far.

@@ -72,6 +72,10 @@ pub struct Renderer {
 /// lists, point lights, the shadow BVH). WebGPU guarantees 8.
 const FRAME_STORAGE_BUFFERS: u32 = 7;
 
+/// Denoised shadows' pipelines for one frame: the G-buffer pass's by (double-sided, false), the
+/// estimate and à-trous compute pipelines, and the iteration count.
+type ShadowPipelines = (HashMap<(bool, bool), wgpu::RenderPipeline>, wgpu::ComputePipeline, wgpu::ComputePipeline, u32);
+
 impl Renderer {
     /// A renderer with ltc-core's default tables ([`ltc_core::defaults`]).
     ///
@@ -237,6 +241,9 @@ impl Renderer {
             && key.intersects(PipelineKey::CONVEX_QUADS | PipelineKey::GENERAL_LIGHTS)
         {
             key |= PipelineKey::SHADOWS;
+            if settings.shadows.is_some_and(|s| s.denoise > 0) && self.pipelines.storage == LightStorage::Storage {
+                key |= PipelineKey::SHADOWS_DENOISED;
+            }
         }
         key
     }
@@ -400,6 +407,7 @@ impl Renderer {
             point_light_count: scene.point_lights.len(),
             shadow_bvh: self.shadow_bvh_buffer(&[[0.0; 4]]),
             shadows_prepared: false,
+            shadow_slots: 0,
             features: scene_features(scene),
             camera: scene.camera_or_default(),
             mean_lights_per_draw,
@@ -474,7 +482,10 @@ impl Renderer {
             });
         }
         let bvh = crate::bvh::Bvh::new(scene);
-        let (words, depth) = crate::gpu::pack_bvh(&bvh);
+        // The shadowed lights (convex polygons) get the shadow slots.
+        let shadowed: Vec<bool> =
+            scene.lights.iter().map(|l| l.shape.is_none() && l.light.polygon.is_convex()).collect();
+        let (words, depth, slots) = crate::gpu::pack_bvh(&bvh, &shadowed);
         check_limit("shadow BVH depth", depth as u64, crate::gpu::BVH_MAX_DEPTH as u64, "gpu::BVH_MAX_DEPTH")?;
         let bytes = (words.len() * 16) as u64;
         let limits = self.device.limits();
@@ -488,6 +499,7 @@ impl Renderer {
         prepared.shadow_bvh =
             crate::error::captured(&self.device, "uploading the shadow BVH", || self.shadow_bvh_buffer(&words))?;
         prepared.shadows_prepared = true;
+        prepared.shadow_slots = slots;
         Ok(())
     }
 
@@ -558,6 +570,28 @@ impl Renderer {
         )
     }
 
+    /// Denoised shadows' targets for `size` and `slots` in the current targets (made by
+    /// `ensure_targets` first).
+    fn ensure_shadow_targets(&self, size: (u32, u32), slots: u32) -> Result<(), RenderError> {
+        use crate::error::check_limit;
+        use crate::passes::ShadowTargets;
+        let mut t = self.targets.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let targets = t.as_mut().ok_or(RenderError::Internal("render targets missing before the shadow targets"))?;
+        if targets.shadow.as_ref().is_some_and(|s| s.slots == slots) {
+            return Ok(());
+        }
+        let bytes = ShadowTargets::sum_bytes(size, slots);
+        let limits = self.device.limits();
+        let what = "denoised shadows' sums (bytes: pixels × (shadowed lights + 1) × 16)";
+        check_limit(what, bytes, limits.max_storage_buffer_binding_size, "max_storage_buffer_binding_size")?;
+        check_limit(what, bytes, limits.max_buffer_size, "max_buffer_size")?;
+        let shadow = crate::error::captured(&self.device, "creating the shadow targets", || {
+            ShadowTargets::new(&self.device, size, slots)
+        })?;
+        targets.shadow = Some(shadow);
+        Ok(())
+    }
+
     fn ensure_targets(&self, size: (u32, u32), hdr_format: HdrFormat, lights: usize) -> Result<(), RenderError> {
         let mut t = self.targets.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
         let capacity = lights.clamp(1, MAX_TILE_LIGHTS) as u32;
@@ -624,9 +658,23 @@ impl Renderer {
                     "RenderSettings::shadows needs the scene's BVH: call Renderer::prepare_shadows first".into(),
                 ));
             }
+            if s.denoise > crate::Shadows::MAX_DENOISE {
+                return Err(RenderError::Settings(format!(
+                    "{} denoiser iterations (at most {})",
+                    s.denoise,
+                    crate::Shadows::MAX_DENOISE
+                )));
+            }
         }
         let key = self.key(scene, settings);
         let tiled = key.contains(PipelineKey::TILED);
+        let denoised = key.contains(PipelineKey::SHADOWS_DENOISED);
+        if denoised && self.pipelines.cull.is_none() {
+            return Err(RenderError::Unsupported {
+                what: "compute shaders (denoised shadows: Shadows::denoise > 0)".into(),
+                backend: format!("{:?}", self.device.adapter_info().backend),
+            });
+        }
         let cull_pipeline = match (&self.pipelines.cull, tiled) {
             (Some(p), true) => Some(p),
             (None, true) => {
@@ -644,6 +692,9 @@ impl Renderer {
             });
         }
         self.ensure_targets(size, settings.hdr_format, scene.light_count)?;
+        if denoised {
+            self.ensure_shadow_targets(size, scene.shadow_slots)?;
+        }
         // Every pipeline the frame uses, made (or found) before recording.
         let mut pipelines = HashMap::new();
         for d in &scene.draws {
@@ -668,6 +719,21 @@ impl Renderer {
             None
         };
         let tonemap_pipeline = self.pipelines.tonemap_pipeline(format, settings.tonemap)?;
+        let shadow_pipelines = if denoised {
+            use crate::pipelines::ComputeId;
+            let mut gbuffer = HashMap::new();
+            for d in scene.draws.iter().filter(|d| scene.meshes[d.mesh].index_count > 0) {
+                if let std::collections::hash_map::Entry::Vacant(e) = gbuffer.entry((d.double_sided, false)) {
+                    e.insert(self.pipelines.gbuffer_pipeline(d.double_sided)?);
+                }
+            }
+            let estimate =
+                self.pipelines.shadow_compute(ComputeId::ShadowEstimate(key.contains(PipelineKey::DISNEY_DIFFUSE)))?;
+            let denoise = self.pipelines.shadow_compute(ComputeId::Denoise)?;
+            Some((gbuffer, estimate, denoise, settings.shadows.map_or(0, |s| s.denoise)))
+        } else {
+            None
+        };
         let timing = crate::error::captured(&self.device, "recording the frame", || {
             self.record_frame(
                 scene,
@@ -678,11 +744,12 @@ impl Renderer {
                 &pipelines,
                 light_pipeline.as_ref(),
                 &tonemap_pipeline,
+                shadow_pipelines.as_ref(),
             )
         })??;
         let cpu_ms = start.elapsed().as_secs_f64() * 1e3;
         let gpu = match timing {
-            Some(t) => Some(t.read(&self.device, tiled)?),
+            Some(t) => Some(t.read(&self.device, tiled, denoised)?),
             None => None,
         };
         Ok(FrameStats {
@@ -708,6 +775,7 @@ impl Renderer {
         pipelines: &HashMap<(bool, bool), wgpu::RenderPipeline>,
         light_pipeline: Option<&wgpu::RenderPipeline>,
         tonemap_pipeline: &wgpu::RenderPipeline,
+        shadow: Option<&ShadowPipelines>,
     ) -> Result<Option<&GpuTimer>, RenderError> {
         let guard = self.targets.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
         let targets = guard.as_ref().ok_or(RenderError::Internal("render targets missing after ensure_targets"))?;
@@ -734,8 +802,30 @@ impl Renderer {
 
         let timer = if settings.gpu_timing { self.timer.as_ref() } else { None };
         let layouts = &self.pipelines.layouts;
-        let f = Frame::new(&self.device, layouts, scene, targets, &self.frame_buffer, timer, self.pipelines.storage);
+        // The shading pass reads the denoiser's last output (the estimate pass writes sums[0], the
+        // iterations alternate).
+        let sums = match (shadow, targets.shadow.as_ref()) {
+            (Some(s), Some(st)) => &st.sums[s.3 as usize % 2],
+            _ => &targets.no_sums,
+        };
+        let storage = self.pipelines.storage;
+        let f = Frame::new(&self.device, layouts, scene, targets, &self.frame_buffer, timer, storage, sums);
         let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ltc frame") });
+        if let Some((gbuffer, estimate, denoise, iterations)) = shadow {
+            let frame_buffer = &self.frame_buffer;
+            crate::passes::shadow_passes(
+                &mut enc,
+                &self.device,
+                &f,
+                layouts,
+                frame_buffer,
+                storage,
+                gbuffer,
+                estimate,
+                denoise,
+                *iterations,
+            );
+        }
         if let Some(cull_pipeline) = cull_pipeline {
             crate::passes::depth_prepass(&mut enc, &f, pipelines);
             crate::passes::cull_pass(&mut enc, &self.device, &f, layouts, cull_pipeline, &self.frame_buffer);

@@ -88,19 +88,33 @@ impl HdrFormat {
 /// multiplied, per lobe, by the visible fraction its `samples_per_pixel` rays find; a pixel whose
 /// rays are all unblocked keeps the unshadowed value bit for bit. Other lights (concave
 /// polygons, disks, spheres, lines, tubes, point lights) are not shadowed yet.
-/// No denoiser yet: at a few samples per pixel penumbrae are noisy.
+///
+/// With `denoise` > 0 the estimator's numerator and denominator sums are filtered apart, as the
+/// paper does, before their ratio is taken: a G-buffer pass, the estimates in a compute pass,
+/// `denoise` edge-avoiding à-trous iterations (taps 1, 2, 4, … pixels apart, guided by the
+/// shading normal and the distance to the eye), then the shading pass reads the ratios. Where no
+/// ray is blocked around a pixel the ratio is exactly 1 (the unshadowed value, bit for bit);
+/// elsewhere the filter trades noise for blur. Needs compute shaders.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Shadows {
     /// Shadow rays per pixel per shadowed light (the estimator's samples); at least 1.
     pub samples_per_pixel: u32,
+    /// À-trous iterations of the denoiser, 0 (none: each pixel's own estimate) to
+    /// [`Shadows::MAX_DENOISE`].
+    pub denoise: u32,
     /// Seed of the samples (`ltc_core::shadow::pixel_seed` of the seed, pixel and light): the
     /// same seed gives the same image; a new seed per frame lets a caller accumulate.
     pub seed: u32,
 }
 
+impl Shadows {
+    /// Most à-trous iterations (the 9th would space its taps 256 pixels apart).
+    pub const MAX_DENOISE: u32 = 8;
+}
+
 impl Default for Shadows {
     fn default() -> Self {
-        Self { samples_per_pixel: 8, seed: 0 }
+        Self { samples_per_pixel: 8, denoise: 0, seed: 0 }
     }
 }
 

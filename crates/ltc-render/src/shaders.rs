@@ -32,6 +32,10 @@ pub const CULL_WGSL: &str = include_str!("../shaders/cull.wgsl");
 /// `shaders/bvh.wgsl`: the shadow rays' BVH traversal (`ltc_shadow_visible`, the visibility
 /// query of ltc-wgsl's `shadow.wgsl`).
 pub const BVH_WGSL: &str = include_str!("../shaders/bvh.wgsl");
+/// `shaders/shadow_estimate.wgsl`: denoised shadows' estimate pass (compute, from the G-buffer).
+pub const SHADOW_ESTIMATE_WGSL: &str = include_str!("../shaders/shadow_estimate.wgsl");
+/// `shaders/denoise.wgsl`: denoised shadows' à-trous iteration (compute; binds only its own group).
+pub const DENOISE_WGSL: &str = include_str!("../shaders/denoise.wgsl");
 /// `tonemap.wgsl`: exposure, tone mapping, sRGB encoding (standalone, not composed).
 pub const TONEMAP_WGSL: &str = include_str!("../shaders/tonemap.wgsl");
 /// `conformance.wgsl`: the conformance kernel (test support).
@@ -92,14 +96,23 @@ fn with_frame(stage: &str) -> String {
 /// query `ltc_shadow_visible` (the BVH traversal where there are storage buffers, else "nothing
 /// occludes": shadows need storage buffers, and `Renderer::prepare_shadows` refuses them there).
 fn frame_lists(storage: LightStorage) -> String {
-    use crate::bindings::frame::{LIGHT_INDICES, POINT_LIGHTS, SHADOW_BVH, TILE_LISTS};
+    use crate::bindings::frame::{LIGHT_INDICES, POINT_LIGHTS, SHADOW_BVH, SHADOW_SUMS, TILE_LISTS};
     let visibility = match storage {
         LightStorage::Storage => format!(
-            "// The scene's BVH for shadow rays (ltc_render::gpu::pack_bvh).\n\
-             @group(1) @binding({SHADOW_BVH}) var<storage, read> shadow_bvh: array<vec4f>;\n{BVH_WGSL}"
+            "// The scene's BVH for shadow rays and the shadow slots (ltc_render::gpu::pack_bvh).\n\
+             @group(1) @binding({SHADOW_BVH}) var<storage, read> shadow_bvh: array<vec4f>;\n{BVH_WGSL}\n\
+             // Denoised shadows' sums per pixel: the guide, then slot k at (k + 1)·pixels (denoise.wgsl).\n\
+             @group(1) @binding({SHADOW_SUMS}) var<storage, read> shadow_sum_buffer: array<vec4f>;\n\
+             fn shadow_sums(slot: u32, pixel: u32) -> vec4f {{\n\
+             \x20   let pixels = u32(frame.viewport.x) * u32(frame.viewport.y);\n\
+             \x20   return shadow_sum_buffer[(slot + 1u) * pixels + pixel];\n}}\n"
         ),
         LightStorage::Uniform { .. } => {
-            "fn ltc_shadow_visible(o: vec3f, d: vec3f, t_max: f32) -> bool { return true; }\n".to_owned()
+            "fn ltc_shadow_visible(o: vec3f, d: vec3f, t_max: f32) -> bool { return true; }\n\
+             const LTC_NO_SHADOW_SLOT: u32 = 0xffffffffu;\n\
+             fn shadow_slot(i: u32) -> u32 { return LTC_NO_SHADOW_SLOT; }\n\
+             fn shadow_sums(slot: u32, pixel: u32) -> vec4f { return vec4f(0.0); }\n"
+                .to_owned()
         }
     };
     let lists = match storage {
@@ -152,6 +165,15 @@ pub fn lights_source() -> String {
 #[must_use]
 pub fn lights_source_for(storage: LightStorage) -> String {
     compose_with(&with_frame(LIGHTS_WGSL), storage)
+}
+
+/// The composed shadow-estimate source: the lighting source, `frame.wgsl`, the frame group's
+/// declarations (the BVH, the shadow slots, the estimator) and `shadow_estimate.wgsl`, with the
+/// smallest polygon buffers (it reads the lights' vertices from storage).
+#[must_use]
+pub fn shadow_estimate_source() -> String {
+    let stage = format!("{}\n{SHADOW_ESTIMATE_WGSL}", frame_lists(LightStorage::Storage));
+    ltc_wgsl::with_capacity(&compose(&with_frame(&stage)), 4)
 }
 
 /// The composed tile-culling source: the lighting source, `frame.wgsl`, `cull.wgsl`.
@@ -214,6 +236,8 @@ pub fn all_sources() -> Vec<(&'static str, String)> {
         ("lights", lights_source()),
         ("lights (uniform lights, WebGL2 class)", lights_source_for(WEBGL2)),
         ("cull", cull_source()),
+        ("shadow estimate", shadow_estimate_source()),
+        ("denoise", DENOISE_WGSL.to_owned()),
         ("conformance", compose(CONFORMANCE_WGSL)),
         ("texture conformance", texture_conformance_source()),
         ("prefilter", PREFILTER_WGSL.to_owned()),
@@ -278,6 +302,9 @@ bitflags! {
         /// and its BVH uploaded; the convex ones are shadowed): the ratio estimator (ltc-wgsl's `shadow.wgsl`)
         /// and the BVH traversal (`shaders/bvh.wgsl`) are compiled in.
         const SHADOWS = 1 << 19;
+        /// With [`Self::SHADOWS`]: the shading pass takes the ratios from the denoised sums
+        /// ([`crate::Shadows::denoise`] > 0) instead of estimating them itself.
+        const SHADOWS_DENOISED = 1 << 20;
         /// All four shape kinds.
         const SHAPES = Self::DISKS.bits() | Self::SPHERES.bits() | Self::LINES.bits() | Self::TUBES.bits();
     }
@@ -383,6 +410,7 @@ impl PipelineKey {
             ("LTC_LINES", b(Self::LINES)),
             ("LTC_TUBES", b(Self::TUBES)),
             ("LTC_SHADOWS", b(Self::SHADOWS)),
+            ("LTC_SHADOWS_DENOISED", b(Self::SHADOWS_DENOISED)),
             ("LTC_DEBUG_VIEW", f64::from(debug_view)),
         ]
     }
@@ -419,6 +447,7 @@ impl PipelineKey {
                         both | Self::TEXTURED_GENERAL,
                         Self::CONVEX_QUADS | Self::SHADOWS,
                         both | Self::SHAPES | Self::SHADOWS,
+                        both | Self::SHADOWS | Self::SHADOWS_DENOISED,
                     ]
                 } else {
                     vec![Self::empty()]

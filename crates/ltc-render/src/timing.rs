@@ -14,17 +14,25 @@ pub struct PassTimings {
     pub shading_ms: f64,
     /// Tone mapping.
     pub tonemap_ms: f64,
+    /// Denoised shadows' G-buffer, estimate and à-trous passes, from the first one's start to the
+    /// last one's end ([`crate::Shadows::denoise`] > 0 only).
+    pub shadow_ms: Option<f64>,
 }
 
 impl PassTimings {
     /// Sum of all passes.
     #[must_use]
     pub fn total_ms(&self) -> f64 {
-        self.depth_prepass_ms.unwrap_or(0.0) + self.cull_ms.unwrap_or(0.0) + self.shading_ms + self.tonemap_ms
+        self.depth_prepass_ms.unwrap_or(0.0)
+            + self.cull_ms.unwrap_or(0.0)
+            + self.shadow_ms.unwrap_or(0.0)
+            + self.shading_ms
+            + self.tonemap_ms
     }
 }
 
-const PASSES: u32 = 4;
+/// Timestamp pairs: depth prepass, culling, shading, tone mapping, denoised shadows.
+const PASSES: u32 = 5;
 
 /// A query set of two timestamps per pass and its resolve buffers.
 pub(crate) struct GpuTimer {
@@ -88,7 +96,7 @@ impl GpuTimer {
         Ok(t[2 * pass + 1].saturating_sub(t[2 * pass]) as f64 * self.period_ns * 1e-6)
     }
 
-    pub(crate) fn read(&self, device: &wgpu::Device, tiled: bool) -> Result<PassTimings, RenderError> {
+    pub(crate) fn read(&self, device: &wgpu::Device, tiled: bool, shadows: bool) -> Result<PassTimings, RenderError> {
         let bytes = crate::readback::map_read(device, &self.readback)?;
         let t: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes);
         let ms = |p: usize| t[2 * p + 1].saturating_sub(t[2 * p]) as f64 * self.period_ns * 1e-6;
@@ -97,6 +105,7 @@ impl GpuTimer {
             cull_ms: tiled.then(|| ms(1)),
             shading_ms: ms(2),
             tonemap_ms: ms(3),
+            shadow_ms: shadows.then(|| ms(4)),
         })
     }
 }

@@ -171,6 +171,14 @@ fn struct_layouts_match_rust() {
     assert_eq!(offset_of!(GpuVertex, tangent), 32);
     assert_eq!(size_of::<GpuVertex>(), 48);
 
+    let denoise = naga::front::wgsl::parse_str(shaders::DENOISE_WGSL).unwrap();
+    check_layout(
+        &denoise,
+        "Denoise",
+        size_of::<ltc_render::gpu::GpuDenoise>(),
+        offsets!(ltc_render::gpu::GpuDenoise; width, height, slots, step),
+    );
+
     let tonemap = naga::front::wgsl::parse_str(shaders::TONEMAP_WGSL).unwrap();
     check_layout(
         &tonemap,
@@ -338,6 +346,7 @@ fn wgsl_constants_match_ltc_core() {
     );
     assert_eq!(constant(&s, "LTC_BVH_T_MIN"), naga::Literal::F32(ltc_render::bvh::T_MIN));
     assert_eq!(constant(&s, "LTC_BVH_STACK"), naga::Literal::U32(ltc_render::gpu::BVH_MAX_DEPTH as u32));
+    assert_eq!(constant(&s, "LTC_NO_SHADOW_SLOT"), naga::Literal::U32(ltc_render::gpu::NO_SHADOW_SLOT));
     assert_eq!(constant(&s, "MATERIAL_NORMAL_MAP"), naga::Literal::U32(ltc_render::gpu::MATERIAL_NORMAL_MAP));
     assert_eq!(constant(&s, "MATERIAL_DOUBLE_SIDED"), naga::Literal::U32(ltc_render::gpu::MATERIAL_DOUBLE_SIDED));
 }
@@ -423,6 +432,7 @@ fn ltc_wgsl_bindings_match_the_rust_layouts() {
         ("tile_lights", frame::TILE_LISTS),
         ("point_lights", frame::POINT_LIGHTS),
         ("shadow_bvh", frame::SHADOW_BVH),
+        ("shadow_sum_buffer", frame::SHADOW_SUMS),
     ] {
         let (_, g) = module.global_variables.iter().find(|(_, g)| g.name.as_deref() == Some(name)).expect(name);
         let rb = g.binding.as_ref().expect("bound");

@@ -348,16 +348,15 @@ fn ltc_shadow_finish(st: ptr<function, LtcShadowState>) -> LtcShadowRatio {
     return out;
 }
 
-// The visible fractions of the specular and diffuse lobes of convex polygon light `light`
-// (`count` vertices, 3 ≤ count ≤ 16, read through `ltc_shadow_vertex`) at the prepared point,
-// from `samples` shadow rays leaving `origin` (the point, offset off its surface by the caller)
-// with the numbers of `seed` (ltc_shadow_pixel_seed). Twin: ltc_core::shadow::shadow_ratio for a
-// light that the point sees (the caller shades it first and asks only where the result is not 0).
-fn ltc_shadow_ratio(p: LtcPrepared, light: u32, count: u32, origin: vec3f, seed: vec2u, samples: u32) -> LtcShadowRatio {
+// The estimator's running sums for convex polygon light `light` (`count` vertices, 3 ≤ count ≤
+// 16, read through `ltc_shadow_vertex`) at the prepared point, from `samples` shadow rays
+// leaving `origin` (the point, offset off its surface by the caller) with the numbers of `seed`
+// (ltc_shadow_pixel_seed).
+fn ltc_shadow_estimate(p: LtcPrepared, light: u32, count: u32, origin: vec3f, seed: vec2u, samples: u32) -> LtcShadowState {
     let s = ltc_polygon_sampler(p, light, count);
     var st = ltc_shadow_state(p, samples);
     if (!s.valid) {
-        return ltc_shadow_finish(&st); // no solid angle: nothing to sample
+        return st; // no solid angle: nothing to sample
     }
     for (var i = 0u; i < samples; i++) {
         let r = ltc_shadow_numbers(seed, i);
@@ -370,5 +369,27 @@ fn ltc_shadow_ratio(p: LtcPrepared, light: u32, count: u32, origin: vec3f, seed:
             ltc_shadow_accumulate(p, &st, w, ltc_polygon_sampler_pdf_on(s, w), s.normal, s.plane_d, origin);
         }
     }
+    return st;
+}
+
+// The visible fractions of the specular and diffuse lobes of a convex polygon light (arguments
+// as ltc_shadow_estimate's). Twin: ltc_core::shadow::shadow_ratio for a light that the point
+// sees (the caller shades it first and asks only where the result is not 0).
+fn ltc_shadow_ratio(p: LtcPrepared, light: u32, count: u32, origin: vec3f, seed: vec2u, samples: u32) -> LtcShadowRatio {
+    var st = ltc_shadow_estimate(p, light, count, origin, seed, samples);
     return ltc_shadow_finish(&st);
+}
+
+// The numerator and denominator sums per lobe, (specular num, den, diffuse num, den) over the
+// samples: what a denoiser filters, numerator and denominator apart (Heitz et al. 2018, §5).
+fn ltc_shadow_sums(st: LtcShadowState, samples: u32) -> vec4f {
+    return vec4f(st.num.x, st.den.x, st.num.y, st.den.y) / f32(max(samples, 1u));
+}
+
+// The visible fractions (specular, diffuse) from (filtered) sums: 1 where a lobe's denominator is
+// 0 (no information), else num/den in [0, 1]. Equal sums (no ray blocked around) give exactly 1.
+fn ltc_shadow_ratio_from_sums(sums: vec4f) -> vec2f {
+    let spec = select(1.0, clamp(sums.x / sums.y, 0.0, 1.0), sums.y > 0.0);
+    let diff = select(1.0, clamp(sums.z / sums.w, 0.0, 1.0), sums.w > 0.0);
+    return vec2f(spec, diff);
 }
