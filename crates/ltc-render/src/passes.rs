@@ -332,14 +332,17 @@ pub(crate) fn shadow_passes(
         ],
     });
     let groups = (w.div_ceil(8), h.div_ceil(8));
+    // The last pass of the three ends the timestamp pair the G-buffer pass began.
+    let end_writes = |last: bool| {
+        timer.filter(|_| last).map(|t| wgpu::ComputePassTimestampWrites {
+            beginning_of_pass_write_index: None,
+            ..t.compute_writes(4)
+        })
+    };
     {
-        let last = iterations == 0;
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("ltc shadow estimate"),
-            timestamp_writes: timer.filter(|_| last).map(|t| wgpu::ComputePassTimestampWrites {
-                beginning_of_pass_write_index: None,
-                ..t.compute_writes(4)
-            }),
+            timestamp_writes: end_writes(iterations == 0),
         });
         pass.set_pipeline(estimate);
         pass.set_bind_group(0, f.scene.lighting.bind_group(), &[]);
@@ -367,13 +370,9 @@ pub(crate) fn shadow_passes(
                 wgpu::BindGroupEntry { binding: 2, resource: st.sums[dst].as_entire_binding() },
             ],
         });
-        let last = it + 1 == iterations;
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("ltc shadow denoise"),
-            timestamp_writes: timer.filter(|_| last).map(|t| wgpu::ComputePassTimestampWrites {
-                beginning_of_pass_write_index: None,
-                ..t.compute_writes(4)
-            }),
+            timestamp_writes: end_writes(it + 1 == iterations),
         });
         pass.set_pipeline(denoise);
         pass.set_bind_group(0, &group, &[]);

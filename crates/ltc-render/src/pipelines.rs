@@ -279,17 +279,29 @@ impl Pipelines {
 
     /// Denoised shadows' G-buffer pipeline (scene.wgsl's `fs_gbuffer`).
     pub(crate) fn gbuffer_pipeline(&self, double_sided: bool) -> Result<wgpu::RenderPipeline, RenderError> {
+        let targets: Vec<Option<wgpu::ColorTargetState>> =
+            GBUFFER_FORMATS.iter().map(|&format| Some(format.into())).collect();
+        self.geometry_pipeline(PipelineId::GBuffer(double_sided), "ltc shadow G-buffer", Some(("fs_gbuffer", &targets)))
+    }
+
+    /// A pipeline drawing the scene's geometry with depth (scene.wgsl's `vs_main`, the smallest
+    /// module), into `fragment`'s targets or depth only: the depth prepass and the G-buffer.
+    fn geometry_pipeline(
+        &self,
+        id: PipelineId,
+        label: &str,
+        fragment: Option<(&str, &[Option<wgpu::ColorTargetState>])>,
+    ) -> Result<wgpu::RenderPipeline, RenderError> {
+        let double_sided = matches!(id, PipelineId::Depth(true) | PipelineId::GBuffer(true));
         cached(
             &self.device,
             &self.pipelines,
-            PipelineId::GBuffer(double_sided),
-            || "pipeline 'ltc shadow G-buffer'".into(),
+            id,
+            || format!("pipeline '{label}'"),
             || {
                 let module = self.scene_module(4)?;
-                let targets: Vec<Option<wgpu::ColorTargetState>> =
-                    GBUFFER_FORMATS.iter().map(|&format| Some(format.into())).collect();
                 Ok(self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some("ltc shadow G-buffer"),
+                    label: Some(label),
                     layout: Some(&self.scene_layout),
                     vertex: wgpu::VertexState {
                         module: &module,
@@ -300,11 +312,11 @@ impl Pipelines {
                     primitive: primitive(double_sided),
                     depth_stencil: Some(depth_state(true)),
                     multisample: wgpu::MultisampleState::default(),
-                    fragment: Some(wgpu::FragmentState {
+                    fragment: fragment.map(|(entry, targets)| wgpu::FragmentState {
                         module: &module,
-                        entry_point: Some("fs_gbuffer"),
+                        entry_point: Some(entry),
                         compilation_options: wgpu::PipelineCompilationOptions::default(),
-                        targets: &targets,
+                        targets,
                     }),
                     multiview_mask: None,
                     cache: None,
@@ -435,31 +447,7 @@ impl Pipelines {
     }
 
     pub(crate) fn depth_pipeline(&self, double_sided: bool) -> Result<wgpu::RenderPipeline, RenderError> {
-        cached(
-            &self.device,
-            &self.pipelines,
-            PipelineId::Depth(double_sided),
-            || "pipeline 'ltc depth prepass'".into(),
-            || {
-                let module = self.scene_module(4)?;
-                Ok(self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some("ltc depth prepass"),
-                    layout: Some(&self.scene_layout),
-                    vertex: wgpu::VertexState {
-                        module: &module,
-                        entry_point: Some("vs_main"),
-                        compilation_options: wgpu::PipelineCompilationOptions::default(),
-                        buffers: &[Some(vertex_layout())],
-                    },
-                    primitive: primitive(double_sided),
-                    depth_stencil: Some(depth_state(true)),
-                    multisample: wgpu::MultisampleState::default(),
-                    fragment: None,
-                    multiview_mask: None,
-                    cache: None,
-                }))
-            },
-        )
+        self.geometry_pipeline(PipelineId::Depth(double_sided), "ltc depth prepass", None)
     }
 
     pub(crate) fn light_pipeline(&self, hdr: HdrFormat) -> Result<wgpu::RenderPipeline, RenderError> {
