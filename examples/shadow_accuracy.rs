@@ -4,22 +4,25 @@
 //! ```text
 //! cargo run --release -p ltc-examples --example shadow_accuracy -- [scene.gltf]
 //!     [--width 240 --height 135] [--gt-samples 8192] [--spp 1,4,16] [--seed 0]
-//!     [--exr-dir DIR]
+//!     [--denoise 0,1,2,3] [--exr-dir DIR]
 //! ```
 //!
-//! All on the CPU (`ltc_render::cpu`), all seeded:
+//! On the CPU (`ltc_render::cpu`) except the last item, all seeded:
 //! * the **ground truth**: [`cpu::render_monte_carlo`] (MIS Monte Carlo of the true BRDF with
 //!   shadow rays through the scene's BVH) at `--gt-samples` samples per light per pixel, with its
 //!   own standard error, and the same without shadow rays (the unshadowed ground truth);
 //! * the **unshadowed LTC** image ([`cpu::render`]);
 //! * the **ratio estimator** ([`cpu::render_shadowed`]) at each `--spp`;
 //! * **plain Monte Carlo** ([`cpu::render_monte_carlo`]) at each `--spp`: the same number of
-//!   shadow rays per light per pixel (at most; both skip samples that miss the light).
+//!   shadow rays per light per pixel (at most; both skip samples that miss the light);
+//! * the **ratio estimator on the GPU** (`RenderSettings::shadows`), undenoised (0) and with
+//!   each `--denoise` count of à-trous iterations (the same samples as the CPU's, then its sums
+//!   filtered), when there is an adapter.
 //!
 //! The metric is the mean relative error of the luminance, `|Y − Y_gt| / Y_gt`, over three sets
-//! of pixels (defined where the table is printed, [`Masks`]). No denoiser is applied: the
-//! paper's (issue 15, item 2) is not built yet. Shape lights and point lights are analytic and
-//! unshadowed in every image (as `render_shadowed` leaves them); the default scene has none.
+//! of pixels (defined where the table is printed, [`Masks`]). Only the GPU rows are denoised.
+//! Shape lights and point lights are analytic and unshadowed in every image (as
+//! `render_shadowed` leaves them); the default scene has none.
 
 use clap::Parser;
 use ltc_render::cpu::{self, CpuMonteCarlo, CpuShadows, MonteCarloImage};
@@ -61,6 +64,10 @@ struct Args {
     /// Also write every image as linear OpenEXR into this folder.
     #[arg(long)]
     exr_dir: Option<PathBuf>,
+    /// À-trous iteration counts of the GPU's ratio estimator, each a row (they need a GPU
+    /// adapter; empty: none); 0 is the GPU's undenoised image.
+    #[arg(long, value_delimiter = ',', default_values_t = [0, 1, 2, 3])]
+    denoise: Vec<u32>,
 }
 
 fn main() -> ExitCode {
@@ -245,6 +252,42 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         plain.push((n, im, s));
     }
 
+    // The GPU's denoised ratio estimator (Shadows::denoise), same samples per light and pixel.
+    let mut denoised = Vec::new();
+    let gpu = if args.denoise.is_empty() { None } else { ltc_render::GpuContext::new_headless().ok() };
+    match gpu.as_ref().map(|g| ltc_render::Renderer::new(&g.device, &g.queue)) {
+        Some(Ok(renderer)) => {
+            let mut prepared = renderer.prepare(&scene)?;
+            renderer.prepare_shadows(&mut prepared, &scene)?;
+            let f32_ok = renderer.supports_hdr_format(ltc_render::HdrFormat::F32);
+            let hdr_format = if f32_ok { ltc_render::HdrFormat::F32 } else { ltc_render::HdrFormat::F16 };
+            for &n in &args.spp {
+                // Undenoised first: the GPU's image against the CPU's (rasterized against
+                // ray-traced pixels) before the filter changes anything.
+                for &denoise in &args.denoise {
+                    let shadows = ltc_render::Shadows { samples_per_pixel: n as u32, denoise, seed: args.seed };
+                    let st = RenderSettings { hdr_format, shadows: Some(shadows), ..settings };
+                    let mut im = None;
+                    // The first frame compiles the pipelines: time the second.
+                    renderer.render_offscreen(&prepared, w, h, &st)?;
+                    let what = format!("ratio estimator on the GPU, {n} spp, {denoise} à-trous iterations");
+                    let s = timed(&what, &mut || {
+                        im = Some(renderer.render_offscreen(&prepared, w, h, &st)?.hdr);
+                        Ok(())
+                    })?;
+                    let im = im.expect("rendered");
+                    write(&format!("ratio_{n}spp_gpu_denoise{denoise}"), &im)?;
+                    denoised.push((n, denoise, im, s));
+                }
+            }
+            if let Some(g) = &gpu {
+                println!("GPU: {}", g.describe());
+            }
+        }
+        Some(Err(e)) => println!("no GPU rows: {e}"),
+        None => println!("no GPU rows: no adapter (or no --denoise)"),
+    }
+
     let masks = Masks::new(&gt, &gt_free, &args);
     let sets = masks.sets();
     let count = |m: &[bool]| m.iter().filter(|x| **x).count();
@@ -272,7 +315,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     println!();
     println!(
         "Shadowed: lit, and Y_gt < {} · Y_gt,unshadowed − {}σ (σ: both ground truths' standard errors combined). \
-         Error: mean (median) of |Y − Y_gt| / Y_gt, luminance Y, no denoiser (issue 15 item 2's is not built yet).",
+         Error: mean (median) of |Y − Y_gt| / Y_gt, luminance Y; only the GPU rows are denoised.",
         args.shadow_fraction, args.sigmas
     );
     println!();
@@ -301,6 +344,10 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     for ((n, r, rs), (_, p, ps)) in ratio.iter().zip(&plain) {
         row(&format!("ratio estimator, {n} spp"), format!("≤ {n}"), errs(r, &gt.image), Some(*rs));
         row(&format!("plain Monte Carlo, {n} spp"), format!("≤ {n}"), errs(p, &gt.image), Some(*ps));
+        for (_, k, d, ds) in denoised.iter().filter(|(m, ..)| m == n) {
+            let name = format!("ratio estimator on the GPU, {n} spp, {k} à-trous iterations");
+            row(&name, format!("≤ {n}"), errs(d, &gt.image), Some(*ds));
+        }
     }
     println!();
     for ((n, r, _), (_, p, _)) in ratio.iter().zip(&plain) {
@@ -311,6 +358,13 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             ep / er,
             up / ur
         );
+        for (_, k, d, _) in denoised.iter().filter(|(m, ..)| m == n) {
+            let ed = relative_error(d, &gt.image, &sets[0]).0;
+            println!(
+                "{n} spp: plain Monte Carlo / ratio estimator on the GPU with {k} à-trous iterations: {:.2}× on shadowed pixels",
+                ep / ed
+            );
+        }
     }
     // Where the error is: the shadowed pixels by the material the primary ray hits, and the ratio
     // estimator's visible fraction against the true one (which takes the LTC's own error out).
