@@ -285,7 +285,11 @@ pub(crate) fn shadow_passes(
     denoise: &wgpu::ComputePipeline,
     iterations: u32,
 ) -> usize {
-    let Some(st) = f.targets.shadow.as_ref() else { return 0 };
+    let (Some(st), Some(estimate_layout), Some(denoise_layout)) =
+        (f.targets.shadow.as_ref(), layouts.shadow_estimate.as_ref(), layouts.denoise.as_ref())
+    else {
+        return 0; // not made: the renderer refuses denoised shadows first
+    };
     let (w, h) = f.targets.size;
     let timer = f.timer;
     {
@@ -323,7 +327,7 @@ pub(crate) fn shadow_passes(
     let view = |k: usize| wgpu::BindingResource::TextureView(&st.gbuffer[k]);
     let io = device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("ltc shadow estimate"),
-        layout: &layouts.shadow_estimate,
+        layout: estimate_layout,
         entries: &[
             wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&f.targets.depth_view) },
             wgpu::BindGroupEntry { binding: 1, resource: view(0) },
@@ -334,10 +338,9 @@ pub(crate) fn shadow_passes(
     let groups = (w.div_ceil(8), h.div_ceil(8));
     // The last pass of the three ends the timestamp pair the G-buffer pass began.
     let end_writes = |last: bool| {
-        timer.filter(|_| last).map(|t| wgpu::ComputePassTimestampWrites {
-            beginning_of_pass_write_index: None,
-            ..t.compute_writes(4)
-        })
+        timer
+            .filter(|_| last)
+            .map(|t| wgpu::ComputePassTimestampWrites { beginning_of_pass_write_index: None, ..t.compute_writes(4) })
     };
     {
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
@@ -363,7 +366,7 @@ pub(crate) fn shadow_passes(
         let (src, dst) = (it as usize % 2, (it as usize + 1) % 2);
         let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("ltc shadow denoise"),
-            layout: &layouts.denoise,
+            layout: denoise_layout,
             entries: &[
                 wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 1, resource: st.sums[src].as_entire_binding() },

@@ -56,10 +56,11 @@ pub(crate) struct Layouts {
     pub(crate) material: wgpu::BindGroupLayout,
     pub(crate) draw: wgpu::BindGroupLayout,
     pub(crate) tonemap: wgpu::BindGroupLayout,
-    /// The estimate pass's group 2: the G-buffer and the sums it writes.
-    pub(crate) shadow_estimate: wgpu::BindGroupLayout,
-    /// The à-trous iteration's one group: parameters, sums in, sums out.
-    pub(crate) denoise: wgpu::BindGroupLayout,
+    /// The estimate pass's group 2: the G-buffer and the sums it writes (storage-buffer devices
+    /// only, as denoised shadows).
+    pub(crate) shadow_estimate: Option<wgpu::BindGroupLayout>,
+    /// The à-trous iteration's one group: parameters, sums in, sums out (storage-buffer devices).
+    pub(crate) denoise: Option<wgpu::BindGroupLayout>,
 }
 
 impl Layouts {
@@ -164,13 +165,18 @@ impl Layouts {
             },
             count: None,
         };
-        let shadow_estimate = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("ltc shadow estimate"),
-            entries: &[unfilterable(0), unfilterable(1), unfilterable(2), storage_entry(3, cs, false)],
+        let with_storage = storage == LightStorage::Storage;
+        let shadow_estimate = with_storage.then(|| {
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("ltc shadow estimate"),
+                entries: &[unfilterable(0), unfilterable(1), unfilterable(2), storage_entry(3, cs, false)],
+            })
         });
-        let denoise = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("ltc shadow denoise"),
-            entries: &[uniform_entry(0, cs, false), storage_entry(1, cs, true), storage_entry(2, cs, false)],
+        let denoise = with_storage.then(|| {
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("ltc shadow denoise"),
+                entries: &[uniform_entry(0, cs, false), storage_entry(1, cs, true), storage_entry(2, cs, false)],
+            })
         });
         Self {
             shadow_estimate,
@@ -334,19 +340,22 @@ impl Pipelines {
             || format!("compute pipeline {id:?}"),
             || {
                 let l = &self.layouts;
+                let (Some(estimate_io), Some(denoise_io)) = (&l.shadow_estimate, &l.denoise) else {
+                    return Err(RenderError::Internal("denoised shadows' layouts on a device without storage buffers"));
+                };
                 let (label, source, entry, groups): (&str, String, &str, Vec<Option<&wgpu::BindGroupLayout>>) = match id
                 {
                     ComputeId::ShadowEstimate(_) => (
                         "ltc shadow_estimate.wgsl",
                         crate::shaders::shadow_estimate_source(),
                         "cs_estimate",
-                        vec![Some(&l.lighting), Some(&l.frame), Some(&l.shadow_estimate)],
+                        vec![Some(&l.lighting), Some(&l.frame), Some(estimate_io)],
                     ),
                     ComputeId::Denoise => (
                         "ltc denoise.wgsl",
                         crate::shaders::DENOISE_WGSL.to_owned(),
                         "cs_atrous",
-                        vec![Some(&l.denoise)],
+                        vec![Some(denoise_io)],
                     ),
                 };
                 let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {

@@ -71,9 +71,11 @@ fn half_occluded_has_umbra_penumbra_and_lit_side() {
     assert!(mid > 0.3 && mid < 0.7, "penumbra ratio under the edge {mid}");
     // `render` with `RenderSettings::shadows` is `render_shadowed` with its samples and seed
     // (the settings the GPU takes).
-    let gpu_style = RenderSettings { shadows: Some(ltc_render::Shadows { samples_per_pixel: 32, denoise: 0, seed: 1 }), ..st };
+    let gpu_style =
+        RenderSettings { shadows: Some(ltc_render::Shadows { samples_per_pixel: 32, denoise: 0, seed: 1 }), ..st };
     assert_eq!(render(&s, W, H, &gpu_style).unwrap().rgba, a.rgba);
-    let zero = RenderSettings { shadows: Some(ltc_render::Shadows { samples_per_pixel: 0, denoise: 0, seed: 1 }), ..st };
+    let zero =
+        RenderSettings { shadows: Some(ltc_render::Shadows { samples_per_pixel: 0, denoise: 0, seed: 1 }), ..st };
     assert!(matches!(render(&s, W, H, &zero), Err(ltc_render::RenderError::Settings(_))));
 }
 
