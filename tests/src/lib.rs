@@ -147,3 +147,24 @@ pub const GPU_ACOS_ABS: f32 = 4e-4;
 /// The GPU's sqrt and division, relative, assumed by the 8ε terms of the conformance
 /// tolerances (lavapipe sweep: 6e-8).
 pub const GPU_ARITHMETIC: f32 = 4.0 * f32::EPSILON;
+
+/// A device with `limits` on the adapter the tests use (wgpu lets a device ask for less than its
+/// adapter has, so a lower tier is simulated on the same driver).
+///
+/// # Panics
+/// If the adapter or device cannot be had (the shared device exists, so they can).
+pub fn device_with(limits: wgpu::Limits) -> (wgpu::Device, wgpu::Queue) {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+    desc.backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL);
+    let instance = wgpu::Instance::new(desc);
+    let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default())).unwrap();
+    let required_limits = limits.using_resolution(adapter.limits());
+    // The same optional features as the shared device (f32 tables where filterable).
+    let required_features = adapter.features() & ltc_render::context::wanted_features();
+    pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        required_limits,
+        required_features,
+        ..Default::default()
+    }))
+    .unwrap()
+}

@@ -540,27 +540,6 @@ fn gpu_errors_are_typed_not_panics() {
     assert!(matches!(ltc_render::cpu::render(&scene, 100_000, 100_000, &settings), Err(RenderError::Limit { .. })));
 }
 
-/// A device with `limits` on the adapter the tests use (wgpu lets a device ask for less than its
-/// adapter has, so a lower tier is simulated on the same driver).
-///
-/// # Panics
-/// If the adapter or device cannot be had (the shared device exists, so they can).
-fn device_with(limits: wgpu::Limits) -> (wgpu::Device, wgpu::Queue) {
-    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
-    desc.backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN | wgpu::Backends::GL);
-    let instance = wgpu::Instance::new(desc);
-    let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default())).unwrap();
-    let required_limits = limits.using_resolution(adapter.limits());
-    // The same optional features as the shared device (f32 tables where filterable).
-    let required_features = adapter.features() & ltc_render::context::wanted_features();
-    pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-        required_limits,
-        required_features,
-        ..Default::default()
-    }))
-    .unwrap()
-}
-
 /// A WebGL2-class device (wgpu's WebGL2 limits: no storage buffers, no compute, 16 KiB uniform
 /// bindings) renders through uniform arrays: the analytic scene plus an octagon (general path)
 /// and a point light gives the full device's image (the same arithmetic: 1e-5 relative, the f32
@@ -569,7 +548,7 @@ fn device_with(limits: wgpu::Limits) -> (wgpu::Device, wgpu::Queue) {
 fn webgl2_class_device_renders_with_uniform_arrays(gpu: &ltc_render::GpuContext) {
     use ltc_render::RenderError;
     use ltc_render::shaders::LightStorage;
-    let (device, queue) = device_with(wgpu::Limits::downlevel_webgl2_defaults());
+    let (device, queue) = ltc_tests::device_with(wgpu::Limits::downlevel_webgl2_defaults());
     let webgl = Renderer::new(&device, &queue).expect("a renderer on a WebGL2-class device");
     assert_eq!(webgl.light_storage(), LightStorage::Uniform { lights: 51, indices: 4096, points: 256 });
     let material = PbrMaterial { base_color: glam::Vec4::ONE, roughness: 0.35, metallic: 0.3, ..Default::default() };
@@ -628,7 +607,7 @@ fn downlevel_devices_render_or_are_refused_with_typed_errors() {
         max_compute_workgroups_per_dimension: 0,
         ..wgpu::Limits::default()
     };
-    let (device, queue) = device_with(no_compute);
+    let (device, queue) = ltc_tests::device_with(no_compute);
     let renderer = Renderer::new(&device, &queue).expect("a renderer without compute shaders");
     let material = PbrMaterial { base_color: glam::Vec4::ONE, roughness: 0.5, ..Default::default() };
     let mut scene = analytic_scene(material);

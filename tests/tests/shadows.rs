@@ -221,6 +221,29 @@ fn denoising_keeps_the_exact_cases_and_lowers_the_noise() {
     assert!(e_smooth < 0.5 * e_noisy, "denoised {e_smooth} vs {e_noisy}");
 }
 
+/// Denoised shadows' sums (pixels × (shadowed lights + 1) × 16 bytes) beyond the device's
+/// storage binding size are a typed `Limit`, checked before anything is made; the same frame
+/// undenoised still renders on that device.
+#[test]
+fn denoised_sums_beyond_the_device_limits_are_a_typed_error() {
+    let Some((gpu, _lock)) = ltc_tests::gpu("denoised_sums_beyond_the_device_limits_are_a_typed_error") else {
+        return;
+    };
+    // The shared device's limits but 64 KiB storage bindings: the half-plane scene's sums at
+    // 64 × 48 (2 × 3072 × 16 = 96 KiB) do not fit.
+    let limits = wgpu::Limits { max_storage_buffer_binding_size: 64 << 10, ..gpu.device.limits() };
+    let (device, queue) = ltc_tests::device_with(limits);
+    let renderer = Renderer::new(&device, &queue).expect("renderer");
+    let s = scene(Some((-3.0, 0.0)));
+    let mut prepared = renderer.prepare(&s).unwrap();
+    renderer.prepare_shadows(&mut prepared, &s).unwrap();
+    let st = settings(&renderer, Some(Shadows { samples_per_pixel: 4, denoise: 1, seed: 0 }));
+    let e = renderer.render_offscreen(&prepared, W, H, &st).unwrap_err();
+    assert!(matches!(e, RenderError::Limit { .. }), "{e}");
+    let undenoised = RenderSettings { shadows: Some(Shadows { denoise: 0, ..st.shadows.unwrap() }), ..st };
+    renderer.render_offscreen(&prepared, W, H, &undenoised).expect("the undenoised frame");
+}
+
 #[test]
 fn shadows_without_their_bvh_or_samples_are_typed_errors() {
     let Some((gpu, _lock)) = ltc_tests::gpu("shadows_without_their_bvh_or_samples_are_typed_errors") else { return };
