@@ -68,9 +68,9 @@ pub struct Renderer {
 }
 
 /// Storage buffers the shading pass binds in its fragment stage: the lighting group's three
-/// (light-texture descriptors and texels, lights) and the frame group's four (light lists, tile
-/// lists, point lights, the shadow BVH). WebGPU guarantees 8.
-const FRAME_STORAGE_BUFFERS: u32 = 7;
+/// (light-texture descriptors and texels, lights) and the frame group's five (light lists, tile
+/// lists, point lights, the shadow BVH, the denoised shadow sums). WebGPU guarantees 8.
+const FRAME_STORAGE_BUFFERS: u32 = 8;
 
 /// Denoised shadows' pipelines for one frame: the G-buffer pass's by (double-sided, false), the
 /// estimate and à-trous compute pipelines, and the iteration count.
