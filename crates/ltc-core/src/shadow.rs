@@ -116,6 +116,79 @@ impl ShadowRatio {
     }
 }
 
+/// The ratio estimator's sums for one light at one point ([`shadow_sums`]): per lobe (specular,
+/// diffuse) the numerator `Σ V·g/p` and the denominator `Σ g/p` divided by the samples, each an
+/// unbiased estimate of the lobe's visible and whole LTC integral over the light. This is what a
+/// denoiser filters and what still frames average, numerator and denominator apart
+/// ([`ShadowSums::mean`]); [`ShadowSums::ratio`] is the estimator.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ShadowSums {
+    /// `Σ V·g/p / N` of the specular and the diffuse lobe.
+    pub numerator: [f64; 2],
+    /// `Σ g/p / N` of the specular and the diffuse lobe.
+    pub denominator: [f64; 2],
+    /// Shadow rays cast.
+    pub rays: usize,
+    /// Shadow rays that were blocked.
+    pub blocked: usize,
+}
+
+impl ShadowSums {
+    /// The visible fractions: [`ShadowRatio::VISIBLE`] (with the rays) when no ray was blocked,
+    /// else `numerator / denominator` per lobe, 1 for a lobe with no information (denominator 0).
+    #[must_use]
+    pub fn ratio(&self) -> ShadowRatio {
+        let rays = self.rays;
+        if self.blocked == 0 {
+            return ShadowRatio { rays, ..ShadowRatio::VISIBLE };
+        }
+        // In [0, 1] by construction (num ≤ den term by term); the clamp guards the f32 cast.
+        let (num, den) = (self.numerator, self.denominator);
+        let r = |k: usize| if den[k] > 0.0 { ((num[k] / den[k]) as f32).clamp(0.0, 1.0) } else { 1.0 };
+        ShadowRatio { specular: r(0), diffuse: r(1), rays, blocked: self.blocked }
+    }
+
+    /// The mean of independent estimates (e.g. still frames drawn with different seeds):
+    /// numerators and denominators averaged apart, rays and blocked rays added. Estimates with
+    /// equal sample counts are weighted alike; the mean of none is the default (nothing blocked).
+    #[must_use]
+    pub fn mean(estimates: &[Self]) -> Self {
+        let mut out = Self::default();
+        for e in estimates {
+            for k in 0..2 {
+                out.numerator[k] += e.numerator[k];
+                out.denominator[k] += e.denominator[k];
+            }
+            out.rays += e.rays;
+            out.blocked += e.blocked;
+        }
+        let n = estimates.len().max(1) as f64;
+        for k in 0..2 {
+            out.numerator[k] /= n;
+            out.denominator[k] /= n;
+        }
+        out
+    }
+}
+
+/// The ratio estimator's sums for one polygon light at one point (arguments as
+/// [`shadow_ratio`]'s, which is `shadow_sums(..)?.ratio()`).
+///
+/// # Errors
+/// As [`shadow_ratio`].
+pub fn shadow_sums(
+    point: &ShadingPoint,
+    light: &PolygonLight,
+    material: &Material,
+    tables: Tables<'_>,
+    sampling: ShadowSampling,
+    visible: impl FnMut(Vec3, Vec3, f32) -> bool,
+) -> Result<ShadowSums, LtcError> {
+    check_samples(sampling)?;
+    let p = validate_inputs(point, light.radiance, material)?;
+    Ok(sums(&p, light, material, tables, sampling, visible))
+}
+
 /// The ratio estimator's visible fractions for one polygon light at one point.
 ///
 /// `visible(origin, direction, t_max)` answers one shadow ray in world space: `true` if nothing
@@ -136,7 +209,7 @@ pub fn shadow_ratio(
 ) -> Result<ShadowRatio, LtcError> {
     check_samples(sampling)?;
     let p = validate_inputs(point, light.radiance, material)?;
-    Ok(ratio(&p, light, material, tables, sampling, visible))
+    Ok(sums(&p, light, material, tables, sampling, visible).ratio())
 }
 
 /// The shadowed shading of one polygon light at one point: [`shade()`] × [`shadow_ratio`] per lobe.
@@ -160,7 +233,7 @@ pub fn shade_shadowed(
     if unshadowed == Shaded::default() {
         return Ok(unshadowed); // nothing to shadow: no rays
     }
-    Ok(ratio(&p, light, material, tables, sampling, visible).apply(unshadowed))
+    Ok(sums(&p, light, material, tables, sampling, visible).ratio().apply(unshadowed))
 }
 
 fn check_samples(sampling: ShadowSampling) -> Result<(), LtcError> {
@@ -178,23 +251,23 @@ enum Strategy {
     Light,
 }
 
-/// The body of [`shadow_ratio`] on validated inputs.
-fn ratio(
+/// The body of [`shadow_sums`] on validated inputs.
+fn sums(
     point: &ShadingPoint,
     light: &PolygonLight,
     material: &Material,
     tables: Tables<'_>,
     sampling: ShadowSampling,
     mut visible: impl FnMut(Vec3, Vec3, f32) -> bool,
-) -> ShadowRatio {
+) -> ShadowSums {
     let (to_local, cos_theta) = shading_frame(point.normal, point.view);
     let local = LocalPolygon::new(&light.polygon, point.position, to_local);
     if local.facing == 0.0 || (!light.two_sided && local.facing < 0.0) {
-        return ShadowRatio::VISIBLE; // shade() gives 0: nothing to shadow
+        return ShadowSums::default(); // shade() gives 0: nothing to shadow
     }
     let v64: Vec<DVec3> = local.vertices().iter().map(|v| v.as_dvec3()).collect();
     let Some(sampler) = PolygonSampler::new(&v64) else {
-        return ShadowRatio::VISIBLE; // no solid angle: nothing to sample
+        return ShadowSums::default(); // no solid angle: nothing to sample
     };
     let (plane_n, plane_d) = sampler.plane();
     let roughness = material.roughness.clamp(0.0, 1.0);
@@ -255,10 +328,6 @@ fn ratio(
             blocked += 1;
         }
     }
-    if blocked == 0 {
-        return ShadowRatio { rays, ..ShadowRatio::VISIBLE };
-    }
-    // In [0, 1] by construction (num ≤ den term by term); the clamp guards the f32 cast.
-    let r = |k: usize| if den[k] > 0.0 { ((num[k] / den[k]) as f32).clamp(0.0, 1.0) } else { 1.0 };
-    ShadowRatio { specular: r(0), diffuse: r(1), rays, blocked }
+    let n = n as f64;
+    ShadowSums { numerator: num.map(|x| x / n), denominator: den.map(|x| x / n), rays, blocked }
 }

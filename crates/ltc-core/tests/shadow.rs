@@ -8,8 +8,8 @@ use ltc_core::brdf::{Ggx, Lambert};
 use ltc_core::ground_truth::{lambert_form_factor, shadowed_polygon_integral};
 use ltc_core::shade::shading_frame;
 use ltc_core::{
-    LtcError, Material, Polygon, PolygonLight, ShadeOptions, ShadingPoint, ShadowSampling, Tables, shade,
-    shade_shadowed, shadow_ratio,
+    LtcError, Material, Polygon, PolygonLight, ShadeOptions, ShadingPoint, ShadowSampling, ShadowSums, Tables, shade,
+    shade_shadowed, shadow_ratio, shadow_sums,
 };
 
 fn tables() -> Tables<'static> {
@@ -268,6 +268,40 @@ fn converges_with_samples() {
     let (e16, e256, e4096) = (rms(16), rms(256), rms(4096));
     println!("relative RMS error: N=16 {e16:.4}, N=256 {e256:.4}, N=4096 {e4096:.4}");
     assert!(e256 < e16 / 2.5 && e4096 < e256 / 2.5, "{e16} {e256} {e4096}");
+}
+
+/// Still frames averaged numerator and denominator apart ([`ShadowSums::mean`], what the GPU's
+/// temporal accumulation does), against the exact shadowed Lambert integral behind the
+/// half-plane: 64 frames of 4 samples are ≥ 4× closer than one frame of 4 (independent frames:
+/// the noise falls as 1/√64 = 1/8, the ratio's O(1/N) bias as the total sample count) and within
+/// 1.5× of one estimate with all 256 samples (the frames' MIS weights are those of 4 samples, not
+/// 256: a little more variance, no more bias). Relative RMS over 24 trials; printed. Also:
+/// `shadow_ratio` is `shadow_sums(..).ratio()`, and the mean of one estimate is itself.
+#[test]
+fn averaged_frames_converge_like_their_samples() {
+    let m = Material::default();
+    let point = floor_point(-0.1, Vec3::new(0.3, 1.0, 0.1));
+    let exact = exact_lambert(&point, &light());
+    let unshadowed = shade(&point, &light(), &m, tables(), ShadeOptions::default());
+    let scale = f64::from(light().radiance.x * m.diffuse_color().x);
+    let est = |n: usize, seed: u64| shadow_sums(&point, &light(), &m, tables(), sampling(n, seed), half_plane).unwrap();
+    let one = est(4, 3);
+    assert_eq!(ShadowSums::mean(&[one]), one);
+    assert_eq!(shadow_ratio(&point, &light(), &m, tables(), sampling(4, 3), half_plane).unwrap(), one.ratio());
+    let error = |s: ShadowSums| f64::from(s.ratio().apply(unshadowed).diffuse.x) / scale - exact;
+    let rms = |frames: u64, n: usize| {
+        let s2: f64 = (0..24u64)
+            .map(|t| {
+                let f: Vec<ShadowSums> = (0..frames).map(|k| est(n, 10_000 * t + k)).collect();
+                error(ShadowSums::mean(&f)).powi(2)
+            })
+            .sum();
+        (s2 / 24.0).sqrt() / exact
+    };
+    let (single, averaged, all) = (rms(1, 4), rms(64, 4), rms(1, 256));
+    println!("relative RMS error: 1 × 4 samples {single:.4}, 64 × 4 averaged {averaged:.4}, 1 × 256 {all:.4}");
+    assert!(averaged < single / 4.0, "{averaged} vs {single}");
+    assert!(averaged < 1.5 * all, "{averaged} vs {all}");
 }
 
 /// Hard cases, each half occluded: never NaN, never negative, never above the unshadowed value.
