@@ -56,7 +56,7 @@ pub struct Rendered {
     pub stats: Option<FrameStats>,
     /// `prepare` (scene upload) on the GPU; zero on the CPU.
     pub setup: Duration,
-    /// The frame itself, wall clock.
+    /// The frame itself, wall clock (with every frame an accumulation renders before it).
     pub wall: Duration,
 }
 
@@ -122,6 +122,10 @@ impl Backend {
                 }
                 let setup = t.elapsed();
                 let t = Instant::now();
+                // Still frames that temporal accumulation averages into the last one.
+                for _ in 1..settings.shadows.map_or(1, |s| s.accumulate.max(1)) {
+                    renderer.render_offscreen(&prepared, width, height, settings)?;
+                }
                 let frame = renderer.render_offscreen(&prepared, width, height, settings)?;
                 Ok(Rendered { ldr: frame.ldr, hdr: frame.hdr, stats: Some(frame.stats), setup, wall: t.elapsed() })
             }

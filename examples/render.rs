@@ -3,7 +3,7 @@
 //! ```text
 //! cargo run --release --example render -- [scene.gltf] --out out.png [--exr out.exr]
 //!     [--width 960 --height 540] [--horizon clip|sphere|sphere-analytic] [--exposure 0] [--cpu]
-//!     [--shadows 4 [--denoise 3]]
+//!     [--shadows 4 [--denoise 3] [--accumulate 16]]
 //! ```
 //!
 //! Renders on the GPU when an adapter exists; otherwise (or with `--cpu`) on the CPU through
@@ -58,6 +58,10 @@ struct Args {
     /// With --shadows: the denoiser's à-trous iterations (0: none).
     #[arg(long, default_value_t = 3)]
     denoise: u32,
+    /// With --shadows: still frames averaged (temporal accumulation: the GPU renders this many
+    /// frames and writes the last; the CPU draws as many samples).
+    #[arg(long, default_value_t = 1)]
+    accumulate: u32,
 }
 
 fn main() -> ExitCode {
@@ -96,6 +100,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             samples_per_pixel,
             denoise: args.denoise,
             seed: 0,
+            accumulate: args.accumulate,
         }),
         ..RenderSettings::default()
     };
@@ -122,6 +127,13 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
                     g.shading_ms,
                     g.tonemap_ms,
                     g.cull_ms.map_or(String::new(), |c| format!(", tile culling {c:.2} ms"))
+                        + &g.shadow_ms.map_or(String::new(), |c| format!(", shadow passes {c:.2} ms"))
+                );
+            }
+            if stats.shadow_frames > 1 {
+                println!(
+                    "shadows: {} still frames averaged (the GPU time above is the last frame's)",
+                    stats.shadow_frames
                 );
             }
         }

@@ -235,7 +235,13 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     for &n in &args.spp {
         let mut im = None;
         let s = timed(&format!("ratio estimator, {n} spp"), &mut || {
-            im = Some(cpu::render_shadowed(&scene, w, h, &settings, &CpuShadows { samples: n, seed: args.seed })?);
+            im = Some(cpu::render_shadowed(
+                &scene,
+                w,
+                h,
+                &settings,
+                &CpuShadows { samples: n, seed: args.seed, frames: 1 },
+            )?);
             Ok(())
         })?;
         let im = im.expect("rendered");
@@ -265,7 +271,8 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
                 // Undenoised first: the GPU's image against the CPU's (rasterized against
                 // ray-traced pixels) before the filter changes anything.
                 for &denoise in &args.denoise {
-                    let shadows = ltc_render::Shadows { samples_per_pixel: n as u32, denoise, seed: args.seed };
+                    let shadows =
+                        ltc_render::Shadows { samples_per_pixel: n as u32, denoise, seed: args.seed, accumulate: 0 };
                     let st = RenderSettings { hdr_format, shadows: Some(shadows), ..settings };
                     let mut im = None;
                     // The first frame compiles the pipelines: time the second.

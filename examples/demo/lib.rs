@@ -260,6 +260,8 @@ pub struct DemoApp {
     shadow_spp: u32,
     /// The shadow denoiser's à-trous iterations (0: none).
     shadow_denoise: u32,
+    /// Still frames the shadows average at most (temporal accumulation; 1: none).
+    shadow_accumulate: u32,
     table_source: TableSource,
     bake_size: usize,
     bake_samples: usize,
@@ -326,6 +328,7 @@ impl DemoApp {
             render_scale: 1.0,
             shadow_spp: 4,
             shadow_denoise: 3,
+            shadow_accumulate: 64,
             table_source: TableSource::Shipped,
             bake_size: 32,
             bake_samples: 512,
@@ -676,6 +679,14 @@ impl DemoApp {
         Ok(s)
     }
 
+    /// Whether still shadows are converging over frames (temporal accumulation not yet full):
+    /// the view renders again, frame after frame.
+    fn shadows_accumulating(&self) -> bool {
+        self.settings.shadows.is_some_and(|s| {
+            self.stats.as_ref().is_some_and(|st| st.shadow_frames > 0 && st.shadow_frames < s.accumulate)
+        })
+    }
+
     fn render_settings(&self) -> RenderSettings {
         RenderSettings { camera: Some(self.orbit.camera()), ..self.settings }
     }
@@ -736,7 +747,7 @@ impl DemoApp {
             || needs_bvh;
         let scene = if needs_scene { Some(self.build_scene()) } else { None };
         let table = Arc::clone(&self.table);
-        let continuous = self.continuous;
+        let continuous = self.continuous || self.shadows_accumulating();
         let gpu = self.gpu.as_mut()?;
         if gpu.table != table_version {
             match Renderer::with_tables(
@@ -882,6 +893,9 @@ impl DemoApp {
         painter.rect_filled(rect, 0.0, Color32::BLACK);
         let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
         let ltc = self.render_gpu(size);
+        if self.shadows_accumulating() {
+            ui.ctx().request_repaint();
+        }
         self.update_reference(ui.ctx(), size);
         match self.view {
             ViewMode::Ltc => {
@@ -1277,10 +1291,21 @@ impl DemoApp {
             egui::Slider::new(&mut self.shadow_denoise, 0..=ltc_render::Shadows::MAX_DENOISE)
                 .text("denoiser iterations"),
         );
+        ui.horizontal(|ui| {
+            ui.add_enabled(
+                shadows,
+                egui::Slider::new(&mut self.shadow_accumulate, 1..=256).logarithmic(true).text("still frames averaged"),
+            )
+            .on_hover_text("temporal accumulation: while nothing moves, each frame's shadow rays join the mean");
+            if shadows && let Some(s) = &self.stats {
+                ui.label(format!("{} so far", s.shadow_frames));
+            }
+        });
         self.settings.shadows = shadows.then_some(ltc_render::Shadows {
             samples_per_pixel: self.shadow_spp,
             denoise: self.shadow_denoise,
             seed: 0,
+            accumulate: self.shadow_accumulate,
         });
         let mut ratio = self.settings.debug_view == ltc_render::DebugView::ShadowRatio;
         ui.add_enabled(shadows, egui::Checkbox::new(&mut ratio, "show the visible fraction"))

@@ -45,7 +45,8 @@ fn unoccluded_pixels_are_the_unshadowed_render_bit_for_bit() {
     // (its root box holds the occluder) and none is blocked.
     let s = scene(Some((2.0, 2.5)));
     let plain = gpu_render(&renderer, &s, None);
-    let shadowed = gpu_render(&renderer, &s, Some(Shadows { samples_per_pixel: 8, denoise: 0, seed: 3 }));
+    let shadowed =
+        gpu_render(&renderer, &s, Some(Shadows { samples_per_pixel: 8, denoise: 0, seed: 3, accumulate: 0 }));
     assert!(plain.rgba.iter().all(|c| c[0] > 0.0), "every pixel is lit floor");
     assert_eq!(plain.rgba, shadowed.rgba);
 }
@@ -67,12 +68,13 @@ fn a_lights_own_panel_does_not_shadow_it() {
     s.add_rect_light(Vec3::new(0.0, 0.25, 0.0), Vec3::X * 0.5, Vec3::Z * 0.5, Vec3::splat(6.0), false).unwrap();
     s.camera = Some(Camera::look_at(Vec3::new(0.0, 0.2, 0.0), Vec3::ZERO, -Vec3::Z, 1.6));
     let plain = gpu_render(&renderer, &s, None);
-    let shadowed = gpu_render(&renderer, &s, Some(Shadows { samples_per_pixel: 8, denoise: 0, seed: 1 }));
+    let shadowed =
+        gpu_render(&renderer, &s, Some(Shadows { samples_per_pixel: 8, denoise: 0, seed: 1, accumulate: 0 }));
     assert!(plain.rgba.iter().all(|c| c[0] > 0.0), "every pixel is lit floor");
     assert_eq!(plain.rgba, shadowed.rgba);
     let st = settings(&renderer, None);
     let cpu_plain = render(&s, W, H, &st).unwrap();
-    let cpu_shadowed = render_shadowed(&s, W, H, &st, &CpuShadows { samples: 8, seed: 1 }).unwrap();
+    let cpu_shadowed = render_shadowed(&s, W, H, &st, &CpuShadows { samples: 8, seed: 1, frames: 1 }).unwrap();
     assert_eq!(cpu_plain.rgba, cpu_shadowed.rgba, "the CPU reference too");
 }
 
@@ -91,10 +93,12 @@ fn a_hidden_light_gives_black() {
 /// pixel by pixel: (umbra, penumbra, lit pixels of the CPU's, pixels over 0.02, mean |Δ|).
 fn against_cpu(renderer: &Renderer, s: &Scene, samples: u32, seed: u32) -> (usize, usize, usize, usize, f64) {
     let gpu_plain = gpu_render(renderer, s, None);
-    let gpu_shadowed = gpu_render(renderer, s, Some(Shadows { samples_per_pixel: samples, denoise: 0, seed }));
+    let gpu_shadowed =
+        gpu_render(renderer, s, Some(Shadows { samples_per_pixel: samples, denoise: 0, seed, accumulate: 0 }));
     let st = settings(renderer, None);
     let cpu_plain = render(s, W, H, &st).unwrap();
-    let cpu_shadowed = render_shadowed(s, W, H, &st, &CpuShadows { samples: samples as usize, seed }).unwrap();
+    let cpu_shadowed =
+        render_shadowed(s, W, H, &st, &CpuShadows { samples: samples as usize, seed, frames: 1 }).unwrap();
     let ratio = |shadowed: &HdrImage, plain: &HdrImage, i: usize| lum(&shadowed.rgba[i]) / lum(&plain.rgba[i]);
     let (mut penumbra, mut umbra, mut lit, mut off, mut worst) = (0, 0, 0, 0, 0.0f32);
     let mut sum = 0.0f64;
@@ -162,7 +166,7 @@ fn the_shadow_ratio_view_is_the_cpus() {
     let Some((gpu, _lock)) = ltc_tests::gpu("the_shadow_ratio_view_is_the_cpus") else { return };
     let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
     let s = scene(Some((-3.0, 0.0)));
-    let shadows = Some(Shadows { samples_per_pixel: 16, denoise: 0, seed: 2 });
+    let shadows = Some(Shadows { samples_per_pixel: 16, denoise: 0, seed: 2, accumulate: 0 });
     let st = RenderSettings { debug_view: ltc_render::DebugView::ShadowRatio, ..settings(&renderer, shadows) };
     let mut prepared = renderer.prepare(&s).unwrap();
     renderer.prepare_shadows(&mut prepared, &s).unwrap();
@@ -189,7 +193,7 @@ fn the_shadow_ratio_view_is_the_cpus() {
 fn denoising_keeps_the_exact_cases_and_lowers_the_noise() {
     let Some((gpu, _lock)) = ltc_tests::gpu("denoising_keeps_the_exact_cases_and_lowers_the_noise") else { return };
     let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
-    let denoised = |spp: u32| Some(Shadows { samples_per_pixel: spp, denoise: 3, seed: 4 });
+    let denoised = |spp: u32| Some(Shadows { samples_per_pixel: spp, denoise: 3, seed: 4, accumulate: 0 });
     let free = scene(Some((2.0, 2.5)));
     assert_eq!(gpu_render(&renderer, &free, None).rgba, gpu_render(&renderer, &free, denoised(4)).rgba);
     let hidden = scene(Some((-3.0, 3.0)));
@@ -198,8 +202,8 @@ fn denoising_keeps_the_exact_cases_and_lowers_the_noise() {
     let s = scene(Some((-3.0, 0.0)));
     let st = settings(&renderer, None);
     let plain = render(&s, W, H, &st).unwrap();
-    let reference = render_shadowed(&s, W, H, &st, &CpuShadows { samples: 1024, seed: 9 }).unwrap();
-    let noisy = gpu_render(&renderer, &s, Some(Shadows { samples_per_pixel: 4, denoise: 0, seed: 4 }));
+    let reference = render_shadowed(&s, W, H, &st, &CpuShadows { samples: 1024, seed: 9, frames: 1 }).unwrap();
+    let noisy = gpu_render(&renderer, &s, Some(Shadows { samples_per_pixel: 4, denoise: 0, seed: 4, accumulate: 0 }));
     let smooth = gpu_render(&renderer, &s, denoised(4));
     let (mut e_noisy, mut e_smooth, mut n) = (0.0f64, 0.0f64, 0usize);
     for i in 0..(W * H) as usize {
@@ -221,6 +225,73 @@ fn denoising_keeps_the_exact_cases_and_lowers_the_noise() {
     assert!(e_smooth < 0.5 * e_noisy, "denoised {e_smooth} vs {e_noisy}");
 }
 
+/// Temporal accumulation (`Shadows::accumulate`) on the GPU against its CPU twin
+/// (`CpuShadows::frames`: frame k drawn with seed + k, the frames' sums averaged apart by
+/// `ShadowSums::mean` in f64, where the GPU keeps a running mean in f32), in the shadow-ratio
+/// view after 1 and after 8 still frames of 2 rays. The same tolerance as the single-frame test:
+/// a ray flipped where it grazes the occluder's edge moves a fraction by about its share of the
+/// 16 samples. The GPU's 8-frame image against the CPU's single frame puts most of the penumbra
+/// over that tolerance, so the comparison can fail. And the bookkeeping: frames counted up to 8,
+/// then the converged image reused bit for bit; the camera moving, `Renderer::update` and
+/// `reset_shadow_history` each start a new run; unoccluded pixels stay the unshadowed image bit
+/// for bit through an accumulation, denoised too.
+#[test]
+fn still_frames_accumulate_as_the_cpu_twin_averages_them() {
+    let Some((gpu, _lock)) = ltc_tests::gpu("still_frames_accumulate_as_the_cpu_twin_averages_them") else { return };
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
+    let s = scene(Some((-3.0, 0.0)));
+    let shadows = Shadows { samples_per_pixel: 2, denoise: 0, seed: 7, accumulate: 8 };
+    let st = RenderSettings { debug_view: ltc_render::DebugView::ShadowRatio, ..settings(&renderer, Some(shadows)) };
+    let mut prepared = renderer.prepare(&s).unwrap();
+    renderer.prepare_shadows(&mut prepared, &s).unwrap();
+    let off =
+        |a: &HdrImage, b: &HdrImage| a.rgba.iter().zip(&b.rgba).filter(|(a, b)| (a[0] - b[0]).abs() > 0.02).count();
+    let cpu = |frames: u32| {
+        let one = RenderSettings { shadows: Some(Shadows { accumulate: frames, ..shadows }), ..st };
+        render(&s, W, H, &one).unwrap()
+    };
+    let (cpu_1, cpu_8) = (cpu(1), cpu(8));
+    let mut frames = Vec::new();
+    for k in 1..=8 {
+        let f = renderer.render_offscreen(&prepared, W, H, &st).unwrap();
+        assert_eq!(f.stats.shadow_frames, k);
+        assert!(f.stats.key.contains(ltc_render::PipelineKey::SHADOWS_DENOISED), "the estimate pass runs");
+        frames.push(f.hdr);
+    }
+    let tolerance = (0.01 * f64::from(W * H)) as usize;
+    let (first, last) = (off(&frames[0], &cpu_1), off(&frames[7], &cpu_8));
+    let unlike = off(&frames[7], &cpu_1);
+    eprintln!(
+        "accumulation vs CPU twin, pixels over 0.02: frame 1 {first}, frame 8 {last}; frame 8 vs the CPU's 1 frame {unlike}"
+    );
+    assert!(first <= tolerance && last <= tolerance, "{first} {last}");
+    assert!(unlike > 10 * tolerance, "the comparison must be able to fail: {unlike}");
+    let converged = renderer.render_offscreen(&prepared, W, H, &st).unwrap();
+    assert_eq!(converged.stats.shadow_frames, 8);
+    assert_eq!(converged.hdr.rgba, frames[7].rgba, "the converged sums are reused");
+
+    let cam = prepared.camera();
+    let nudged = Camera { world_from_camera: Mat4::from_translation(Vec3::X * 0.01) * cam.world_from_camera, ..cam };
+    let moved = RenderSettings { camera: Some(nudged), ..st };
+    assert_eq!(renderer.render_offscreen(&prepared, W, H, &moved).unwrap().stats.shadow_frames, 1);
+    assert_eq!(renderer.render_offscreen(&prepared, W, H, &moved).unwrap().stats.shadow_frames, 2);
+    renderer.reset_shadow_history();
+    assert_eq!(renderer.render_offscreen(&prepared, W, H, &moved).unwrap().stats.shadow_frames, 1);
+    renderer.update(&mut prepared, &s).unwrap();
+    assert_eq!(renderer.render_offscreen(&prepared, W, H, &moved).unwrap().stats.shadow_frames, 1);
+
+    let free = scene(Some((2.0, 2.5)));
+    let mut prepared = renderer.prepare(&free).unwrap();
+    renderer.prepare_shadows(&mut prepared, &free).unwrap();
+    let plain = renderer.render_offscreen(&prepared, W, H, &settings(&renderer, None)).unwrap().hdr;
+    let denoised = settings(&renderer, Some(Shadows { denoise: 2, accumulate: 4, ..shadows }));
+    for k in 1..=5 {
+        let f = renderer.render_offscreen(&prepared, W, H, &denoised).unwrap();
+        assert_eq!(f.stats.shadow_frames, k.min(4));
+        assert_eq!(f.hdr.rgba, plain.rgba, "frame {k}");
+    }
+}
+
 /// Denoised shadows' sums (pixels × (shadowed lights + 1) × 16 bytes) beyond the device's
 /// storage binding size are a typed `Limit`, checked before anything is made; the same frame
 /// undenoised still renders on that device.
@@ -237,7 +308,7 @@ fn denoised_sums_beyond_the_device_limits_are_a_typed_error() {
     let s = scene(Some((-3.0, 0.0)));
     let mut prepared = renderer.prepare(&s).unwrap();
     renderer.prepare_shadows(&mut prepared, &s).unwrap();
-    let st = settings(&renderer, Some(Shadows { samples_per_pixel: 4, denoise: 1, seed: 0 }));
+    let st = settings(&renderer, Some(Shadows { samples_per_pixel: 4, denoise: 1, seed: 0, accumulate: 0 }));
     let e = renderer.render_offscreen(&prepared, W, H, &st).unwrap_err();
     assert!(matches!(e, RenderError::Limit { .. }), "{e}");
     let undenoised = RenderSettings { shadows: Some(Shadows { denoise: 0, ..st.shadows.unwrap() }), ..st };
@@ -256,7 +327,7 @@ fn shadows_without_their_bvh_or_samples_are_typed_errors() {
     assert!(!prepared.has_shadows());
     renderer.prepare_shadows(&mut prepared, &s).unwrap();
     assert!(prepared.has_shadows());
-    let zero = settings(&renderer, Some(Shadows { samples_per_pixel: 0, denoise: 0, seed: 0 }));
+    let zero = settings(&renderer, Some(Shadows { samples_per_pixel: 0, denoise: 0, seed: 0, accumulate: 0 }));
     let e = renderer.render_offscreen(&prepared, W, H, &zero).unwrap_err();
     assert!(matches!(e, RenderError::Settings(_)), "{e}");
     // Moving the occluder away through Renderer::update rebuilds the BVH: the floor is lit again.

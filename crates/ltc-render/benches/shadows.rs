@@ -42,7 +42,7 @@ fn main() {
     let variants = [(0u32, 0u32), (1, 0), (4, 0), (16, 0), (4, 3)];
     let settings = |(spp, denoise): (u32, u32)| RenderSettings {
         show_lights: false,
-        shadows: (spp > 0).then_some(Shadows { samples_per_pixel: spp, denoise, seed: 0 }),
+        shadows: (spp > 0).then_some(Shadows { samples_per_pixel: spp, denoise, seed: 0, accumulate: 0 }),
         ..RenderSettings::default()
     };
     let mut times: Vec<Vec<f64>> = vec![Vec::new(); variants.len()];

@@ -17,7 +17,8 @@ struct Frame {
     tiles_y: u32,
     tile_capacity: u32,
     shadow_samples: u32,  // shadow rays per pixel per shadowed light (RenderSettings::shadows)
-    shadow_seed: u32,
+    shadow_seed: u32,     // Shadows::seed + the frames accumulated before this one
+    shadow_history: u32,  // still frames accumulated before this one (Shadows::accumulate)
 }
 
 @group(1) @binding(0) var<uniform> frame: Frame;

@@ -20,7 +20,7 @@ override LTC_SPHERES: bool = false;      // some light is a sphere
 override LTC_LINES: bool = false;        // some light is a line
 override LTC_TUBES: bool = false;        // some light is a tube
 override LTC_SHADOWS: bool = false;      // area-light shadows (RenderSettings::shadows, shadow.wgsl + bvh.wgsl)
-override LTC_SHADOWS_DENOISED: bool = false; // with LTC_SHADOWS: the ratios from the denoised sums (shadow_estimate.wgsl, denoise.wgsl)
+override LTC_SHADOWS_DENOISED: bool = false; // with LTC_SHADOWS: the ratios from the estimate pass's sums, accumulated or denoised (shadow_estimate.wgsl, denoise.wgsl)
 override LTC_DEBUG_VIEW: u32 = 0u;      // 0 full, 1 specular, 2 diffuse, 3 normal, 4 light count, 5 shadow ratio
 
 // Twin: ltc_render::gpu::GpuMaterial.

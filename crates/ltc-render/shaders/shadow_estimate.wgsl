@@ -3,8 +3,11 @@
 // shadow slot (a convex polygon light), ltc-wgsl's ltc_shadow_estimate through the scene's BVH
 // with the same seeds as the forward pass's undenoised estimate. Written to `shadow_sums_out`:
 // the denoiser's guide (shading normal, distance to the eye; 0 where there is no surface) for
-// each pixel, then slot k's sums at (k + 1)·pixels + pixel. Composed after the lighting
-// source, frame.wgsl and the frame group's declarations (ltc_render::shaders).
+// each pixel, then slot k's sums at (k + 1)·pixels + pixel. Temporal accumulation
+// (Shadows::accumulate): with frame.shadow_history = k > 0 still frames before this one, the
+// buffer holds their running mean and this frame's sums join it with weight 1/(k + 1); with
+// k = 0 they replace it. Composed after the lighting source, frame.wgsl and the frame group's
+// declarations (ltc_render::shaders).
 
 override LTC_DISNEY: bool = false; // Disney-diffuse table instead of Lambert (the shading pass's)
 
@@ -57,6 +60,14 @@ fn cs_estimate(@builtin(global_invocation_id) id: vec3u) {
             let st = ltc_shadow_estimate(prep, i, count, origin, seed, frame.shadow_samples);
             sums = ltc_shadow_sums(st, frame.shadow_samples);
         }
-        shadow_sums_out[(k + 1u) * pixels + pixel] = sums;
+        let at = (k + 1u) * pixels + pixel;
+        if (frame.shadow_history > 0u) {
+            // The running mean (twin: ltc_core::ShadowSums::mean of the frames). Where no ray
+            // was blocked the numerators and the denominators take the same steps: they stay
+            // equal, and the ratio exactly 1.
+            let mean = shadow_sums_out[at];
+            sums = mean + (sums - mean) / f32(frame.shadow_history + 1u);
+        }
+        shadow_sums_out[at] = sums;
     }
 }

@@ -26,7 +26,7 @@ use ltc_core::brdf::{Brdf, DisneyDiffuse, Ggx, Lambert, schlick_weight, view_dir
 use ltc_core::ground_truth::PolygonSampler;
 use ltc_core::rng::pcg4d;
 use ltc_core::shade::{LocalPolygon, shading_frame};
-use ltc_core::shadow::{SHADOW_RAY_SHRINK, ShadowSampling, pixel_seed, shadow_ratio};
+use ltc_core::shadow::{SHADOW_RAY_SHRINK, ShadowSampling, ShadowSums, pixel_seed, shadow_sums};
 use ltc_core::texture::{LightTexture, TextureFrame, polygon_mask, shade_textured};
 use ltc_core::{Material, ShadeOptions, Shaded, ShadingPoint, Tables, shade};
 use rayon::prelude::*;
@@ -59,9 +59,10 @@ pub const MAX_PIXELS: u64 = 1 << 26;
 
 /// Renders `scene` at `width × height` on the CPU: linear HDR radiance (apply
 /// [`HdrImage::to_ldr`] for display). Uses ltc-core's default tables. With
-/// [`RenderSettings::shadows`] it is [`render_shadowed`] with their samples and seed: the GPU's
-/// image for the same settings, sample for sample (the GPU shadows convex polygon lights; the
-/// CPU every polygon light).
+/// [`RenderSettings::shadows`] it is [`render_shadowed`] with their samples and seed, and as many
+/// frames as [`crate::Shadows::accumulate`]: the GPU's image for the same settings once it has
+/// accumulated them, sample for sample (the GPU shadows convex polygon lights; the CPU every
+/// polygon light).
 ///
 /// # Errors
 /// [`RenderError::Scene`] if [`Scene::validate`] fails (as [`crate::Renderer::prepare`]);
@@ -69,7 +70,7 @@ pub const MAX_PIXELS: u64 = 1 << 26;
 /// beyond [`MAX_PIXELS`].
 pub fn render(scene: &Scene, width: u32, height: u32, settings: &RenderSettings) -> Result<HdrImage, RenderError> {
     if let Some(s) = settings.shadows {
-        let shadows = CpuShadows { samples: s.samples_per_pixel as usize, seed: s.seed };
+        let shadows = CpuShadows { samples: s.samples_per_pixel as usize, seed: s.seed, frames: s.accumulate.max(1) };
         return render_shadowed(scene, width, height, &RenderSettings { shadows: None, ..*settings }, &shadows);
     }
     render_with(scene, width, height, settings, Lighting::Ltc).map(|(image, _)| image)
@@ -83,11 +84,16 @@ pub struct CpuShadows {
     /// Seed: each pixel and light draws from its own sequence derived from it
     /// ([`ltc_core::shadow::pixel_seed`], the GPU pass's too).
     pub seed: u32,
+    /// Still frames averaged, as the GPU's temporal accumulation ([`crate::Shadows::accumulate`])
+    /// averages them: frame `k` draws with seed `seed + k`, and the frames' numerator and
+    /// denominator sums are averaged apart ([`ltc_core::ShadowSums::mean`]) before their ratio
+    /// is taken. 0 and 1: one frame.
+    pub frames: u32,
 }
 
 impl Default for CpuShadows {
     fn default() -> Self {
-        Self { samples: 16, seed: 0 }
+        Self { samples: 16, seed: 0, frames: 1 }
     }
 }
 
@@ -401,13 +407,25 @@ fn shade_ray(
         unshadowed += s.specular + s.diffuse;
         let s = match lighting {
             Lighting::Shadowed(sh) if l.shape.is_none() && s != Shaded::default() => {
-                let sampling = ShadowSampling { samples: sh.samples, seed: pixel_seed(sh.seed, pixel, li as u32) };
                 // Aimed from the offset origin at the light point the estimator's ray (from `o`,
                 // the shading point) ends at: offsetting the origin must not carry the ray past
                 // the light into its own emissive geometry.
                 let visible = |o: Vec3, d: Vec3, t_max: f32| bvh.segment_visible(shadow_origin, o + d * t_max);
+                // Frame k of an accumulation draws with seed + k (the GPU's too).
+                let frame = |k: u32| {
+                    let seed = pixel_seed(sh.seed.wrapping_add(k), pixel, li as u32);
+                    shadow_sums(
+                        &point,
+                        &l.light,
+                        &material,
+                        tables,
+                        ShadowSampling { samples: sh.samples, seed },
+                        visible,
+                    )
+                };
                 // Inputs that `shade` accepted pass validation; an error leaves the light unshadowed.
-                shadow_ratio(&point, &l.light, &material, tables, sampling, visible).map_or(s, |r| r.apply(s))
+                let sums: Result<Vec<ShadowSums>, _> = (0..sh.frames.max(1)).map(frame).collect();
+                sums.map_or(s, |f| ShadowSums::mean(&f).ratio().apply(s))
             }
             _ => s,
         };

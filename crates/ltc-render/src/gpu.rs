@@ -191,8 +191,13 @@ pub struct GpuFrame {
     /// Shadow rays per pixel per shadowed light ([`crate::Shadows::samples_per_pixel`]; 0
     /// without shadows).
     pub shadow_samples: u32,
-    /// The frame's shadow seed ([`crate::Shadows::seed`]).
+    /// The frame's shadow seed ([`crate::Shadows::seed`] + the frames accumulated before).
     pub shadow_seed: u32,
+    /// Still frames accumulated before this one ([`crate::Shadows::accumulate`]): the estimate
+    /// pass weighs its sums `1/(shadow_history + 1)` into their running mean (0: it replaces it).
+    pub shadow_history: u32,
+    /// Padding to the uniform's 16-byte size.
+    pub _pad: [u32; 3],
 }
 
 /// Per-material uniforms. WGSL twin: `Material` in `scene.wgsl`.

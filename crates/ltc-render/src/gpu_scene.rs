@@ -48,6 +48,15 @@ pub struct GpuScene {
     pub(crate) features: PipelineKey,
     pub(crate) camera: Camera,
     pub(crate) mean_lights_per_draw: f32,
+    /// Changes whenever what the shadow rays see may have changed (made, updated, BVH
+    /// uploaded; unique per process): temporal accumulation starts again.
+    pub(crate) generation: u64,
+}
+
+/// A new [`GpuScene::generation`].
+pub(crate) fn next_generation() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 impl GpuScene {

@@ -31,14 +31,41 @@ pub(crate) struct Targets {
     pub(crate) shadow: Option<ShadowTargets>,
 }
 
-/// Denoised shadows' G-buffer (`pipelines::GBUFFER_FORMATS`; the position from the depth
-/// buffer) and the two sum buffers the
-/// estimate pass and the à-trous iterations write in turn: per pixel the denoiser's guide, then
-/// slot k's sums at (k + 1)·pixels + pixel.
+/// The estimate pass's shadows (denoised or accumulated): the G-buffer
+/// (`pipelines::GBUFFER_FORMATS`; the position from the depth buffer), the sums the estimate
+/// pass writes (`history`: the running mean of an accumulation's frames) and the two buffers the
+/// à-trous iterations write in turn. Each holds per pixel the denoiser's guide, then slot k's
+/// sums at (k + 1)·pixels + pixel.
 pub(crate) struct ShadowTargets {
     pub(crate) slots: u32,
     pub(crate) gbuffer: Vec<wgpu::TextureView>,
+    pub(crate) history: wgpu::Buffer,
     pub(crate) sums: [wgpu::Buffer; 2],
+    /// The accumulation `history` holds: what it was made for, and its frames.
+    pub(crate) run: Option<(HistoryKey, u32)>,
+}
+
+/// What must stay the same from frame to frame for temporal accumulation to go on (the target
+/// size too: the targets, and with them the run, are made again when it changes).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct HistoryKey {
+    pub(crate) scene: u64,
+    pub(crate) view_proj: [f32; 16],
+    pub(crate) key: crate::PipelineKey,
+    pub(crate) samples: u32,
+    pub(crate) seed: u32,
+    pub(crate) accumulate: u32,
+}
+
+/// One frame's part in an accumulation ([`ShadowTargets::next_frame`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct ShadowRun {
+    /// Frames accumulated before this one (the estimate pass's weight is 1/(history + 1)).
+    pub(crate) history: u32,
+    /// Whether the G-buffer and estimate passes run (false once the run has all its frames).
+    pub(crate) trace: bool,
+    /// Frames the image averages.
+    pub(crate) frames: u32,
 }
 
 impl ShadowTargets {
@@ -75,7 +102,36 @@ impl ShadowTargets {
                 mapped_at_creation: false,
             })
         };
-        Self { slots, gbuffer, sums: [sums(), sums()] }
+        Self { slots, gbuffer, history: sums(), sums: [sums(), sums()], run: None }
+    }
+
+    /// This frame's part in the accumulation of `key` (at most `key.accumulate` frames; 0 and 1:
+    /// none, every frame traces and stands alone), recorded as done: call it once per frame,
+    /// and [`ShadowTargets::forget`] if the frame then fails.
+    pub(crate) fn next_frame(&mut self, key: HistoryKey) -> ShadowRun {
+        if key.accumulate <= 1 {
+            self.run = None;
+            return ShadowRun { history: 0, trace: true, frames: 1 };
+        }
+        let before = match self.run {
+            Some((k, frames)) if k == key => frames,
+            _ => 0,
+        };
+        if before >= key.accumulate {
+            return ShadowRun { history: before, trace: false, frames: before };
+        }
+        self.run = Some((key, before + 1));
+        ShadowRun { history: before, trace: true, frames: before + 1 }
+    }
+
+    /// Drops the accumulation (the next frame starts one).
+    pub(crate) fn forget(&mut self) {
+        self.run = None;
+    }
+
+    /// The buffer holding the sums the shading pass reads after `iterations` à-trous iterations.
+    pub(crate) fn result(&self, iterations: u32) -> &wgpu::Buffer {
+        if iterations == 0 { &self.history } else { &self.sums[(iterations as usize + 1) % 2] }
     }
 }
 
@@ -266,12 +322,14 @@ pub(crate) fn depth_prepass(
     f.draw_all(&mut pass, pipelines, true);
 }
 
-/// Denoised shadows ([`crate::Shadows::denoise`] > 0), before the shading pass: the G-buffer
-/// pass (scene.wgsl's `fs_gbuffer` into `st.gbuffer`, the depth cleared first), the estimate
-/// pass (shadow_estimate.wgsl: every pixel's sums for every slot into `st.sums[0]`, its frame
-/// group's `SHADOW_SUMS` the placeholder, which it does not read), then `iterations` à-trous
-/// iterations (denoise.wgsl) from one sum buffer into the other. Timestamps slot 4 spans all of
-/// it. Returns the index of the buffer that holds the result.
+/// The estimate pass's shadows ([`crate::Shadows::uses_estimate_pass`]), before the shading
+/// pass. When `run.trace`: the G-buffer pass (scene.wgsl's `fs_gbuffer` into `st.gbuffer`, the
+/// depth cleared first) and the estimate pass (shadow_estimate.wgsl: every pixel's sums for
+/// every slot into `st.history`, joining the running mean of `run.history` frames; its frame
+/// group's `SHADOW_SUMS` the placeholder, which it does not read). Then `iterations` à-trous
+/// iterations (denoise.wgsl) from `st.history` through the two other buffers
+/// ([`ShadowTargets::result`] is the last). Timestamps slot 4 spans the passes that run.
+/// Returns whether any did (no timestamps otherwise).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn shadow_passes(
     enc: &mut wgpu::CommandEncoder,
@@ -284,15 +342,35 @@ pub(crate) fn shadow_passes(
     estimate: &wgpu::ComputePipeline,
     denoise: &wgpu::ComputePipeline,
     iterations: u32,
-) -> usize {
+    run: ShadowRun,
+) -> bool {
     let (Some(st), Some(estimate_layout), Some(denoise_layout)) =
         (f.targets.shadow.as_ref(), layouts.shadow_estimate.as_ref(), layouts.denoise.as_ref())
     else {
-        return 0; // not made: the renderer refuses denoised shadows first
+        return false; // not made: the renderer refuses these shadows first
     };
     let (w, h) = f.targets.size;
     let timer = f.timer;
-    {
+    // The passes that run, in order: the first writes slot 4's start, the last its end.
+    let passes = if run.trace { 2 } else { 0 } + iterations;
+    let render_writes = |i: u32| {
+        timer.filter(|_| i == 0).map(|t| wgpu::RenderPassTimestampWrites {
+            end_of_pass_write_index: None, // the G-buffer pass is never the last
+            ..t.render_writes(4)
+        })
+    };
+    let compute_writes = |i: u32| {
+        timer.filter(|_| i == 0 || i + 1 == passes).map(|t| {
+            let all = t.compute_writes(4);
+            wgpu::ComputePassTimestampWrites {
+                beginning_of_pass_write_index: all.beginning_of_pass_write_index.filter(|_| i == 0),
+                end_of_pass_write_index: all.end_of_pass_write_index.filter(|_| i + 1 == passes),
+                ..all
+            }
+        })
+    };
+    let groups = (w.div_ceil(8), h.div_ceil(8));
+    if run.trace {
         let attachments: Vec<Option<wgpu::RenderPassColorAttachment<'_>>> = st
             .gbuffer
             .iter()
@@ -308,44 +386,40 @@ pub(crate) fn shadow_passes(
                 })
             })
             .collect();
-        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("ltc shadow G-buffer"),
-            color_attachments: &attachments,
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &f.targets.depth_view,
-                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: timer
-                .map(|t| wgpu::RenderPassTimestampWrites { end_of_pass_write_index: None, ..t.render_writes(4) }),
-            occlusion_query_set: None,
-            multiview_mask: None,
+        {
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("ltc shadow G-buffer"),
+                color_attachments: &attachments,
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &f.targets.depth_view,
+                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: render_writes(0),
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            f.draw_all(&mut pass, gbuffer, false);
+        }
+        let estimate_frame =
+            frame_group(device, layouts, f.scene, f.targets, frame_buffer, storage, &f.targets.no_sums);
+        let view = |k: usize| wgpu::BindingResource::TextureView(&st.gbuffer[k]);
+        let io = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("ltc shadow estimate"),
+            layout: estimate_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&f.targets.depth_view),
+                },
+                wgpu::BindGroupEntry { binding: 1, resource: view(0) },
+                wgpu::BindGroupEntry { binding: 2, resource: view(1) },
+                wgpu::BindGroupEntry { binding: 3, resource: st.history.as_entire_binding() },
+            ],
         });
-        f.draw_all(&mut pass, gbuffer, false);
-    }
-    let estimate_frame = frame_group(device, layouts, f.scene, f.targets, frame_buffer, storage, &f.targets.no_sums);
-    let view = |k: usize| wgpu::BindingResource::TextureView(&st.gbuffer[k]);
-    let io = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("ltc shadow estimate"),
-        layout: estimate_layout,
-        entries: &[
-            wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&f.targets.depth_view) },
-            wgpu::BindGroupEntry { binding: 1, resource: view(0) },
-            wgpu::BindGroupEntry { binding: 2, resource: view(1) },
-            wgpu::BindGroupEntry { binding: 3, resource: st.sums[0].as_entire_binding() },
-        ],
-    });
-    let groups = (w.div_ceil(8), h.div_ceil(8));
-    // The last pass of the three ends the timestamp pair the G-buffer pass began.
-    let end_writes = |last: bool| {
-        timer
-            .filter(|_| last)
-            .map(|t| wgpu::ComputePassTimestampWrites { beginning_of_pass_write_index: None, ..t.compute_writes(4) })
-    };
-    {
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("ltc shadow estimate"),
-            timestamp_writes: end_writes(iterations == 0),
+            timestamp_writes: compute_writes(1),
         });
         pass.set_pipeline(estimate);
         pass.set_bind_group(0, f.scene.lighting.bind_group(), &[]);
@@ -353,6 +427,7 @@ pub(crate) fn shadow_passes(
         pass.set_bind_group(2, &io, &[]);
         pass.dispatch_workgroups(groups.0, groups.1, 1);
     }
+    let first = passes - iterations;
     for it in 0..iterations {
         let params = crate::gpu::GpuDenoise { width: w, height: h, slots: st.slots, step: 1 << it };
         let uniform = wgpu::util::DeviceExt::create_buffer_init(
@@ -363,25 +438,25 @@ pub(crate) fn shadow_passes(
                 usage: wgpu::BufferUsages::UNIFORM,
             },
         );
-        let (src, dst) = (it as usize % 2, (it as usize + 1) % 2);
+        let src = if it == 0 { &st.history } else { &st.sums[(it as usize + 1) % 2] };
         let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("ltc shadow denoise"),
             layout: denoise_layout,
             entries: &[
                 wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: st.sums[src].as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: st.sums[dst].as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: src.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: st.sums[it as usize % 2].as_entire_binding() },
             ],
         });
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("ltc shadow denoise"),
-            timestamp_writes: end_writes(it + 1 == iterations),
+            timestamp_writes: compute_writes(first + it),
         });
         pass.set_pipeline(denoise);
         pass.set_bind_group(0, &group, &[]);
         pass.dispatch_workgroups(groups.0, groups.1, st.slots.max(1));
     }
-    iterations as usize % 2
+    passes > 0
 }
 
 /// Tile culling (compute, timestamps slot 1): per-tile light lists from the prepass depth.

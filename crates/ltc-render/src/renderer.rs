@@ -14,7 +14,7 @@ pub use crate::gpu_scene::GpuScene;
 use crate::gpu_scene::{DefaultTextures, light_lists, scene_features, upload_materials, upload_meshes};
 use crate::light_texture::Prefilter;
 use crate::lighting::LtcLighting;
-use crate::passes::{Frame, Targets};
+use crate::passes::{Frame, ShadowRun, Targets};
 use crate::pipelines::Pipelines;
 use crate::scene::Scene;
 pub use crate::settings::{DebugView, DiffuseModel, HdrFormat, LightLists, RenderSettings, Shadows};
@@ -45,6 +45,9 @@ pub struct FrameStats {
     pub gpu: Option<PassTimings>,
     /// CPU time to record and submit.
     pub cpu_ms: f64,
+    /// Frames the shadows average ([`crate::Shadows::accumulate`]): 1 for a frame's own
+    /// estimate, 0 without shadows.
+    pub shadow_frames: u32,
 }
 
 /// The renderer. Holds the device, the uploaded tables, the pipelines (one per [`PipelineKey`],
@@ -72,9 +75,11 @@ pub struct Renderer {
 /// lists, point lights, the shadow BVH, the denoised shadow sums). WebGPU guarantees 8.
 const FRAME_STORAGE_BUFFERS: u32 = 8;
 
-/// Denoised shadows' pipelines for one frame: the G-buffer pass's by (double-sided, false), the
-/// estimate and à-trous compute pipelines, and the iteration count.
-type ShadowPipelines = (HashMap<(bool, bool), wgpu::RenderPipeline>, wgpu::ComputePipeline, wgpu::ComputePipeline, u32);
+/// The estimate pass's shadows for one frame: the G-buffer pass's pipelines by (double-sided,
+/// false), the estimate and à-trous compute pipelines, the iteration count and the frame's part
+/// in the accumulation.
+type ShadowPipelines =
+    (HashMap<(bool, bool), wgpu::RenderPipeline>, wgpu::ComputePipeline, wgpu::ComputePipeline, u32, ShadowRun);
 
 impl Renderer {
     /// A renderer with ltc-core's default tables ([`ltc_core::defaults`]).
@@ -241,7 +246,9 @@ impl Renderer {
             && key.intersects(PipelineKey::CONVEX_QUADS | PipelineKey::GENERAL_LIGHTS)
         {
             key |= PipelineKey::SHADOWS;
-            if settings.shadows.is_some_and(|s| s.denoise > 0) && self.pipelines.storage == LightStorage::Storage {
+            if settings.shadows.is_some_and(|s| s.uses_estimate_pass())
+                && self.pipelines.storage == LightStorage::Storage
+            {
                 key |= PipelineKey::SHADOWS_DENOISED;
             }
         }
@@ -411,6 +418,7 @@ impl Renderer {
             features: scene_features(scene),
             camera: scene.camera_or_default(),
             mean_lights_per_draw,
+            generation: crate::gpu_scene::next_generation(),
         })
     }
 
@@ -455,6 +463,7 @@ impl Renderer {
             prepared.light_count = scene.lights.len();
             prepared.visible_light_count = scene.lights.iter().filter(|l| l.visible).count();
             prepared.features = scene_features(scene);
+            prepared.generation = crate::gpu_scene::next_generation();
             Ok(())
         })??;
         if prepared.shadows_prepared {
@@ -500,6 +509,7 @@ impl Renderer {
             crate::error::captured(&self.device, "uploading the shadow BVH", || self.shadow_bvh_buffer(&words))?;
         prepared.shadows_prepared = true;
         prepared.shadow_slots = slots;
+        prepared.generation = crate::gpu_scene::next_generation();
         Ok(())
     }
 
@@ -671,7 +681,7 @@ impl Renderer {
         let denoised = key.contains(PipelineKey::SHADOWS_DENOISED);
         if denoised && self.pipelines.cull.is_none() {
             return Err(RenderError::Unsupported {
-                what: "compute shaders (denoised shadows: Shadows::denoise > 0)".into(),
+                what: "compute shaders (denoised or accumulated shadows: Shadows::uses_estimate_pass)".into(),
                 backend: format!("{:?}", self.device.adapter_info().backend),
             });
         }
@@ -730,11 +740,27 @@ impl Renderer {
             let estimate =
                 self.pipelines.shadow_compute(ComputeId::ShadowEstimate(key.contains(PipelineKey::DISNEY_DIFFUSE)))?;
             let denoise = self.pipelines.shadow_compute(ComputeId::Denoise)?;
-            Some((gbuffer, estimate, denoise, settings.shadows.map_or(0, |s| s.denoise)))
+            let s = settings.shadows.unwrap_or_default();
+            let camera = settings.camera.unwrap_or(scene.camera);
+            let history = crate::passes::HistoryKey {
+                scene: scene.generation,
+                view_proj: camera.view_proj(size.0 as f32 / size.1 as f32).to_cols_array(),
+                key,
+                samples: s.samples_per_pixel,
+                seed: s.seed,
+                accumulate: s.accumulate,
+            };
+            let run = self.with_shadow_targets(|st| st.next_frame(history))?;
+            Some((gbuffer, estimate, denoise, s.denoise, run))
         } else {
             None
         };
-        let timing = crate::error::captured(&self.device, "recording the frame", || {
+        let shadow_frames = match (&shadow_pipelines, settings.shadows) {
+            (Some(p), _) => p.4.frames,
+            (None, Some(_)) if key.contains(PipelineKey::SHADOWS) => 1,
+            _ => 0,
+        };
+        let recorded = crate::error::captured(&self.device, "recording the frame", || {
             self.record_frame(
                 scene,
                 target,
@@ -746,10 +772,20 @@ impl Renderer {
                 &tonemap_pipeline,
                 shadow_pipelines.as_ref(),
             )
-        })??;
+        });
+        let (timing, shadow_timed) = match recorded {
+            Ok(Ok(t)) => t,
+            Ok(Err(e)) | Err(e) => {
+                if denoised {
+                    // The history may hold half a frame: the next frame starts a new run.
+                    self.with_shadow_targets(crate::passes::ShadowTargets::forget)?;
+                }
+                return Err(e);
+            }
+        };
         let cpu_ms = start.elapsed().as_secs_f64() * 1e3;
         let gpu = match timing {
-            Some(t) => Some(t.read(&self.device, tiled, denoised)?),
+            Some(t) => Some(t.read(&self.device, tiled, shadow_timed)?),
             None => None,
         };
         Ok(FrameStats {
@@ -759,7 +795,29 @@ impl Renderer {
             mean_lights_per_draw: scene.mean_lights_per_draw,
             gpu,
             cpu_ms,
+            shadow_frames,
         })
+    }
+
+    /// Starts temporal accumulation of shadows ([`crate::Shadows::accumulate`]) again at the next
+    /// frame, as a change of the scene or the camera would. For what the renderer cannot see
+    /// change: e.g. a light texture rewritten in place is not a reason (the shadows ignore
+    /// textures), but geometry edited behind the renderer's back would be.
+    pub fn reset_shadow_history(&self) {
+        let mut t = self.targets.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some(st) = t.as_mut().and_then(|t| t.shadow.as_mut()) {
+            st.forget();
+        }
+    }
+
+    /// Runs `f` on the current shadow targets (made by `ensure_shadow_targets` first).
+    fn with_shadow_targets<R>(&self, f: impl FnOnce(&mut crate::passes::ShadowTargets) -> R) -> Result<R, RenderError> {
+        let mut t = self.targets.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let st = t
+            .as_mut()
+            .and_then(|t| t.shadow.as_mut())
+            .ok_or(RenderError::Internal("shadow targets missing after ensure_shadow_targets"))?;
+        Ok(f(st))
     }
 
     /// Writes the frame's uniforms and records its passes ([`crate::passes`]) into one encoder,
@@ -776,7 +834,7 @@ impl Renderer {
         light_pipeline: Option<&wgpu::RenderPipeline>,
         tonemap_pipeline: &wgpu::RenderPipeline,
         shadow: Option<&ShadowPipelines>,
-    ) -> Result<Option<&GpuTimer>, RenderError> {
+    ) -> Result<(Option<&GpuTimer>, bool), RenderError> {
         let guard = self.targets.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
         let targets = guard.as_ref().ok_or(RenderError::Internal("render targets missing after ensure_targets"))?;
         let camera = settings.camera.unwrap_or(scene.camera);
@@ -794,7 +852,9 @@ impl Renderer {
             tiles_y: targets.tiles_y,
             tile_capacity: targets.tile_capacity,
             shadow_samples: settings.shadows.map_or(0, |s| s.samples_per_pixel),
-            shadow_seed: settings.shadows.map_or(0, |s| s.seed),
+            shadow_seed: settings.shadows.map_or(0, |s| s.seed.wrapping_add(shadow.map_or(0, |p| p.4.history))),
+            shadow_history: shadow.map_or(0, |p| p.4.history),
+            _pad: [0; 3],
         };
         self.queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
         let post = GpuPost { exposure: exposure_scale(settings.exposure_ev), _pad: [0.0; 3] };
@@ -805,15 +865,16 @@ impl Renderer {
         // The shading pass reads the denoiser's last output (the estimate pass writes sums[0], the
         // iterations alternate).
         let sums = match (shadow, targets.shadow.as_ref()) {
-            (Some(s), Some(st)) => &st.sums[s.3 as usize % 2],
+            (Some(s), Some(st)) => st.result(s.3),
             _ => &targets.no_sums,
         };
         let storage = self.pipelines.storage;
         let f = Frame::new(&self.device, layouts, scene, targets, &self.frame_buffer, timer, storage, sums);
         let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ltc frame") });
-        if let Some((gbuffer, estimate, denoise, iterations)) = shadow {
+        let mut shadow_timed = false;
+        if let Some((gbuffer, estimate, denoise, iterations, run)) = shadow {
             let frame_buffer = &self.frame_buffer;
-            crate::passes::shadow_passes(
+            shadow_timed = crate::passes::shadow_passes(
                 &mut enc,
                 &self.device,
                 &f,
@@ -824,6 +885,7 @@ impl Renderer {
                 estimate,
                 denoise,
                 *iterations,
+                *run,
             );
         }
         if let Some(cull_pipeline) = cull_pipeline {
@@ -852,7 +914,7 @@ impl Renderer {
             t.resolve(&mut enc);
         }
         self.queue.submit([enc.finish()]);
-        Ok(timer)
+        Ok((timer, shadow_timed))
     }
 
     /// The HDR texture of the last frame (linear radiance, before exposure), for readback.

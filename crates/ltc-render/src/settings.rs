@@ -95,6 +95,16 @@ impl HdrFormat {
 /// shading normal and the distance to the eye), then the shading pass reads the ratios. Where no
 /// ray is blocked around a pixel the ratio is exactly 1 (the unshadowed value, bit for bit);
 /// elsewhere the filter trades noise for blur. Needs compute shaders.
+///
+/// With `accumulate` > 1 the renderer averages the estimates of still frames (temporal
+/// accumulation): while the scene, the camera, the target size and these settings stay the same
+/// from one [`crate::Renderer::render`] to the next, frame `k` of the run (from 0) draws its
+/// samples with seed `seed + k` and its sums join the running mean of the frames before it,
+/// numerator and denominator apart, up to `accumulate` frames; from then on the passes that
+/// trace rays are skipped and the converged sums are reused. Any change starts a new run
+/// ([`crate::FrameStats::shadow_frames`] says how many frames the image averages;
+/// [`crate::Renderer::reset_shadow_history`] starts one by hand). Like the denoiser it runs the
+/// estimate in a compute pass; the denoiser, if any, filters the averaged sums.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Shadows {
     /// Shadow rays per pixel per shadowed light (the estimator's samples); at least 1.
@@ -105,16 +115,26 @@ pub struct Shadows {
     /// Seed of the samples (`ltc_core::shadow::pixel_seed` of the seed, pixel and light): the
     /// same seed gives the same image; a new seed per frame lets a caller accumulate.
     pub seed: u32,
+    /// Still frames averaged at most (temporal accumulation, see above); 0 and 1: none, each
+    /// frame stands alone.
+    pub accumulate: u32,
 }
 
 impl Shadows {
     /// Most à-trous iterations (the 9th would space its taps 256 pixels apart).
     pub const MAX_DENOISE: u32 = 8;
+
+    /// Whether the estimate runs in the compute pass (denoised or accumulated shadows) rather
+    /// than in the shading pass.
+    #[must_use]
+    pub fn uses_estimate_pass(&self) -> bool {
+        self.denoise > 0 || self.accumulate > 1
+    }
 }
 
 impl Default for Shadows {
     fn default() -> Self {
-        Self { samples_per_pixel: 8, denoise: 0, seed: 0 }
+        Self { samples_per_pixel: 8, denoise: 0, seed: 0, accumulate: 0 }
     }
 }
 

@@ -302,8 +302,9 @@ bitflags! {
         /// and its BVH uploaded; the convex ones are shadowed): the ratio estimator (ltc-wgsl's `shadow.wgsl`)
         /// and the BVH traversal (`shaders/bvh.wgsl`) are compiled in.
         const SHADOWS = 1 << 19;
-        /// With [`Self::SHADOWS`]: the shading pass takes the ratios from the denoised sums
-        /// ([`crate::Shadows::denoise`] > 0) instead of estimating them itself.
+        /// With [`Self::SHADOWS`]: the shading pass takes the ratios from the sums of the
+        /// estimate pass, denoised or accumulated ([`crate::Shadows::uses_estimate_pass`]),
+        /// instead of estimating them itself.
         const SHADOWS_DENOISED = 1 << 20;
         /// All four shape kinds.
         const SHAPES = Self::DISKS.bits() | Self::SPHERES.bits() | Self::LINES.bits() | Self::TUBES.bits();

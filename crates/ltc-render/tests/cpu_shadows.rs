@@ -31,13 +31,16 @@ fn lum(im: &HdrImage, x: u32, y: u32) -> f32 {
 fn unoccluded_is_render_exactly() {
     let (s, st) = scene(None);
     let plain = render(&s, W, H, &st).unwrap();
-    let shadowed = render_shadowed(&s, W, H, &st, &CpuShadows { samples: 8, seed: 3 }).unwrap();
+    let shadowed = render_shadowed(&s, W, H, &st, &CpuShadows { samples: 8, seed: 3, frames: 1 }).unwrap();
     assert!(plain.rgba.iter().all(|c| c[0] > 0.0), "every pixel is lit floor");
     assert_eq!(plain.rgba, shadowed.rgba);
     // An occluder beside the light, out of every shadow ray's way, changes nothing either.
     let (s, st) = scene(Some((2.0, 2.5)));
     assert_eq!(render(&s, W, H, &st).unwrap().rgba, plain.rgba);
-    assert_eq!(render_shadowed(&s, W, H, &st, &CpuShadows { samples: 8, seed: 3 }).unwrap().rgba, plain.rgba);
+    assert_eq!(
+        render_shadowed(&s, W, H, &st, &CpuShadows { samples: 8, seed: 3, frames: 1 }).unwrap().rgba,
+        plain.rgba
+    );
 }
 
 #[test]
@@ -53,7 +56,7 @@ fn fully_occluded_is_black() {
 fn half_occluded_has_umbra_penumbra_and_lit_side() {
     let (s, st) = scene(Some((-3.0, 0.0)));
     let plain = render(&s, W, H, &st).unwrap();
-    let shadows = CpuShadows { samples: 32, seed: 1 };
+    let shadows = CpuShadows { samples: 32, seed: 1, frames: 1 };
     let a = render_shadowed(&s, W, H, &st, &shadows).unwrap();
     let b = render_shadowed(&s, W, H, &st, &shadows).unwrap();
     assert_eq!(a.rgba, b.rgba, "deterministic");
@@ -71,11 +74,15 @@ fn half_occluded_has_umbra_penumbra_and_lit_side() {
     assert!(mid > 0.3 && mid < 0.7, "penumbra ratio under the edge {mid}");
     // `render` with `RenderSettings::shadows` is `render_shadowed` with its samples and seed
     // (the settings the GPU takes).
-    let gpu_style =
-        RenderSettings { shadows: Some(ltc_render::Shadows { samples_per_pixel: 32, denoise: 0, seed: 1 }), ..st };
+    let gpu_style = RenderSettings {
+        shadows: Some(ltc_render::Shadows { samples_per_pixel: 32, denoise: 0, seed: 1, accumulate: 0 }),
+        ..st
+    };
     assert_eq!(render(&s, W, H, &gpu_style).unwrap().rgba, a.rgba);
-    let zero =
-        RenderSettings { shadows: Some(ltc_render::Shadows { samples_per_pixel: 0, denoise: 0, seed: 1 }), ..st };
+    let zero = RenderSettings {
+        shadows: Some(ltc_render::Shadows { samples_per_pixel: 0, denoise: 0, seed: 1, accumulate: 0 }),
+        ..st
+    };
     assert!(matches!(render(&s, W, H, &zero), Err(ltc_render::RenderError::Settings(_))));
 }
 

@@ -131,6 +131,7 @@ fn struct_layouts_match_rust() {
             ("tile_capacity", offset_of!(GpuFrame, tile_capacity)),
             ("shadow_samples", offset_of!(GpuFrame, shadow_samples)),
             ("shadow_seed", offset_of!(GpuFrame, shadow_seed)),
+            ("shadow_history", offset_of!(GpuFrame, shadow_history)),
         ],
     );
     check_layout(&scene, "PointLight", size_of::<GpuPointLight>(), offsets!(GpuPointLight; position, intensity));
@@ -241,7 +242,7 @@ fn struct_layouts_match_rust() {
         let m = naga::front::wgsl::parse_str(&src).unwrap();
         let (_, members, span) = find_struct(&m, "Frame");
         assert_eq!(span as usize, size_of::<GpuFrame>());
-        assert_eq!(members.len(), 12);
+        assert_eq!(members.len(), 13);
     }
 
     let conf = naga::front::wgsl::parse_str(&shaders::compose(shaders::CONFORMANCE_WGSL)).unwrap();
