@@ -232,7 +232,8 @@ fn denoising_keeps_the_exact_cases_and_lowers_the_noise() {
 /// a ray flipped where it grazes the occluder's edge moves a fraction by about its share of the
 /// 16 samples. The GPU's 8-frame image against the CPU's single frame puts most of the penumbra
 /// over that tolerance, so the comparison can fail. And the bookkeeping: frames counted up to 8,
-/// then the converged image reused bit for bit; the camera moving, `Renderer::update` and
+/// then the converged image reused bit for bit, denoised too (and filtered again when the
+/// iteration count changes, as a fresh run would filter it); the camera moving, `Renderer::update` and
 /// `reset_shadow_history` each start a new run; unoccluded pixels stay the unshadowed image bit
 /// for bit through an accumulation, denoised too.
 #[test]
@@ -279,6 +280,24 @@ fn still_frames_accumulate_as_the_cpu_twin_averages_them() {
     assert_eq!(renderer.render_offscreen(&prepared, W, H, &moved).unwrap().stats.shadow_frames, 1);
     renderer.update(&mut prepared, &s).unwrap();
     assert_eq!(renderer.render_offscreen(&prepared, W, H, &moved).unwrap().stats.shadow_frames, 1);
+
+    // Denoised: once converged neither the estimate nor the denoiser runs again, and a new
+    // iteration count re-filters the converged sums, as a fresh run would.
+    let denoised = |denoise: u32| RenderSettings { shadows: Some(Shadows { denoise, accumulate: 3, ..shadows }), ..st };
+    let run = |settings: &RenderSettings, n: u32| {
+        let mut prepared = renderer.prepare(&s).unwrap();
+        renderer.prepare_shadows(&mut prepared, &s).unwrap();
+        let images: Vec<HdrImage> =
+            (0..n).map(|_| renderer.render_offscreen(&prepared, W, H, settings).unwrap().hdr).collect();
+        (prepared, images)
+    };
+    let (prepared, two) = run(&denoised(2), 4);
+    assert_eq!(two[3].rgba, two[2].rgba, "converged and denoised: reused");
+    assert_ne!(two[2].rgba, two[1].rgba, "the frames before it differ");
+    let refiltered = renderer.render_offscreen(&prepared, W, H, &denoised(1)).unwrap();
+    assert_eq!(refiltered.stats.shadow_frames, 3);
+    let (_, fresh) = run(&denoised(1), 3);
+    assert_eq!(refiltered.hdr.rgba, fresh[2].rgba, "the converged sums filtered again");
 
     let free = scene(Some((2.0, 2.5)));
     let mut prepared = renderer.prepare(&free).unwrap();

@@ -40,7 +40,7 @@ fn main() {
         for n in [1usize, 4, 16, 64] {
             let mut row = [0.0f64; 2];
             for (k, point) in [false, true].into_iter().enumerate() {
-                row[k] = shading_ms(&renderer, &light_grid_scene(n, point), size, frames, &settings)
+                row[k] = shading_ms(&renderer, &light_grid_scene(n, point), size, 1, frames, &settings)
                     .expect("bench frame")
                     .unwrap_or(f64::NAN);
             }

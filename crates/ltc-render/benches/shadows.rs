@@ -1,7 +1,10 @@
 //! GPU frame time of area-light shadows (`RenderSettings::shadows`, the ratio estimator through
 //! the scene's BVH) on the shipped default scene, at 0, 1, 4 and 16 shadow rays per pixel per
-//! shadowed light, and at 4 rays denoised (3 à-trous iterations: the G-buffer, estimate and
-//! denoiser passes count with the shading pass):
+//! shadowed light, at 4 rays denoised (3 à-trous iterations: the G-buffer, estimate and
+//! denoiser passes count with the shading pass), and for temporal accumulation
+//! (`Shadows::accumulate`) at 4 rays and 3 iterations: a frame that joins the running mean (an
+//! accumulation that never fills) and a converged frame (after 16 frames: only the denoiser and
+//! the shading pass run):
 //!
 //! ```text
 //! LP_NUM_THREADS=1 cargo bench -p ltc-render --bench shadows -- [--size 256] [--frames 3]
@@ -38,17 +41,25 @@ fn main() {
         gpu.describe(),
         scene.lights.len()
     );
-    // (rays per pixel per light, à-trous iterations)
-    let variants = [(0u32, 0u32), (1, 0), (4, 0), (16, 0), (4, 3)];
-    let settings = |(spp, denoise): (u32, u32)| RenderSettings {
+    // (rays per pixel per light, à-trous iterations, frames accumulated at most, warm-up frames)
+    let variants = [
+        (0u32, 0u32, 0u32, 1u32),
+        (1, 0, 0, 1),
+        (4, 0, 0, 1),
+        (16, 0, 0, 1),
+        (4, 3, 0, 1),
+        (4, 3, u32::MAX, 1),
+        (4, 3, 16, 16),
+    ];
+    let settings = |(spp, denoise, accumulate, _): (u32, u32, u32, u32)| RenderSettings {
         show_lights: false,
-        shadows: (spp > 0).then_some(Shadows { samples_per_pixel: spp, denoise, seed: 0, accumulate: 0 }),
+        shadows: (spp > 0).then_some(Shadows { samples_per_pixel: spp, denoise, seed: 0, accumulate }),
         ..RenderSettings::default()
     };
     let mut times: Vec<Vec<f64>> = vec![Vec::new(); variants.len()];
     for _ in 0..frames {
         for (k, &v) in variants.iter().enumerate() {
-            match shading_ms(&renderer, &scene, size, 1, &settings(v)) {
+            match shading_ms(&renderer, &scene, size, v.3, 1, &settings(v)) {
                 Ok(Some(t)) => times[k].push(t),
                 Ok(None) => {
                     eprintln!("SKIPPED: no GPU timing");
@@ -67,16 +78,21 @@ fn main() {
     };
     let t: Vec<f64> = times.iter_mut().map(median).collect();
     println!(
-        "| shadow rays per pixel per light | denoiser iterations | shading + shadow passes (ms) | × unshadowed | per pixel × ray × light (ns) |"
+        "| shadow rays per pixel per light | denoiser iterations | accumulation | shading + shadow passes (ms) | × unshadowed | per pixel × ray × light (ns) |"
     );
-    println!("|---:|---:|---:|---:|---:|");
+    println!("|---:|---:|---|---:|---:|---:|");
     let pixels = f64::from(size) * f64::from(size);
-    for (k, &(spp, denoise)) in variants.iter().enumerate() {
-        let per_ray = if spp == 0 || shadowed == 0 {
+    for (k, &(spp, denoise, accumulate, _)) in variants.iter().enumerate() {
+        let accumulation = match accumulate {
+            0 | 1 => "—".to_owned(),
+            u32::MAX => "a frame joining the mean".to_owned(),
+            n => format!("converged ({n} frames)"),
+        };
+        let per_ray = if spp == 0 || shadowed == 0 || (accumulate > 1 && accumulate < u32::MAX) {
             "—".to_owned()
         } else {
             format!("{:.0}", (t[k] - t[0]) * 1e6 / (pixels * f64::from(spp) * shadowed as f64))
         };
-        println!("| {spp} | {denoise} | {:.1} | {:.2} | {per_ray} |", t[k], t[k] / t[0]);
+        println!("| {spp} | {denoise} | {accumulation} | {:.1} | {:.2} | {per_ray} |", t[k], t[k] / t[0]);
     }
 }

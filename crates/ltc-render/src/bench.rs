@@ -32,9 +32,11 @@ pub fn light_grid_scene(lights: usize, point: bool) -> Scene {
 }
 
 /// Median GPU time (ms) of the shading pass over `frames` frames of `scene` at `size`², after
-/// one warm-up frame that compiles the pipelines; `None` without timestamp queries. With
-/// [`RenderSettings::shadows`] the scene's BVH is uploaded first, and the denoised shadows'
-/// passes (G-buffer, estimates, à-trous) count with the shading pass.
+/// `warmup` (at least 1) frames: the first compiles the pipelines, more fill a shadow
+/// accumulation ([`crate::Shadows::accumulate`]) so that converged frames are timed. `None`
+/// without timestamp queries. With [`RenderSettings::shadows`] the scene's BVH is uploaded
+/// first, and the estimate pass's shadow passes (G-buffer, estimates, à-trous), when they run,
+/// count with the shading pass.
 ///
 /// # Errors
 /// Preparing or rendering the scene failed.
@@ -42,6 +44,7 @@ pub fn shading_ms(
     renderer: &Renderer,
     scene: &Scene,
     size: u32,
+    warmup: u32,
     frames: u32,
     settings: &RenderSettings,
 ) -> Result<Option<f64>, RenderError> {
@@ -51,9 +54,10 @@ pub fn shading_ms(
     }
     let settings = RenderSettings { gpu_timing: true, ..*settings };
     let mut t = Vec::new();
-    for i in 0..=frames.max(1) {
+    let warmup = warmup.max(1);
+    for i in 0..warmup + frames.max(1) {
         let f = renderer.render_offscreen(&prepared, size, size, &settings)?;
-        if i > 0 {
+        if i >= warmup {
             match f.stats.gpu {
                 Some(g) => t.push(g.shading_ms + g.shadow_ms.unwrap_or(0.0)),
                 None => return Ok(None),

@@ -43,6 +43,8 @@ pub(crate) struct ShadowTargets {
     pub(crate) sums: [wgpu::Buffer; 2],
     /// The accumulation `history` holds: what it was made for, and its frames.
     pub(crate) run: Option<(HistoryKey, u32)>,
+    /// The à-trous iterations whose result of `history` the two other buffers hold.
+    pub(crate) denoised: Option<u32>,
 }
 
 /// What must stay the same from frame to frame for temporal accumulation to go on (the target
@@ -64,6 +66,9 @@ pub(crate) struct ShadowRun {
     pub(crate) history: u32,
     /// Whether the G-buffer and estimate passes run (false once the run has all its frames).
     pub(crate) trace: bool,
+    /// Whether the à-trous iterations run (false once their result of the converged sums is
+    /// there).
+    pub(crate) denoise: bool,
     /// Frames the image averages.
     pub(crate) frames: u32,
 }
@@ -102,31 +107,39 @@ impl ShadowTargets {
                 mapped_at_creation: false,
             })
         };
-        Self { slots, gbuffer, history: sums(), sums: [sums(), sums()], run: None }
+        Self { slots, gbuffer, history: sums(), sums: [sums(), sums()], run: None, denoised: None }
     }
 
     /// This frame's part in the accumulation of `key` (at most `key.accumulate` frames; 0 and 1:
-    /// none, every frame traces and stands alone), recorded as done: call it once per frame,
-    /// and [`ShadowTargets::forget`] if the frame then fails.
-    pub(crate) fn next_frame(&mut self, key: HistoryKey) -> ShadowRun {
+    /// none, every frame traces and stands alone) with `iterations` à-trous iterations,
+    /// recorded as done: call it once per frame, and [`ShadowTargets::forget`] if the frame then
+    /// fails.
+    pub(crate) fn next_frame(&mut self, key: HistoryKey, iterations: u32) -> ShadowRun {
+        let denoise = iterations > 0;
         if key.accumulate <= 1 {
             self.run = None;
-            return ShadowRun { history: 0, trace: true, frames: 1 };
+            self.denoised = None;
+            return ShadowRun { history: 0, trace: true, denoise, frames: 1 };
         }
         let before = match self.run {
             Some((k, frames)) if k == key => frames,
             _ => 0,
         };
         if before >= key.accumulate {
-            return ShadowRun { history: before, trace: false, frames: before };
+            // Converged: the sums stay, and so does their denoised result once it is made.
+            let denoise = denoise && self.denoised != Some(iterations);
+            self.denoised = Some(iterations);
+            return ShadowRun { history: before, trace: false, denoise, frames: before };
         }
         self.run = Some((key, before + 1));
-        ShadowRun { history: before, trace: true, frames: before + 1 }
+        self.denoised = Some(iterations);
+        ShadowRun { history: before, trace: true, denoise, frames: before + 1 }
     }
 
     /// Drops the accumulation (the next frame starts one).
     pub(crate) fn forget(&mut self) {
         self.run = None;
+        self.denoised = None;
     }
 
     /// The buffer holding the sums the shading pass reads after `iterations` à-trous iterations.
@@ -326,9 +339,9 @@ pub(crate) fn depth_prepass(
 /// pass. When `run.trace`: the G-buffer pass (scene.wgsl's `fs_gbuffer` into `st.gbuffer`, the
 /// depth cleared first) and the estimate pass (shadow_estimate.wgsl: every pixel's sums for
 /// every slot into `st.history`, joining the running mean of `run.history` frames; its frame
-/// group's `SHADOW_SUMS` the placeholder, which it does not read). Then `iterations` à-trous
-/// iterations (denoise.wgsl) from `st.history` through the two other buffers
-/// ([`ShadowTargets::result`] is the last). Timestamps slot 4 spans the passes that run.
+/// group's `SHADOW_SUMS` the placeholder, which it does not read). Then, when `run.denoise`,
+/// `iterations` à-trous iterations (denoise.wgsl) from `st.history` through the two other
+/// buffers ([`ShadowTargets::result`] is the last). Timestamps slot 4 spans the passes that run.
 /// Returns whether any did (no timestamps otherwise).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn shadow_passes(
@@ -352,6 +365,7 @@ pub(crate) fn shadow_passes(
     let (w, h) = f.targets.size;
     let timer = f.timer;
     // The passes that run, in order: the first writes slot 4's start, the last its end.
+    let iterations = if run.denoise { iterations } else { 0 };
     let passes = if run.trace { 2 } else { 0 } + iterations;
     let render_writes = |i: u32| {
         timer.filter(|_| i == 0).map(|t| wgpu::RenderPassTimestampWrites {

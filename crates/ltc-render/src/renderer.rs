@@ -750,7 +750,7 @@ impl Renderer {
                 seed: s.seed,
                 accumulate: s.accumulate,
             };
-            let run = self.with_shadow_targets(|st| st.next_frame(history))?;
+            let run = self.with_shadow_targets(|st| st.next_frame(history, s.denoise))?;
             Some((gbuffer, estimate, denoise, s.denoise, run))
         } else {
             None

@@ -456,9 +456,9 @@ fn gpu_section() -> Result<String, Box<dyn std::error::Error>> {
         for n in [1usize, 4, 16, 64] {
             let quads = light_grid_scene(n, false);
             let points = light_grid_scene(n, true);
-            let e = shading_ms(&renderer, &quads, size, 3, &exact)?.unwrap_or(f64::NAN);
-            let c = shading_ms(&renderer, &quads, size, 3, &cheap)?.unwrap_or(f64::NAN);
-            let p = shading_ms(&renderer, &points, size, 3, &base)?.unwrap_or(f64::NAN);
+            let e = shading_ms(&renderer, &quads, size, 1, 3, &exact)?.unwrap_or(f64::NAN);
+            let c = shading_ms(&renderer, &quads, size, 1, 3, &cheap)?.unwrap_or(f64::NAN);
+            let p = shading_ms(&renderer, &points, size, 1, 3, &base)?.unwrap_or(f64::NAN);
             s += &format!("| {size}² | {n} | {e:.1} | {c:.1} | {p:.1} | {:.1} | {:.1} |\n", e / p, c / p);
         }
     }
