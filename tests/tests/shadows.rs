@@ -311,6 +311,49 @@ fn still_frames_accumulate_as_the_cpu_twin_averages_them() {
     }
 }
 
+/// Point lights cast hard shadows, exact (one shadow ray each, the same on the GPU and the CPU):
+/// every pixel is the unshadowed render's value or black, the shadow's edge where the half-plane
+/// occluder puts it (floor x = −0.3 for a light at (0.3, 2, 0) over an edge at x = 0, y = 1), and
+/// the GPU's black pixels are the CPU's but for pixels whose ray grazes the occluder's edge
+/// (rasterized against ray-traced positions, ~1e-6 m apart: at most one pixel per row).
+/// Undenoised and through the estimate pass (denoised: the point light is not part of it).
+#[test]
+fn point_lights_cast_exact_hard_shadows() {
+    let Some((gpu, _lock)) = ltc_tests::gpu("point_lights_cast_exact_hard_shadows") else { return };
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
+    let mut s = scene(Some((-3.0, 0.0)));
+    s.lights.clear();
+    s.add_point_light(Vec3::new(0.3, 2.0, 0.0), Vec3::splat(8.0));
+    let plain = gpu_render(&renderer, &s, None);
+    let st = settings(&renderer, None);
+    let cpu_plain = render(&s, W, H, &st).unwrap();
+    let cpu = render_shadowed(&s, W, H, &st, &CpuShadows { samples: 1, seed: 0, frames: 1 }).unwrap();
+    for denoise in [0, 2] {
+        let shadowed =
+            gpu_render(&renderer, &s, Some(Shadows { samples_per_pixel: 1, denoise, seed: 0, accumulate: 0 }));
+        let (mut black, mut lit, mut differ) = (0, 0, 0);
+        for i in 0..(W * H) as usize {
+            let (g, c) = (shadowed.rgba[i], cpu.rgba[i]);
+            assert!(g == plain.rgba[i] || g[..3] == [0.0; 3], "GPU pixel {i}: {g:?} vs {:?}", plain.rgba[i]);
+            assert!(c == cpu_plain.rgba[i] || c[..3] == [0.0; 3], "CPU pixel {i}: {c:?}");
+            let (g_black, c_black) = (g[..3] == [0.0; 3], c[..3] == [0.0; 3]);
+            black += usize::from(g_black);
+            lit += usize::from(!g_black);
+            differ += usize::from(g_black != c_black);
+            // The edge: left of x = −0.3 is in shadow. The camera looks down −Y with −Z up from
+            // (0, 0.8, 0): column x of W spans floor x ∈ ±0.8·tan(0.6)·W/H.
+            let x = ((i as u32 % W) as f32 + 0.5) / W as f32 * 2.0 - 1.0;
+            let floor_x = x * 0.8 * 0.6f32.tan() * W as f32 / H as f32;
+            if (floor_x + 0.3).abs() > 0.05 {
+                assert_eq!(g_black, floor_x < -0.3, "pixel {i} at floor x {floor_x}");
+            }
+        }
+        eprintln!("point light, {denoise} à-trous iterations: {black} black, {lit} lit, {differ} differ from the CPU");
+        assert!(black > 300 && lit > 300, "{black} {lit}");
+        assert!(differ <= H as usize, "{differ}");
+    }
+}
+
 /// Denoised shadows' sums (pixels × (shadowed lights + 1) × 16 bytes) beyond the device's
 /// storage binding size are a typed `Limit`, checked before anything is made; the same frame
 /// undenoised still renders on that device.

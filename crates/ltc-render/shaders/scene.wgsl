@@ -162,16 +162,26 @@ fn shade_area(acc: ptr<function, Accum>, prep: LtcPrepared, index: u32, n: vec3f
     (*acc).count += select(0u, 1u, any(s.specular + s.diffuse > vec3f(0.0)));
 }
 
-// The point-light floor of the benchmark (ltc_shade_point_light).
-fn shade_point(acc: ptr<function, Accum>, light: PointLight, p: vec3f, n: vec3f, v: vec3f, m: LtcMaterial) {
+// A point light (ltc_shade_point_light; the point-light floor of the benchmark). With
+// RenderSettings::shadows its one shadow ray decides (a hard shadow, exact: no estimate), aimed
+// as the area lights' rays are, from the offset origin at the point just short of the light.
+// Twin: ltc_render::cpu's point lights.
+fn shade_point(acc: ptr<function, Accum>, light: PointLight, p: vec3f, n: vec3f, v: vec3f, m: LtcMaterial, sh: ShadowOrigin) {
     let d = light.position.xyz - p;
     if (dot(n, d) <= 0.0) {
         return;
     }
     let s = ltc_shade_point_light(light.position.xyz, light.intensity.xyz, p, n, v, m);
+    (*acc).unshadowed += s.specular + s.diffuse;
+    if (LTC_SHADOWS) {
+        let seg = p + d * (1.0 - LTC_SHADOW_RAY_SHRINK) - sh.origin;
+        let len = length(seg);
+        if (len > 0.0 && !ltc_shadow_visible(sh.origin, seg / len, len)) {
+            return;
+        }
+    }
     (*acc).specular += s.specular;
     (*acc).diffuse += s.diffuse;
-    (*acc).unshadowed += s.specular + s.diffuse;
     (*acc).count += 1u;
 }
 
@@ -259,13 +269,13 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4f 
     acc.diffuse = vec3f(0.0);
     acc.count = 0u;
     acc.unshadowed = vec3f(0.0);
+    var sh: ShadowOrigin;
+    if (LTC_SHADOWS) {
+        sh.origin = p + sf.shadow_offset;
+        sh.pixel = u32(in.clip.y) * u32(frame.viewport.x) + u32(in.clip.x);
+    }
     if (LTC_AREA_LIGHTS) {
         let prep = ltc_prepare(p, n, v, roughness, LTC_DISNEY);
-        var sh: ShadowOrigin;
-        if (LTC_SHADOWS) {
-            sh.origin = p + sf.shadow_offset;
-            sh.pixel = u32(in.clip.y) * u32(frame.viewport.x) + u32(in.clip.x);
-        }
         if (LTC_TILED) {
             let tile = vec2u(in.clip.xy) / frame.tile_size;
             let t = min(tile.y, frame.tiles_y - 1u) * frame.tiles_x + min(tile.x, frame.tiles_x - 1u);
@@ -282,7 +292,7 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4f 
     }
     if (LTC_POINT_LIGHTS) {
         for (var i = 0u; i < frame.point_light_count; i++) {
-            shade_point(&acc, point_light(i), p, n, v, m);
+            shade_point(&acc, point_light(i), p, n, v, m, sh);
         }
     }
     var color = acc.specular + acc.diffuse + emissive;

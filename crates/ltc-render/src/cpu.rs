@@ -8,7 +8,8 @@
 //!
 //! [`render_shadowed`] adds area-light shadows for polygon lights: the ratio estimator of
 //! [`ltc_core::shadow`] with shadow rays through the same [`Bvh`] ([`CpuShadows`]: samples per
-//! pixel per light, seed). Shape lights and point lights stay unshadowed in this step.
+//! pixel per light, seed); point lights cast hard shadows (one exact shadow ray each). Shape
+//! lights stay unshadowed in this step.
 //!
 //! [`render_monte_carlo`] is the competitor and the ground truth of both: the same primary hits,
 //! materials and shadow rays, with each polygon light's reflected radiance estimated by Monte
@@ -102,7 +103,8 @@ impl Default for CpuShadows {
 /// shadow rays through the scene's [`Bvh`] (Heitz, Hill & McGuire 2018). Pixels whose rays are
 /// all unblocked are [`render`]'s, bit for bit. Textured lights get the ratio of their
 /// untextured polygon (the texture's variation across the occluded part is ignored); shape
-/// lights (disk, sphere, tube, line) and point lights stay unshadowed. Same image on any thread
+/// lights (disk, sphere, tube, line) stay unshadowed; a point light's one shadow ray decides its
+/// light (a hard shadow, exact, as on the GPU). Same image on any thread
 /// count (per-pixel seeds).
 ///
 /// # Errors
@@ -179,8 +181,9 @@ const MONTE_CARLO_STREAM: u32 = 0x6d63_7274;
 /// (`V = 1` without [`CpuMonteCarlo::visibility`]), so `N` samples cost at most `N` shadow rays
 /// per light and pixel — the ratio estimator's count. Textured lights emit their texture's finest
 /// level at the point hit (the texture [`render`] draws on the light), not a prefiltered
-/// lookup. Shape lights (disk, sphere, tube, line), point lights and emission are
-/// [`render`]'s, analytic and unshadowed, as in [`render_shadowed`].
+/// lookup. Shape lights (disk, sphere, tube, line) and emission are [`render`]'s, analytic and
+/// unshadowed, as in [`render_shadowed`]; point lights are analytic, behind their one shadow ray
+/// (with [`CpuMonteCarlo::visibility`]), as in [`render_shadowed`].
 ///
 /// Small `samples` make the plain-Monte-Carlo competitor of [`render_shadowed`] at equal shadow
 /// rays; large `samples` (with [`MonteCarloImage::std_error`]) its path-traced ground truth.
@@ -432,11 +435,25 @@ fn shade_ray(
         spec += s.specular;
         diff += s.diffuse;
     }
+    // Point lights cast hard shadows: their one shadow ray, aimed as the area lights' are, from
+    // the offset origin at the point just short of the light (the GPU's too), decides exactly.
+    let point_shadows = match lighting {
+        Lighting::Shadowed(_) => true,
+        Lighting::MonteCarlo(mc) => mc.visibility,
+        Lighting::Ltc => false,
+    };
     for pl in &scene.point_lights {
         let (s, dd) = point_light(pl.position, pl.intensity, p, n, view, &material);
+        unshadowed += s + dd;
+        let lit = s != Vec3::ZERO || dd != Vec3::ZERO;
+        if lit
+            && point_shadows
+            && !bvh.segment_visible(shadow_origin, p + (pl.position - p) * (1.0 - SHADOW_RAY_SHRINK))
+        {
+            continue;
+        }
         spec += s;
         diff += dd;
-        unshadowed += s + dd;
     }
     let c = match settings.debug_view {
         DebugView::Specular => spec,

@@ -243,7 +243,7 @@ impl Renderer {
         }
         if settings.shadows.is_some()
             && scene.shadows_prepared
-            && key.intersects(PipelineKey::CONVEX_QUADS | PipelineKey::GENERAL_LIGHTS)
+            && key.intersects(PipelineKey::CONVEX_QUADS | PipelineKey::GENERAL_LIGHTS | PipelineKey::POINT_LIGHTS)
         {
             key |= PipelineKey::SHADOWS;
             if settings.shadows.is_some_and(|s| s.uses_estimate_pass())

@@ -86,8 +86,10 @@ impl HdrFormat {
 /// `ltc_core::shadow`, drawing the same numbers), with shadow rays through the scene's BVH
 /// ([`crate::Renderer::prepare_shadows`] uploads it). Each convex polygon light's LTC result is
 /// multiplied, per lobe, by the visible fraction its `samples_per_pixel` rays find; a pixel whose
-/// rays are all unblocked keeps the unshadowed value bit for bit. Other lights (concave
-/// polygons, disks, spheres, lines, tubes, point lights) are not shadowed yet.
+/// rays are all unblocked keeps the unshadowed value bit for bit. Point lights cast hard
+/// shadows: one shadow ray each decides, exactly (no estimate, no noise, so neither the denoiser
+/// nor accumulation touches them). Other lights (concave polygons, disks, spheres, lines, tubes)
+/// are not shadowed yet.
 ///
 /// With `denoise` > 0 the estimator's numerator and denominator sums are filtered apart, as the
 /// paper does, before their ratio is taken: a G-buffer pass, the estimates in a compute pass,
