@@ -4,7 +4,7 @@
 //! ```text
 //! cargo run --release -p ltc-examples --example shadow_accuracy -- [scene.gltf]
 //!     [--width 240 --height 135] [--gt-samples 8192] [--spp 1,4,16] [--seed 0]
-//!     [--denoise 0,1,2,3] [--exr-dir DIR]
+//!     [--denoise 0,1,2,3] [--accumulate 1,4] [--exr-dir DIR]
 //! ```
 //!
 //! On the CPU (`ltc_render::cpu`) except the last item, all seeded:
@@ -17,12 +17,14 @@
 //!   shadow rays per light per pixel (at most; both skip samples that miss the light);
 //! * the **ratio estimator on the GPU** (`RenderSettings::shadows`), undenoised (0) and with
 //!   each `--denoise` count of à-trous iterations (the same samples as the CPU's, then its sums
-//!   filtered), when there is an adapter.
+//!   filtered), when there is an adapter; and each of these after each `--accumulate` count of
+//!   still frames averaged (temporal accumulation: `Shadows::accumulate`, 1 the single frame).
 //!
 //! The metric is the mean relative error of the luminance, `|Y − Y_gt| / Y_gt`, over three sets
 //! of pixels (defined where the table is printed, [`Masks`]). Only the GPU rows are denoised.
-//! Shape lights and point lights are analytic and unshadowed in every image (as
-//! `render_shadowed` leaves them); the default scene has none.
+//! Shape lights are analytic and unshadowed in every image (as `render_shadowed` leaves them);
+//! point lights are analytic behind their one exact shadow ray in every shadowed image; the
+//! default scene has neither.
 
 use clap::Parser;
 use ltc_render::cpu::{self, CpuMonteCarlo, CpuShadows, MonteCarloImage};
@@ -68,6 +70,9 @@ struct Args {
     /// adapter; empty: none); 0 is the GPU's undenoised image.
     #[arg(long, value_delimiter = ',', default_values_t = [0, 1, 2, 3])]
     denoise: Vec<u32>,
+    /// Still frames the GPU rows average (temporal accumulation), each a row; 1: one frame.
+    #[arg(long, value_delimiter = ',', default_values_t = [1, 4])]
+    accumulate: Vec<u32>,
 }
 
 fn main() -> ExitCode {
@@ -189,7 +194,9 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         std::thread::available_parallelism().map_or(1, usize::from)
     );
     if shapes + scene.point_lights.len() > 0 {
-        println!("note: shape and point lights are analytic and unshadowed in every image below");
+        println!(
+            "note: shape lights are analytic and unshadowed in every image below, point lights analytic with exact hard shadows"
+        );
     }
     let settings = RenderSettings::default();
     let (w, h) = (args.width, args.height);
@@ -271,20 +278,38 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
                 // Undenoised first: the GPU's image against the CPU's (rasterized against
                 // ray-traced pixels) before the filter changes anything.
                 for &denoise in &args.denoise {
-                    let shadows =
-                        ltc_render::Shadows { samples_per_pixel: n as u32, denoise, seed: args.seed, accumulate: 0 };
-                    let st = RenderSettings { hdr_format, shadows: Some(shadows), ..settings };
-                    let mut im = None;
-                    // The first frame compiles the pipelines: time the second.
-                    renderer.render_offscreen(&prepared, w, h, &st)?;
-                    let what = format!("ratio estimator on the GPU, {n} spp, {denoise} à-trous iterations");
-                    let s = timed(&what, &mut || {
-                        im = Some(renderer.render_offscreen(&prepared, w, h, &st)?.hdr);
-                        Ok(())
-                    })?;
-                    let im = im.expect("rendered");
-                    write(&format!("ratio_{n}spp_gpu_denoise{denoise}"), &im)?;
-                    denoised.push((n, denoise, im, s));
+                    for &frames in &args.accumulate {
+                        let frames = frames.max(1);
+                        let shadows = ltc_render::Shadows {
+                            samples_per_pixel: n as u32,
+                            denoise,
+                            seed: args.seed,
+                            accumulate: frames,
+                        };
+                        let st = RenderSettings { hdr_format, shadows: Some(shadows), ..settings };
+                        let mut im = None;
+                        // A first run compiles the pipelines: time the second (all its frames).
+                        for _ in 0..frames {
+                            renderer.render_offscreen(&prepared, w, h, &st)?;
+                        }
+                        renderer.reset_shadow_history();
+                        let what = format!(
+                            "ratio estimator on the GPU, {n} spp, {denoise} à-trous iterations, {frames} frames"
+                        );
+                        let s = timed(&what, &mut || {
+                            for _ in 1..frames {
+                                renderer.render_offscreen(&prepared, w, h, &st)?;
+                            }
+                            let f = renderer.render_offscreen(&prepared, w, h, &st)?;
+                            assert_eq!(f.stats.shadow_frames, frames, "a still accumulation");
+                            im = Some(f.hdr);
+                            Ok(())
+                        })?;
+                        let im = im.expect("rendered");
+                        let suffix = if frames > 1 { format!("_{frames}frames") } else { String::new() };
+                        write(&format!("ratio_{n}spp_gpu_denoise{denoise}{suffix}"), &im)?;
+                        denoised.push((n, denoise, frames, im, s));
+                    }
                 }
             }
             if let Some(g) = &gpu {
@@ -351,9 +376,16 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     for ((n, r, rs), (_, p, ps)) in ratio.iter().zip(&plain) {
         row(&format!("ratio estimator, {n} spp"), format!("≤ {n}"), errs(r, &gt.image), Some(*rs));
         row(&format!("plain Monte Carlo, {n} spp"), format!("≤ {n}"), errs(p, &gt.image), Some(*ps));
-        for (_, k, d, ds) in denoised.iter().filter(|(m, ..)| m == n) {
-            let name = format!("ratio estimator on the GPU, {n} spp, {k} à-trous iterations");
-            row(&name, format!("≤ {n}"), errs(d, &gt.image), Some(*ds));
+        for (_, k, f, d, ds) in denoised.iter().filter(|(m, ..)| m == n) {
+            let (name, rays) = if *f > 1 {
+                (
+                    format!("ratio estimator on the GPU, {n} spp, {k} à-trous iterations, {f} still frames"),
+                    format!("≤ {n} × {f}"),
+                )
+            } else {
+                (format!("ratio estimator on the GPU, {n} spp, {k} à-trous iterations"), format!("≤ {n}"))
+            };
+            row(&name, rays, errs(d, &gt.image), Some(*ds));
         }
     }
     println!();
@@ -365,10 +397,14 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             ep / er,
             up / ur
         );
-        for (_, k, d, _) in denoised.iter().filter(|(m, ..)| m == n) {
+        for (_, k, f, d, _) in denoised.iter().filter(|(m, ..)| m == n) {
             let ed = relative_error(d, &gt.image, &sets[0]).0;
+            // Plain Monte Carlo with as many rays as the frames together, where it was run.
+            let Some((_, p_equal, _)) = plain.iter().find(|(m, ..)| *m == *n * *f as usize) else { continue };
+            let ep = relative_error(p_equal, &gt.image, &sets[0]).0;
             println!(
-                "{n} spp: plain Monte Carlo / ratio estimator on the GPU with {k} à-trous iterations: {:.2}× on shadowed pixels",
+                "{} rays: plain Monte Carlo / ratio estimator on the GPU ({n} spp × {f} frames, {k} à-trous iterations): {:.2}× on shadowed pixels",
+                *n * *f as usize,
                 ep / ed
             );
         }
