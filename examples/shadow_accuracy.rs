@@ -247,7 +247,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
                 w,
                 h,
                 &settings,
-                &CpuShadows { samples: n, seed: args.seed, frames: 1 },
+                &CpuShadows { samples: n, seed: args.seed, frames: 1, denoise: 0 },
             )?);
             Ok(())
         })?;

@@ -74,7 +74,8 @@ fn a_lights_own_panel_does_not_shadow_it() {
     assert_eq!(plain.rgba, shadowed.rgba);
     let st = settings(&renderer, None);
     let cpu_plain = render(&s, W, H, &st).unwrap();
-    let cpu_shadowed = render_shadowed(&s, W, H, &st, &CpuShadows { samples: 8, seed: 1, frames: 1 }).unwrap();
+    let cpu_shadowed =
+        render_shadowed(&s, W, H, &st, &CpuShadows { samples: 8, seed: 1, frames: 1, denoise: 0 }).unwrap();
     assert_eq!(cpu_plain.rgba, cpu_shadowed.rgba, "the CPU reference too");
 }
 
@@ -98,7 +99,7 @@ fn against_cpu(renderer: &Renderer, s: &Scene, samples: u32, seed: u32) -> (usiz
     let st = settings(renderer, None);
     let cpu_plain = render(s, W, H, &st).unwrap();
     let cpu_shadowed =
-        render_shadowed(s, W, H, &st, &CpuShadows { samples: samples as usize, seed, frames: 1 }).unwrap();
+        render_shadowed(s, W, H, &st, &CpuShadows { samples: samples as usize, seed, frames: 1, denoise: 0 }).unwrap();
     let ratio = |shadowed: &HdrImage, plain: &HdrImage, i: usize| lum(&shadowed.rgba[i]) / lum(&plain.rgba[i]);
     let (mut penumbra, mut umbra, mut lit, mut off, mut worst) = (0, 0, 0, 0, 0.0f32);
     let mut sum = 0.0f64;
@@ -202,7 +203,8 @@ fn denoising_keeps_the_exact_cases_and_lowers_the_noise() {
     let s = scene(Some((-3.0, 0.0)));
     let st = settings(&renderer, None);
     let plain = render(&s, W, H, &st).unwrap();
-    let reference = render_shadowed(&s, W, H, &st, &CpuShadows { samples: 1024, seed: 9, frames: 1 }).unwrap();
+    let reference =
+        render_shadowed(&s, W, H, &st, &CpuShadows { samples: 1024, seed: 9, frames: 1, denoise: 0 }).unwrap();
     let noisy = gpu_render(&renderer, &s, Some(Shadows { samples_per_pixel: 4, denoise: 0, seed: 4, accumulate: 0 }));
     let smooth = gpu_render(&renderer, &s, denoised(4));
     let (mut e_noisy, mut e_smooth, mut n) = (0.0f64, 0.0f64, 0usize);
@@ -223,6 +225,44 @@ fn denoising_keeps_the_exact_cases_and_lowers_the_noise() {
     );
     assert!(n > 1000, "{n}");
     assert!(e_smooth < 0.5 * e_noisy, "denoised {e_smooth} vs {e_noisy}");
+}
+
+/// The denoiser against its CPU twin (`CpuShadows::denoise`: cpu.rs's `atrous`, the same
+/// kernel, edge-stopping weights and taps in f32, over sums the CPU draws with the same seeds),
+/// in the shadow-ratio view of the half-plane scene at 4 rays and 3 iterations. What may differ:
+/// the sums themselves (a ray flipped where it grazes the occluder's edge, as in the
+/// single-frame test; the filter then spreads a flip's ~1/4 over its neighbours, diluted by their
+/// weights), the guide (the GPU's G-buffer holds the normal in f16 — exact for the floor's (0, 1,
+/// 0) — and the depth in f32). The same tolerance as the undenoised test: at most 1% of the
+/// pixels over 0.02. The GPU's denoised image against the CPU's undenoised one puts most of the
+/// penumbra over it, so the comparison can fail.
+#[test]
+fn the_denoiser_matches_its_cpu_twin() {
+    let Some((gpu, _lock)) = ltc_tests::gpu("the_denoiser_matches_its_cpu_twin") else { return };
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
+    let s = scene(Some((-3.0, 0.0)));
+    let shadows = Shadows { samples_per_pixel: 4, denoise: 3, seed: 4, accumulate: 0 };
+    let st = RenderSettings { debug_view: ltc_render::DebugView::ShadowRatio, ..settings(&renderer, Some(shadows)) };
+    let mut prepared = renderer.prepare(&s).unwrap();
+    renderer.prepare_shadows(&mut prepared, &s).unwrap();
+    let g = renderer.render_offscreen(&prepared, W, H, &st).unwrap().hdr;
+    let c = render(&s, W, H, &st).unwrap();
+    let undenoised = RenderSettings { shadows: Some(Shadows { denoise: 0, ..shadows }), ..st };
+    let c0 = render(&s, W, H, &undenoised).unwrap();
+    let compare = |a: &HdrImage, b: &HdrImage| {
+        let d: Vec<f32> = a.rgba.iter().zip(&b.rgba).map(|(a, b)| (a[0] - b[0]).abs()).collect();
+        (d.iter().filter(|x| **x > 0.02).count(), d.iter().map(|x| f64::from(*x)).sum::<f64>() / d.len() as f64)
+    };
+    let (off, mean) = compare(&g, &c);
+    let (unlike, unlike_mean) = compare(&g, &c0);
+    let penumbra = c.rgba.iter().filter(|p| p[0] > 0.0 && p[0] < 1.0).count();
+    eprintln!(
+        "denoised visible fraction, GPU vs CPU twin: {off} pixels over 0.02, mean {mean:.2e} ({penumbra} penumbra pixels); vs the CPU undenoised: {unlike} pixels, mean {unlike_mean:.2e}"
+    );
+    assert!(penumbra > 300, "{penumbra}");
+    let tolerance = (0.01 * f64::from(W * H)) as usize;
+    assert!(off <= tolerance && mean < 2e-3, "{off} pixels, mean {mean}");
+    assert!(unlike > 10 * tolerance, "the comparison must be able to fail: {unlike}");
 }
 
 /// Temporal accumulation (`Shadows::accumulate`) on the GPU against its CPU twin
@@ -327,7 +367,7 @@ fn point_lights_cast_exact_hard_shadows() {
     let plain = gpu_render(&renderer, &s, None);
     let st = settings(&renderer, None);
     let cpu_plain = render(&s, W, H, &st).unwrap();
-    let cpu = render_shadowed(&s, W, H, &st, &CpuShadows { samples: 1, seed: 0, frames: 1 }).unwrap();
+    let cpu = render_shadowed(&s, W, H, &st, &CpuShadows { samples: 1, seed: 0, frames: 1, denoise: 0 }).unwrap();
     for denoise in [0, 2] {
         let shadowed =
             gpu_render(&renderer, &s, Some(Shadows { samples_per_pixel: 1, denoise, seed: 0, accumulate: 0 }));

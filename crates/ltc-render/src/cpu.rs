@@ -60,9 +60,9 @@ pub const MAX_PIXELS: u64 = 1 << 26;
 
 /// Renders `scene` at `width × height` on the CPU: linear HDR radiance (apply
 /// [`HdrImage::to_ldr`] for display). Uses ltc-core's default tables. With
-/// [`RenderSettings::shadows`] it is [`render_shadowed`] with their samples and seed, and as many
-/// frames as [`crate::Shadows::accumulate`]: the GPU's image for the same settings once it has
-/// accumulated them, sample for sample (the GPU shadows convex polygon lights; the CPU every
+/// [`RenderSettings::shadows`] it is [`render_shadowed`] with their samples, seed and denoiser
+/// iterations, and as many frames as [`crate::Shadows::accumulate`]: the GPU's image for the same
+/// settings once it has accumulated them, sample for sample (the GPU shadows convex polygon lights; the CPU every
 /// polygon light).
 ///
 /// # Errors
@@ -71,7 +71,12 @@ pub const MAX_PIXELS: u64 = 1 << 26;
 /// beyond [`MAX_PIXELS`].
 pub fn render(scene: &Scene, width: u32, height: u32, settings: &RenderSettings) -> Result<HdrImage, RenderError> {
     if let Some(s) = settings.shadows {
-        let shadows = CpuShadows { samples: s.samples_per_pixel as usize, seed: s.seed, frames: s.accumulate.max(1) };
+        let shadows = CpuShadows {
+            samples: s.samples_per_pixel as usize,
+            seed: s.seed,
+            frames: s.accumulate.max(1),
+            denoise: s.denoise,
+        };
         return render_shadowed(scene, width, height, &RenderSettings { shadows: None, ..*settings }, &shadows);
     }
     render_with(scene, width, height, settings, Lighting::Ltc).map(|(image, _)| image)
@@ -90,11 +95,18 @@ pub struct CpuShadows {
     /// denominator sums are averaged apart ([`ltc_core::ShadowSums::mean`]) before their ratio
     /// is taken. 0 and 1: one frame.
     pub frames: u32,
+    /// À-trous iterations of the denoiser (0: none), the twin of the GPU's
+    /// ([`crate::Shadows::denoise`], `shaders/denoise.wgsl`): every polygon light's sums, over the
+    /// whole image, filtered numerator and denominator apart with the same weights — the B3
+    /// spline's 5 × 5 taps `2^i` pixels apart, guided by the shading normals (cosine^32) and the
+    /// distances to the eye — before each pixel takes their ratio. Guide where a light polygon
+    /// covers the surface: none (the GPU's G-buffer sees the surface behind it).
+    pub denoise: u32,
 }
 
 impl Default for CpuShadows {
     fn default() -> Self {
-        Self { samples: 16, seed: 0, frames: 1 }
+        Self { samples: 16, seed: 0, frames: 1, denoise: 0 }
     }
 }
 
@@ -242,6 +254,13 @@ fn render_with(
     let tables = Tables { ggx, diffuse: (settings.diffuse == DiffuseModel::Disney).then_some(disney) };
     let options = ShadeOptions { horizon: settings.horizon, edge: settings.edge };
     let textures = light_textures(scene);
+    if let Lighting::Shadowed(sh) = lighting
+        && sh.denoise > 0
+    {
+        let image = render_denoised(scene, &bvh, &textures, width, height, tables, options, settings, sh);
+        let se = vec![[0.0; 4]; image.len()];
+        return Ok((HdrImage { width, height, rgba: image }, HdrImage { width, height, rgba: se }));
+    }
     let rows: Vec<Vec<([f32; 4], [f32; 4])>> = (0..height)
         .into_par_iter()
         .map(|y| {
@@ -249,7 +268,8 @@ fn render_with(
                 .map(|x| {
                     let (o, d) = camera.ray(Vec2::new(x as f32 + 0.5, y as f32 + 0.5), width, height);
                     let pixel = y * width + x;
-                    let (c, var) = shade_ray(scene, &bvh, &textures, o, d, tables, options, settings, lighting, pixel);
+                    let (c, var) =
+                        shade_ray(scene, &bvh, &textures, o, d, tables, options, settings, lighting, pixel, None);
                     let se = var.max(Vec3::ZERO).map(f32::sqrt);
                     ([c.x, c.y, c.z, 1.0], [se.x, se.y, se.z, 0.0])
                 })
@@ -288,6 +308,7 @@ fn shade_ray(
     settings: &RenderSettings,
     lighting: Lighting<'_>,
     pixel: u32,
+    mut deferred: Option<&mut Deferred>,
 ) -> (Vec3, Vec3) {
     let hit = bvh.intersect(o, d);
     let mut t_hit = hit.as_ref().map_or(f32::INFINITY, |h| h.t);
@@ -317,9 +338,17 @@ fn shade_ray(
         }
     }
     if let Some(c) = light_color {
+        if let Some(df) = deferred {
+            df.fixed = Some(c);
+        }
         return (c, Vec3::ZERO);
     }
-    let Some(hit) = hit else { return (settings.background, Vec3::ZERO) };
+    let Some(hit) = hit else {
+        if let Some(df) = deferred {
+            df.fixed = Some(settings.background);
+        }
+        return (settings.background, Vec3::ZERO);
+    };
     let tri = &bvh.triangles()[hit.triangle];
     let mat = &scene.materials[tri.material];
     let w = Vec3::new(1.0 - hit.barycentrics.x - hit.barycentrics.y, hit.barycentrics.x, hit.barycentrics.y);
@@ -329,7 +358,11 @@ fn shade_ray(
     let front = geo.dot(d) < 0.0;
     if !front {
         if !mat.double_sided {
-            return (settings.background, Vec3::ZERO); // back face of a single-sided surface: culled
+            // A back face of a single-sided surface: culled.
+            if let Some(df) = deferred {
+                df.fixed = Some(settings.background);
+            }
+            return (settings.background, Vec3::ZERO);
         }
         n = -n;
     }
@@ -408,8 +441,9 @@ fn shade_ray(
             (None, None, _) => shade(&point, &l.light, &material, tables, options),
         };
         unshadowed += s.specular + s.diffuse;
+        let denoised = deferred.is_some() && l.shape.is_none();
         let s = match lighting {
-            Lighting::Shadowed(sh) if l.shape.is_none() && s != Shaded::default() => {
+            Lighting::Shadowed(sh) if l.shape.is_none() && (s != Shaded::default() || denoised) => {
                 // Aimed from the offset origin at the light point the estimator's ray (from `o`,
                 // the shading point) ends at: offsetting the origin must not carry the ray past
                 // the light into its own emissive geometry.
@@ -428,7 +462,18 @@ fn shade_ray(
                 };
                 // Inputs that `shade` accepted pass validation; an error leaves the light unshadowed.
                 let sums: Result<Vec<ShadowSums>, _> = (0..sh.frames.max(1)).map(frame).collect();
-                sums.map_or(s, |f| ShadowSums::mean(&f).ratio().apply(s))
+                match (sums, deferred.as_deref_mut()) {
+                    // Denoised: the sums wait for the filter (every light in range has them, as
+                    // the GPU's estimate pass gives every shadow slot its sums).
+                    (Ok(f), Some(df)) => {
+                        let m = ShadowSums::mean(&f);
+                        let (n, d) = (m.numerator, m.denominator);
+                        df.lights[li] = Some((s, [n[0], d[0], n[1], d[1]].map(|x| x as f32)));
+                        Shaded::default()
+                    }
+                    (Ok(f), None) => ShadowSums::mean(&f).ratio().apply(s),
+                    (Err(_), _) => s,
+                }
             }
             _ => s,
         };
@@ -455,7 +500,17 @@ fn shade_ray(
         spec += s;
         diff += dd;
     }
-    let c = match settings.debug_view {
+    if let Some(df) = deferred {
+        df.guide = [n.x, n.y, n.z, o.distance(p).max(1e-6)];
+        df.rest = (spec, diff, emissive, n, unshadowed);
+    }
+    (output(settings.debug_view, spec, diff, emissive, n, unshadowed), variance)
+}
+
+/// The shading pass's output for the debug view: the lobes and emission, the normal, or the
+/// visible fraction (twin of scene.wgsl's views).
+fn output(view: DebugView, spec: Vec3, diff: Vec3, emissive: Vec3, n: Vec3, unshadowed: Vec3) -> Vec3 {
+    match view {
         DebugView::Specular => spec,
         DebugView::Diffuse => diff,
         DebugView::Normal => n * 0.5 + Vec3::splat(0.5),
@@ -465,8 +520,134 @@ fn shade_ray(
             let u = unshadowed.element_sum();
             Vec3::splat(if u > 0.0 { (spec + diff).element_sum() / u } else { 1.0 })
         }
-    };
-    (c, variance)
+    }
+}
+
+/// What the denoised path keeps of a pixel until its sums are filtered ([`render_denoised`]).
+#[derive(Clone, Debug, Default)]
+struct Deferred {
+    /// The denoiser's guide: shading normal, distance to the eye (`w` = 0: no surface).
+    guide: [f32; 4],
+    /// Per scene light: its unshadowed lobes and its sums (specular numerator, denominator,
+    /// diffuse numerator, denominator, over the samples), for the polygon lights in range.
+    lights: Vec<Option<(Shaded, [f32; 4])>>,
+    /// Everything else: the other lights' lobes, emission, the normal, the unshadowed total.
+    rest: (Vec3, Vec3, Vec3, Vec3, Vec3),
+    /// A colour that is not shaded (the background, a light polygon).
+    fixed: Option<Vec3>,
+}
+
+/// [`render_shadowed`] with the denoiser: every pixel's sums per polygon light, then
+/// `sh.denoise` à-trous iterations over each light's sums ([`atrous`]), then each pixel's
+/// lights × the ratios of their filtered sums (1 where a denominator is 0: no information).
+#[allow(clippy::too_many_arguments)]
+fn render_denoised(
+    scene: &Scene,
+    bvh: &Bvh,
+    textures: &[Option<(LightTexture, TextureFrame)>],
+    width: u32,
+    height: u32,
+    tables: Tables<'_>,
+    options: ShadeOptions,
+    settings: &RenderSettings,
+    sh: &CpuShadows,
+) -> Vec<[f32; 4]> {
+    let camera = settings.camera.unwrap_or_else(|| scene.camera_or_default());
+    let lighting = Lighting::Shadowed(sh);
+    let pixels: Vec<Deferred> = (0..width * height)
+        .into_par_iter()
+        .map(|pixel| {
+            let (x, y) = (pixel % width, pixel / width);
+            let (o, d) = camera.ray(Vec2::new(x as f32 + 0.5, y as f32 + 0.5), width, height);
+            let mut df = Deferred { lights: vec![None; scene.lights.len()], ..Deferred::default() };
+            shade_ray(scene, bvh, textures, o, d, tables, options, settings, lighting, pixel, Some(&mut df));
+            df
+        })
+        .collect();
+    let guide: Vec<[f32; 4]> = pixels.iter().map(|p| if p.fixed.is_some() { [0.0; 4] } else { p.guide }).collect();
+    let filtered: Vec<Option<Vec<[f32; 4]>>> = (0..scene.lights.len())
+        .into_par_iter()
+        .map(|li| {
+            pixels.iter().any(|p| p.lights[li].is_some()).then(|| {
+                let sums = pixels.iter().map(|p| p.lights[li].map_or([0.0; 4], |(_, s)| s)).collect();
+                atrous(width, height, &guide, sums, sh.denoise)
+            })
+        })
+        .collect();
+    pixels
+        .par_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            if let Some(c) = p.fixed {
+                return [c.x, c.y, c.z, 1.0];
+            }
+            let (mut spec, mut diff, emissive, n, unshadowed) = p.rest;
+            for (li, light) in p.lights.iter().enumerate() {
+                if let (Some((s, _)), Some(f)) = (light, &filtered[li]) {
+                    let [ns, ds, nd, dd] = f[i];
+                    // Twin of ltc_shadow_ratio_from_sums.
+                    let r = |n: f32, d: f32| if d > 0.0 { (n / d).clamp(0.0, 1.0) } else { 1.0 };
+                    spec += s.specular * r(ns, ds);
+                    diff += s.diffuse * r(nd, dd);
+                }
+            }
+            let c = output(settings.debug_view, spec, diff, emissive, n, unshadowed);
+            [c.x, c.y, c.z, 1.0]
+        })
+        .collect()
+}
+
+/// The B3 spline's weights (twin: `DENOISE_KERNEL` in denoise.wgsl).
+pub const DENOISE_KERNEL: [f32; 5] = [0.0625, 0.25, 0.375, 0.25, 0.0625];
+/// The normals' edge-stopping exponent (twin: `DENOISE_NORMAL_POWER`).
+pub const DENOISE_NORMAL_POWER: f32 = 32.0;
+/// The relative distance difference of weight 1/e at step 1 (twin: `DENOISE_DEPTH_SIGMA`).
+pub const DENOISE_DEPTH_SIGMA: f32 = 0.01;
+
+/// `iterations` edge-avoiding à-trous iterations of one light's `sums` (per pixel, rows top to
+/// bottom) guided by `guide` (shading normal, distance to the eye; `w` = 0: no surface, left out
+/// and set to 0): the CPU twin of `shaders/denoise.wgsl`'s `cs_atrous`, iteration `i` with taps
+/// `2^i` pixels apart, in f32 as there.
+fn atrous(width: u32, height: u32, guide: &[[f32; 4]], mut sums: Vec<[f32; 4]>, iterations: u32) -> Vec<[f32; 4]> {
+    let (w, h) = (width as i32, height as i32);
+    for it in 0..iterations {
+        let step = 1i32 << it;
+        let src = sums;
+        sums = (0..width * height)
+            .into_par_iter()
+            .map(|pixel| {
+                let g = guide[pixel as usize];
+                if g[3] == 0.0 {
+                    return [0.0; 4];
+                }
+                let (x, y) = ((pixel % width) as i32, (pixel / width) as i32);
+                let (mut sum, mut weight) = ([0.0f32; 4], 0.0f32);
+                for j in 0..5 {
+                    for i in 0..5 {
+                        let (qx, qy) = (x + (i - 2) * step, y + (j - 2) * step);
+                        if qx < 0 || qy < 0 || qx >= w || qy >= h {
+                            continue;
+                        }
+                        let q = (qy * w + qx) as usize;
+                        let gq = guide[q];
+                        if gq[3] == 0.0 {
+                            continue;
+                        }
+                        let cos = (g[0] * gq[0] + g[1] * gq[1] + g[2] * gq[2]).max(0.0);
+                        let wn = cos.powf(DENOISE_NORMAL_POWER);
+                        let wz = (-(g[3] - gq[3]).abs() / (DENOISE_DEPTH_SIGMA * g[3] * step as f32)).exp();
+                        let wt = DENOISE_KERNEL[i as usize] * DENOISE_KERNEL[j as usize] * wn * wz;
+                        for (s, v) in sum.iter_mut().zip(src[q]) {
+                            *s += wt * v;
+                        }
+                        weight += wt;
+                    }
+                }
+                if weight > 0.0 { sum.map(|s| s / weight) } else { src[pixel as usize] }
+            })
+            .collect();
+    }
+    sums
 }
 
 /// `x`'s 32 bits as a uniform number in `[0, 1)`.

@@ -1,6 +1,7 @@
 //! The CPU fallback's shadowed render (`cpu::render_shadowed`, no GPU): without an occluder it
 //! is `cpu::render` byte for byte; under a plane that hides the light the floor is black; under
-//! a half-plane the far sides are black and unchanged, and the penumbra between is in between.
+//! a half-plane the far sides are black and unchanged, and the penumbra between is in between;
+//! the denoiser keeps the exact cases and lowers the noise.
 
 use glam::Vec3;
 use ltc_render::cpu::{CpuShadows, render, render_shadowed};
@@ -31,14 +32,14 @@ fn lum(im: &HdrImage, x: u32, y: u32) -> f32 {
 fn unoccluded_is_render_exactly() {
     let (s, st) = scene(None);
     let plain = render(&s, W, H, &st).unwrap();
-    let shadowed = render_shadowed(&s, W, H, &st, &CpuShadows { samples: 8, seed: 3, frames: 1 }).unwrap();
+    let shadowed = render_shadowed(&s, W, H, &st, &CpuShadows { samples: 8, seed: 3, frames: 1, denoise: 0 }).unwrap();
     assert!(plain.rgba.iter().all(|c| c[0] > 0.0), "every pixel is lit floor");
     assert_eq!(plain.rgba, shadowed.rgba);
     // An occluder beside the light, out of every shadow ray's way, changes nothing either.
     let (s, st) = scene(Some((2.0, 2.5)));
     assert_eq!(render(&s, W, H, &st).unwrap().rgba, plain.rgba);
     assert_eq!(
-        render_shadowed(&s, W, H, &st, &CpuShadows { samples: 8, seed: 3, frames: 1 }).unwrap().rgba,
+        render_shadowed(&s, W, H, &st, &CpuShadows { samples: 8, seed: 3, frames: 1, denoise: 0 }).unwrap().rgba,
         plain.rgba
     );
 }
@@ -56,7 +57,7 @@ fn fully_occluded_is_black() {
 fn half_occluded_has_umbra_penumbra_and_lit_side() {
     let (s, st) = scene(Some((-3.0, 0.0)));
     let plain = render(&s, W, H, &st).unwrap();
-    let shadows = CpuShadows { samples: 32, seed: 1, frames: 1 };
+    let shadows = CpuShadows { samples: 32, seed: 1, frames: 1, denoise: 0 };
     let a = render_shadowed(&s, W, H, &st, &shadows).unwrap();
     let b = render_shadowed(&s, W, H, &st, &shadows).unwrap();
     assert_eq!(a.rgba, b.rgba, "deterministic");
@@ -235,4 +236,41 @@ fn monte_carlo_fully_occluded_is_black_and_is_deterministic() {
     assert_ne!(render_monte_carlo(&s0, W, H, &st, &CpuMonteCarlo { seed: 3, ..mc }).unwrap().image, free.image);
     let err = render_monte_carlo(&s0, W, H, &st, &CpuMonteCarlo { samples: 0, ..mc }).unwrap_err();
     assert!(matches!(err, ltc_render::RenderError::Settings(_)), "{err}");
+}
+
+/// The CPU denoiser (`CpuShadows::denoise`, the twin of the GPU's à-trous filter): where nothing
+/// occludes, the sums stay equal and the image is `render`'s bit for bit; a hidden light stays
+/// black; and at 4 rays the denoised visible fraction is closer to the 1024-ray estimate than
+/// the undenoised one (mean over the shadowed pixels; the filter averages ~29² pixels' sums
+/// after 3 iterations, so its noise is far lower, and its blur across the penumbra — smooth
+/// here, no contact shadow — costs less than the noise it removes: measured, printed).
+#[test]
+fn the_denoiser_keeps_the_exact_cases_and_lowers_the_noise() {
+    let denoised = CpuShadows { samples: 4, seed: 2, frames: 1, denoise: 3 };
+    let (s, st) = scene(Some((2.0, 2.5)));
+    assert_eq!(render_shadowed(&s, W, H, &st, &denoised).unwrap().rgba, render(&s, W, H, &st).unwrap().rgba);
+    let (s, st) = scene(Some((-3.0, 3.0)));
+    assert!(render_shadowed(&s, W, H, &st, &denoised).unwrap().rgba.iter().all(|c| c[..3] == [0.0; 3]));
+    let (s, st) = scene(Some((-3.0, 0.0)));
+    let plain = render(&s, W, H, &st).unwrap();
+    let reference = render_shadowed(&s, W, H, &st, &CpuShadows { samples: 1024, seed: 9, ..denoised }).unwrap();
+    let noisy = render_shadowed(&s, W, H, &st, &CpuShadows { denoise: 0, ..denoised }).unwrap();
+    let smooth = render_shadowed(&s, W, H, &st, &denoised).unwrap();
+    let (mut e_noisy, mut e_smooth, mut n) = (0.0f64, 0.0f64, 0usize);
+    for y in 0..H {
+        for x in 0..W {
+            let u = lum(&plain, x, y);
+            let r = lum(&reference, x, y) / u;
+            if r > 0.999 {
+                continue;
+            }
+            n += 1;
+            e_noisy += f64::from((lum(&noisy, x, y) / u - r).abs());
+            e_smooth += f64::from((lum(&smooth, x, y) / u - r).abs());
+        }
+    }
+    let (e_noisy, e_smooth) = (e_noisy / n as f64, e_smooth / n as f64);
+    println!("visible fraction vs 1024 rays over {n} shadowed pixels: 4 rays {e_noisy:.4}, denoised {e_smooth:.4}");
+    assert!(n > 500, "{n}");
+    assert!(e_smooth < 0.5 * e_noisy, "{e_smooth} vs {e_noisy}");
 }

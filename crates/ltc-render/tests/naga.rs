@@ -348,6 +348,22 @@ fn wgsl_constants_match_ltc_core() {
     assert_eq!(constant(&s, "LTC_BVH_T_MIN"), naga::Literal::F32(ltc_render::bvh::T_MIN));
     assert_eq!(constant(&s, "LTC_BVH_STACK"), naga::Literal::U32(ltc_render::gpu::BVH_MAX_DEPTH as u32));
     assert_eq!(constant(&s, "LTC_NO_SHADOW_SLOT"), naga::Literal::U32(ltc_render::gpu::NO_SHADOW_SLOT));
+    // The denoiser and its CPU twin (cpu.rs's atrous).
+    let d = naga::front::wgsl::parse_str(shaders::DENOISE_WGSL).unwrap();
+    assert_eq!(constant(&d, "DENOISE_NORMAL_POWER"), naga::Literal::F32(ltc_render::cpu::DENOISE_NORMAL_POWER));
+    assert_eq!(constant(&d, "DENOISE_DEPTH_SIGMA"), naga::Literal::F32(ltc_render::cpu::DENOISE_DEPTH_SIGMA));
+    let (_, k) = d.constants.iter().find(|(_, c)| c.name.as_deref() == Some("DENOISE_KERNEL")).expect("DENOISE_KERNEL");
+    let naga::Expression::Compose { ref components, .. } = d.global_expressions[k.init] else {
+        panic!("DENOISE_KERNEL is not an array constructor")
+    };
+    let kernel: Vec<naga::Literal> = components
+        .iter()
+        .map(|&c| match d.global_expressions[c] {
+            naga::Expression::Literal(l) => l,
+            ref e => panic!("a DENOISE_KERNEL weight is not a literal: {e:?}"),
+        })
+        .collect();
+    assert_eq!(kernel, ltc_render::cpu::DENOISE_KERNEL.map(naga::Literal::F32).to_vec());
     assert_eq!(constant(&s, "MATERIAL_NORMAL_MAP"), naga::Literal::U32(ltc_render::gpu::MATERIAL_NORMAL_MAP));
     assert_eq!(constant(&s, "MATERIAL_DOUBLE_SIDED"), naga::Literal::U32(ltc_render::gpu::MATERIAL_DOUBLE_SIDED));
 }
