@@ -839,6 +839,8 @@ impl DemoApp {
                     show_lights: self.settings.show_lights,
                     background: self.settings.background,
                     max_passes: self.max_passes,
+                    // The key holds `settings.shadows`: toggling shadows restarts the accumulation.
+                    shadows: self.settings.shadows.is_some(),
                 });
                 self.reference_view = None;
             }
@@ -1313,7 +1315,11 @@ impl DemoApp {
         self.settings.debug_view =
             if ratio && shadows { ltc_render::DebugView::ShadowRatio } else { ltc_render::DebugView::Full };
         if shadows && self.view != ViewMode::Ltc {
-            ui.label("the ground-truth and error views trace no shadow rays yet: they compare unshadowed");
+            ui.label("ground truth and error: shadowed too (polygon lights; shape lights stay unshadowed)")
+                .on_hover_text(
+                    "the ground truth traces a shadow ray per sample; the LTC twin is shade() × the ratio \
+                     estimator's visible fraction, its sums averaged over the passes",
+                );
         }
         ui.checkbox(&mut self.continuous, "render every frame (for timing)");
         let timing = self.gpu.as_ref().is_some_and(|g| g.renderer.has_gpu_timing());

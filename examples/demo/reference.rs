@@ -1,23 +1,37 @@
 //! The reference views, computed on the CPU at a reduced resolution in a background thread:
 //! per pixel, the primary ray's surface point is shaded twice, by ltc-core's [`shade()`] (the
 //! Rust twin of the WGSL, with the demo's table) and by the Monte Carlo ground truth of
-//! [`ltc_core::ground_truth`] (MIS of GGX and polygon sampling; the Lambert part exactly), which
-//! is accumulated pass after pass. Both see the same points, so their difference is the LTC's
-//! error alone, not rasterization's.
+//! [`ltc_core::ground_truth`] (MIS of GGX and polygon sampling; the Lambert part exactly, or by
+//! Monte Carlo too where shadows are on), which is accumulated pass after pass. Both see the
+//! same points, so their difference is the LTC's error alone, not rasterization's.
 //!
 //! Textured lights: the twin is ltc-core's `shade_textured` (prefiltered pyramid, one fetch per
 //! lobe); the ground truth integrates the finest level of the same texture over the polygon, per
 //! channel, with the Lambert part by Monte Carlo too.
+//!
+//! Shadows ([`Job::shadows`], the demo's "area-light shadows"): both views trace shadow rays
+//! through the scene's BVH, from just off the surface on the side the eye sees (as ltc-render's
+//! CPU renderer does). The ground truth weights each sample by the visibility of the light point
+//! it reaches ([`integrate_polygon_visible`]); the twin is [`shade()`] × the visible fractions of
+//! the ratio estimator ([`ltc_core::shadow`], Heitz, Hill & McGuire 2018), as the GPU computes
+//! them, with its sums averaged over the passes as the GPU's temporal accumulation averages still
+//! frames, so the twin converges while the ground truth does. The estimator's limit is the
+//! LTC-weighted visible fraction, exact for the Lambert diffuse and not for the GGX lobe: the
+//! error view then shows that difference on top of the LTC's own. Every polygon light is shadowed
+//! (a textured one by the ratio of its untextured polygon, as ltc-render's CPU twin does; the GPU
+//! shadows convex ones only); shape lights (disks, spheres, lines, tubes) stay unshadowed in both
+//! views, as on the GPU and in ltc-render's CPU renderer. Point lights are in neither view.
 //!
 //! Materials are sampled like the GPU's (base colour, metallic-roughness and emissive
 //! textures, bilinear, level 0) except normal maps, which the reference ignores.
 
 use glam::{DVec3, Vec2, Vec3, Vec4};
 use ltc_core::brdf::{Brdf, Ggx, Lambert, schlick_weight, view_dir};
-use ltc_core::ground_truth::{Strategy, integrate_polygon, lambert_form_factor};
+use ltc_core::ground_truth::{Strategy, integrate_polygon_visible, lambert_form_factor};
 use ltc_core::shade::{LocalPolygon, shading_frame};
+use ltc_core::shadow::{SHADOW_RAY_SHRINK, ShadowSampling, ShadowSums, pixel_seed, shadow_sums};
 use ltc_core::texture::{LightTexture, TextureFrame, polygon_mask, shade_textured};
-use ltc_core::{LtcTable, Material, ShadeOptions, ShadingPoint, Tables, shade};
+use ltc_core::{LtcTable, Material, ShadeOptions, Shaded, ShadingPoint, Tables, shade};
 use ltc_render::bvh::{Bvh, ray_triangle};
 use ltc_render::tonemap::decode_srgb;
 use ltc_render::{Camera, Scene, Texture};
@@ -30,11 +44,17 @@ use std::time::Instant;
 /// The prefiltered texture and frame of each light (`None` = untextured).
 type LightTextures = Vec<Option<(LightTexture, TextureFrame)>>;
 
-/// The worker's current job: generation, job, traced surfaces and light textures, images.
-type Current = (u64, Arc<Job>, (Vec<Option<Surface>>, LightTextures), Images);
+/// The worker's current job: generation, job, what its passes use, images.
+type Current = (u64, Arc<Job>, Prepared, Images);
+
+/// A row of a pass: per pixel the ground truth's estimate and the ratio estimator's sums per light.
+type Row = Vec<(Vec3, Vec<ShadowSums>)>;
 
 /// MIS samples per strategy, per light, per pixel, per pass.
 pub const SAMPLES_PER_PASS: usize = 8;
+/// Shadow rays of the LTC twin's ratio estimator per polygon light, per pixel, per pass (with
+/// [`Job::shadows`]).
+pub const SHADOW_SAMPLES_PER_PASS: usize = 8;
 /// Passes after which the accumulation stops.
 pub const MAX_PASSES: u32 = 1024;
 
@@ -59,6 +79,8 @@ pub struct Job {
     pub background: Vec3,
     /// Passes after which the accumulation stops (at most [`MAX_PASSES`]).
     pub max_passes: u32,
+    /// Area-light shadows in both views (the module docs say how).
+    pub shadows: bool,
 }
 
 /// The accumulated reference images (linear radiance, rows top to bottom).
@@ -68,7 +90,8 @@ pub struct Images {
     pub width: u32,
     /// Height.
     pub height: u32,
-    /// Reflected radiance by the LTC twin.
+    /// Reflected radiance by the LTC twin (with shadows, reshaded after every pass from the
+    /// ratio estimator's sums so far).
     pub ltc: Vec<Vec3>,
     /// Mean Monte Carlo reflected radiance.
     pub ground_truth: Vec<Vec3>,
@@ -162,6 +185,26 @@ struct Surface {
     material: Material,
     /// Emitted radiance of the surface (its emissive material).
     emission: Vec3,
+    /// Where its shadow rays leave from: off the surface along the geometric normal, on the
+    /// side the eye sees (the shading normal can point into a curved mesh), by a scene-scaled
+    /// epsilon (ltc-render's CPU renderer's `shadow_origin`).
+    shadow_origin: Vec3,
+}
+
+/// What a job's passes use.
+struct Prepared {
+    /// The surface each pixel shows (`None`: background or a light).
+    surfaces: Vec<Option<Surface>>,
+    textures: LightTextures,
+    /// The scene's BVH (primary rays in [`setup`], shadow rays in the passes).
+    bvh: Bvh,
+    /// With shadows, per pixel and light, the unshadowed LTC twin the ratio scales (empty
+    /// without shadows, and for pixels that show no surface).
+    twin: Vec<Vec<Shaded>>,
+    /// With shadows, per pixel and light, the ratio estimator's sums added over the passes:
+    /// `passes ×` their [`ShadowSums::mean`], whose ratio is the same. Shape lights keep the
+    /// default (nothing blocked: unshadowed).
+    sums: Vec<Vec<ShadowSums>>,
 }
 
 /// The GGX BRDF weighted by Schlick's `(1 − ωo·h)⁵`: its integral is the table's Fresnel
@@ -193,12 +236,23 @@ fn seed(pixel: usize, light: usize, pass: u32) -> u64 {
     z ^ (z >> 31)
 }
 
-/// One Monte Carlo pass at one point: the specular ground truth plus the exact Lambert part.
-fn ground_truth_pass(s: &Surface, scene: &Scene, textures: &LightTextures, pixel: usize, pass: u32) -> Vec3 {
+/// One Monte Carlo pass at one point: the specular ground truth plus the Lambert part (exact
+/// without shadows). With `shadows` (the scene's BVH) every polygon light's samples are weighted
+/// by the visibility of the light point they reach; shape lights stay unshadowed.
+fn ground_truth_pass(
+    s: &Surface,
+    scene: &Scene,
+    textures: &LightTextures,
+    shadows: Option<&Bvh>,
+    pixel: usize,
+    pass: u32,
+) -> Vec3 {
     let (to_local, cos_theta) = shading_frame(s.point.normal, s.point.view);
+    let to_world = to_local.transpose();
     let wo = view_dir(f64::from(cos_theta));
     let ggx = Ggx::from_roughness(f64::from(s.material.roughness.clamp(0.0, 1.0)));
     let f0 = s.material.f0();
+    let shrink = 1.0 - f64::from(SHADOW_RAY_SHRINK);
     let mut out = Vec3::ZERO;
     for (li, l) in scene.lights.iter().enumerate() {
         if let Some(shape) = l.shape_light() {
@@ -220,9 +274,28 @@ fn ground_truth_pass(s: &Surface, scene: &Scene, textures: &LightTextures, pixel
         }
         let v: Vec<DVec3> = local.vertices().iter().map(|v| v.as_dvec3()).collect();
         let k = seed(pixel, li, pass);
+        // The integrals below share one seed, so they draw the same light samples (and GGX and
+        // its Schlick moment the same BRDF samples): each direction's shadow ray is traced once.
+        let mut traced: Vec<(DVec3, bool)> = Vec::new();
+        // `visible(ωi, t)`: the light point at distance `t` along the local direction `ωi` is
+        // seen. The segment is aimed from the offset origin at the point the ray from the
+        // shading point ends at (shortened by SHADOW_RAY_SHRINK), as ltc-render's CPU renderer's.
+        let mut visible = |w: DVec3, t: f64| {
+            let Some(bvh) = shadows else { return true };
+            if let Some(&(_, seen)) = traced.iter().find(|(d, _)| *d == w) {
+                return seen;
+            }
+            let end = s.point.position + to_world * (w * (t * shrink)).as_vec3();
+            let seen = bvh.segment_visible(s.shadow_origin, end);
+            traced.push((w, seen));
+            seen
+        };
+        // Without shadows (`visible` always true) this is `integrate_polygon`, bit for bit.
+        let mut mc = |brdf: &dyn Brdf, radiance: &dyn Fn(DVec3) -> f64| {
+            integrate_polygon_visible(brdf, wo, &v, SAMPLES_PER_PASS, k, Strategy::Mis, radiance, &mut visible).value
+        };
         if let Some(Some((tex, frame))) = textures.get(li) {
             // Radiance at the polygon point `x` (local frame, relative to the shading point).
-            let to_world = to_local.transpose();
             let at = |x: DVec3, c: usize| {
                 let w = s.point.position + to_world * x.as_vec3();
                 f64::from(tex.sample(frame.uv(w), 0.0)[c])
@@ -230,10 +303,9 @@ fn ground_truth_pass(s: &Surface, scene: &Scene, textures: &LightTextures, pixel
             let mut rgb = Vec3::ZERO;
             for c in 0..3 {
                 let radiance = |x: DVec3| at(x, c);
-                let n = integrate_polygon(&ggx, wo, &v, SAMPLES_PER_PASS, k, Strategy::Mis, &radiance).value;
-                let f = integrate_polygon(&SchlickMoment(&ggx), wo, &v, SAMPLES_PER_PASS, k, Strategy::Mis, &radiance)
-                    .value;
-                let d = integrate_polygon(&Lambert, wo, &v, SAMPLES_PER_PASS, k, Strategy::Mis, &radiance).value;
+                let n = mc(&ggx, &radiance);
+                let f = mc(&SchlickMoment(&ggx), &radiance);
+                let d = mc(&Lambert, &radiance);
                 rgb[c] = (f64::from(f0[c]) * n
                     + f64::from(1.0 - f0[c]) * f
                     + f64::from(s.material.diffuse_color()[c]) * d) as f32;
@@ -242,10 +314,10 @@ fn ground_truth_pass(s: &Surface, scene: &Scene, textures: &LightTextures, pixel
             continue;
         }
         let one = |_: DVec3| 1.0;
-        let norm = integrate_polygon(&ggx, wo, &v, SAMPLES_PER_PASS, k, Strategy::Mis, &one).value as f32;
-        let fres =
-            integrate_polygon(&SchlickMoment(&ggx), wo, &v, SAMPLES_PER_PASS, k, Strategy::Mis, &one).value as f32;
-        let diffuse = lambert_form_factor(&v) as f32;
+        let norm = mc(&ggx, &one) as f32;
+        let fres = mc(&SchlickMoment(&ggx), &one) as f32;
+        // Exact when nothing can be occluded; a shadowed form factor has no closed form here.
+        let diffuse = if shadows.is_some() { mc(&Lambert, &one) as f32 } else { lambert_form_factor(&v) as f32 };
         let spec = f0 * norm + (Vec3::ONE - f0) * fres;
         out += l.light.radiance * (spec + s.material.diffuse_color() * diffuse);
     }
@@ -367,50 +439,117 @@ fn run(shared: &Shared, notify: &(dyn Fn() + Send + Sync)) {
         };
         if let Some((g, job)) = job {
             let t = Instant::now();
-            let (surfaces, mut images) = setup(&job);
+            let (prep, mut images) = setup(&job);
             images.setup_ms = t.elapsed().as_secs_f64() * 1e3;
             if shared.generation.load(Ordering::SeqCst) != g {
                 continue;
             }
             publish(shared, g, &images);
-            current = Some((g, job, surfaces, images));
+            current = Some((g, job, prep, images));
             notify();
             continue;
         }
-        let Some((g, job, (surfaces, textures), images)) = current.as_mut() else { continue };
+        let Some((g, job, prep, images)) = current.as_mut() else { continue };
+        let g = *g;
         let t = Instant::now();
-        let pass = images.passes;
-        let w = images.width as usize;
-        let rows: Option<Vec<Vec<Vec3>>> = (0..images.height as usize)
-            .into_par_iter()
-            .map(|y| {
-                if shared.generation.load(Ordering::Relaxed) != *g {
-                    return None; // a newer job: give up this pass
-                }
-                Some(
-                    (0..w)
-                        .map(|x| {
-                            let i = y * w + x;
-                            surfaces[i]
-                                .as_ref()
-                                .map_or(Vec3::ZERO, |s| ground_truth_pass(s, &job.scene, textures, i, pass))
-                        })
-                        .collect(),
-                )
-            })
-            .collect();
-        let Some(rows) = rows else { continue };
-        let p = pass as f32;
-        for (i, c) in rows.into_iter().flatten().enumerate() {
-            images.ground_truth[i] = (images.ground_truth[i] * p + c) / (p + 1.0);
-            let l = f64::from(c.dot(Vec3::new(0.2126, 0.7152, 0.0722)));
-            images.lum_sq[i] += l * l;
+        // A newer job: give up this pass.
+        if !accumulate_pass(job, prep, images, &|| shared.generation.load(Ordering::Relaxed) != g) {
+            continue;
         }
-        images.passes += 1;
         images.pass_ms = t.elapsed().as_secs_f64() * 1e3;
-        publish(shared, *g, images);
+        publish(shared, g, images);
         notify();
     }
+}
+
+/// One pass over every pixel: its ground-truth estimate joins the mean and, with shadows, its
+/// ratio-estimator sums join theirs and the LTC twin is reshaded from them. Gives up (returns
+/// `false`, nothing changed) where `cancelled()` says so before a row.
+fn accumulate_pass(job: &Job, prep: &mut Prepared, images: &mut Images, cancelled: &(dyn Fn() -> bool + Sync)) -> bool {
+    let pass = images.passes;
+    let w = images.width as usize;
+    let tables = Tables { ggx: &job.table, diffuse: None };
+    let shadows = job.shadows.then_some(&prep.bvh);
+    let Prepared { surfaces, textures, twin, .. } = &*prep;
+    let rows: Option<Vec<Row>> = (0..images.height as usize)
+        .into_par_iter()
+        .map(|y| {
+            if cancelled() {
+                return None;
+            }
+            Some(
+                (0..w)
+                    .map(|x| {
+                        let i = y * w + x;
+                        let Some(s) = &surfaces[i] else { return (Vec3::ZERO, Vec::new()) };
+                        let gt = ground_truth_pass(s, &job.scene, textures, shadows, i, pass);
+                        let sums = shadows.map_or_else(Vec::new, |bvh| {
+                            twin_shadow_sums(s, &job.scene, bvh, &twin[i], tables, i, pass)
+                        });
+                        (gt, sums)
+                    })
+                    .collect(),
+            )
+        })
+        .collect();
+    let Some(rows) = rows else { return false };
+    let p = pass as f32;
+    for (i, (c, sums)) in rows.into_iter().flatten().enumerate() {
+        images.ground_truth[i] = (images.ground_truth[i] * p + c) / (p + 1.0);
+        let l = f64::from(c.dot(Vec3::new(0.2126, 0.7152, 0.0722)));
+        images.lum_sq[i] += l * l;
+        if sums.is_empty() {
+            continue;
+        }
+        let acc = &mut prep.sums[i];
+        for (a, s) in acc.iter_mut().zip(&sums) {
+            for k in 0..2 {
+                a.numerator[k] += s.numerator[k];
+                a.denominator[k] += s.denominator[k];
+            }
+            a.rays += s.rays;
+            a.blocked += s.blocked;
+        }
+        // `setup`'s sum, bit for bit, while no ray of the pixel has been blocked.
+        images.ltc[i] = acc.iter().zip(&prep.twin[i]).map(|(a, t)| a.ratio().apply(*t).total()).sum();
+    }
+    images.passes += 1;
+    true
+}
+
+/// One pass's ratio-estimator sums at one surface point for every light of the scene (`twin`:
+/// their unshadowed LTC twins): [`SHADOW_SAMPLES_PER_PASS`] shadow rays per polygon light, seeded
+/// per pixel, light and pass as the GPU seeds frame `pass` of its accumulation ([`pixel_seed`]).
+/// Shape lights, and lights the twin gets nothing from, get the default (nothing blocked).
+fn twin_shadow_sums(
+    s: &Surface,
+    scene: &Scene,
+    bvh: &Bvh,
+    twin: &[Shaded],
+    tables: Tables<'_>,
+    pixel: usize,
+    pass: u32,
+) -> Vec<ShadowSums> {
+    // Aimed from the offset origin at the light point the estimator's ray (from `o`, the shading
+    // point) ends at, as ltc-render's CPU twin's: offsetting the origin must not carry the ray
+    // past the light into its own emissive geometry.
+    let visible = |o: Vec3, d: Vec3, t_max: f32| bvh.segment_visible(s.shadow_origin, o + d * t_max);
+    scene
+        .lights
+        .iter()
+        .zip(twin)
+        .enumerate()
+        .map(|(li, (l, t))| {
+            if l.shape.is_some() || *t == Shaded::default() {
+                return ShadowSums::default();
+            }
+            let seed = pixel_seed(pass, pixel as u32, li as u32);
+            let sampling = ShadowSampling { samples: SHADOW_SAMPLES_PER_PASS, seed };
+            // A textured light: the ratio of its untextured polygon (as ltc-render's CPU twin).
+            // Inputs that `shade` accepted pass validation; an error leaves the light unshadowed.
+            shadow_sums(&s.point, &l.light, &s.material, tables, sampling, visible).unwrap_or_default()
+        })
+        .collect()
 }
 
 fn publish(shared: &Shared, generation: u64, images: &Images) {
@@ -438,23 +577,24 @@ fn light_textures(scene: &Scene) -> LightTextures {
         .collect()
 }
 
-/// Traces the primary rays and shades the LTC twin.
-fn setup(job: &Job) -> ((Vec<Option<Surface>>, LightTextures), Images) {
+/// Traces the primary rays and shades the LTC twin (unshadowed: with shadows the passes scale it).
+fn setup(job: &Job) -> (Prepared, Images) {
     let scene = &job.scene;
     let bvh = Bvh::new(scene);
     let textures = light_textures(scene);
     let (w, h) = (job.width, job.height);
     let tables = Tables { ggx: &job.table, diffuse: None };
-    let px: Vec<(Option<Surface>, Vec3, Vec3)> = (0..w * h)
+    // Per pixel: the surface, the twin per light (kept with shadows only), the emission.
+    let px: Vec<(Option<Surface>, Vec<Shaded>, Vec3)> = (0..w * h)
         .into_par_iter()
         .map(|i| {
             let (x, y) = (i % w, i / w);
             let (o, d) = job.camera.ray(Vec2::new(x as f32 + 0.5, y as f32 + 0.5), w, h);
             match trace(scene, &bvh, &textures, o, d, job.show_lights) {
-                Traced::Background => (None, Vec3::ZERO, job.background),
-                Traced::Light(c) => (None, Vec3::ZERO, c),
+                Traced::Background => (None, Vec::new(), job.background),
+                Traced::Light(c) => (None, Vec::new(), c),
                 Traced::Surface(s) => {
-                    let ltc: Vec3 = scene
+                    let twin = scene
                         .lights
                         .iter()
                         .zip(&textures)
@@ -467,9 +607,8 @@ fn setup(job: &Job) -> ((Vec<Option<Surface>>, LightTextures), Images) {
                             }
                             (None, None) => shade(&s.point, &l.light, &s.material, tables, job.options),
                         })
-                        .map(|c| c.total())
-                        .sum();
-                    (Some(s), ltc, s.emission)
+                        .collect();
+                    (Some(s), twin, s.emission)
                 }
             }
         })
@@ -478,7 +617,7 @@ fn setup(job: &Job) -> ((Vec<Option<Surface>>, LightTextures), Images) {
     let images = Images {
         width: w,
         height: h,
-        ltc: px.iter().map(|p| p.1).collect(),
+        ltc: px.iter().map(|p| p.1.iter().map(Shaded::total).sum()).collect(),
         ground_truth: vec![Vec3::ZERO; n],
         lum_sq: vec![0.0; n],
         emitted: px.iter().map(|p| p.2).collect(),
@@ -487,7 +626,10 @@ fn setup(job: &Job) -> ((Vec<Option<Surface>>, LightTextures), Images) {
         setup_ms: 0.0,
         pass_ms: 0.0,
     };
-    ((px.into_iter().map(|p| p.0).collect(), textures), images)
+    let (surfaces, twin): (Vec<_>, Vec<_>) =
+        px.into_iter().map(|(s, t, _)| (s, if job.shadows { t } else { Vec::new() })).unzip();
+    let sums = twin.iter().map(|t| vec![ShadowSums::default(); t.len()]).collect();
+    (Prepared { surfaces, textures, bvh, twin, sums }, images)
 }
 
 enum Traced {
@@ -549,8 +691,11 @@ fn trace(scene: &Scene, bvh: &Bvh, textures: &LightTextures, o: Vec3, d: Vec3, s
         dielectric_f0: mat.dielectric_f0,
     };
     let emission = mat.emissive * tex(mat.emissive_texture, true).truncate();
-    let point = ShadingPoint { position: o + d * hit.t, normal: n, view: -d };
-    Traced::Surface(Surface { point, material, emission })
+    let p = o + d * hit.t;
+    let side = if geo.dot(d) < 0.0 { 1.0 } else { -1.0 };
+    let shadow_origin = p + geo.normalize_or_zero() * side * (1e-4 * (1.0 + p.abs().max_element()));
+    let point = ShadingPoint { position: p, normal: n, view: -d };
+    Traced::Surface(Surface { point, material, emission, shadow_origin })
 }
 
 fn sample_texture(tex: &Texture, uv: Vec2, srgb: bool) -> Vec4 {
@@ -622,17 +767,11 @@ mod tests {
             show_lights: true,
             background: Vec3::ZERO,
             max_passes: MAX_PASSES,
+            shadows: false,
         };
-        let ((surfaces, textures), mut images) = setup(&job);
-        for pass in 0..16 {
-            for (i, s) in surfaces.iter().enumerate() {
-                if let Some(s) = s {
-                    let c = ground_truth_pass(s, &job.scene, &textures, i, pass);
-                    let p = pass as f32;
-                    images.ground_truth[i] = (images.ground_truth[i] * p + c) / (p + 1.0);
-                }
-            }
-            images.passes += 1;
+        let (mut prep, mut images) = setup(&job);
+        for _ in 0..16 {
+            assert!(accumulate_pass(&job, &mut prep, &mut images, &|| false));
         }
         let (errors, stats) = images.relative_error();
         assert!(stats.pixels > 50, "{stats:?}");
@@ -679,10 +818,11 @@ mod tests {
             show_lights: true,
             background: Vec3::ZERO,
             max_passes: MAX_PASSES,
+            shadows: false,
         };
         let (plain, textured) = (job(scene), job(textured));
-        let ((sp, tp), ip) = setup(&plain);
-        let ((st, tt), it) = setup(&textured);
+        let (Prepared { surfaces: sp, textures: tp, .. }, ip) = setup(&plain);
+        let (Prepared { surfaces: st, textures: tt, .. }, it) = setup(&textured);
         assert!(tp[0].is_none() && tt[0].is_some());
         for (a, b) in ip.ltc.iter().zip(&it.ltc) {
             assert!((*a - *b).abs().max_element() <= 1e-3 * a.max_element().max(1e-3), "{a} vs {b}");
@@ -690,12 +830,136 @@ mod tests {
         let (mut ga, mut gb) = (0.0, 0.0);
         for (i, (a, b)) in sp.iter().zip(&st).enumerate() {
             if let (Some(a), Some(b)) = (a, b) {
-                ga += ground_truth_pass(a, &plain.scene, &tp, i, 0).x;
-                gb += ground_truth_pass(b, &textured.scene, &tt, i, 0).x;
+                ga += ground_truth_pass(a, &plain.scene, &tp, None, i, 0).x;
+                gb += ground_truth_pass(b, &textured.scene, &tt, None, i, 0).x;
             }
         }
         // Same seeds, same samples; only the Lambert part differs (exact vs Monte Carlo).
         assert!((ga - gb).abs() < 0.03 * ga, "{ga} vs {gb}");
+    }
+
+    /// `bench::half_plane_scene` (ltc-render's shadow tests' scene: a floor under a 1 × 1 light
+    /// at y = 2, x, z ∈ [−0.5, 0.5], the eye below y = 1 looking down) at roughness 1, with an
+    /// occluder plane at y = 1 over `occluder`, as a reference job of `W × H` pixels.
+    fn half_plane_job(occluder: Option<(f32, f32)>, shadows: bool) -> Job {
+        let scene = ltc_render::bench::half_plane_scene(occluder, 1.0);
+        Job {
+            camera: scene.camera.expect("the bench scene has a camera"),
+            scene: Arc::new(scene),
+            width: 32,
+            height: 24,
+            options: ShadeOptions::default(),
+            table: Arc::new(ltc_core::defaults::ggx().clone()),
+            show_lights: false,
+            background: Vec3::ZERO,
+            max_passes: MAX_PASSES,
+            shadows,
+        }
+    }
+
+    /// `passes` passes of `job`, as the worker runs them.
+    fn accumulate(job: &Job, passes: u32) -> (Prepared, Images) {
+        let (mut prep, mut images) = setup(job);
+        for _ in 0..passes {
+            assert!(accumulate_pass(job, &mut prep, &mut images, &|| false));
+        }
+        (prep, images)
+    }
+
+    /// Shadows in the reference views, under an occluder at y = 1 over x ≤ 0: the floor point at
+    /// x sees the light (x_l ∈ [−0.5, 0.5]) through y = 1 at (x + x_l)/2, so from x < −0.5 the
+    /// occluder hides all of it (umbra), from x > 0.5 none of it, and from x = 0 about half. The
+    /// lit side is the unshadowed job's, the umbra black in both views, the penumbra darker, and
+    /// the shadowed twin agrees with the shadowed ground truth band by band; with shadows off the
+    /// occluder changes nothing.
+    #[test]
+    fn shadows_darken_both_reference_views_under_a_half_plane() {
+        const PASSES: u32 = 256;
+        let occluder = Some((-3.0, 0.0));
+        let (prep, shadowed) = accumulate(&half_plane_job(occluder, true), PASSES);
+        let (_, open) = accumulate(&half_plane_job(occluder, false), PASSES);
+        assert!(shadowed.surface.iter().all(|s| *s), "every pixel shows the floor");
+        let lum = |c: Vec3| f64::from(c.dot(Vec3::new(0.2126, 0.7152, 0.0722)));
+        let p = f64::from(PASSES);
+        // The variance of the shadowed ground truth's mean luminance at pixel i.
+        let var = |i: usize| (shadowed.lum_sq[i] / p - lum(shadowed.ground_truth[i]).powi(2)).max(0.0) / (p - 1.0);
+        // Per 0.1-wide band of the penumbra x ∈ [−0.55, 0.55] (2 columns): sums of the twin, the
+        // ground truth and its variance, the unshadowed twin's specular part, and the unshadowed
+        // twin's absolute error.
+        #[derive(Clone, Copy, Default, Debug)]
+        struct Band {
+            t: f64,
+            g: f64,
+            var: f64,
+            spec: f64,
+            fit: f64,
+        }
+        let mut bands = [Band::default(); 11];
+        let (mut lit, mut umbra, mut lit_g, mut lit_g0, mut lit_var, mut worst_z) = (0, 0, 0.0, 0.0, 0.0, 0.0f64);
+        let mut darkest = 0.0f64;
+        for i in 0..shadowed.ltc.len() {
+            let x = prep.surfaces[i].as_ref().map_or(f32::NAN, |s| s.point.position.x);
+            let (t, g) = (lum(shadowed.ltc[i]), lum(shadowed.ground_truth[i]));
+            let (t0, g0) = (lum(open.ltc[i]), lum(open.ground_truth[i]));
+            if x > 0.55 {
+                // (a) Nothing is occluded: the twin is `shade()`'s, bit for bit.
+                lit += 1;
+                assert_eq!(shadowed.ltc[i], open.ltc[i], "lit twin at x = {x}");
+                (lit_g, lit_g0, lit_var) = (lit_g + g, lit_g0 + g0, lit_var + var(i));
+                worst_z = worst_z.max((g - g0).abs() / var(i).sqrt());
+            } else if x < -0.55 {
+                // (b) Every shadow ray is blocked: exactly black in both views.
+                umbra += 1;
+                assert_eq!((shadowed.ltc[i], shadowed.ground_truth[i]), (Vec3::ZERO, Vec3::ZERO), "umbra at x = {x}");
+                assert!(g0 > 0.0);
+            } else {
+                if x < -0.2 {
+                    // (b) Over 70% of the light is hidden from here.
+                    darkest = darkest.max(g / g0);
+                }
+                let b = &mut bands[(((x + 0.55) / 0.1) as usize).min(10)];
+                b.t += t;
+                b.g += g;
+                b.var += var(i);
+                b.spec += lum(prep.twin[i][0].specular);
+                b.fit += (t0 - g0).abs();
+            }
+        }
+        assert!(lit >= 64 && umbra >= 64, "{lit} lit, {umbra} umbra pixels");
+        // (a) The lit side's ground truth differs from the unshadowed one only by the Lambert
+        // part's Monte Carlo error (the GGX parts draw the same samples and see nothing
+        // occluded, so they agree bit for bit; the unshadowed Lambert part is exact). That part
+        // carries ~99% of the light here, so the ground truth's own σ is its σ: 4σ over the side.
+        let lit_err = (lit_g - lit_g0).abs() / lit_g0;
+        let lit_sigma = lit_var.sqrt() / lit_g0;
+        println!("lit side: {lit} px, |Δ| {lit_err:.2e} (σ {lit_sigma:.2e}), worst pixel {worst_z:.1}σ");
+        assert!(lit_err <= 4.0 * lit_sigma, "lit side {lit_err} vs σ {lit_sigma}");
+        assert!(worst_z <= 5.0, "a lit pixel {worst_z}σ off");
+        // (b) Clearly darker where most of the light is hidden (~0.3 of it seen at x = −0.2).
+        println!("penumbra x < −0.2: at most {darkest:.3} of the unshadowed ground truth");
+        assert!(darkest < 0.5, "{darkest}");
+        // (c) The ratio estimator's limit is `shade()` × the LTC-weighted visible fraction of
+        // each lobe. For the Lambert diffuse (the identity LTC is the cosine) that is exact; the
+        // specular lobe's fraction may differ from the BRDF-weighted one, by at most its
+        // unshadowed value (both fractions lie in [0, 1]: ~1.3% of the light at roughness 1).
+        // On top: the LTC's unshadowed error (at most the unshadowed twin's absolute error per
+        // pixel), the noise (4σ of the ground truth's, ×√2 for the twin's, taken alike), and the
+        // ratio's O(1/N) bias for N = 2048 rays, below the noise.
+        for (k, b) in bands.iter().enumerate() {
+            let err = (b.t - b.g).abs() / b.g;
+            let bound = (b.spec + b.fit + 4.0 * std::f64::consts::SQRT_2 * b.var.sqrt()) / b.g;
+            println!("band {k}: twin {:.4} ground truth {:.4}: |Δ| {err:.2e} ≤ {bound:.2e}", b.t, b.g);
+            assert!(b.g > 0.0 && err <= bound, "band {k}: {b:?}: {err} > {bound}");
+        }
+        // (d) Without shadows the occluder changes nothing (both views stay unshadowed, the
+        // Lambert part exact) and no shadow state is kept; with shadows and no occluder the twin
+        // is unchanged, bit for bit.
+        let (prep, off) = accumulate(&half_plane_job(occluder, false), 4);
+        let (_, none) = accumulate(&half_plane_job(None, false), 4);
+        let (_, none_on) = accumulate(&half_plane_job(None, true), 4);
+        assert!(prep.twin.iter().all(Vec::is_empty) && prep.sums.iter().all(Vec::is_empty));
+        assert_eq!((&off.ltc, &off.ground_truth), (&none.ltc, &none.ground_truth));
+        assert_eq!(none_on.ltc, none.ltc);
     }
 
     #[test]
