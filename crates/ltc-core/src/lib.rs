@@ -89,6 +89,9 @@ pub use polygon::{
     ClippedPolygon, MAX_CLIPPED_VERTICES, MAX_ONCE_CLIPPED_VERTICES, MAX_VERTICES, Polygon, clip_to_horizon,
 };
 pub use shade::{HorizonMode, Material, PolygonLight, ShadeOptions, Shaded, ShadingPoint, Tables, shade, try_shade};
-pub use shadow::{ShadowRatio, ShadowSampling, ShadowSums, shade_shadowed, shadow_ratio, shadow_sums};
+pub use shadow::{
+    ShadowRatio, ShadowSampling, ShadowSums, shade_shadowed, shade_shape_shadowed, shadow_ratio, shadow_sums,
+    shape_shadow_sums,
+};
 pub use shapes::{Disk, Line, Shape, ShapeLight, Sphere, Tube, shade_shape, try_shade_shape};
 pub use table::{LtcTable, TableBrdf};

@@ -42,17 +42,20 @@
 //! * A lobe whose denominator is 0 keeps its unshadowed value (the estimator returns 1 where it
 //!   has no information); the probability of this falls exponentially with `N`.
 //!
-//! Shape lights ([`crate::shapes`]) are not handled here yet.
+//! Shape lights ([`crate::shapes`]: disks, spheres, lines, tubes) take the same estimator with
+//! the shape's own sampler for the light's share: [`shape_shadow_sums`], [`shade_shape_shadowed`].
 
 use crate::error::LtcError;
 use crate::ground_truth::PolygonSampler;
+use crate::ground_truth::shapes::{DirectionSampler, shape_sampler};
 use crate::ltc::Ltc;
 use crate::rng::{pcg4d, unit_f32};
 use crate::shade::{
     LocalPolygon, Material, PolygonLight, ShadeOptions, Shaded, ShadingPoint, Tables, shade, shading_frame,
     specular_ltc, validate_inputs,
 };
-use glam::{DVec3, Vec2, Vec3};
+use crate::shapes::{LocalShape, ShapeLight};
+use glam::{DVec2, DVec3, Vec2, Vec3};
 
 /// A shadow ray towards a light point at distance `d` is tested up to `d·(1 − SHADOW_RAY_SHRINK)`:
 /// geometry that coincides with the light (its emissive mesh) must not shadow it. 1e-4 relative
@@ -258,7 +261,7 @@ fn sums(
     material: &Material,
     tables: Tables<'_>,
     sampling: ShadowSampling,
-    mut visible: impl FnMut(Vec3, Vec3, f32) -> bool,
+    visible: impl FnMut(Vec3, Vec3, f32) -> bool,
 ) -> ShadowSums {
     let (to_local, cos_theta) = shading_frame(point.normal, point.view);
     let local = LocalPolygon::new(&light.polygon, point.position, to_local);
@@ -269,7 +272,43 @@ fn sums(
     let Some(sampler) = PolygonSampler::new(&v64) else {
         return ShadowSums::default(); // no solid angle: nothing to sample
     };
-    let (plane_n, plane_d) = sampler.plane();
+    let plane = sampler.plane();
+    estimate(point, to_local, cos_theta, &PolygonEmitter { sampler, plane }, material, tables, sampling, visible)
+}
+
+/// A polygon as the estimator samples it: [`PolygonSampler`] and its plane.
+struct PolygonEmitter {
+    sampler: PolygonSampler,
+    plane: (DVec3, f64),
+}
+
+impl DirectionSampler for PolygonEmitter {
+    fn sample(&self, u: DVec2, pick: f64) -> Option<DVec3> {
+        Some(self.sampler.sample(u, pick))
+    }
+    fn pdf(&self, w: DVec3) -> f64 {
+        if self.sampler.contains(w) { self.sampler.pdf(w) } else { 0.0 }
+    }
+    fn distance(&self, w: DVec3) -> Option<f64> {
+        let (n, d) = self.plane;
+        let dist = d / n.dot(w);
+        (dist > 0.0 && dist.is_finite() && self.sampler.contains(w)).then_some(dist)
+    }
+}
+
+/// The ratio estimator's sums at `point` (local frame `to_local`, view cosine `cos_theta`) for
+/// a light the point sees, sampled by `emitter` (local directions, the point at the origin).
+#[allow(clippy::too_many_arguments)]
+fn estimate(
+    point: &ShadingPoint,
+    to_local: glam::Mat3,
+    cos_theta: f32,
+    emitter: &dyn DirectionSampler,
+    material: &Material,
+    tables: Tables<'_>,
+    sampling: ShadowSampling,
+    mut visible: impl FnMut(Vec3, Vec3, f32) -> bool,
+) -> ShadowSums {
     let roughness = material.roughness.clamp(0.0, 1.0);
     // The lobes as `shade` uses them (the same table lookups, the same identity fallback).
     let spec = specular_ltc(tables.ggx, roughness, cos_theta).0;
@@ -290,18 +329,19 @@ fn sums(
         let w = match STRATEGIES[i % 3] {
             Strategy::Specular => spec.sample(u).as_dvec3(),
             Strategy::Diffuse => diff.sample(u).as_dvec3(),
-            Strategy::Light => sampler.sample(u.as_dvec2(), pick),
+            Strategy::Light => emitter.sample(u.as_dvec2(), pick).unwrap_or(DVec3::ZERO),
         }
         .normalize_or_zero();
         // Only directions above the surface's horizon that reach the light count (the lobes'
         // integrands are clipped there, as `shade` clips the polygon).
-        if !(w.z > 0.0) || !sampler.contains(w) {
+        let light_pdf = if w.z > 0.0 { emitter.pdf(w) } else { 0.0 };
+        if !(light_pdf > 0.0) {
             continue;
         }
         let wf = w.as_vec3();
         let d_spec = f64::from(spec.eval(wf));
         let d_diff = f64::from(diff.eval(wf));
-        let pdf = counts[1] * d_spec + counts[2] * d_diff + counts[0] * sampler.pdf(w);
+        let pdf = counts[1] * d_spec + counts[2] * d_diff + counts[0] * light_pdf;
         if !(pdf > 0.0) || !pdf.is_finite() {
             continue;
         }
@@ -309,11 +349,7 @@ fn sums(
         if !(g[0] + g[1] > 0.0) || !g.iter().all(|x| x.is_finite()) {
             continue;
         }
-        let cos_l = plane_n.dot(w);
-        let dist = plane_d / cos_l;
-        if !(dist > 0.0) || !dist.is_finite() {
-            continue;
-        }
+        let Some(dist) = emitter.distance(w).filter(|d| *d > 0.0 && d.is_finite()) else { continue };
         let dir = (to_world * wf).normalize_or_zero();
         let t_max = (dist as f32) * (1.0 - SHADOW_RAY_SHRINK);
         rays += 1;
@@ -330,4 +366,58 @@ fn sums(
     }
     let n = n as f64;
     ShadowSums { numerator: num.map(|x| x / n), denominator: den.map(|x| x / n), rays, blocked }
+}
+
+/// The ratio estimator's sums for a disk, sphere, line or tube light at one point (arguments as
+/// [`shadow_sums`]'s): the same strategies and weights, the light's share drawn by the shape's
+/// own sampler (`ground_truth::shapes`: disks and ellipses by area, spheres in the cone they
+/// subtend, lines and tubes by area over their surface), each ray aimed at the first surface
+/// point along its direction. A point that sees no emitter to aim at — a disk edge-on or from
+/// behind (one-sided), a point inside a sphere or tube or within a line's radius — gets no
+/// rays (nothing blocked: the unshadowed value stays). Lines and tubes are sampled over their
+/// whole surface, so about half of the light's samples land on the far side and count nothing:
+/// with `N` samples the chance that no ray reaches the light at all (the pixel then keeps its
+/// unshadowed value, as for any estimate without information) is about `2^(−N/3)` where the
+/// lobes miss it too — 1.5% of the pixels under a thin tube at `N` = 16, measured.
+///
+/// # Errors
+/// As [`shadow_sums`].
+pub fn shape_shadow_sums(
+    point: &ShadingPoint,
+    light: &ShapeLight,
+    material: &Material,
+    tables: Tables<'_>,
+    sampling: ShadowSampling,
+    visible: impl FnMut(Vec3, Vec3, f32) -> bool,
+) -> Result<ShadowSums, LtcError> {
+    check_samples(sampling)?;
+    let p = validate_inputs(point, light.radiance, material)?;
+    let (to_local, cos_theta) = shading_frame(p.normal, p.view);
+    let local = LocalShape::new(&light.shape, p.position, to_local).to_f64();
+    let Some(emitter) = shape_sampler(&local, light.two_sided) else { return Ok(ShadowSums::default()) };
+    Ok(estimate(&p, to_local, cos_theta, emitter.as_ref(), material, tables, sampling, visible))
+}
+
+/// The shadowed shading of a shape light at one point: [`crate::shapes::shade_shape`] ×
+/// [`shape_shadow_sums`]'s ratio per lobe (bit for bit `shade_shape` where nothing is blocked,
+/// 0 where everything is).
+///
+/// # Errors
+/// As [`shadow_sums`].
+pub fn shade_shape_shadowed(
+    point: &ShadingPoint,
+    light: &ShapeLight,
+    material: &Material,
+    tables: Tables<'_>,
+    options: ShadeOptions,
+    sampling: ShadowSampling,
+    visible: impl FnMut(Vec3, Vec3, f32) -> bool,
+) -> Result<Shaded, LtcError> {
+    check_samples(sampling)?;
+    let p = validate_inputs(point, light.radiance, material)?;
+    let unshadowed = crate::shapes::shade_shape(&p, light, material, tables, options);
+    if unshadowed == Shaded::default() {
+        return Ok(unshadowed);
+    }
+    Ok(shape_shadow_sums(&p, light, material, tables, sampling, visible)?.ratio().apply(unshadowed))
 }

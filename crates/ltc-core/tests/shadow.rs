@@ -373,3 +373,133 @@ fn bad_input_is_a_typed_error_and_seeds_repeat() {
     assert_eq!(a, b);
     assert_ne!(a, c, "a penumbra's estimate depends on the seed");
 }
+
+/// A disk (facing down), a sphere, a line and a tube light centred 1 m over the floor point's
+/// neighbourhood, all clear of the half-plane occluder's plane (y = 0.5).
+fn shape_lights() -> Vec<(&'static str, ltc_core::shapes::ShapeLight)> {
+    use ltc_core::shapes::{Disk, Line, Shape, ShapeLight, Sphere, Tube};
+    let c = Vec3::new(0.0, 1.2, 0.0);
+    let light = |shape| ShapeLight { shape, radiance: Vec3::new(4.0, 3.0, 2.0), two_sided: false };
+    vec![
+        ("disk", light(Shape::Disk(Disk::try_circle(c, -Vec3::Y, 0.5).unwrap()))),
+        ("sphere", light(Shape::Sphere(Sphere::try_new(c, 0.4).unwrap()))),
+        ("line", light(Shape::Line(Line::try_new(c - Vec3::X * 0.6, c + Vec3::X * 0.6, 0.02).unwrap()))),
+        ("tube", light(Shape::Tube(Tube::try_new(c - Vec3::X * 0.6, c + Vec3::X * 0.6, 0.15).unwrap()))),
+    ]
+}
+
+/// Shape lights take the ratio estimator with their own samplers (`shape_shadow_sums`): with
+/// nothing in the way `shade_shape_shadowed` is `shade_shape` bit for bit, having cast rays; with
+/// everything blocked it is 0; and behind the half-plane the diffuse visible fraction — exact in
+/// the limit for Lambert, whose LTC is the cosine itself — matches the shadowed over the
+/// unshadowed Lambert ground truth (`ground_truth::shapes::shadowed_shape_integral`, MIS of the
+/// cosine and the shape's sampler with the same shadow rays) within 4σ of both (σ: 32 seeds of
+/// N = 256 for the estimator, the ground truths' own standard errors), at points in the
+/// penumbra of each shape. Printed.
+#[test]
+fn shape_lights_are_shadowed_by_their_own_samplers() {
+    use ltc_core::ground_truth::shapes::shadowed_shape_integral;
+    use ltc_core::shapes::shade_shape;
+    let m = Material { base_color: Vec3::ONE, metallic: 0.0, roughness: 0.6, dielectric_f0: 0.04 };
+    for (name, light) in shape_lights() {
+        let point = floor_point(-0.1, Vec3::new(0.3, 1.0, 0.1));
+        let plain = shade_shape(&point, &light, &m, tables(), ShadeOptions::default());
+        assert!(plain.diffuse.x > 0.0, "{name}: lit");
+        let sampling = sampling(64, 5);
+        let free = ltc_core::shade_shape_shadowed(
+            &point,
+            &light,
+            &m,
+            tables(),
+            ShadeOptions::default(),
+            sampling,
+            |_, _, _| true,
+        )
+        .unwrap();
+        assert_eq!(free, plain, "{name}");
+        let sums = ltc_core::shape_shadow_sums(&point, &light, &m, tables(), sampling, |_, _, _| true).unwrap();
+        // The light's share of the 64 samples (22) reaches it — about half of it for lines and
+        // tubes, sampled over their whole surface, the far side a zero sample —, the lobes' may
+        // miss it.
+        assert!(sums.rays >= 8 && sums.blocked == 0, "{name}: {sums:?}");
+        let hidden = ltc_core::shade_shape_shadowed(
+            &point,
+            &light,
+            &m,
+            tables(),
+            ShadeOptions::default(),
+            sampling,
+            |_, _, _| false,
+        )
+        .unwrap();
+        assert_eq!(hidden, ltc_core::Shaded::default(), "{name}");
+
+        let gt = shadowed_shape_integral(&Lambert, &point, &light, 200_000, 7, half_plane);
+        let gt_free = shadowed_shape_integral(&Lambert, &point, &light, 200_000, 8, |_, _, _| true);
+        let truth = gt.value / gt_free.value;
+        let truth_se = truth * ((gt.std_error / gt.value).powi(2) + (gt_free.std_error / gt_free.value).powi(2)).sqrt();
+        let runs: Vec<f64> = (0..32)
+            .map(|s| {
+                let r = ltc_core::shape_shadow_sums(
+                    &point,
+                    &light,
+                    &m,
+                    tables(),
+                    self::sampling(256, 1000 + s),
+                    half_plane,
+                )
+                .unwrap()
+                .ratio();
+                f64::from(r.diffuse)
+            })
+            .collect();
+        let mean = runs.iter().sum::<f64>() / 32.0;
+        let se = (runs.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / 31.0).sqrt() / 32f64.sqrt();
+        println!(
+            "{name}: Lambert visible fraction, ground truth {truth:.4} ± {truth_se:.4}, ratio estimator {mean:.4} ± {se:.4}"
+        );
+        assert!(truth > 0.1 && truth < 0.9, "{name}: the point must be in the penumbra: {truth}");
+        assert!((mean - truth).abs() < 4.0 * (se * se + truth_se * truth_se).sqrt(), "{name}: {mean} vs {truth}");
+    }
+}
+
+/// Shape lights' hard cases: a point inside a sphere or a tube, a disk seen edge-on or from
+/// behind, a tube seen end-on. No NaN, nothing negative, nothing above the unshadowed value;
+/// where the point sees no emitter to aim at, no rays and the unshadowed value.
+#[test]
+fn shape_light_hard_cases_stay_finite_and_bounded() {
+    use ltc_core::shapes::{Disk, Shape, ShapeLight, Sphere, Tube, shade_shape};
+    let m = Material::default();
+    let light = |shape| ShapeLight { shape, radiance: Vec3::splat(3.0), two_sided: false };
+    let up = Vec3::new(0.2, 1.0, 0.1);
+    let cases = [
+        ("inside a sphere", light(Shape::Sphere(Sphere::try_new(Vec3::ZERO, 0.5).unwrap())), true),
+        ("inside a tube", light(Shape::Tube(Tube::try_new(-Vec3::X, Vec3::X, 0.3).unwrap())), true),
+        ("disk edge-on", light(Shape::Disk(Disk::try_circle(Vec3::new(1.0, 0.0, 0.0), Vec3::Z, 0.5).unwrap())), true),
+        (
+            "disk from behind",
+            light(Shape::Disk(Disk::try_circle(Vec3::new(0.0, 1.0, 0.0), Vec3::Y, 0.5).unwrap())),
+            true,
+        ),
+        (
+            "tube end-on",
+            light(Shape::Tube(Tube::try_new(Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 3.0, 0.0), 0.2).unwrap())),
+            false,
+        ),
+    ];
+    for (name, light, no_rays) in cases {
+        let point = floor_point(0.0, up);
+        let plain = shade_shape(&point, &light, &m, tables(), ShadeOptions::default());
+        let sums = ltc_core::shape_shadow_sums(&point, &light, &m, tables(), sampling(64, 3), half_plane).unwrap();
+        let s = sums.ratio().apply(plain);
+        println!("{name}: {sums:?}");
+        for (a, b) in [(s.specular, plain.specular), (s.diffuse, plain.diffuse)] {
+            assert!(a.is_finite() && a.min_element() >= 0.0 && (a - b).max_element() <= 0.0, "{name}: {a} vs {b}");
+        }
+        if no_rays {
+            assert_eq!((sums.rays, s), (0, plain), "{name}");
+        } else {
+            assert!(sums.rays > 0, "{name}");
+        }
+    }
+}

@@ -8,8 +8,9 @@
 //!
 //! [`render_shadowed`] adds area-light shadows for polygon lights: the ratio estimator of
 //! [`ltc_core::shadow`] with shadow rays through the same [`Bvh`] ([`CpuShadows`]: samples per
-//! pixel per light, seed); point lights cast hard shadows (one exact shadow ray each). Shape
-//! lights stay unshadowed in this step.
+//! pixel per light, seed), and for disk, sphere, line and tube lights the same estimator with
+//! their own samplers ([`ltc_core::shadow::shape_shadow_sums`]; the GPU does not shadow these
+//! yet); point lights cast hard shadows (one exact shadow ray each).
 //!
 //! [`render_monte_carlo`] is the competitor and the ground truth of both: the same primary hits,
 //! materials and shadow rays, with each polygon light's reflected radiance estimated by Monte
@@ -27,7 +28,7 @@ use ltc_core::brdf::{Brdf, DisneyDiffuse, Ggx, Lambert, schlick_weight, view_dir
 use ltc_core::ground_truth::PolygonSampler;
 use ltc_core::rng::pcg4d;
 use ltc_core::shade::{LocalPolygon, shading_frame};
-use ltc_core::shadow::{SHADOW_RAY_SHRINK, ShadowSampling, ShadowSums, pixel_seed, shadow_sums};
+use ltc_core::shadow::{SHADOW_RAY_SHRINK, ShadowSampling, ShadowSums, pixel_seed, shadow_sums, shape_shadow_sums};
 use ltc_core::texture::{LightTexture, TextureFrame, polygon_mask, shade_textured};
 use ltc_core::{Material, ShadeOptions, Shaded, ShadingPoint, Tables, shade};
 use rayon::prelude::*;
@@ -115,8 +116,9 @@ impl Default for CpuShadows {
 /// shadow rays through the scene's [`Bvh`] (Heitz, Hill & McGuire 2018). Pixels whose rays are
 /// all unblocked are [`render`]'s, bit for bit. Textured lights get the ratio of their
 /// untextured polygon (the texture's variation across the occluded part is ignored); shape
-/// lights (disk, sphere, tube, line) stay unshadowed; a point light's one shadow ray decides its
-/// light (a hard shadow, exact, as on the GPU). Same image on any thread
+/// lights (disk, sphere, tube, line) take the same estimator with their own samplers
+/// ([`ltc_core::shadow::shape_shadow_sums`]: the GPU leaves them unshadowed for now); a point
+/// light's one shadow ray decides its light (a hard shadow, exact, as on the GPU). Same image on any thread
 /// count (per-pixel seeds).
 ///
 /// # Errors
@@ -441,24 +443,23 @@ fn shade_ray(
             (None, None, _) => shade(&point, &l.light, &material, tables, options),
         };
         unshadowed += s.specular + s.diffuse;
-        let denoised = deferred.is_some() && l.shape.is_none();
+        let denoised = deferred.is_some();
         let s = match lighting {
-            Lighting::Shadowed(sh) if l.shape.is_none() && (s != Shaded::default() || denoised) => {
+            Lighting::Shadowed(sh) if s != Shaded::default() || denoised => {
                 // Aimed from the offset origin at the light point the estimator's ray (from `o`,
                 // the shading point) ends at: offsetting the origin must not carry the ray past
                 // the light into its own emissive geometry.
                 let visible = |o: Vec3, d: Vec3, t_max: f32| bvh.segment_visible(shadow_origin, o + d * t_max);
                 // Frame k of an accumulation draws with seed + k (the GPU's too).
+                // Shape lights through their own samplers.
+                let shape = l.shape_light();
                 let frame = |k: u32| {
                     let seed = pixel_seed(sh.seed.wrapping_add(k), pixel, li as u32);
-                    shadow_sums(
-                        &point,
-                        &l.light,
-                        &material,
-                        tables,
-                        ShadowSampling { samples: sh.samples, seed },
-                        visible,
-                    )
+                    let sampling = ShadowSampling { samples: sh.samples, seed };
+                    match &shape {
+                        Some(shape) => shape_shadow_sums(&point, shape, &material, tables, sampling, visible),
+                        None => shadow_sums(&point, &l.light, &material, tables, sampling, visible),
+                    }
                 };
                 // Inputs that `shade` accepted pass validation; an error leaves the light unshadowed.
                 let sums: Result<Vec<ShadowSums>, _> = (0..sh.frames.max(1)).map(frame).collect();

@@ -274,3 +274,43 @@ fn the_denoiser_keeps_the_exact_cases_and_lowers_the_noise() {
     assert!(n > 500, "{n}");
     assert!(e_smooth < 0.5 * e_noisy, "{e_smooth} vs {e_noisy}");
 }
+
+/// Shape lights (a disk, a sphere, a tube over the floor; `ltc_core::shadow::shape_shadow_sums`
+/// through the same BVH): unoccluded they are `render`'s bit for bit, behind a plane that hides
+/// them black, behind the half-plane darker on the occluded side than on the open one (64
+/// samples: see the comment below).
+#[test]
+fn shape_lights_cast_shadows_too() {
+    use ltc_core::shapes::{Disk, Shape, ShapeLight, Sphere, Tube};
+    let c = Vec3::new(0.0, 2.0, 0.0);
+    let shapes = [
+        Shape::Disk(Disk::try_circle(c, -Vec3::Y, 0.5).unwrap()),
+        Shape::Sphere(Sphere::try_new(c, 0.4).unwrap()),
+        Shape::Tube(Tube::try_new(c - Vec3::Z * 0.6, c + Vec3::Z * 0.6, 0.15).unwrap()),
+    ];
+    // 64 samples: a tube's light samples land on its far side (a zero sample) half the time, so
+    // at 16 some 1.5% of the pixels (2^-6) had no ray reach it and kept their unshadowed value.
+    let shadows = CpuShadows { samples: 64, seed: 4, frames: 1, denoise: 0 };
+    for shape in shapes {
+        let with = |occluder| {
+            let (mut s, st) = scene(occluder);
+            s.lights.clear();
+            let light = ShapeLight { shape, radiance: Vec3::splat(6.0), two_sided: false };
+            s.add_light(ltc_render::AreaLight::from_shape(light));
+            (s, st)
+        };
+        let (s, st) = with(Some((2.0, 2.5)));
+        let plain = render(&s, W, H, &st).unwrap();
+        assert!(plain.rgba.iter().all(|c| c[0] > 0.0), "{shape:?}: every pixel is lit floor");
+        assert_eq!(render_shadowed(&s, W, H, &st, &shadows).unwrap().rgba, plain.rgba, "{shape:?}");
+        let (s, st) = with(Some((-3.0, 3.0)));
+        let hidden = render_shadowed(&s, W, H, &st, &shadows).unwrap();
+        assert!(hidden.rgba.iter().all(|c| c[..3] == [0.0; 3]), "{shape:?}: hidden");
+        let (s, st) = with(Some((-3.0, 0.0)));
+        let half = render_shadowed(&s, W, H, &st, &shadows).unwrap();
+        let (left, right) =
+            (lum(&half, 2, H / 2) / lum(&plain, 2, H / 2), lum(&half, W - 3, H / 2) / lum(&plain, W - 3, H / 2));
+        println!("{shape:?}: visible fraction left {left:.3}, right {right:.3}");
+        assert!(left < 0.5 && right > 0.9, "{shape:?}: {left} {right}");
+    }
+}

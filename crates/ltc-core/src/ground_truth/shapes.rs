@@ -18,19 +18,61 @@ use crate::shapes::LocalShapeF64;
 use glam::{DVec2, DVec3};
 use std::f64::consts::{PI, TAU};
 
-/// A light seen from the origin, as the MIS estimator samples it.
-trait DirectionSampler {
+/// A light seen from the origin, as the MIS estimator (and `shadow`'s ratio estimator) samples
+/// it.
+pub(crate) trait DirectionSampler {
     /// A unit direction towards the light from three uniform numbers, or `None` for a sample
     /// that landed on a part of the emitter the origin does not see.
     fn sample(&self, u: DVec2, pick: f64) -> Option<DVec3>;
     /// Solid-angle density of [`DirectionSampler::sample`] at the unit direction `w` (0 if `w`
     /// misses the light).
     fn pdf(&self, w: DVec3) -> f64;
+    /// Distance from the origin to the emitter along the unit direction `w` (the first surface
+    /// point the density counts), `None` if `w` misses it.
+    fn distance(&self, w: DVec3) -> Option<f64>;
+}
+
+/// The sampler of a shape seen from the origin (local frame) as [`shape_integral`] uses it, or
+/// `None` where the origin sees no emitter to sample: a disk edge-on or seen from behind
+/// (one-sided), a point inside a sphere or tube or within a line's radius (it sees emitter
+/// everywhere: nothing to aim at), a degenerate disk.
+pub(crate) fn shape_sampler(shape: &LocalShapeF64, two_sided: bool) -> Option<Box<dyn DirectionSampler>> {
+    match *shape {
+        LocalShapeF64::Disk { center, u, v, .. } => {
+            let s = DiskSampler::new(center, u, v)?;
+            let side = -s.normal.dot(center);
+            (side != 0.0 && (two_sided || side > 0.0)).then(|| Box::new(s) as Box<dyn DirectionSampler>)
+        }
+        LocalShapeF64::Sphere { center, radius } => {
+            (center.length() > radius).then(|| Box::new(ConeSampler::new(center, radius)) as Box<dyn DirectionSampler>)
+        }
+        LocalShapeF64::Line { a, b, radius } | LocalShapeF64::Tube { a, b, radius } => {
+            let d = b - a;
+            let t = (-a.dot(d) / d.length_squared()).clamp(0.0, 1.0);
+            let caps = matches!(shape, LocalShapeF64::Tube { .. });
+            ((a + t * d).length() > radius)
+                .then(|| Box::new(CapsuleSampler::new(a, b, radius, caps)) as Box<dyn DirectionSampler>)
+        }
+    }
 }
 
 /// The balance-heuristic estimator of [`super::integrate_polygon`] (same order of random
 /// numbers: two for the BRDF, three for the light) over any [`DirectionSampler`].
 fn integrate_mis(brdf: &dyn Brdf, wo: DVec3, light: &dyn DirectionSampler, samples: usize, seed: u64) -> Estimate {
+    integrate_mis_visible(brdf, wo, light, samples, seed, &mut |_, _| true)
+}
+
+/// [`integrate_mis`] with a visibility `visible(w, t)` of the emitter's point at distance `t`
+/// along the local direction `w` (a zero sample where it is hidden).
+fn integrate_mis_visible(
+    brdf: &dyn Brdf,
+    wo: DVec3,
+    light: &dyn DirectionSampler,
+    samples: usize,
+    seed: u64,
+    visible: &mut dyn FnMut(DVec3, f64) -> bool,
+) -> Estimate {
+    let mut seen = |w: DVec3| light.distance(w).is_some_and(|t| visible(w, t));
     let mut rng = Pcg32::new(seed, 0x5eed);
     let (mut sum, mut sum2) = (0.0, 0.0);
     for _ in 0..samples {
@@ -39,7 +81,7 @@ fn integrate_mis(brdf: &dyn Brdf, wo: DVec3, light: &dyn DirectionSampler, sampl
         let pb = brdf.pdf(wo, wi);
         if pb > 0.0 && wi.z > 0.0 {
             let pl = light.pdf(wi);
-            if pl > 0.0 {
+            if pl > 0.0 && seen(wi) {
                 c += brdf.eval_cos(wo, wi) / (pb + pl);
             }
         }
@@ -47,7 +89,7 @@ fn integrate_mis(brdf: &dyn Brdf, wo: DVec3, light: &dyn DirectionSampler, sampl
         let pick = rng.next_f64();
         if let Some(wi) = light.sample(u, pick) {
             let pl = light.pdf(wi);
-            if pl > 0.0 && wi.z > 0.0 {
+            if pl > 0.0 && wi.z > 0.0 && seen(wi) {
                 c += brdf.eval_cos(wo, wi) / (brdf.pdf(wo, wi) + pl);
             }
         }
@@ -91,17 +133,19 @@ impl DirectionSampler for DiskSampler {
         (self.c + d.x * self.u + d.y * self.v).try_normalize()
     }
     fn pdf(&self, w: DVec3) -> f64 {
-        let cos_l = self.normal.dot(w);
-        let t = self.normal.dot(self.c) / cos_l;
+        match self.distance(w) {
+            Some(t) => t * t / (self.area * self.normal.dot(w).abs()),
+            None => 0.0,
+        }
+    }
+    fn distance(&self, w: DVec3) -> Option<f64> {
+        let t = self.normal.dot(self.c) / self.normal.dot(w);
         if !(t > 0.0) || !t.is_finite() {
-            return 0.0;
+            return None;
         }
         let rel = t * w - self.c;
         let (x, y) = (rel.dot(self.du), rel.dot(self.dv));
-        if x * x + y * y > 1.0 {
-            return 0.0;
-        }
-        t * t / (self.area * cos_l.abs())
+        (x * x + y * y <= 1.0).then_some(t)
     }
 }
 
@@ -113,6 +157,9 @@ struct ConeSampler {
     cos_max: f64,
     /// `1 − cos σ`, from `sin²σ / (1 + cos σ)` (exact for tiny spheres).
     one_minus_cos: f64,
+    /// The sphere (the rays' distances).
+    c: DVec3,
+    r: f64,
 }
 
 impl ConeSampler {
@@ -122,7 +169,7 @@ impl ConeSampler {
         let sin2 = (r / d).powi(2);
         let cos_max = ((d - r) * (d + r)).max(0.0).sqrt() / d;
         let (t1, t2) = orthonormal_basis_f64(axis);
-        Self { axis, t1, t2, cos_max, one_minus_cos: sin2 / (1.0 + cos_max) }
+        Self { axis, t1, t2, cos_max, one_minus_cos: sin2 / (1.0 + cos_max), c, r }
     }
 }
 
@@ -139,6 +186,17 @@ impl DirectionSampler for ConeSampler {
         // |w × axis|² ≤ sin²σ on the near side: accurate where cos θ ≈ 1 cannot resolve σ.
         let inside = w.dot(self.axis) > 0.0 && w.cross(self.axis).length_squared() <= 1.0 - self.cos_max.powi(2);
         if inside { 1.0 / (TAU * self.one_minus_cos) } else { 0.0 }
+    }
+    fn distance(&self, w: DVec3) -> Option<f64> {
+        if self.pdf(w) == 0.0 {
+            return None;
+        }
+        // The near root of |t·w − c|² = r²; within the cone a grazing direction can round to a
+        // negative discriminant: the tangent point's distance then.
+        let b = w.dot(self.c);
+        let disc = (b * b - (self.c.length_squared() - self.r * self.r)).max(0.0);
+        let q = b + disc.sqrt();
+        Some(if q > 0.0 { (self.c.length_squared() - self.r * self.r) / q } else { b })
     }
 }
 
@@ -229,6 +287,9 @@ impl DirectionSampler for CapsuleSampler {
             None => 0.0,
         }
     }
+    fn distance(&self, w: DVec3) -> Option<f64> {
+        self.hit(w).map(|(t, _)| t)
+    }
 }
 
 /// Monte Carlo estimate of `∫ f_r cos θi dωi` over the directions in which the origin sees the
@@ -243,33 +304,49 @@ pub fn shape_integral(
     samples: usize,
     seed: u64,
 ) -> Estimate {
-    let zero = Estimate { value: 0.0, std_error: 0.0, samples };
-    match *shape {
-        LocalShapeF64::Disk { center, u, v, .. } => {
-            let Some(s) = DiskSampler::new(center, u, v) else { return zero };
-            // In front iff the front normal points towards the origin.
-            let side = -s.normal.dot(center);
-            if side == 0.0 || (!two_sided && side < 0.0) {
-                return zero;
-            }
-            integrate_mis(brdf, wo, &s, samples, seed)
-        }
-        LocalShapeF64::Sphere { center, radius } => {
-            if center.length() <= radius {
-                return directional_albedo(brdf, wo, samples, seed);
-            }
-            integrate_mis(brdf, wo, &ConeSampler::new(center, radius), samples, seed)
-        }
+    let inside = match *shape {
+        LocalShapeF64::Disk { .. } => false,
+        LocalShapeF64::Sphere { center, radius } => center.length() <= radius,
         LocalShapeF64::Line { a, b, radius } | LocalShapeF64::Tube { a, b, radius } => {
             let d = b - a;
             let t = (-a.dot(d) / d.length_squared()).clamp(0.0, 1.0);
-            if (a + t * d).length() <= radius {
-                return directional_albedo(brdf, wo, samples, seed);
-            }
-            let caps = matches!(shape, LocalShapeF64::Tube { .. });
-            integrate_mis(brdf, wo, &CapsuleSampler::new(a, b, radius, caps), samples, seed)
+            (a + t * d).length() <= radius
         }
+    };
+    if inside {
+        return directional_albedo(brdf, wo, samples, seed);
     }
+    match shape_sampler(shape, two_sided) {
+        Some(s) => integrate_mis(brdf, wo, s.as_ref(), samples, seed),
+        None => Estimate { value: 0.0, std_error: 0.0, samples },
+    }
+}
+
+/// [`shape_integral`] behind occluders: `visible(origin, direction, t_max)` answers a shadow ray
+/// in world space from the shading point towards the emitter's first surface point along each
+/// sample's direction, `t_max` its distance shortened by [`crate::shadow::SHADOW_RAY_SHRINK`]
+/// (as for [`super::shadowed_polygon_integral`]). The ground truth of
+/// [`crate::shadow::shape_shadow_sums`]. A point inside a sphere or tube, or within a line's
+/// radius, gets the unshadowed directional albedo (it sees emitter everywhere; nothing to aim
+/// at).
+pub fn shadowed_shape_integral(
+    brdf: &dyn Brdf,
+    point: &crate::ShadingPoint,
+    light: &crate::shapes::ShapeLight,
+    samples: usize,
+    seed: u64,
+    mut visible: impl FnMut(glam::Vec3, glam::Vec3, f32) -> bool,
+) -> Estimate {
+    let (to_local, cos_theta) = crate::shade::shading_frame(point.normal, point.view);
+    let local = crate::shapes::LocalShape::new(&light.shape, point.position, to_local).to_f64();
+    let wo = crate::brdf::view_dir(f64::from(cos_theta));
+    let Some(sampler) = shape_sampler(&local, light.two_sided) else {
+        return shape_integral(brdf, wo, &local, light.two_sided, samples, seed);
+    };
+    let to_world = to_local.transpose().as_dmat3();
+    let shrink = 1.0 - f64::from(crate::shadow::SHADOW_RAY_SHRINK);
+    let mut vis = |w: DVec3, t: f64| visible(point.position, (to_world * w).normalize().as_vec3(), (t * shrink) as f32);
+    integrate_mis_visible(brdf, wo, sampler.as_ref(), samples, seed, &mut vis)
 }
 
 #[cfg(test)]
