@@ -159,6 +159,33 @@ fn a_penumbra_matches_the_cpu_reference_sample_for_sample() {
     }
 }
 
+/// Disk, sphere and tube lights (shadow.wgsl's `ltc_shape_shadow_estimate`, the shapes' own
+/// samplers in f32) against the CPU reference (`ltc_core::shadow::shape_shadow_sums`, f64), pixel
+/// by pixel with the same seed, behind the half-plane: the same tolerance as for polygons (a ray
+/// flipped where it grazes the occluder's edge; here also where f32 and f64 disagree on whether a
+/// direction grazing a sphere's or tube's silhouette hits it).
+#[test]
+fn shape_light_penumbrae_match_the_cpu_reference() {
+    let Some((gpu, _lock)) = ltc_tests::gpu("shape_light_penumbrae_match_the_cpu_reference") else { return };
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
+    use ltc_core::shapes::{Disk, Shape, ShapeLight, Sphere, Tube};
+    let c = Vec3::new(0.0, 2.0, 0.0);
+    for (name, shape) in [
+        ("disk", Shape::Disk(Disk::try_circle(c, -Vec3::Y, 0.6).unwrap())),
+        ("sphere", Shape::Sphere(Sphere::try_new(c, 0.5).unwrap())),
+        ("tube", Shape::Tube(Tube::try_new(c - Vec3::Z * 0.8, c + Vec3::Z * 0.8, 0.25).unwrap())),
+    ] {
+        let mut s = scene(Some((-3.0, 0.0)));
+        s.name = name.into();
+        s.lights.clear();
+        s.add_light(AreaLight::from_shape(ShapeLight { shape, radiance: Vec3::splat(6.0), two_sided: false }));
+        let (umbra, penumbra, lit, off, mean) = against_cpu(&renderer, &s, 16, 5);
+        assert!(umbra > 100 && penumbra > 300 && lit > 100, "{name}: {umbra} {penumbra} {lit}");
+        assert!(off as f64 <= 0.01 * f64::from(W * H), "{name}: {off} pixels differ by more than 0.02");
+        assert!(mean < 2e-3, "{name}: mean difference {mean}");
+    }
+}
+
 /// `DebugView::ShadowRatio` (shadowed over unshadowed reflected light) on the GPU and on the CPU
 /// fallback, which take the same `RenderSettings::shadows`: 0 in the umbra, 1 on the lit side,
 /// the same fractions in between (the same samples).

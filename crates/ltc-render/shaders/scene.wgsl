@@ -116,20 +116,15 @@ struct ShadowOrigin {
     pixel: u32,
 }
 
-// shadow.wgsl's access to a light's vertices (world space).
-fn ltc_shadow_vertex(light: u32, k: u32) -> vec3f {
-    return ltc_lights[light].vertices[k].xyz;
-}
-
-// RenderSettings::shadows: a convex polygon light's lobes × their visible fractions
-// (ltc-wgsl's ltc_shadow_ratio through this scene's BVH). Twin: ltc_render::cpu::render_shadowed
-// (ltc_core::shadow::shadow_ratio(..).apply): the same seed per pixel and light, the same
-// numbers; a light whose rays are all unblocked keeps its unshadowed value bit for bit.
+// RenderSettings::shadows: a convex polygon or shape light's lobes × their visible fractions
+// (ltc-wgsl's shadow.wgsl through this scene's BVH, shadow_lights.wgsl's dispatch). Twin:
+// ltc_render::cpu::render_shadowed (ltc_core::shadow::shadow_sums / shape_shadow_sums(..)
+// .ratio().apply): the same seed per pixel and light, the same numbers; a light whose rays are
+// all unblocked keeps its unshadowed value bit for bit.
 fn shadow_area(s: LtcShaded, prep: LtcPrepared, i: u32, sh: ShadowOrigin) -> LtcShaded {
-    let flags = ltc_lights[i].flags;
     let lit = any(s.specular != vec3f(0.0)) || any(s.diffuse != vec3f(0.0));
-    if ((flags & LTC_LIGHT_CONVEX) == 0u || !lit) {
-        return s; // shapes and concave polygons are not shadowed yet
+    if (!shadow_light_shadowed(i) || !lit) {
+        return s; // concave polygons are not shadowed yet
     }
     if (LTC_SHADOWS_DENOISED) {
         // The ratios of the denoised sums of this pixel and light (exactly 1 where no ray was
@@ -142,7 +137,9 @@ fn shadow_area(s: LtcShaded, prep: LtcPrepared, i: u32, sh: ShadowOrigin) -> Ltc
         return LtcShaded(s.specular * r.x, s.diffuse * r.y);
     }
     let seed = ltc_shadow_pixel_seed(frame.shadow_seed, sh.pixel, i);
-    let r = ltc_shadow_ratio(prep, i, min(ltc_lights[i].count, LTC_MAX_VERTICES), sh.origin, seed, frame.shadow_samples);
+    let shapes = (key_paths() & LTC_PATH_SHAPES) != 0u;
+    var st = shadow_light_estimate(prep, i, sh.origin, seed, frame.shadow_samples, shapes);
+    let r = ltc_shadow_finish(&st);
     if (r.blocked == 0u) {
         return s;
     }

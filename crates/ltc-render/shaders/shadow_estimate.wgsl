@@ -1,6 +1,6 @@
 // shadow_estimate.wgsl — denoised shadows, step 2 of 4 (ltc_render::passes::shadow_passes):
 // from the G-buffer (scene.wgsl's fs_gbuffer), each pixel's ratio-estimator sums for every
-// shadow slot (a convex polygon light), ltc-wgsl's ltc_shadow_estimate through the scene's BVH
+// shadow slot (a convex polygon or shape light), shadow_lights.wgsl's estimate through the scene's BVH
 // with the same seeds as the forward pass's undenoised estimate. Written to `shadow_sums_out`:
 // the denoiser's guide (shading normal, distance to the eye; 0 where there is no surface) for
 // each pixel, then slot k's sums at (k + 1)·pixels + pixel. Temporal accumulation
@@ -18,11 +18,6 @@ override LTC_DISNEY: bool = false; // Disney-diffuse table instead of Lambert (t
 @group(2) @binding(1) var gbuffer_normal: texture_2d<f32>;
 @group(2) @binding(2) var gbuffer_offset: texture_2d<f32>;
 @group(2) @binding(3) var<storage, read_write> shadow_sums_out: array<vec4f>;
-
-// shadow.wgsl's access to a light's vertices (world space).
-fn ltc_shadow_vertex(light: u32, k: u32) -> vec3f {
-    return ltc_lights[light].vertices[k].xyz;
-}
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_estimate(@builtin(global_invocation_id) id: vec3u) {
@@ -56,8 +51,7 @@ fn cs_estimate(@builtin(global_invocation_id) id: vec3u) {
         let two_sided = (ltc_lights[i].flags & LTC_LIGHT_TWO_SIDED) != 0u;
         if (ltc_light_in_range(i, p, two_sided)) {
             let seed = ltc_shadow_pixel_seed(frame.shadow_seed, pixel, i);
-            let count = min(ltc_lights[i].count, LTC_MAX_VERTICES);
-            let st = ltc_shadow_estimate(prep, i, count, origin, seed, frame.shadow_samples);
+            let st = shadow_light_estimate(prep, i, origin, seed, frame.shadow_samples, true);
             sums = ltc_shadow_sums(st, frame.shadow_samples);
         }
         let at = (k + 1u) * pixels + pixel;

@@ -9,8 +9,7 @@
 //! [`render_shadowed`] adds area-light shadows for polygon lights: the ratio estimator of
 //! [`ltc_core::shadow`] with shadow rays through the same [`Bvh`] ([`CpuShadows`]: samples per
 //! pixel per light, seed), and for disk, sphere, line and tube lights the same estimator with
-//! their own samplers ([`ltc_core::shadow::shape_shadow_sums`]; the GPU does not shadow these
-//! yet); point lights cast hard shadows (one exact shadow ray each).
+//! their own samplers ([`ltc_core::shadow::shape_shadow_sums`], as the GPU does); point lights cast hard shadows (one exact shadow ray each).
 //!
 //! [`render_monte_carlo`] is the competitor and the ground truth of both: the same primary hits,
 //! materials and shadow rays, with each polygon light's reflected radiance estimated by Monte
@@ -117,7 +116,7 @@ impl Default for CpuShadows {
 /// all unblocked are [`render`]'s, bit for bit. Textured lights get the ratio of their
 /// untextured polygon (the texture's variation across the occluded part is ignored); shape
 /// lights (disk, sphere, tube, line) take the same estimator with their own samplers
-/// ([`ltc_core::shadow::shape_shadow_sums`]: the GPU leaves them unshadowed for now); a point
+/// ([`ltc_core::shadow::shape_shadow_sums`], the GPU's twin: the same samples); a point
 /// light's one shadow ray decides its light (a hard shadow, exact, as on the GPU). Same image on any thread
 /// count (per-pixel seeds).
 ///

@@ -243,7 +243,12 @@ impl Renderer {
         }
         if settings.shadows.is_some()
             && scene.shadows_prepared
-            && key.intersects(PipelineKey::CONVEX_QUADS | PipelineKey::GENERAL_LIGHTS | PipelineKey::POINT_LIGHTS)
+            && key.intersects(
+                PipelineKey::CONVEX_QUADS
+                    | PipelineKey::GENERAL_LIGHTS
+                    | PipelineKey::POINT_LIGHTS
+                    | PipelineKey::SHAPES,
+            )
         {
             key |= PipelineKey::SHADOWS;
             if settings.shadows.is_some_and(|s| s.uses_estimate_pass())
@@ -491,9 +496,10 @@ impl Renderer {
             });
         }
         let bvh = crate::bvh::Bvh::new(scene);
-        // The shadowed lights (convex polygons) get the shadow slots.
+        // The shadowed lights (convex polygons and shapes; twin: shadow_lights.wgsl's
+        // shadow_light_shadowed) get the shadow slots.
         let shadowed: Vec<bool> =
-            scene.lights.iter().map(|l| l.shape.is_none() && l.light.polygon.is_convex()).collect();
+            scene.lights.iter().map(|l| l.shape.is_some() || l.light.polygon.is_convex()).collect();
         let (words, depth, slots) = crate::gpu::pack_bvh(&bvh, &shadowed);
         check_limit("shadow BVH depth", depth as u64, crate::gpu::BVH_MAX_DEPTH as u64, "gpu::BVH_MAX_DEPTH")?;
         let bytes = (words.len() * 16) as u64;

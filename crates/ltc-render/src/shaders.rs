@@ -32,6 +32,10 @@ pub const CULL_WGSL: &str = include_str!("../shaders/cull.wgsl");
 /// `shaders/bvh.wgsl`: the shadow rays' BVH traversal (`ltc_shadow_visible`, the visibility
 /// query of ltc-wgsl's `shadow.wgsl`).
 pub const BVH_WGSL: &str = include_str!("../shaders/bvh.wgsl");
+/// `shaders/shadow_lights.wgsl`: the renderer's lights as `shadow.wgsl` estimates them (its
+/// vertex accessor, which lights are shadowed, the estimate by light kind), composed with the
+/// frame group's declarations for the forward and estimate passes.
+pub const SHADOW_LIGHTS_WGSL: &str = include_str!("../shaders/shadow_lights.wgsl");
 /// `shaders/shadow_estimate.wgsl`: denoised shadows' estimate pass (compute, from the G-buffer).
 pub const SHADOW_ESTIMATE_WGSL: &str = include_str!("../shaders/shadow_estimate.wgsl");
 /// `shaders/denoise.wgsl`: denoised shadows' à-trous iteration (compute; binds only its own group).
@@ -137,7 +141,7 @@ fn frame_lists(storage: LightStorage) -> String {
             indices / 4
         ),
     };
-    format!("{lists}\n{visibility}\n{}", ltc_wgsl::SHADOW_WGSL)
+    format!("{lists}\n{visibility}\n{}\n{SHADOW_LIGHTS_WGSL}", ltc_wgsl::SHADOW_WGSL)
 }
 
 /// The composed forward-shading source for lights of at most `max_vertices` vertices: the
@@ -298,8 +302,9 @@ bitflags! {
         /// Some textured light is not a convex triangle or quad: the general path's textured
         /// variant (`ltc_shade_textured_light`) is compiled in (with [`Self::TEXTURED`]).
         const TEXTURED_GENERAL = 1 << 18;
-        /// Area-light shadows ([`crate::RenderSettings::shadows`], a scene with polygon lights
-        /// and its BVH uploaded; the convex ones are shadowed): the ratio estimator (ltc-wgsl's `shadow.wgsl`)
+        /// Area-light shadows ([`crate::RenderSettings::shadows`], a scene with polygon, shape
+        /// or point lights and its BVH uploaded; convex polygons and shapes take the ratio
+        /// estimator, point lights one ray): the ratio estimator (ltc-wgsl's `shadow.wgsl`)
         /// and the BVH traversal (`shaders/bvh.wgsl`) are compiled in.
         const SHADOWS = 1 << 19;
         /// With [`Self::SHADOWS`]: the shading pass takes the ratios from the sums of the

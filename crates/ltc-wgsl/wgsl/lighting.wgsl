@@ -108,14 +108,19 @@ fn ltc_shade_stored_light(prep: LtcPrepared, i: u32, n: vec3f, m: LtcMaterial, h
     return ltc_shade_light(prep, light, m, horizon, edge, disney, sided);
 }
 
-// Shape light `i` (kind `shape`, parameters at vertices[LTC_SHAPE_SLOT..]) through shapes.wgsl's
-// ltc_shade_shape, reading its parameters from storage by constant index.
-fn ltc_shade_stored_shape(prep: LtcPrepared, i: u32, shape: u32, m: LtcMaterial, horizon: u32, edge: u32, disney: bool, paths: u32) -> LtcShaded {
+// The parameters of shape light `i` (kind `shape`, stored at vertices[LTC_SHAPE_SLOT..]), read
+// from storage by constant index.
+fn ltc_stored_shape_params(i: u32, shape: u32) -> LtcShapeParams {
     let p0 = ltc_lights[i].vertices[LTC_SHAPE_SLOT];
     let p1 = ltc_lights[i].vertices[LTC_SHAPE_SLOT + 1u].xyz;
     let p2 = ltc_lights[i].vertices[LTC_SHAPE_SLOT + 2u].xyz;
+    return LtcShapeParams(shape, p0.xyz, p1, p2, ltc_lights[i].normal.xyz, p0.w);
+}
+
+// Shape light `i` (kind `shape`) through shapes.wgsl's ltc_shade_shape.
+fn ltc_shade_stored_shape(prep: LtcPrepared, i: u32, shape: u32, m: LtcMaterial, horizon: u32, edge: u32, disney: bool, paths: u32) -> LtcShaded {
     let two_sided = (ltc_lights[i].flags & LTC_LIGHT_TWO_SIDED) != 0u;
-    let s = LtcShapeParams(shape, p0.xyz, p1, p2, ltc_lights[i].normal.xyz, p0.w);
+    let s = ltc_stored_shape_params(i, shape);
     return ltc_shade_shape(prep, s, ltc_lights[i].radiance.xyz, two_sided, m, horizon, edge, disney, paths);
 }
 

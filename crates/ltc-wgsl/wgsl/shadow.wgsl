@@ -1,5 +1,6 @@
 // shadow.wgsl — area-light shadows by the ratio estimator (Heitz, Hill & McGuire, I3D 2018) for a
-// convex polygon light: the twin of ltc_core::shadow::shadow_ratio, sample for sample
+// convex polygon light (ltc_shadow_estimate) or a disk, sphere, line or tube light
+// (ltc_shape_shadow_estimate): the twin of ltc_core::shadow::shadow_sums and shape_shadow_sums, sample for sample
 // (the same numbers from the counter-based hash ltc_pcg4d, the same strategies, weights and
 // rays; f32 where the reference uses f64 for the light sampler and the sums).
 //
@@ -305,8 +306,8 @@ fn ltc_shadow_lobe_sample(st: ptr<function, LtcShadowState>, i: u32, u: vec2f) -
 }
 
 // One sample w (local, unit, above the horizon, on the light: the caller checked), whose light
-// density is `light_pdf`, towards the light's plane (normal, plane_d): its weights, its ray.
-fn ltc_shadow_accumulate(p: LtcPrepared, st: ptr<function, LtcShadowState>, w: vec3f, light_pdf: f32, normal: vec3f, plane_d: f32, origin: vec3f) {
+// density is `light_pdf`, reaching the light at distance `dist`: its weights, its ray.
+fn ltc_shadow_accumulate(p: LtcPrepared, st: ptr<function, LtcShadowState>, w: vec3f, light_pdf: f32, dist: f32, origin: vec3f) {
     let d_spec = ltc_eval_lobe(p.spec_inv_m, (*st).spec_det, w);
     let d_diff = ltc_eval_lobe(p.diff_inv_m, (*st).diff_det, w);
     let pdf = dot((*st).counts, vec3f(light_pdf, d_spec, d_diff));
@@ -318,7 +319,6 @@ fn ltc_shadow_accumulate(p: LtcPrepared, st: ptr<function, LtcShadowState>, w: v
     if (!(g.x + g.y > 0.0) || !all(g - g == vec2f(0.0))) {
         return;
     }
-    let dist = plane_d / dot(normal, w);
     if (!(dist > 0.0) || !(dist - dist == 0.0)) {
         return;
     }
@@ -366,7 +366,7 @@ fn ltc_shadow_estimate(p: LtcPrepared, light: u32, count: u32, origin: vec3f, se
         }
         w = ltc_normalize_or_zero(w);
         if (w.z > 0.0 && ltc_polygon_sampler_contains(s, w)) {
-            ltc_shadow_accumulate(p, &st, w, ltc_polygon_sampler_pdf_on(s, w), s.normal, s.plane_d, origin);
+            ltc_shadow_accumulate(p, &st, w, ltc_polygon_sampler_pdf_on(s, w), s.plane_d / dot(s.normal, w), origin);
         }
     }
     return st;
@@ -392,4 +392,219 @@ fn ltc_shadow_ratio_from_sums(sums: vec4f) -> vec2f {
     let spec = select(1.0, clamp(sums.x / sums.y, 0.0, 1.0), sums.y > 0.0);
     let diff = select(1.0, clamp(sums.z / sums.w, 0.0, 1.0), sums.w > 0.0);
     return vec2f(spec, diff);
+}
+
+// ---- Shape lights: the light's share drawn by the shape's own sampler ----
+// Twin: ltc_core::shadow::shape_shadow_sums with ltc_core::ground_truth::shapes' samplers
+// (DiskSampler, ConeSampler, CapsuleSampler), in f32 where they use f64, local frame (the point
+// at the origin).
+
+// A shape seen from the point: kind (LTC_SHAPE_*; 0 where there is nothing to aim at: a disk
+// edge-on or from behind, one-sided, a point inside a sphere or tube or within a line's radius).
+// Disk: centre c, half-axes u, v, unit normal n, dual basis du, dv, area. Sphere: centre c,
+// radius r, cone axis n, basis du, dv, sin²σ, 1 − cos σ. Line, tube: ends c (a) and u (b), radius
+// r, axis n, basis du, dv, length, area, caps (tube).
+struct LtcShapeSampler {
+    kind: u32,
+    c: vec3f,
+    u: vec3f,
+    v: vec3f,
+    n: vec3f,
+    du: vec3f,
+    dv: vec3f,
+    area: f32,
+    r: f32,
+    len: f32,
+    sin2: f32,
+    one_minus_cos: f32,
+    caps: bool,
+}
+
+fn ltc_shape_sampler(p: LtcPrepared, s: LtcShapeParams, two_sided: bool) -> LtcShapeSampler {
+    var o: LtcShapeSampler;
+    o.kind = 0u;
+    if (s.kind == LTC_SHAPE_DISK) {
+        o.c = p.to_local * (s.pa - p.position);
+        o.u = p.to_local * s.pb;
+        o.v = p.to_local * s.pc;
+        let nn = cross(o.u, o.v);
+        let len = length(nn);
+        if (!(len > 0.0)) {
+            return o;
+        }
+        o.n = nn / len;
+        o.du = cross(o.v, o.n) / dot(o.u, cross(o.v, o.n));
+        o.dv = cross(o.n, o.u) / dot(o.v, cross(o.n, o.u));
+        o.area = LTC_PI * len;
+        let side = -dot(o.n, o.c);
+        if (side != 0.0 && (two_sided || side > 0.0)) {
+            o.kind = s.kind;
+        }
+        return o;
+    }
+    if (s.kind == LTC_SHAPE_SPHERE) {
+        o.c = p.to_local * (s.pa - p.position);
+        o.r = s.radius;
+        let d = length(o.c);
+        if (!(d > o.r)) {
+            return o;
+        }
+        o.n = o.c / d;
+        o.sin2 = (o.r / d) * (o.r / d);
+        let cos_max = sqrt(max((d - o.r) * (d + o.r), 0.0)) / d;
+        o.one_minus_cos = o.sin2 / (1.0 + cos_max);
+        let b = ltc_orthonormal_basis(o.n);
+        o.du = b[0];
+        o.dv = b[1];
+        o.kind = s.kind;
+        return o;
+    }
+    // Line or tube: a capsule (the line without its caps).
+    o.c = p.to_local * (s.pa - p.position);
+    o.u = p.to_local * (s.pb - p.position);
+    o.r = s.radius;
+    let d = o.u - o.c;
+    let t = clamp(-dot(o.c, d) / dot(d, d), 0.0, 1.0);
+    if (!(length(o.c + t * d) > o.r)) {
+        return o;
+    }
+    o.len = length(d);
+    o.n = d / o.len;
+    let b = ltc_orthonormal_basis(o.n);
+    o.du = b[0];
+    o.dv = b[1];
+    o.caps = s.kind == LTC_SHAPE_TUBE;
+    o.area = LTC_TAU * o.r * o.len + select(0.0, 2.0 * LTC_TAU * o.r * o.r, o.caps);
+    o.kind = s.kind;
+    return o;
+}
+
+// Roots t0 ≤ t1 of a t² + b t + c (stable form; Rust's signum: +1 for b = +0), (−1, −1) where
+// none are real. Twin: ground_truth::shapes::quadratic.
+fn ltc_quadratic(a: f32, b: f32, c: f32) -> vec2f {
+    let disc = b * b - 4.0 * a * c;
+    if (!(disc >= 0.0) || a == 0.0) {
+        return vec2f(-1.0);
+    }
+    let sb = select(-1.0, 1.0, (bitcast<u32>(b) & 0x80000000u) == 0u);
+    let q = -0.5 * (b + sb * sqrt(disc));
+    let x = q / a;
+    let y = c / q;
+    return vec2f(min(x, y), max(x, y));
+}
+
+// The capsule's first hit along the unit w: (t, |n·w|), t ≤ 0 where w misses it.
+// Twin: CapsuleSampler::hit.
+fn ltc_capsule_hit(s: LtcShapeSampler, w: vec3f) -> vec2f {
+    var best = vec2f(-1.0, 0.0);
+    let wp = w - dot(w, s.n) * s.n;
+    let ap = -s.c + dot(s.c, s.n) * s.n;
+    let t0 = ltc_quadratic(dot(wp, wp), 2.0 * dot(wp, ap), dot(ap, ap) - s.r * s.r).x;
+    let h = dot(t0 * w - s.c, s.n);
+    if (t0 > 0.0 && h >= 0.0 && h <= s.len) {
+        best = vec2f(t0, abs(dot((t0 * wp + ap) / s.r, w)));
+    }
+    if (s.caps) {
+        for (var k = 0u; k < 2u; k++) {
+            let centre = select(s.c, s.u, k == 1u);
+            let sign = select(-1.0, 1.0, k == 1u);
+            let t = ltc_quadratic(1.0, -2.0 * dot(w, centre), dot(centre, centre) - s.r * s.r).x;
+            let nrm = (t * w - centre) / s.r;
+            if (t > 0.0 && sign * dot(nrm, s.n) >= 0.0 && (best.x <= 0.0 || t < best.x)) {
+                best = vec2f(t, abs(dot(nrm, w)));
+            }
+        }
+    }
+    return best;
+}
+
+// Distance to the emitter along the unit w (≤ 0: a miss) and the solid-angle density there.
+fn ltc_shape_sampler_hit(s: LtcShapeSampler, w: vec3f) -> vec2f {
+    if (s.kind == LTC_SHAPE_DISK) {
+        let cos_l = dot(s.n, w);
+        let t = dot(s.n, s.c) / cos_l;
+        if (!(t > 0.0) || !(t - t == 0.0)) {
+            return vec2f(-1.0, 0.0);
+        }
+        let rel = t * w - s.c;
+        let x = dot(rel, s.du);
+        let y = dot(rel, s.dv);
+        if (x * x + y * y > 1.0) {
+            return vec2f(-1.0, 0.0);
+        }
+        return vec2f(t, t * t / (s.area * abs(cos_l)));
+    }
+    if (s.kind == LTC_SHAPE_SPHERE) {
+        // |w × axis|² ≤ sin²σ on the near side (ConeSampler::pdf's test; sin²σ = 1 − cos²σ).
+        let x = cross(w, s.n);
+        if (!(dot(w, s.n) > 0.0) || dot(x, x) > s.sin2) {
+            return vec2f(-1.0, 0.0);
+        }
+        let b = dot(w, s.c);
+        let cc = dot(s.c, s.c) - s.r * s.r;
+        let q = b + sqrt(max(b * b - cc, 0.0));
+        return vec2f(select(b, cc / q, q > 0.0), 1.0 / (LTC_TAU * s.one_minus_cos));
+    }
+    let h = ltc_capsule_hit(s, w);
+    if (!(h.x > 0.0)) {
+        return vec2f(-1.0, 0.0);
+    }
+    return vec2f(h.x, h.x * h.x / (s.area * h.y));
+}
+
+// A direction towards the emitter from three uniform numbers (0 for a sample on a part the point
+// does not see). Twin: each sampler's sample.
+fn ltc_shape_sampler_sample(s: LtcShapeSampler, u: vec2f, pick: f32) -> vec3f {
+    if (s.kind == LTC_SHAPE_DISK) {
+        let d = ltc_concentric_disk(u);
+        return ltc_normalize_or_zero(s.c + d.x * s.u + d.y * s.v);
+    }
+    if (s.kind == LTC_SHAPE_SPHERE) {
+        let omc = u.x * s.one_minus_cos;
+        let sin_t = sqrt(max(omc * (2.0 - omc), 0.0));
+        let phi = LTC_TAU * u.y;
+        return normalize((1.0 - omc) * s.n + sin_t * (cos(phi) * s.du + sin(phi) * s.dv));
+    }
+    var q: vec3f;
+    var nrm: vec3f;
+    if (pick * s.area < LTC_TAU * s.r * s.len) {
+        let phi = LTC_TAU * u.y;
+        nrm = cos(phi) * s.du + sin(phi) * s.dv;
+        q = s.c + u.x * s.len * s.n + s.r * nrm;
+    } else {
+        // Uniform on a whole sphere (ltc_core::ltc::uniform_sphere); each half to its cap.
+        let z = 1.0 - 2.0 * u.x;
+        let rr = sqrt(max(1.0 - z * z, 0.0));
+        let phi = LTC_TAU * u.y;
+        nrm = vec3f(rr * cos(phi), rr * sin(phi), z);
+        q = select(s.u, s.c, dot(nrm, s.n) < 0.0) + s.r * nrm;
+    }
+    // Convex: a surface point is seen from the origin iff it faces it.
+    return select(vec3f(0.0), ltc_normalize_or_zero(q), dot(nrm, -q) > 0.0);
+}
+
+// The estimator's running sums for a shape light with parameters `s` (world space, as
+// lighting.wgsl's ltc_stored_shape_params gives them), arguments otherwise as
+// ltc_shadow_estimate's. Twin: ltc_core::shadow::shape_shadow_sums.
+fn ltc_shape_shadow_estimate(p: LtcPrepared, s: LtcShapeParams, two_sided: bool, origin: vec3f, seed: vec2u, samples: u32) -> LtcShadowState {
+    let sampler = ltc_shape_sampler(p, s, two_sided);
+    var st = ltc_shadow_state(p, samples);
+    if (sampler.kind == 0u) {
+        return st; // nothing to aim at
+    }
+    for (var i = 0u; i < samples; i++) {
+        let r = ltc_shadow_numbers(seed, i);
+        var w = ltc_shadow_lobe_sample(&st, i, r.xy);
+        if (i % 3u == 0u) {
+            w = ltc_shape_sampler_sample(sampler, r.xy, r.z);
+        }
+        w = ltc_normalize_or_zero(w);
+        if (w.z > 0.0) {
+            let hit = ltc_shape_sampler_hit(sampler, w);
+            if (hit.y > 0.0) {
+                ltc_shadow_accumulate(p, &st, w, hit.y, hit.x, origin);
+            }
+        }
+    }
+    return st;
 }
