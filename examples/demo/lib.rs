@@ -1281,7 +1281,8 @@ impl DemoApp {
         ui.horizontal(|ui| {
             ui.checkbox(&mut shadows, "area-light shadows").on_hover_text(
                 "the ratio estimator (Heitz et al. 2018) with shadow rays through the scene's BVH, for convex \
-                 polygon lights, its sums denoised by an à-trous filter",
+                 polygon and shape lights (hard shadows for point lights), its sums denoised by an à-trous \
+                 filter and averaged over still frames",
             );
             ui.add_enabled(
                 shadows,
@@ -1315,11 +1316,12 @@ impl DemoApp {
         self.settings.debug_view =
             if ratio && shadows { ltc_render::DebugView::ShadowRatio } else { ltc_render::DebugView::Full };
         if shadows && self.view != ViewMode::Ltc {
-            ui.label("ground truth and error: shadowed too (polygon lights; shape lights stay unshadowed)")
-                .on_hover_text(
-                    "the ground truth traces a shadow ray per sample; the LTC twin is shade() × the ratio \
-                     estimator's visible fraction, its sums averaged over the passes",
-                );
+            ui.label("ground truth and error: shadowed too (polygon and shape lights)").on_hover_text(
+                "the ground truth traces a shadow ray per sample; the LTC twin is shade() × the ratio \
+                 estimator's visible fraction, its sums averaged over the passes. Both shadow polygon and \
+                 shape lights (disks, spheres, lines, tubes), so the error view compares two shadowed \
+                 images, as the GPU's LTC view is (point lights are in neither reference view)",
+            );
         }
         ui.checkbox(&mut self.continuous, "render every frame (for timing)");
         let timing = self.gpu.as_ref().is_some_and(|g| g.renderer.has_gpu_timing());

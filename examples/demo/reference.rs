@@ -1,9 +1,10 @@
 //! The reference views, computed on the CPU at a reduced resolution in a background thread:
 //! per pixel, the primary ray's surface point is shaded twice, by ltc-core's [`shade()`] (the
 //! Rust twin of the WGSL, with the demo's table) and by the Monte Carlo ground truth of
-//! [`ltc_core::ground_truth`] (MIS of GGX and polygon sampling; the Lambert part exactly, or by
-//! Monte Carlo too where shadows are on), which is accumulated pass after pass. Both see the
-//! same points, so their difference is the LTC's error alone, not rasterization's.
+//! [`ltc_core::ground_truth`] (MIS of GGX and sampling of the light; a polygon's Lambert part
+//! exactly, or by Monte Carlo too where shadows are on, a shape's always by Monte Carlo), which
+//! is accumulated pass after pass. Both see the same points, so their difference is the LTC's
+//! error alone, not rasterization's.
 //!
 //! Textured lights: the twin is ltc-core's `shade_textured` (prefiltered pyramid, one fetch per
 //! lobe); the ground truth integrates the finest level of the same texture over the polygon, per
@@ -12,24 +13,28 @@
 //! Shadows ([`Job::shadows`], the demo's "area-light shadows"): both views trace shadow rays
 //! through the scene's BVH, from just off the surface on the side the eye sees (as ltc-render's
 //! CPU renderer does). The ground truth weights each sample by the visibility of the light point
-//! it reaches ([`integrate_polygon_visible`]); the twin is [`shade()`] × the visible fractions of
-//! the ratio estimator ([`ltc_core::shadow`], Heitz, Hill & McGuire 2018), as the GPU computes
-//! them, with its sums averaged over the passes as the GPU's temporal accumulation averages still
-//! frames, so the twin converges while the ground truth does. The estimator's limit is the
-//! LTC-weighted visible fraction, exact for the Lambert diffuse and not for the GGX lobe: the
-//! error view then shows that difference on top of the LTC's own. Every polygon light is shadowed
-//! (a textured one by the ratio of its untextured polygon, as ltc-render's CPU twin does; the GPU
-//! shadows convex ones only); shape lights (disks, spheres, lines, tubes) stay unshadowed in both
-//! views, as on the GPU and in ltc-render's CPU renderer. Point lights are in neither view.
+//! it reaches ([`integrate_polygon_visible`], [`shadowed_shape_integral`]); the twin is
+//! [`shade()`] (`shade_shape` for a shape light) × the visible fractions of the ratio estimator
+//! ([`ltc_core::shadow`], Heitz, Hill & McGuire 2018), as the GPU computes them, with its sums
+//! averaged over the passes as the GPU's temporal accumulation averages still frames, so the twin
+//! converges while the ground truth does. The estimator's limit is the LTC-weighted visible
+//! fraction, exact for the Lambert diffuse and not for the GGX lobe: the error view then shows
+//! that difference on top of the LTC's own. Every area light is shadowed in both views: polygon
+//! lights (a textured one by the ratio of its untextured polygon, as ltc-render's CPU twin does;
+//! the GPU shadows convex ones only) and shape lights (disks, spheres, lines, tubes: the
+//! estimator's light samples drawn by the shape's own sampler, [`shape_shadow_sums`], as in
+//! ltc-render's CPU renderer and the GPU). A point that sees no emitter to aim at (inside a sphere or tube, within a
+//! line's radius) keeps the unshadowed value in both views. Point lights are in neither view.
 //!
 //! Materials are sampled like the GPU's (base colour, metallic-roughness and emissive
 //! textures, bilinear, level 0) except normal maps, which the reference ignores.
 
 use glam::{DVec3, Vec2, Vec3, Vec4};
 use ltc_core::brdf::{Brdf, Ggx, Lambert, schlick_weight, view_dir};
+use ltc_core::ground_truth::shapes::{shadowed_shape_integral, shape_integral};
 use ltc_core::ground_truth::{Strategy, integrate_polygon_visible, lambert_form_factor};
 use ltc_core::shade::{LocalPolygon, shading_frame};
-use ltc_core::shadow::{SHADOW_RAY_SHRINK, ShadowSampling, ShadowSums, pixel_seed, shadow_sums};
+use ltc_core::shadow::{SHADOW_RAY_SHRINK, ShadowSampling, ShadowSums, pixel_seed, shadow_sums, shape_shadow_sums};
 use ltc_core::texture::{LightTexture, TextureFrame, polygon_mask, shade_textured};
 use ltc_core::{LtcTable, Material, ShadeOptions, Shaded, ShadingPoint, Tables, shade};
 use ltc_render::bvh::{Bvh, ray_triangle};
@@ -52,8 +57,8 @@ type Row = Vec<(Vec3, Vec<ShadowSums>)>;
 
 /// MIS samples per strategy, per light, per pixel, per pass.
 pub const SAMPLES_PER_PASS: usize = 8;
-/// Shadow rays of the LTC twin's ratio estimator per polygon light, per pixel, per pass (with
-/// [`Job::shadows`]).
+/// Shadow rays of the LTC twin's ratio estimator per area light (polygon or shape), per pixel,
+/// per pass (with [`Job::shadows`]).
 pub const SHADOW_SAMPLES_PER_PASS: usize = 8;
 /// Passes after which the accumulation stops.
 pub const MAX_PASSES: u32 = 1024;
@@ -202,8 +207,8 @@ struct Prepared {
     /// without shadows, and for pixels that show no surface).
     twin: Vec<Vec<Shaded>>,
     /// With shadows, per pixel and light, the ratio estimator's sums added over the passes:
-    /// `passes ×` their [`ShadowSums::mean`], whose ratio is the same. Shape lights keep the
-    /// default (nothing blocked: unshadowed).
+    /// `passes ×` their [`ShadowSums::mean`], whose ratio is the same. Lights the twin gets
+    /// nothing from keep the default (nothing blocked: unshadowed).
     sums: Vec<Vec<ShadowSums>>,
 }
 
@@ -237,8 +242,8 @@ fn seed(pixel: usize, light: usize, pass: u32) -> u64 {
 }
 
 /// One Monte Carlo pass at one point: the specular ground truth plus the Lambert part (exact
-/// without shadows). With `shadows` (the scene's BVH) every polygon light's samples are weighted
-/// by the visibility of the light point they reach; shape lights stay unshadowed.
+/// without shadows). With `shadows` (the scene's BVH) every area light's samples, polygon or
+/// shape, are weighted by the visibility of the light point they reach.
 fn ground_truth_pass(
     s: &Surface,
     scene: &Scene,
@@ -258,14 +263,41 @@ fn ground_truth_pass(
         if let Some(shape) = l.shape_light() {
             // Disks, spheres, lines and tubes: ltc-core's shape ground truth (MIS of GGX and
             // the shape's own sampling), the Lambert part by Monte Carlo too.
-            let local = ltc_core::shapes::LocalShape::new(&shape.shape, s.point.position, to_local).to_f64();
             let k = seed(pixel, li, pass);
-            let gt = |brdf: &dyn ltc_core::brdf::Brdf| {
-                ltc_core::ground_truth::shapes::shape_integral(brdf, wo, &local, shape.two_sided, SAMPLES_PER_PASS, k)
-                    .value as f32
+            let (norm, fres, diffuse) = match shadows {
+                None => {
+                    let local = ltc_core::shapes::LocalShape::new(&shape.shape, s.point.position, to_local).to_f64();
+                    let gt = |brdf: &dyn Brdf| {
+                        shape_integral(brdf, wo, &local, shape.two_sided, SAMPLES_PER_PASS, k).value as f32
+                    };
+                    (gt(&ggx), gt(&SchlickMoment(&ggx)), gt(&Lambert))
+                }
+                Some(bvh) => {
+                    // As for polygons, the three integrals share one seed: the same light samples
+                    // (and GGX and its Schlick moment the same BRDF samples). The cache is keyed on
+                    // the segment's end, `o + d·t_max` (`o` the shading point, `d` world-space):
+                    // with the origin fixed that is all a trace depends on, so a hit answers
+                    // exactly what tracing would, whichever integral asks.
+                    let mut traced: Vec<(Vec3, bool)> = Vec::new();
+                    let mut visible = |o: Vec3, d: Vec3, t_max: f32| {
+                        let end = o + d * t_max;
+                        if let Some(&(_, seen)) = traced.iter().find(|(e, _)| *e == end) {
+                            return seen;
+                        }
+                        let seen = bvh.segment_visible(s.shadow_origin, end);
+                        traced.push((end, seen));
+                        seen
+                    };
+                    // Where nothing blocks, `shape_integral`'s value, bit for bit (same frame,
+                    // same samples).
+                    let mut gt = |brdf: &dyn Brdf| {
+                        shadowed_shape_integral(brdf, &s.point, &shape, SAMPLES_PER_PASS, k, &mut visible).value as f32
+                    };
+                    (gt(&ggx), gt(&SchlickMoment(&ggx)), gt(&Lambert))
+                }
             };
-            let spec = f0 * gt(&ggx) + (Vec3::ONE - f0) * gt(&SchlickMoment(&ggx));
-            out += l.light.radiance * (spec + s.material.diffuse_color() * gt(&Lambert));
+            let spec = f0 * norm + (Vec3::ONE - f0) * fres;
+            out += l.light.radiance * (spec + s.material.diffuse_color() * diffuse);
             continue;
         }
         let local = LocalPolygon::new(&l.light.polygon, s.point.position, to_local);
@@ -518,9 +550,10 @@ fn accumulate_pass(job: &Job, prep: &mut Prepared, images: &mut Images, cancelle
 }
 
 /// One pass's ratio-estimator sums at one surface point for every light of the scene (`twin`:
-/// their unshadowed LTC twins): [`SHADOW_SAMPLES_PER_PASS`] shadow rays per polygon light, seeded
-/// per pixel, light and pass as the GPU seeds frame `pass` of its accumulation ([`pixel_seed`]).
-/// Shape lights, and lights the twin gets nothing from, get the default (nothing blocked).
+/// their unshadowed LTC twins): [`SHADOW_SAMPLES_PER_PASS`] shadow rays per light (a shape light
+/// through [`shape_shadow_sums`]), seeded per pixel, light and pass as the GPU seeds frame `pass`
+/// of its accumulation ([`pixel_seed`]). Lights the twin gets nothing from get the default
+/// (nothing blocked).
 fn twin_shadow_sums(
     s: &Surface,
     scene: &Scene,
@@ -540,14 +573,19 @@ fn twin_shadow_sums(
         .zip(twin)
         .enumerate()
         .map(|(li, (l, t))| {
-            if l.shape.is_some() || *t == Shaded::default() {
+            if *t == Shaded::default() {
                 return ShadowSums::default();
             }
             let seed = pixel_seed(pass, pixel as u32, li as u32);
             let sampling = ShadowSampling { samples: SHADOW_SAMPLES_PER_PASS, seed };
-            // A textured light: the ratio of its untextured polygon (as ltc-render's CPU twin).
-            // Inputs that `shade` accepted pass validation; an error leaves the light unshadowed.
-            shadow_sums(&s.point, &l.light, &s.material, tables, sampling, visible).unwrap_or_default()
+            // A shape light through its own sampler; a textured light by the ratio of its
+            // untextured polygon (both as ltc-render's CPU twin). Inputs that `shade` (or
+            // `shade_shape`) accepted pass validation; an error leaves the light unshadowed.
+            match l.shape_light() {
+                Some(shape) => shape_shadow_sums(&s.point, &shape, &s.material, tables, sampling, visible),
+                None => shadow_sums(&s.point, &l.light, &s.material, tables, sampling, visible),
+            }
+            .unwrap_or_default()
         })
         .collect()
 }
@@ -960,6 +998,120 @@ mod tests {
         assert!(prep.twin.iter().all(Vec::is_empty) && prep.sums.iter().all(Vec::is_empty));
         assert_eq!((&off.ltc, &off.ground_truth), (&none.ltc, &none.ground_truth));
         assert_eq!(none_on.ltc, none.ltc);
+    }
+
+    /// [`half_plane_job`] with its quad light replaced by a sphere light of radius 0.4 at the
+    /// quad's centre (y = 2, the same radiance).
+    fn half_plane_sphere_job(occluder: Option<(f32, f32)>, shadows: bool) -> Job {
+        let mut job = half_plane_job(occluder, shadows);
+        let mut scene = (*job.scene).clone();
+        scene.lights.clear();
+        let sphere = ltc_core::shapes::Sphere::try_new(Vec3::new(0.0, 2.0, 0.0), 0.4).expect("a valid sphere");
+        let shape = ltc_core::shapes::Shape::Sphere(sphere);
+        scene.add_light(ltc_render::AreaLight::from_shape(ltc_core::shapes::ShapeLight {
+            shape,
+            radiance: Vec3::splat(6.0),
+            two_sided: false,
+        }));
+        job.scene = Arc::new(scene);
+        job
+    }
+
+    /// Shape-light shadows in the reference views: the sphere of [`half_plane_sphere_job`] under
+    /// the occluder at y = 1 over x ≤ 0. The floor point at x sees the sphere (centre (0, 2, 0),
+    /// radius 0.4, angular radius ≈ 0.2 rad) through a spot on y = 1 whose x-extent is about
+    /// x/2 ± 0.22 (x/2 − 0.006 … at x = 0.45, whatever z), so from x < −0.45 the occluder hides it
+    /// all (umbra), from x > 0.45 none of it. With a margin: lit side x > 0.5, umbra x < −0.5,
+    /// the penumbra between. The lit side is the unshadowed job's in both views, bit for bit, the
+    /// umbra black in both, the penumbra darker, and the shadowed twin (`shade_shape` × the ratio
+    /// of `shape_shadow_sums`) agrees with the shadowed ground truth (`shadowed_shape_integral`)
+    /// band by band; with shadows off the occluder changes nothing.
+    #[test]
+    fn shadows_darken_both_reference_views_under_a_half_plane_for_a_sphere_light() {
+        const PASSES: u32 = 256;
+        let occluder = Some((-3.0, 0.0));
+        let (prep, shadowed) = accumulate(&half_plane_sphere_job(occluder, true), PASSES);
+        let (_, open) = accumulate(&half_plane_sphere_job(occluder, false), PASSES);
+        assert!(prep.twin.iter().all(|t| t.len() == 1), "one light, the sphere");
+        assert!(shadowed.surface.iter().all(|s| *s), "every pixel shows the floor");
+        let lum = |c: Vec3| f64::from(c.dot(Vec3::new(0.2126, 0.7152, 0.0722)));
+        let p = f64::from(PASSES);
+        // The variance of a ground truth's mean luminance at pixel i.
+        let var = |im: &Images, i: usize| (im.lum_sq[i] / p - lum(im.ground_truth[i]).powi(2)).max(0.0) / (p - 1.0);
+        // Per 0.1-wide band of the penumbra x ∈ [−0.5, 0.5] (2 to 3 columns): sums of the twin,
+        // the ground truth, its variance and the unshadowed one's, the unshadowed twin's specular
+        // part, and the unshadowed twin's absolute difference from the unshadowed ground truth.
+        #[derive(Clone, Copy, Default, Debug)]
+        struct Band {
+            t: f64,
+            g: f64,
+            var: f64,
+            var0: f64,
+            spec: f64,
+            fit: f64,
+        }
+        let mut bands = [Band::default(); 10];
+        let (mut lit, mut umbra, mut darkest) = (0, 0, 0.0f64);
+        for i in 0..shadowed.ltc.len() {
+            let x = prep.surfaces[i].as_ref().map_or(f32::NAN, |s| s.point.position.x);
+            let (t, g) = (lum(shadowed.ltc[i]), lum(shadowed.ground_truth[i]));
+            let (t0, g0) = (lum(open.ltc[i]), lum(open.ground_truth[i]));
+            if x > 0.5 {
+                // (a) Nothing is occluded: the twin is `shade_shape`'s and the ground truth
+                // `shape_integral`'s (same frame, same samples, every one seen), bit for bit.
+                lit += 1;
+                assert_eq!(shadowed.ltc[i], open.ltc[i], "lit twin at x = {x}");
+                assert_eq!(shadowed.ground_truth[i], open.ground_truth[i], "lit ground truth at x = {x}");
+            } else if x < -0.5 {
+                // (b) Every shadow ray is blocked: exactly black in both views.
+                umbra += 1;
+                assert_eq!((shadowed.ltc[i], shadowed.ground_truth[i]), (Vec3::ZERO, Vec3::ZERO), "umbra at x = {x}");
+                assert!(g0 > 0.0);
+            } else {
+                if x < -0.2 {
+                    // (b) Most of the sphere is hidden from here.
+                    darkest = darkest.max(g / g0);
+                }
+                let b = &mut bands[(((x + 0.5) / 0.1) as usize).min(9)];
+                b.t += t;
+                b.g += g;
+                b.var += var(&shadowed, i);
+                b.var0 += var(&open, i);
+                b.spec += lum(prep.twin[i][0].specular);
+                b.fit += (t0 - g0).abs();
+            }
+        }
+        assert!(lit >= 64 && umbra >= 64, "{lit} lit, {umbra} umbra pixels");
+        // (b) Clearly darker where most of the light is hidden (at x = −0.2 the spot spans
+        // x ≈ −0.32 … 0.12, a small part of it past the occluder's edge).
+        println!("sphere: {lit} lit, {umbra} umbra px; penumbra x < −0.2: at most {darkest:.3} of the unshadowed");
+        assert!(darkest < 0.5, "{darkest}");
+        // (c) As for the quad: the ratio estimator's limit is `shade_shape` × each lobe's
+        // LTC-weighted visible fraction, exact for the Lambert diffuse (the identity LTC is the
+        // cosine); the specular lobe's fraction may differ from the BRDF-weighted one by at most
+        // its unshadowed value (both fractions in [0, 1]). On top: the LTC's unshadowed error,
+        // at most the unshadowed twin's difference from the unshadowed ground truth plus that
+        // ground truth's noise (its Lambert part is Monte Carlo for shapes, unlike a polygon's
+        // exact one); the noise, 4σ of the shadowed ground truth's ×√2 for the twin's (taken
+        // alike) and of the unshadowed one's; and the ratio's O(1/N) bias for N = 2048 rays,
+        // below the noise.
+        for (k, b) in bands.iter().enumerate() {
+            let err = (b.t - b.g).abs() / b.g;
+            let bound = (b.spec + b.fit + 4.0 * (2.0 * b.var + b.var0).sqrt()) / b.g;
+            println!(
+                "sphere band {k}: twin {:.4} ground truth {:.4} (specular {:.4}, fit {:.4}): |Δ| {err:.2e} ≤ {bound:.2e}",
+                b.t, b.g, b.spec, b.fit
+            );
+            assert!(b.g > 0.0 && err <= bound, "band {k}: {b:?}: {err} > {bound}");
+        }
+        // (d) Without shadows the occluder changes nothing and no shadow state is kept; with
+        // shadows and no occluder both views are unchanged, bit for bit.
+        let (prep, off) = accumulate(&half_plane_sphere_job(occluder, false), 4);
+        let (_, none) = accumulate(&half_plane_sphere_job(None, false), 4);
+        let (_, none_on) = accumulate(&half_plane_sphere_job(None, true), 4);
+        assert!(prep.twin.iter().all(Vec::is_empty) && prep.sums.iter().all(Vec::is_empty));
+        assert_eq!((&off.ltc, &off.ground_truth), (&none.ltc, &none.ground_truth));
+        assert_eq!((&none_on.ltc, &none_on.ground_truth), (&none.ltc, &none.ground_truth));
     }
 
     #[test]
