@@ -4,7 +4,8 @@
 //! denoiser passes count with the shading pass), and for temporal accumulation
 //! (`Shadows::accumulate`) at 4 rays and 3 iterations: a frame that joins the running mean (an
 //! accumulation that never fills) and a converged frame (after 16 frames: only the denoiser and
-//! the shading pass run):
+//! the shading pass run); then the shapes scene (disk, sphere, tube lights: their own samplers)
+//! at 0, 1, 4 rays and 4 rays denoised:
 //!
 //! ```text
 //! LP_NUM_THREADS=1 cargo bench -p ltc-render --bench shadows -- [--size 256] [--frames 3]
@@ -20,10 +21,27 @@ use ltc_render::bench::{arg, shading_ms, timed_renderer};
 use ltc_render::{RenderSettings, Scene, Shadows};
 use std::path::Path;
 
+/// (rays per pixel per light, à-trous iterations, frames accumulated at most, warm-up frames)
+type Variant = (u32, u32, u32, u32);
+
 fn main() {
     let size = arg("--size", 256);
     let frames = arg("--frames", 3).max(1);
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/default.gltf");
+    let Some((gpu, renderer)) = timed_renderer() else { return };
+    println!(
+        "adapter: {}, {size}×{size}, median of {frames} interleaved rounds (GPU timestamps, shading pass)\n",
+        gpu.describe()
+    );
+    let all =
+        [(0, 0, 0, 1), (1, 0, 0, 1), (4, 0, 0, 1), (16, 0, 0, 1), (4, 3, 0, 1), (4, 3, u32::MAX, 1), (4, 3, 16, 16)];
+    table(&renderer, "default.gltf", size, frames, &all);
+    // The shape lights (disk, sphere, tube) of the shapes scene: their own samplers.
+    table(&renderer, "shapes.gltf", size, frames, &[(0, 0, 0, 1), (1, 0, 0, 1), (4, 0, 0, 1), (4, 3, 0, 1)]);
+}
+
+/// One Markdown table: `variants` of `assets/scenes/<name>`, interleaved round after round.
+fn table(renderer: &ltc_render::Renderer, name: &str, size: u32, frames: u32, variants: &[Variant]) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes").join(name);
     let scene = match Scene::load_gltf(&path) {
         Ok(s) => s,
         Err(e) => {
@@ -31,27 +49,16 @@ fn main() {
             return;
         }
     };
-    let Some((gpu, renderer)) = timed_renderer() else { return };
-    // The lights the GPU shadows: convex polygons.
-    let shadowed = scene.lights.iter().filter(|l| l.shape.is_none() && l.light.polygon.is_convex()).count();
+    // The lights the GPU shadows: convex polygons and shapes (point lights take one exact ray).
+    let shadowed = scene.lights.iter().filter(|l| l.shape.is_some() || l.light.polygon.is_convex()).count();
+    let shapes = scene.lights.iter().filter(|l| l.shape.is_some()).count();
     let triangles = ltc_render::bvh::Bvh::new(&scene).triangles().len();
     println!(
-        "adapter: {}, assets/scenes/default.gltf at {size}×{size} ({} lights, {shadowed} shadowed, {triangles} triangles in the BVH), \
-         median of {frames} interleaved rounds (GPU timestamps, shading pass)\n",
-        gpu.describe(),
-        scene.lights.len()
+        "assets/scenes/{name}: {} lights ({shapes} shapes), {shadowed} shadowed, {} point lights, {triangles} triangles in the BVH\n",
+        scene.lights.len(),
+        scene.point_lights.len()
     );
-    // (rays per pixel per light, à-trous iterations, frames accumulated at most, warm-up frames)
-    let variants = [
-        (0u32, 0u32, 0u32, 1u32),
-        (1, 0, 0, 1),
-        (4, 0, 0, 1),
-        (16, 0, 0, 1),
-        (4, 3, 0, 1),
-        (4, 3, u32::MAX, 1),
-        (4, 3, 16, 16),
-    ];
-    let settings = |(spp, denoise, accumulate, _): (u32, u32, u32, u32)| RenderSettings {
+    let settings = |(spp, denoise, accumulate, _): Variant| RenderSettings {
         show_lights: false,
         shadows: (spp > 0).then_some(Shadows { samples_per_pixel: spp, denoise, seed: 0, accumulate }),
         ..RenderSettings::default()
@@ -59,7 +66,7 @@ fn main() {
     let mut times: Vec<Vec<f64>> = vec![Vec::new(); variants.len()];
     for _ in 0..frames {
         for (k, &v) in variants.iter().enumerate() {
-            match shading_ms(&renderer, &scene, size, v.3, 1, &settings(v)) {
+            match shading_ms(renderer, &scene, size, v.3, 1, &settings(v)) {
                 Ok(Some(t)) => times[k].push(t),
                 Ok(None) => {
                     eprintln!("SKIPPED: no GPU timing");
@@ -95,4 +102,5 @@ fn main() {
         };
         println!("| {spp} | {denoise} | {accumulation} | {:.1} | {:.2} | {per_ray} |", t[k], t[k] / t[0]);
     }
+    println!();
 }
