@@ -159,6 +159,28 @@ fn a_penumbra_matches_the_cpu_reference_sample_for_sample() {
     }
 }
 
+/// A concave (L-shaped) polygon light: the GPU samples the CPU sampler's own triangles (its ear
+/// clipping, uploaded with the BVH: `gpu::pack_bvh`), so its visible fractions match the CPU
+/// reference's pixel by pixel as a convex light's do (same tolerance as above).
+#[test]
+fn a_concave_light_matches_the_cpu_reference() {
+    let Some((gpu, _lock)) = ltc_tests::gpu("a_concave_light_matches_the_cpu_reference") else { return };
+    let renderer = Renderer::new(&gpu.device, &gpu.queue).expect("renderer");
+    let mut s = scene(Some((-3.0, 0.0)));
+    s.name = "L-shaped light".into();
+    s.lights.clear();
+    // Counter-clockwise in (x, z): the normal x × z = −y faces the floor.
+    let l = [(-0.6, -0.6), (0.6, -0.6), (0.6, 0.0), (0.0, 0.0), (0.0, 0.6), (-0.6, 0.6)];
+    let v: Vec<Vec3> = l.iter().map(|&(x, z)| Vec3::new(x, 2.0, z)).collect();
+    s.add_polygon_light(&v, Vec3::splat(6.0), false).unwrap();
+    assert!(!s.lights[0].light.polygon.is_convex());
+    assert_eq!(ltc_core::ground_truth::polygon_triangles(&v).len(), 4);
+    let (umbra, penumbra, lit, off, mean) = against_cpu(&renderer, &s, 16, 5);
+    assert!(umbra > 100 && penumbra > 300 && lit > 100, "{umbra} {penumbra} {lit}");
+    assert!(off as f64 <= 0.01 * f64::from(W * H), "{off} pixels differ by more than 0.02");
+    assert!(mean < 2e-3, "mean difference {mean}");
+}
+
 /// Disk, sphere and tube lights (shadow.wgsl's `ltc_shape_shadow_estimate`, the shapes' own
 /// samplers in f32) against the CPU reference (`ltc_core::shadow::shape_shadow_sums`, f64), pixel
 /// by pixel with the same seed, behind the half-plane: the same tolerance as for polygons (a ray

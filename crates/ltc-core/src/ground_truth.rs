@@ -53,6 +53,22 @@ pub fn lambert_form_factor(vertices: &[DVec3]) -> f64 {
     form_factor_vector_f64(&clip_to_horizon_f64(vertices)).z.abs()
 }
 
+/// The unit normal (of the vertices' winding, from the area vector about their centroid) and
+/// the plane offset `normal · centroid` of a polygon of at least 3 vertices; `None` if degenerate.
+fn polygon_plane(vertices: &[DVec3]) -> Option<(DVec3, f64)> {
+    let n = vertices.len();
+    if n < 3 {
+        return None;
+    }
+    let c = vertices.iter().copied().sum::<DVec3>() / n as f64;
+    let mut area_vec = DVec3::ZERO;
+    for i in 0..n {
+        area_vec += (vertices[i] - c).cross(vertices[(i + 1) % n] - c);
+    }
+    let normal = area_vec.normalize_or_zero();
+    (normal != DVec3::ZERO).then(|| (normal, normal.dot(c)))
+}
+
 /// A polygon prepared for sampling from the origin.
 #[derive(Clone, Debug)]
 pub struct PolygonSampler {
@@ -71,21 +87,26 @@ impl PolygonSampler {
     /// for a polygon that subtends no solid angle (the point lies on its plane) or is degenerate.
     #[must_use]
     pub fn new(vertices: &[DVec3]) -> Option<Self> {
+        let (normal, plane_d) = polygon_plane(vertices)?;
+        Self::build(triangulate(vertices, normal), normal, plane_d)
+    }
+
+    /// [`PolygonSampler::new`] with the triangles given (vertex indices, e.g.
+    /// [`polygon_triangles`] of the polygon in another frame: the same split wherever the polygon
+    /// is seen from, as a GPU twin that uploads it once samples). `None` as for `new`, or for an
+    /// index out of range.
+    #[must_use]
+    pub fn with_triangles(vertices: &[DVec3], triangles: &[[usize; 3]]) -> Option<Self> {
         let n = vertices.len();
-        if n < 3 {
+        if triangles.is_empty() || triangles.iter().flatten().any(|&i| i >= n) {
             return None;
         }
-        let c = vertices.iter().copied().sum::<DVec3>() / n as f64;
-        let mut area_vec = DVec3::ZERO;
-        for i in 0..n {
-            area_vec += (vertices[i] - c).cross(vertices[(i + 1) % n] - c);
-        }
-        let normal = area_vec.normalize_or_zero();
-        if normal == DVec3::ZERO {
-            return None;
-        }
-        let plane_d = normal.dot(c);
-        let tris = triangulate(vertices, normal);
+        let (normal, plane_d) = polygon_plane(vertices)?;
+        let tris = triangles.iter().map(|&[a, b, c]| [vertices[a], vertices[b], vertices[c]]).collect();
+        Self::build(tris, normal, plane_d)
+    }
+
+    fn build(tris: Vec<[DVec3; 3]>, normal: DVec3, plane_d: f64) -> Option<Self> {
         let mut solid: Vec<f64> = tris.iter().map(triangle_solid_angle).collect();
         let total_solid: f64 = solid.iter().sum();
         if !(total_solid > 0.0) || plane_d == 0.0 {
@@ -217,7 +238,7 @@ pub fn sample_spherical_triangle(a: DVec3, b: DVec3, c: DVec3, u: DVec2) -> DVec
 }
 
 /// Ear-clipping triangulation of a planar simple polygon with unit normal `normal`.
-fn triangulate(v: &[DVec3], normal: DVec3) -> Vec<[DVec3; 3]> {
+fn triangulate_indices(v: &[DVec3], normal: DVec3) -> Vec<[usize; 3]> {
     let (tx, ty) = crate::numerics::orthonormal_basis_f64(normal);
     let p: Vec<DVec2> = v.iter().map(|x| DVec2::new(x.dot(tx), x.dot(ty))).collect();
     let cross = |o: DVec2, a: DVec2, b: DVec2| (a - o).perp_dot(b - o);
@@ -255,14 +276,31 @@ fn triangulate(v: &[DVec3], normal: DVec3) -> Vec<[DVec3; 3]> {
         let k = cut.unwrap_or(1);
         let (i0, i1, i2) = (idx[(k + m - 1) % m], idx[k], idx[(k + 1) % m]);
         if cross(p[i0], p[i1], p[i2]).abs() > 0.0 {
-            out.push([v[i0], v[i1], v[i2]]);
+            out.push([i0, i1, i2]);
         }
         idx.remove(k);
     }
     if cross(p[idx[0]], p[idx[1]], p[idx[2]]).abs() > 0.0 {
-        out.push([v[idx[0]], v[idx[1]], v[idx[2]]]);
+        out.push([idx[0], idx[1], idx[2]]);
     }
     out
+}
+
+/// [`triangulate_indices`]'s triangles as vertices.
+fn triangulate(v: &[DVec3], normal: DVec3) -> Vec<[DVec3; 3]> {
+    triangulate_indices(v, normal).into_iter().map(|[a, b, c]| [v[a], v[b], v[c]]).collect()
+}
+
+/// The triangles [`PolygonSampler`] splits a planar simple polygon into (ear clipping, in the
+/// order it cuts them, as vertex indices), from the polygon's vertices in any frame: a renderer
+/// uploads them once per light so that its GPU sampler draws from the triangles the CPU's
+/// draws from (`shadow.wgsl`). Empty for a degenerate polygon. (The sampler triangulates the
+/// polygon as seen from each point, in its local frame: the same triangles up to rounding where
+/// an ear test is a near tie.)
+#[must_use]
+pub fn polygon_triangles(vertices: &[glam::Vec3]) -> Vec<[usize; 3]> {
+    let v: Vec<DVec3> = vertices.iter().map(|x| x.as_dvec3()).collect();
+    polygon_plane(&v).map_or_else(Vec::new, |(normal, _)| triangulate_indices(&v, normal))
 }
 
 /// Monte Carlo estimate of `∫_P L(x) f_r(ωi, wo) cos θi dωi` over a polygon (vertices relative to

@@ -46,8 +46,8 @@
 //! the shape's own sampler for the light's share: [`shape_shadow_sums`], [`shade_shape_shadowed`].
 
 use crate::error::LtcError;
-use crate::ground_truth::PolygonSampler;
 use crate::ground_truth::shapes::{DirectionSampler, shape_sampler};
+use crate::ground_truth::{PolygonSampler, polygon_triangles};
 use crate::ltc::Ltc;
 use crate::rng::{pcg4d, unit_f32};
 use crate::shade::{
@@ -269,7 +269,10 @@ fn sums(
         return ShadowSums::default(); // shade() gives 0: nothing to shadow
     }
     let v64: Vec<DVec3> = local.vertices().iter().map(|v| v.as_dvec3()).collect();
-    let Some(sampler) = PolygonSampler::new(&v64) else {
+    // The light's own triangles, split in world space: the same wherever it is seen from, as
+    // the GPU twin's, which it uploads once per light (convex lights: the fan they give).
+    let triangles = polygon_triangles(light.polygon.vertices());
+    let Some(sampler) = PolygonSampler::with_triangles(&v64, &triangles) else {
         return ShadowSums::default(); // no solid angle: nothing to sample
     };
     let plane = sampler.plane();

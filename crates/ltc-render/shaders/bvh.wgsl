@@ -106,3 +106,25 @@ fn shadow_slot(i: u32) -> u32 {
 fn shadow_slot_light(k: u32) -> u32 {
     return bitcast<u32>(shadow_bvh[bitcast<u32>(shadow_bvh[0].w) + k].y);
 }
+
+// shadow.wgsl's triangles of light `light` (`count` vertices): a convex light's are the fan of its
+// vertices (ltc_fan_triangle), a concave one's the CPU sampler's triangulation that
+// ltc_render::gpu::pack_bvh stores after the slot table (the table's z: first, w: count).
+fn ltc_shadow_triangles(light: u32, count: u32) -> u32 {
+    if (shadow_slot_count() == 0u) {
+        return count - 2u;
+    }
+    let n = bitcast<u32>(shadow_bvh[bitcast<u32>(shadow_bvh[0].w) + light].w);
+    return select(count - 2u, n, n > 0u);
+}
+
+fn ltc_shadow_triangle(light: u32, k: u32, count: u32) -> vec3u {
+    if (shadow_slot_count() == 0u) {
+        return ltc_fan_triangle(k, count);
+    }
+    let entry = shadow_bvh[bitcast<u32>(shadow_bvh[0].w) + light];
+    if (bitcast<u32>(entry.w) == 0u) {
+        return ltc_fan_triangle(k, count);
+    }
+    return bitcast<vec3u>(shadow_bvh[bitcast<u32>(entry.z) + k].xyz);
+}

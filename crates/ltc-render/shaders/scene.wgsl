@@ -116,15 +116,15 @@ struct ShadowOrigin {
     pixel: u32,
 }
 
-// RenderSettings::shadows: a convex polygon or shape light's lobes × their visible fractions
+// RenderSettings::shadows: an area light's lobes × their visible fractions
 // (ltc-wgsl's shadow.wgsl through this scene's BVH, shadow_lights.wgsl's dispatch). Twin:
 // ltc_render::cpu::render_shadowed (ltc_core::shadow::shadow_sums / shape_shadow_sums(..)
 // .ratio().apply): the same seed per pixel and light, the same numbers; a light whose rays are
 // all unblocked keeps its unshadowed value bit for bit.
 fn shadow_area(s: LtcShaded, prep: LtcPrepared, i: u32, sh: ShadowOrigin) -> LtcShaded {
     let lit = any(s.specular != vec3f(0.0)) || any(s.diffuse != vec3f(0.0));
-    if (!shadow_light_shadowed(i) || !lit) {
-        return s; // concave polygons are not shadowed yet
+    if (!lit) {
+        return s; // unlit: nothing to shadow
     }
     if (LTC_SHADOWS_DENOISED) {
         // The ratios of the denoised sums of this pixel and light (exactly 1 where no ray was

@@ -299,7 +299,10 @@ pub const NO_SHADOW_SLOT: u32 = u32::MAX;
 /// inner node has `prim_count` 0 and its children at `first_index` and `first_index + 1`), the
 /// triangles in leaf order (obvhs's `primitive_indices`), three positions each, then one element
 /// per light: `x` its shadow slot ([`NO_SHADOW_SLOT`] if `shadowed[i]` is false), `y` the light
-/// of slot `i` (slots number the shadowed lights in order: denoised shadows keep sums per slot).
+/// of slot `i` (slots number the shadowed lights in order: denoised shadows keep sums per slot),
+/// `z` the element of its first triangle and `w` their count (0: a convex light, sampled by the
+/// fan of its vertices), then each light's `light_triangles[i]` (vertex indices in `xyz`: the CPU
+/// sampler's triangulation of a concave polygon, `ltc_core::ground_truth::polygon_triangles`).
 /// The boxes are
 /// widened by a relative 1e-6 of the scene's extent (plus 1e-30), so that the f32 slab test in
 /// WGSL cannot reject a ray the CPU's traversal lets through: the triangles themselves are tested
@@ -307,7 +310,11 @@ pub const NO_SHADOW_SLOT: u32 = u32::MAX;
 ///
 /// Returns the words, the tree's depth and the number of slots.
 #[must_use]
-pub fn pack_bvh(bvh: &crate::bvh::Bvh, shadowed: &[bool]) -> (Vec<[f32; 4]>, usize, u32) {
+pub fn pack_bvh(
+    bvh: &crate::bvh::Bvh,
+    shadowed: &[bool],
+    light_triangles: &[Vec<[u32; 3]>],
+) -> (Vec<[f32; 4]>, usize, u32) {
     let tree = bvh.tree();
     let nodes = &tree.nodes;
     let triangles = bvh.triangles();
@@ -331,6 +338,7 @@ pub fn pack_bvh(bvh: &crate::bvh::Bvh, shadowed: &[bool]) -> (Vec<[f32; 4]>, usi
         }
     }
     let mut next = 0;
+    let mut first = table + shadowed.len();
     for (i, &s) in shadowed.iter().enumerate() {
         let slot = if s {
             next += 1;
@@ -338,7 +346,13 @@ pub fn pack_bvh(bvh: &crate::bvh::Bvh, shadowed: &[bool]) -> (Vec<[f32; 4]>, usi
         } else {
             NO_SHADOW_SLOT
         };
-        out.push([word(slot), word(slot_lights.get(i).copied().unwrap_or(NO_SHADOW_SLOT)), 0.0, 0.0]);
+        let count = light_triangles.get(i).map_or(0, Vec::len);
+        let light = slot_lights.get(i).copied().unwrap_or(NO_SHADOW_SLOT);
+        out.push([word(slot), word(light), word(first as u32), word(count as u32)]);
+        first += count;
+    }
+    for t in light_triangles {
+        out.extend(t.iter().map(|&[a, b, c]| [word(a), word(b), word(c), 0.0]));
     }
     (out, depth(nodes), slots)
 }

@@ -496,11 +496,21 @@ impl Renderer {
             });
         }
         let bvh = crate::bvh::Bvh::new(scene);
-        // The shadowed lights (convex polygons and shapes; twin: shadow_lights.wgsl's
-        // shadow_light_shadowed) get the shadow slots.
-        let shadowed: Vec<bool> =
-            scene.lights.iter().map(|l| l.shape.is_some() || l.light.polygon.is_convex()).collect();
-        let (words, depth, slots) = crate::gpu::pack_bvh(&bvh, &shadowed);
+        // Every light is shadowed and gets a shadow slot; a concave polygon also the CPU
+        // sampler's triangles (convex ones are sampled by the fan of their vertices).
+        let shadowed = vec![true; scene.lights.len()];
+        let triangles: Vec<Vec<[u32; 3]>> = scene
+            .lights
+            .iter()
+            .map(|l| {
+                if l.shape.is_some() || l.light.polygon.is_convex() {
+                    return Vec::new();
+                }
+                let t = ltc_core::ground_truth::polygon_triangles(l.light.polygon.vertices());
+                t.into_iter().map(|[a, b, c]| [a as u32, b as u32, c as u32]).collect()
+            })
+            .collect();
+        let (words, depth, slots) = crate::gpu::pack_bvh(&bvh, &shadowed, &triangles);
         check_limit("shadow BVH depth", depth as u64, crate::gpu::BVH_MAX_DEPTH as u64, "gpu::BVH_MAX_DEPTH")?;
         let bytes = (words.len() * 16) as u64;
         let limits = self.device.limits();

@@ -84,12 +84,12 @@ impl HdrFormat {
 
 /// Area-light shadows on the GPU: the ratio estimator of Heitz, Hill & McGuire 2018 (the twin of
 /// `ltc_core::shadow`, drawing the same numbers), with shadow rays through the scene's BVH
-/// ([`crate::Renderer::prepare_shadows`] uploads it). Each convex polygon or shape (disk, sphere,
-/// line, tube) light's LTC result is multiplied, per lobe, by the visible fraction its
+/// ([`crate::Renderer::prepare_shadows`] uploads it). Each polygon (convex or not) or shape (disk,
+/// sphere, line, tube) light's LTC result is multiplied, per lobe, by the visible fraction its
 /// `samples_per_pixel` rays find (`ltc_core::shadow::shadow_sums` / `shape_shadow_sums`); a pixel whose
 /// rays are all unblocked keeps the unshadowed value bit for bit. Point lights cast hard
 /// shadows: one shadow ray each decides, exactly (no estimate, no noise, so neither the denoiser
-/// nor accumulation touches them). Concave polygon lights are not shadowed yet.
+/// nor accumulation touches them).
 ///
 /// With `denoise` > 0 the estimator's numerator and denominator sums are filtered apart, as the
 /// paper does, before their ratio is taken: a G-buffer pass, the estimates in a compute pass,

@@ -115,7 +115,9 @@ fn frame_lists(storage: LightStorage) -> String {
             "fn ltc_shadow_visible(o: vec3f, d: vec3f, t_max: f32) -> bool { return true; }\n\
              const LTC_NO_SHADOW_SLOT: u32 = 0xffffffffu;\n\
              fn shadow_slot(i: u32) -> u32 { return LTC_NO_SHADOW_SLOT; }\n\
-             fn shadow_sums(slot: u32, pixel: u32) -> vec4f { return vec4f(0.0); }\n"
+             fn shadow_sums(slot: u32, pixel: u32) -> vec4f { return vec4f(0.0); }\n\
+             fn ltc_shadow_triangles(light: u32, count: u32) -> u32 { return count - 2u; }\n\
+             fn ltc_shadow_triangle(light: u32, k: u32, count: u32) -> vec3u { return ltc_fan_triangle(k, count); }\n"
                 .to_owned()
         }
     };

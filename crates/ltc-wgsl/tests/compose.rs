@@ -196,6 +196,14 @@ fn ltc_shadow_vertex(light: u32, k: u32) -> vec3f {
     return ltc_lights[light].vertices[k].xyz;
 }
 
+fn ltc_shadow_triangles(light: u32, count: u32) -> u32 {
+    return count - 2u;
+}
+
+fn ltc_shadow_triangle(light: u32, k: u32, count: u32) -> vec3u {
+    return ltc_fan_triangle(k, count);
+}
+
 @fragment
 fn fs_main(@location(0) world: vec3f, @location(1) normal: vec3f) -> @location(0) vec4f {
     let p = ltc_prepare(world, normalize(normal), vec3f(0.0, 0.0, 1.0), 0.4, false);

@@ -10,7 +10,13 @@
 // (true if nothing blocks origin + t·direction for 0 < t < t_max): ltc-render's is a BVH
 // traversal (bvh.wgsl), an engine's can be its own ray query or BVH;
 //     fn ltc_shadow_vertex(light: u32, k: u32) -> vec3f
-// (vertex k of light `light`, world space): ltc-render's reads ltc_lights.
+// (vertex k of light `light`, world space): ltc-render's reads ltc_lights; and the light's
+// triangles, the polygon sampler's:
+//     fn ltc_shadow_triangles(light: u32, count: u32) -> u32
+//     fn ltc_shadow_triangle(light: u32, k: u32, count: u32) -> vec3u
+// (their count, and triangle k's vertex indices): for convex lights `count − 2` and
+// ltc_fan_triangle(k, count); for a concave one the CPU sampler's ear clipping
+// (ltc_core::ground_truth::polygon_triangles), which ltc-render uploads with its BVH.
 
 // Twin: ltc_core::shadow::SHADOW_STREAM.
 const LTC_SHADOW_STREAM: u32 = 0x5ad01a71u;
@@ -143,7 +149,7 @@ fn ltc_sample_spherical_triangle(a: vec3f, b: vec3f, c: vec3f, u: vec2f) -> vec3
     return normalize(cos_theta * b + sin_theta * ltc_normalize_or_zero(cp - dot(cp, b) * b));
 }
 
-// Twin: ltc_core::ground_truth::PolygonSampler for a convex polygon light of `count` ≤ 16
+// Twin: ltc_core::ground_truth::PolygonSampler for a polygon light of `count` ≤ 16
 // vertices, read through the includer's `ltc_shadow_vertex(light, k)` (world space) and taken
 // relative to the shading point in its local frame. Its ear clipping cuts a convex polygon into
 // the fan t_k = (v[n−1], v[k], v[k+1]) for k < n − 3 and t_{n−3} = (v[n−3], v[n−2], v[n−1]) —
@@ -155,6 +161,7 @@ fn ltc_sample_spherical_triangle(a: vec3f, b: vec3f, c: vec3f, u: vec2f) -> vec3
 struct LtcPolygonSampler {
     light: u32,
     count: u32,
+    triangles: u32, // ltc_shadow_triangles: count − 2 for a convex light's fan
     to_local: mat3x3f,
     position: vec3f,
     total: f32,
@@ -177,9 +184,9 @@ fn ltc_fan_triangle(k: u32, count: u32) -> vec3u {
     return vec3u(count - 3u, count - 2u, count - 1u);
 }
 
-// Fan triangle k's weight: its solid angle, or its area.
+// Triangle k's weight: its solid angle, or its area.
 fn ltc_fan_weight(s: LtcPolygonSampler, k: u32, spherical: bool) -> f32 {
-    let t = ltc_fan_triangle(k, s.count);
+    let t = ltc_shadow_triangle(s.light, k, s.count);
     let a = ltc_sampler_vertex(s, t.x);
     let b = ltc_sampler_vertex(s, t.y);
     let c = ltc_sampler_vertex(s, t.z);
@@ -193,6 +200,7 @@ fn ltc_polygon_sampler(p: LtcPrepared, light: u32, count: u32) -> LtcPolygonSamp
     var s: LtcPolygonSampler;
     s.light = light;
     s.count = clamp(count, 3u, LTC_MAX_VERTICES);
+    s.triangles = min(ltc_shadow_triangles(light, s.count), s.count - 2u);
     s.to_local = p.to_local;
     s.position = p.position;
     let n = s.count;
@@ -208,7 +216,7 @@ fn ltc_polygon_sampler(p: LtcPrepared, light: u32, count: u32) -> LtcPolygonSamp
     s.normal = ltc_normalize_or_zero(area_vec);
     s.plane_d = dot(s.normal, c);
     var solid = 0.0;
-    for (var k = 0u; k + 2u < n; k++) {
+    for (var k = 0u; k < s.triangles; k++) {
         solid += ltc_fan_weight(s, k, true);
     }
     s.spherical = solid >= LTC_MIN_SPHERICAL_SOLID_ANGLE;
@@ -216,7 +224,7 @@ fn ltc_polygon_sampler(p: LtcPrepared, light: u32, count: u32) -> LtcPolygonSamp
     s.total = solid;
     if (!s.spherical) {
         var area = 0.0;
-        for (var k = 0u; k + 2u < n; k++) {
+        for (var k = 0u; k < s.triangles; k++) {
             area += ltc_fan_weight(s, k, false);
         }
         s.total = area;
@@ -226,8 +234,8 @@ fn ltc_polygon_sampler(p: LtcPrepared, light: u32, count: u32) -> LtcPolygonSamp
 
 // Twin: PolygonSampler::contains.
 fn ltc_polygon_sampler_contains(s: LtcPolygonSampler, w: vec3f) -> bool {
-    for (var k = 0u; k + 2u < s.count; k++) {
-        let t = ltc_fan_triangle(k, s.count);
+    for (var k = 0u; k < s.triangles; k++) {
+        let t = ltc_shadow_triangle(s.light, k, s.count);
         if (ltc_inside_triangle(ltc_sampler_vertex(s, t.x), ltc_sampler_vertex(s, t.y), ltc_sampler_vertex(s, t.z), w)) {
             return true;
         }
@@ -247,7 +255,7 @@ fn ltc_polygon_sampler_pdf_on(s: LtcPolygonSampler, w: vec3f) -> f32 {
 
 // Twin: PolygonSampler::sample.
 fn ltc_polygon_sampler_sample(s: LtcPolygonSampler, u: vec2f, pick: f32) -> vec3f {
-    let triangles = s.count - 2u;
+    let triangles = max(s.triangles, 1u);
     var target_weight = pick * s.total;
     var idx = triangles - 1u;
     for (var k = 0u; k < triangles; k++) {
@@ -258,7 +266,7 @@ fn ltc_polygon_sampler_sample(s: LtcPolygonSampler, u: vec2f, pick: f32) -> vec3
         }
         target_weight -= w;
     }
-    let t = ltc_fan_triangle(idx, s.count);
+    let t = ltc_shadow_triangle(s.light, idx, s.count);
     let a = ltc_sampler_vertex(s, t.x);
     let b = ltc_sampler_vertex(s, t.y);
     let c = ltc_sampler_vertex(s, t.z);
