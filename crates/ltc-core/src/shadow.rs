@@ -210,9 +210,7 @@ pub fn shadow_ratio(
     sampling: ShadowSampling,
     visible: impl FnMut(Vec3, Vec3, f32) -> bool,
 ) -> Result<ShadowRatio, LtcError> {
-    check_samples(sampling)?;
-    let p = validate_inputs(point, light.radiance, material)?;
-    Ok(sums(&p, light, material, tables, sampling, visible).ratio())
+    shadow_sums(point, light, material, tables, sampling, visible).map(|s| s.ratio())
 }
 
 /// The shadowed shading of one polygon light at one point: [`shade()`] × [`shadow_ratio`] per lobe.
