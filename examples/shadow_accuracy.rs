@@ -22,9 +22,9 @@
 //!
 //! The metric is the mean relative error of the luminance, `|Y − Y_gt| / Y_gt`, over three sets
 //! of pixels (defined where the table is printed, [`Masks`]). Only the GPU rows are denoised.
-//! Shape lights are analytic and unshadowed in every image (as `render_shadowed` leaves them);
-//! point lights are analytic behind their one exact shadow ray in every shadowed image; the
-//! default scene has neither.
+//! Shape lights take the same estimators with their own samplers (the ratio estimator and both
+//! Monte Carlo images); point lights are analytic behind their one exact shadow ray in every
+//! shadowed image; the default scene has neither.
 
 use clap::Parser;
 use ltc_render::cpu::{self, CpuMonteCarlo, CpuShadows, MonteCarloImage};
@@ -193,10 +193,8 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         args.height,
         std::thread::available_parallelism().map_or(1, usize::from)
     );
-    if shapes + scene.point_lights.len() > 0 {
-        println!(
-            "note: shape lights are analytic and unshadowed in every image below, point lights analytic with exact hard shadows"
-        );
+    if !scene.point_lights.is_empty() {
+        println!("note: point lights are analytic with exact hard shadows in every image below");
     }
     let settings = RenderSettings::default();
     let (w, h) = (args.width, args.height);

@@ -183,6 +183,19 @@ impl PolygonSampler {
     }
 }
 
+impl shapes::DirectionSampler for PolygonSampler {
+    fn sample(&self, u: DVec2, pick: f64) -> Option<DVec3> {
+        Some(PolygonSampler::sample(self, u, pick))
+    }
+    fn pdf(&self, w: DVec3) -> f64 {
+        PolygonSampler::pdf(self, w)
+    }
+    fn distance(&self, w: DVec3) -> Option<f64> {
+        let dist = self.plane_d / self.normal.dot(w);
+        (dist > 0.0 && dist.is_finite() && self.contains(w)).then_some(dist)
+    }
+}
+
 /// Solid angle of the planar triangle `t` seen from the origin (Van Oosterom & Strackee 1983),
 /// accurate for tiny triangles.
 #[must_use]

@@ -55,7 +55,7 @@ use crate::shade::{
     specular_ltc, validate_inputs,
 };
 use crate::shapes::{LocalShape, ShapeLight};
-use glam::{DVec2, DVec3, Vec2, Vec3};
+use glam::{DVec3, Vec2, Vec3};
 
 /// A shadow ray towards a light point at distance `d` is tested up to `d·(1 − SHADOW_RAY_SHRINK)`:
 /// geometry that coincides with the light (its emissive mesh) must not shadow it. 1e-4 relative
@@ -273,28 +273,7 @@ fn sums(
     let Some(sampler) = PolygonSampler::with_triangles(&v64, &triangles) else {
         return ShadowSums::default(); // no solid angle: nothing to sample
     };
-    let plane = sampler.plane();
-    estimate(point, to_local, cos_theta, &PolygonEmitter { sampler, plane }, material, tables, sampling, visible)
-}
-
-/// A polygon as the estimator samples it: [`PolygonSampler`] and its plane.
-struct PolygonEmitter {
-    sampler: PolygonSampler,
-    plane: (DVec3, f64),
-}
-
-impl DirectionSampler for PolygonEmitter {
-    fn sample(&self, u: DVec2, pick: f64) -> Option<DVec3> {
-        Some(self.sampler.sample(u, pick))
-    }
-    fn pdf(&self, w: DVec3) -> f64 {
-        if self.sampler.contains(w) { self.sampler.pdf(w) } else { 0.0 }
-    }
-    fn distance(&self, w: DVec3) -> Option<f64> {
-        let (n, d) = self.plane;
-        let dist = d / n.dot(w);
-        (dist > 0.0 && dist.is_finite() && self.sampler.contains(w)).then_some(dist)
-    }
+    estimate(point, to_local, cos_theta, &sampler, material, tables, sampling, visible)
 }
 
 /// The ratio estimator's sums at `point` (local frame `to_local`, view cosine `cos_theta`) for

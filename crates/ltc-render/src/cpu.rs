@@ -25,6 +25,7 @@ use crate::tonemap::decode_srgb;
 use glam::{DVec2, DVec3, Vec2, Vec3, Vec4};
 use ltc_core::brdf::{Brdf, DisneyDiffuse, Ggx, Lambert, schlick_weight, view_dir};
 use ltc_core::ground_truth::PolygonSampler;
+use ltc_core::ground_truth::shapes::{DirectionSampler, shape_sampler};
 use ltc_core::rng::pcg4d;
 use ltc_core::shade::{LocalPolygon, shading_frame};
 use ltc_core::shadow::{SHADOW_RAY_SHRINK, ShadowSampling, ShadowSums, pixel_seed, shadow_sums, shape_shadow_sums};
@@ -194,9 +195,12 @@ const MONTE_CARLO_STREAM: u32 = 0x6d63_7274;
 /// (`V = 1` without [`CpuMonteCarlo::visibility`]), so `N` samples cost at most `N` shadow rays
 /// per light and pixel — the ratio estimator's count. Textured lights emit their texture's finest
 /// level at the point hit (the texture [`render`] draws on the light), not a prefiltered
-/// lookup. Shape lights (disk, sphere, tube, line) and emission are [`render`]'s, analytic and
-/// unshadowed, as in [`render_shadowed`]; point lights are analytic, behind their one shadow ray
-/// (with [`CpuMonteCarlo::visibility`]), as in [`render_shadowed`].
+/// lookup. Shape lights (disk, sphere, tube, line) take the same estimator with their own
+/// samplers for the light strategy (`ltc_core::ground_truth::shapes::shape_sampler`: disks by
+/// area, spheres in their cone, lines and tubes by area) and the same shadow rays; a point inside
+/// a sphere or tube, or within a line's radius, gets [`render`]'s analytic value (emitter all
+/// around: nothing to aim at). Emission is [`render`]'s; point lights are analytic, behind their
+/// one shadow ray (with [`CpuMonteCarlo::visibility`]), as in [`render_shadowed`].
 ///
 /// Small `samples` make the plain-Monte-Carlo competitor of [`render_shadowed`] at equal shadow
 /// rays; large `samples` (with [`MonteCarloImage::std_error`]) its path-traced ground truth.
@@ -416,15 +420,54 @@ fn shade_ray(
             }
         }
         let s = match (tex, l.shape_light(), lighting) {
+            (_, Some(shape), Lighting::MonteCarlo(mc)) => {
+                let seed = pixel_seed(mc.seed, pixel, li as u32);
+                let visible = |d: Vec3, t_max: f32| !mc.visibility || bvh.segment_visible(shadow_origin, p + d * t_max);
+                let emitter = |to_local: glam::Mat3| {
+                    let local = ltc_core::shapes::LocalShape::new(&shape.shape, p, to_local);
+                    shape_sampler(&local.to_f64(), shape.two_sided)
+                };
+                let inside = ltc_core::shapes::LocalShape::new(&shape.shape, p, glam::Mat3::IDENTITY).contains_origin();
+                if inside {
+                    // Emitter all around: nothing to aim at (the LTC's value, as `render`).
+                    ltc_core::shapes::shade_shape(&point, &shape, &material, tables, options)
+                } else {
+                    let (s, var) = monte_carlo_light(
+                        &point,
+                        &emitter,
+                        shape.radiance,
+                        None,
+                        &material,
+                        settings.diffuse,
+                        mc.samples,
+                        seed,
+                        lobes,
+                        visible,
+                    );
+                    variance += var;
+                    s
+                }
+            }
             (_, Some(shape), _) => ltc_core::shapes::shade_shape(&point, &shape, &material, tables, options),
             (_, None, Lighting::MonteCarlo(mc)) => {
                 let seed = pixel_seed(mc.seed, pixel, li as u32);
                 // Aimed from the offset origin at the point the ray from `p` ends at (see the
                 // ratio estimator's closure below).
                 let visible = |d: Vec3, t_max: f32| !mc.visibility || bvh.segment_visible(shadow_origin, p + d * t_max);
+                let light = &l.light;
+                let emitter = |to_local: glam::Mat3| -> Option<Box<dyn DirectionSampler>> {
+                    let local = LocalPolygon::new(&light.polygon, p, to_local);
+                    // The facing rule of `shade()`: nothing behind a one-sided light or on its plane.
+                    if local.facing == 0.0 || (!light.two_sided && local.facing < 0.0) {
+                        return None;
+                    }
+                    let v64: Vec<DVec3> = local.vertices().iter().map(|v| v.as_dvec3()).collect();
+                    PolygonSampler::new(&v64).map(|s| Box::new(s) as Box<dyn DirectionSampler>)
+                };
                 let (s, var) = monte_carlo_light(
                     &point,
-                    &l.light,
+                    &emitter,
+                    light.radiance,
                     tex.as_ref(),
                     &material,
                     settings.diffuse,
@@ -662,7 +705,8 @@ fn unit_f64(x: u32) -> f64 {
 #[allow(clippy::too_many_arguments)]
 fn monte_carlo_light(
     point: &ShadingPoint,
-    light: &ltc_core::PolygonLight,
+    emitter: &dyn Fn(glam::Mat3) -> Option<Box<dyn DirectionSampler>>,
+    radiance: Vec3,
     texture: Option<&(LightTexture, TextureFrame)>,
     material: &Material,
     diffuse: DiffuseModel,
@@ -673,14 +717,7 @@ fn monte_carlo_light(
 ) -> (Shaded, Vec3) {
     let nothing = (Shaded::default(), Vec3::ZERO);
     let (to_local, cos_theta) = shading_frame(point.normal, point.view);
-    let local = LocalPolygon::new(&light.polygon, point.position, to_local);
-    // The facing rule of `shade()`: nothing behind a one-sided light or on its plane.
-    if local.facing == 0.0 || (!light.two_sided && local.facing < 0.0) {
-        return nothing;
-    }
-    let v64: Vec<DVec3> = local.vertices().iter().map(|v| v.as_dvec3()).collect();
-    let Some(sampler) = PolygonSampler::new(&v64) else { return nothing };
-    let (plane_n, plane_d) = sampler.plane();
+    let Some(sampler) = emitter(to_local) else { return nothing };
     // `shade()` looks its tables up at the clamped cosine; the BRDFs are 0 at exactly 0 (the
     // floor is `point_light`'s).
     let wo = view_dir(f64::from(cos_theta).max(1e-4));
@@ -698,7 +735,7 @@ fn monte_carlo_light(
     let k = if kd.max_element() > 0.0 { 3 } else { 2 };
     let counts: [usize; 3] = std::array::from_fn(|j| if j < k { samples.saturating_sub(j).div_ceil(k) } else { 0 });
     let [n_light, n_spec, n_diff] = counts.map(|c| c as f64);
-    let radiance = light.radiance.as_dvec3();
+    let radiance = radiance.as_dvec3();
     let to_world = to_local.transpose();
     let (mut sum_s, mut sum_d) = (DVec3::ZERO, DVec3::ZERO);
     // Per strategy, the sum and the sum of squares of the output's terms.
@@ -708,7 +745,7 @@ fn monte_carlo_light(
         let u = DVec2::new(unit_f64(h[0]), unit_f64(h[1]));
         let strategy = i % k;
         let wi = match strategy {
-            0 => sampler.sample(u, unit_f64(h[2])),
+            0 => sampler.sample(u, unit_f64(h[2])).unwrap_or(DVec3::ZERO),
             1 => ggx.sample(wo, u),
             _ => diff_brdf.sample(wo, u),
         }
@@ -716,8 +753,7 @@ fn monte_carlo_light(
         let (cs, cd) = monte_carlo_sample(
             wi,
             wo,
-            &sampler,
-            (plane_n, plane_d),
+            sampler.as_ref(),
             &ggx,
             diff_brdf,
             [n_light, n_spec, n_diff],
@@ -757,8 +793,7 @@ fn monte_carlo_light(
 fn monte_carlo_sample(
     wi: DVec3,
     wo: DVec3,
-    sampler: &PolygonSampler,
-    (plane_n, plane_d): (DVec3, f64),
+    sampler: &dyn DirectionSampler,
     ggx: &Ggx,
     diff: &dyn Brdf,
     [n_light, n_spec, n_diff]: [f64; 3],
@@ -767,12 +802,9 @@ fn monte_carlo_sample(
     emitted: impl FnOnce(DVec3, f64) -> DVec3,
 ) -> (DVec3, DVec3) {
     let zero = (DVec3::ZERO, DVec3::ZERO);
-    let above_and_on_light = wi.z > 0.0 && sampler.contains(wi);
-    if !above_and_on_light {
-        return zero;
-    }
-    let q = n_light * sampler.pdf(wi) + n_spec * ggx.pdf(wo, wi) + n_diff * diff.pdf(wo, wi);
-    let dist = plane_d / plane_n.dot(wi);
+    let light_pdf = if wi.z > 0.0 { sampler.pdf(wi) } else { 0.0 };
+    let Some(dist) = sampler.distance(wi).filter(|_| light_pdf > 0.0) else { return zero };
+    let q = n_light * light_pdf + n_spec * ggx.pdf(wo, wi) + n_diff * diff.pdf(wo, wi);
     let usable = q > 0.0 && q.is_finite() && dist > 0.0 && dist.is_finite();
     if !usable {
         return zero;

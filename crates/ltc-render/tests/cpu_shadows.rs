@@ -314,3 +314,41 @@ fn shape_lights_cast_shadows_too() {
         assert!(left < 0.5 && right > 0.9, "{shape:?}: {left} {right}");
     }
 }
+
+/// `render_monte_carlo` of a sphere light (its own cone sampler, `shape_sampler`) on the Lambert
+/// floor, against the closed form `albedo · L · sin²σ · cos θ` of a sphere wholly above the
+/// horizon: calibrated within its noise (the `z_scores` bounds); and black behind the plane that
+/// hides it, with shadow rays.
+#[test]
+fn monte_carlo_sphere_light_is_the_closed_form_and_hidden_is_black() {
+    use ltc_core::shapes::{Shape, ShapeLight, Sphere};
+    let c = Vec3::new(0.0, 2.0, 0.0);
+    let radius = 0.4;
+    let with = |occluder| {
+        let (mut s, st) = scene(occluder);
+        s.lights.clear();
+        let light = ShapeLight {
+            shape: Shape::Sphere(Sphere::try_new(c, radius).unwrap()),
+            radiance: Vec3::splat(6.0),
+            two_sided: false,
+        };
+        s.add_light(ltc_render::AreaLight::from_shape(light));
+        (s, RenderSettings { debug_view: DebugView::Diffuse, ..st })
+    };
+    let mc = CpuMonteCarlo { samples: 1024, seed: 5, visibility: true };
+    let (s, st) = with(None);
+    let image = render_monte_carlo(&s, W, H, &st, &mc).unwrap();
+    let exact: Vec<[f64; 3]> = (0..W * H)
+        .map(|i| {
+            let (p, _) = floor_point(&st, i % W, i / W, W, H);
+            let d = (c - p).as_dvec3();
+            let sin2 = (f64::from(radius) / d.length()).powi(2);
+            [0.8 * RADIANCE * sin2 * d.y / d.length(); 3]
+        })
+        .collect();
+    let (z, rms) = z_scores(&image, &exact);
+    assert_calibrated("sphere light", z, rms);
+    let (s, st) = with(Some((-3.0, 3.0)));
+    let hidden = render_monte_carlo(&s, W, H, &st, &mc).unwrap();
+    assert!(hidden.image.rgba.iter().all(|c| c[..3] == [0.0; 3]), "hidden sphere");
+}

@@ -18,9 +18,10 @@ use crate::shapes::LocalShapeF64;
 use glam::{DVec2, DVec3};
 use std::f64::consts::{PI, TAU};
 
-/// A light seen from the origin, as the MIS estimator (and `shadow`'s ratio estimator) samples
-/// it.
-pub(crate) trait DirectionSampler {
+/// A light seen from the origin (local frame), as the MIS estimators here and in renderers, and
+/// `shadow`'s ratio estimator, sample it: the shapes' samplers ([`shape_sampler`]) and
+/// [`super::PolygonSampler`].
+pub trait DirectionSampler {
     /// A unit direction towards the light from three uniform numbers, or `None` for a sample
     /// that landed on a part of the emitter the origin does not see.
     fn sample(&self, u: DVec2, pick: f64) -> Option<DVec3>;
@@ -36,7 +37,8 @@ pub(crate) trait DirectionSampler {
 /// `None` where the origin sees no emitter to sample: a disk edge-on or seen from behind
 /// (one-sided), a point inside a sphere or tube or within a line's radius (it sees emitter
 /// everywhere: nothing to aim at), a degenerate disk.
-pub(crate) fn shape_sampler(shape: &LocalShapeF64, two_sided: bool) -> Option<Box<dyn DirectionSampler>> {
+#[must_use]
+pub fn shape_sampler(shape: &LocalShapeF64, two_sided: bool) -> Option<Box<dyn DirectionSampler>> {
     match *shape {
         LocalShapeF64::Disk { center, u, v, .. } => {
             let s = DiskSampler::new(center, u, v)?;
