@@ -299,7 +299,13 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
                                 renderer.render_offscreen(&prepared, w, h, &st)?;
                             }
                             let f = renderer.render_offscreen(&prepared, w, h, &st)?;
-                            assert_eq!(f.stats.shadow_frames, frames, "a still accumulation");
+                            if f.stats.shadow_frames != frames {
+                                // A device without the estimate pass does not accumulate.
+                                return Err(ltc_render::RenderError::Settings(format!(
+                                    "the GPU averaged {} frames, not {frames}: no accumulation on this device",
+                                    f.stats.shadow_frames
+                                )));
+                            }
                             im = Some(f.hdr);
                             Ok(())
                         })?;
