@@ -8,16 +8,19 @@
 //! committed ones are what this script writes.
 //!
 //! * `assets/scenes/default.gltf` (+ `default.bin`, `showcase_roughness.png`, `screen.png`), the
-//!   showcase and the main job's scene: a glossy black floor whose roughness runs from 0.02 (left)
-//!   to 0.7 (right, quadratic: [`showcase_roughness`]) in its metallic-roughness texture, a matte
+//!   showcase and the main job's scene: a glossy dark-grey floor whose roughness runs from 0.02
+//!   (left) to 0.7 (right, quadratic: [`showcase_roughness`]) in its metallic-roughness texture, a matte
 //!   backdrop, and a row of lights standing at the back and facing the camera, so that their
 //!   reflections run down the floor and stretch and blur with the roughness under them — a tall
 //!   panel standing through the floor (it straddles the floor's horizon), a two-sided triangle, a
 //!   textured 16:9 "screen" (an emissive quad whose `emissiveTexture` is a 128² test card) and a
-//!   hexagon. An `EXT_lights_area` wall washer lights the backdrop and a key light above the
-//!   camera puts a rectangle into the chrome, gold and red-plastic spheres and onto a ceramic box.
+//!   hexagon. An `EXT_lights_area` wall washer lights the backdrop and a long overhead light
+//!   (4 m × 1 m, 2.6 m up) over the chrome, gold and red-plastic spheres lights the floor under
+//!   them, so that with shadows on they cast soft shadows onto it (the floor's diffuse albedo,
+//!   0.2, is there for those shadows: its specular is the same F0 = 0.04 dielectric either way);
+//!   a ceramic box stands to the right.
 //! * `assets/scenes/shapes.gltf` (the same document, its default scene the second one): the
-//!   showcase's room without its polygon lights, lit by the wall washer, the key light, a true
+//!   showcase's room without its polygon lights, lit by the wall washer, the overhead light, a true
 //!   disk light, a sphere light resting on the floor and a hanging tube light (ltc's `sphere`
 //!   and `tube` types of `EXT_lights_area`). Not the main job's scene: shape lights on the GPU
 //!   cost several times a quad today (docs/BENCHMARKS.md).
@@ -219,8 +222,8 @@ fn showcase_scene(dir: &std::path::Path) -> Result<(), Box<dyn std::error::Error
     ltc_render::write_png(&dir.join("screen.png"), &screen_texture())?;
 
     let materials = json!([
-        {"name": "floor, glossy black (roughness 0.02 left → 0.7 right)", "pbrMetallicRoughness": {
-            "baseColorFactor": [0.04, 0.04, 0.045, 1.0], "metallicFactor": 1.0, "roughnessFactor": 1.0,
+        {"name": "floor, glossy dark grey (roughness 0.02 left → 0.7 right)", "pbrMetallicRoughness": {
+            "baseColorFactor": [0.2, 0.2, 0.21, 1.0], "metallicFactor": 1.0, "roughnessFactor": 1.0,
             "metallicRoughnessTexture": {"index": 0}}},
         {"name": "backdrop, matte", "pbrMetallicRoughness": {"baseColorFactor": [0.55, 0.55, 0.58, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.85}},
         {"name": "chrome, mirror-like", "pbrMetallicRoughness": {"baseColorFactor": [0.95, 0.95, 0.95, 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.04}},
@@ -268,7 +271,7 @@ fn showcase_scene(dir: &std::path::Path) -> Result<(), Box<dyn std::error::Error
         {"name": "hexagon light", "mesh": 9, "translation": [2.6, 0.9, -2.4], "rotation": q([0.0, 1.0, 0.0], -15.0), "scale": [0.45, 0.45, 0.45]},
         {"name": "wall washer", "translation": [0.0, 3.4, -3.3], "rotation": q([1.0, 0.0, 0.0], -130.0),
             "extensions": {"EXT_lights_area": {"light": 0}}},
-        {"name": "key light (over the camera)", "translation": [0.8, 2.8, 2.2], "rotation": q([1.0, 0.0, 0.0], -70.0),
+        {"name": "overhead light (over the spheres)", "translation": [0.0, 2.6, -0.4], "rotation": q([1.0, 0.0, 0.0], -90.0),
             "extensions": {"EXT_lights_area": {"light": 1}}},
         {"name": "disk light (true disk)", "translation": [2.3, 2.0, 0.4], "rotation": q([1.0, 0.0, 0.0], -110.0),
             "extensions": {"EXT_lights_area": {"light": 2}}},
@@ -283,14 +286,15 @@ fn showcase_scene(dir: &std::path::Path) -> Result<(), Box<dyn std::error::Error
         "extensionsUsed": ["EXT_lights_area", "KHR_materials_emissive_strength"],
         "extensions": {"EXT_lights_area": {"lights": [
             {"name": "wall washer", "type": "rect", "color": [1.0, 0.96, 0.9], "intensity": 3.0, "size": 0.6, "rect": {"aspect": 6.0}},
-            {"name": "key", "type": "rect", "color": [1.0, 1.0, 1.0], "intensity": 3.0, "size": 1.1, "rect": {"aspect": 1.5}},
+            {"name": "overhead", "type": "rect", "color": [1.0, 1.0, 1.0], "intensity": 4.0, "size": 1.0, "rect": {"aspect": 4.0}},
             {"name": "disk", "type": "disk", "color": [0.6, 0.75, 1.0], "intensity": 6.0, "size": 0.5},
             {"name": "sphere", "type": "sphere", "color": [1.0, 0.55, 0.2], "intensity": 12.0, "size": 0.24},
             {"name": "tube", "type": "tube", "color": [0.85, 1.0, 0.9], "intensity": 10.0, "size": 1.4, "tube": {"radius": 0.03}}
         ]}},
         "scene": 0,
         // Scene 0, the showcase: everything but the shape lights (nodes 12–14). Scene 1, the
-        // default scene of shapes.gltf: the room, the key lights and the shape lights.
+        // default scene of shapes.gltf: the room, the wall washer, the overhead light and the shape
+        // lights.
         "scenes": [
             {"nodes": (0..12).chain([15]).collect::<Vec<_>>()},
             {"nodes": (0..6).chain(10..16).collect::<Vec<_>>()}

@@ -51,8 +51,8 @@ struct Args {
     /// Render on the CPU even if a GPU is available.
     #[arg(long)]
     cpu: bool,
-    /// Area-light shadows with this many shadow rays per pixel per light (convex polygon lights;
-    /// the ratio estimator). Default: no shadows.
+    /// Area-light shadows with this many shadow rays per pixel per light (every area light, by
+    /// the ratio estimator; point lights cast hard shadows). Default: no shadows.
     #[arg(long)]
     shadows: Option<u32>,
     /// With --shadows: the denoiser's à-trous iterations (0: none).

@@ -97,3 +97,59 @@ fn ltc_render_without_default_features_is_wgpu_and_ltc_only() {
         assert!(lean.iter().any(|d| d == c), "{c} missing: {lean:?}");
     }
 }
+
+/// The showcase casts visible soft shadows (issue: "spheres on the floor, an object under a large
+/// light"): with shadows on, the floor just in front of each sphere — lit by the overhead light
+/// above them and by the lights standing behind them, which the sphere hides from it — is at
+/// least a third darker, while a pixel at the top of the backdrop, which nothing hides from any
+/// light, keeps its unshadowed value. CPU fallback (the same estimator as the GPU), 160×90.
+#[test]
+fn the_showcase_casts_visible_soft_shadows() {
+    use ltc_render::{RenderSettings, Scene, Shadows, cpu};
+    let scene = Scene::load_gltf(&ltc_examples::default_scene_path()).unwrap();
+    let camera = scene.camera.expect("the showcase has a camera");
+    let (w, h) = (160u32, 90u32);
+    let plain = RenderSettings::default();
+    let shadowed = RenderSettings {
+        shadows: Some(Shadows { samples_per_pixel: 16, denoise: 0, seed: 7, accumulate: 1 }),
+        ..plain
+    };
+    let a = cpu::render(&scene, w, h, &plain).unwrap();
+    let b = cpu::render(&scene, w, h, &shadowed).unwrap();
+    let luminance = |img: &ltc_render::HdrImage, x: u32, y: u32| {
+        let p = img.rgba[(y * w + x) as usize];
+        0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]
+    };
+    let view_proj = camera.view_proj(w as f32 / h as f32);
+    let spheres: Vec<_> = scene
+        .instances
+        .iter()
+        .filter(|i| ["chrome", "gold", "red plastic"].iter().any(|m| scene.materials[i.material].name.starts_with(m)))
+        .collect();
+    assert_eq!(spheres.len(), 3, "the chrome, gold and red-plastic spheres");
+    for s in spheres {
+        let centre = s.transform.w_axis.truncate();
+        let radius = s.transform.x_axis.truncate().length();
+        // The floor 1.1 radii in front of the sphere's contact point, towards the camera: inside
+        // the sphere's cone from there (half-angle asin(1/√(1 + 1.1²)) ≈ 42°, axis 48° from the
+        // vertical), which holds the overhead light's centre and the lights behind the sphere.
+        let floor = glam::Vec3::new(centre.x, 0.0, centre.z + 1.1 * radius);
+        let ndc = view_proj.project_point3(floor);
+        let (px, py) = (((ndc.x + 1.0) * 0.5 * w as f32) as u32, ((1.0 - ndc.y) * 0.5 * h as f32) as u32);
+        let (mut lit, mut dark) = (0.0, 0.0);
+        for y in py - 1..=py + 1 {
+            for x in px - 1..=px + 1 {
+                lit += luminance(&a, x, y);
+                dark += luminance(&b, x, y);
+            }
+        }
+        eprintln!("sphere at {centre}: floor pixel ({px}, {py}) {lit:.4} unshadowed, {dark:.4} shadowed");
+        assert!(lit > 0.01, "the floor in front of the sphere at {centre} is lit: {lit}");
+        assert!(dark < 0.67 * lit, "no visible shadow in front of the sphere at {centre}: {dark} of {lit}");
+    }
+    // The top row's middle: the backdrop 3 m up, which nothing stands between and the lights
+    // (wall washer; the two-sided triangle's back) — the ratio is exactly 1 there.
+    let (x, y) = (w / 2, 0);
+    assert!(luminance(&a, x, y) > 0.0, "the backdrop is lit");
+    assert_eq!(a.rgba[(y * w + x) as usize], b.rgba[(y * w + x) as usize], "an unoccluded pixel changed");
+}

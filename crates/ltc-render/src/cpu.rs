@@ -63,8 +63,7 @@ pub const MAX_PIXELS: u64 = 1 << 26;
 /// [`HdrImage::to_ldr`] for display). Uses ltc-core's default tables. With
 /// [`RenderSettings::shadows`] it is [`render_shadowed`] with their samples, seed and denoiser
 /// iterations, and as many frames as [`crate::Shadows::accumulate`]: the GPU's image for the same
-/// settings once it has accumulated them, sample for sample (the GPU shadows convex polygon lights; the CPU every
-/// polygon light).
+/// settings once it has accumulated them, sample for sample.
 ///
 /// # Errors
 /// [`RenderError::Scene`] if [`Scene::validate`] fails (as [`crate::Renderer::prepare`]);
@@ -86,7 +85,7 @@ pub fn render(scene: &Scene, width: u32, height: u32, settings: &RenderSettings)
 /// The shadow settings of [`render_shadowed`] (CPU only; the GPU's live in [`RenderSettings`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct CpuShadows {
-    /// Shadow rays per pixel per polygon light (the ratio estimator's samples); at least 1.
+    /// Shadow rays per pixel per area light (the ratio estimator's samples); at least 1.
     pub samples: usize,
     /// Seed: each pixel and light draws from its own sequence derived from it
     /// ([`ltc_core::shadow::pixel_seed`], the GPU pass's too).
@@ -97,7 +96,7 @@ pub struct CpuShadows {
     /// is taken. 0 and 1: one frame.
     pub frames: u32,
     /// À-trous iterations of the denoiser (0: none), the twin of the GPU's
-    /// ([`crate::Shadows::denoise`], `shaders/denoise.wgsl`): every polygon light's sums, over the
+    /// ([`crate::Shadows::denoise`], `shaders/denoise.wgsl`): every area light's sums, over the
     /// whole image, filtered numerator and denominator apart with the same weights — the B3
     /// spline's 5 × 5 taps `2^i` pixels apart, guided by the shading normals (cosine^32) and the
     /// distances to the eye — before each pixel takes their ratio. Guide where a light polygon

@@ -60,13 +60,16 @@ pub const LIGHTING_WGSL: &str = include_str!("../wgsl/lighting.wgsl");
 pub const SHAPES_WGSL: &str = include_str!("../wgsl/shapes.wgsl");
 
 /// `shadow.wgsl`: area-light shadows by the ratio estimator (Heitz, Hill & McGuire 2018) for
-/// convex polygon lights, `ltc_shadow_ratio(prepared, light, count, origin, seed, samples)` —
+/// polygon lights, convex or not, `ltc_shadow_ratio(prepared, light, count, origin, seed, samples)` —
 /// the twin of ltc-core's `shadow::shadow_ratio`, drawing the same numbers (`ltc_pcg4d`) — and
 /// for disk, sphere, line and tube lights, `ltc_shape_shadow_estimate(prepared, params,
 /// two_sided, origin, seed, samples)` with `ltc_shadow_finish` (twin of `shape_shadow_sums`;
 /// `ltc_stored_shape_params` of lighting.wgsl reads a stored light's parameters).
 /// Compose it after [`lighting_source`] (or [`LTC_WGSL`]); the including shader defines the
-/// light's vertices, `fn ltc_shadow_vertex(light: u32, k: u32) -> vec3f`, and the visibility
+/// light's vertices, `fn ltc_shadow_vertex(light: u32, k: u32) -> vec3f`, its triangles
+/// (`fn ltc_shadow_triangles(light: u32, count: u32) -> u32` and `fn ltc_shadow_triangle(light:
+/// u32, k: u32, count: u32) -> vec3u`: for a convex light `count − 2` and `ltc_fan_triangle(k,
+/// count)`, for a concave one `ltc_core::ground_truth::polygon_triangles`), and the visibility
 /// query it calls,
 /// `fn ltc_shadow_visible(origin: vec3f, direction: vec3f, t_max: f32) -> bool` (its own BVH,
 /// ray query or depth-buffer march): the estimator binds nothing.

@@ -1,5 +1,5 @@
 // shadow.wgsl — area-light shadows by the ratio estimator (Heitz, Hill & McGuire, I3D 2018) for a
-// convex polygon light (ltc_shadow_estimate) or a disk, sphere, line or tube light
+// polygon light, convex or not (ltc_shadow_estimate) or a disk, sphere, line or tube light
 // (ltc_shape_shadow_estimate): the twin of ltc_core::shadow::shadow_sums and shape_shadow_sums, sample for sample
 // (the same numbers from the counter-based hash ltc_pcg4d, the same strategies, weights and
 // rays; f32 where the reference uses f64 for the light sampler and the sums).
@@ -380,7 +380,7 @@ fn ltc_shadow_estimate(p: LtcPrepared, light: u32, count: u32, origin: vec3f, se
     return st;
 }
 
-// The visible fractions of the specular and diffuse lobes of a convex polygon light (arguments
+// The visible fractions of the specular and diffuse lobes of a polygon light (arguments
 // as ltc_shadow_estimate's). Twin: ltc_core::shadow::shadow_ratio for a light that the point
 // sees (the caller shades it first and asks only where the result is not 0).
 fn ltc_shadow_ratio(p: LtcPrepared, light: u32, count: u32, origin: vec3f, seed: vec2u, samples: u32) -> LtcShadowRatio {
