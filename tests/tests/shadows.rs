@@ -93,9 +93,15 @@ fn a_hidden_light_gives_black() {
 /// Visible fractions (shadowed / unshadowed luminance) of the GPU against the CPU reference,
 /// pixel by pixel: (umbra, penumbra, lit pixels of the CPU's, pixels over 0.02, mean |Δ|).
 fn against_cpu(renderer: &Renderer, s: &Scene, samples: u32, seed: u32) -> (usize, usize, usize, usize, f64) {
+    against_cpu_with(renderer, s, Shadows { samples_per_pixel: samples, denoise: 0, seed, accumulate: 0 })
+}
+
+/// [`against_cpu`] with the GPU's `shadows` (a first frame: with `accumulate` > 1 the estimate
+/// pass's sums, one frame of them, undenoised).
+fn against_cpu_with(renderer: &Renderer, s: &Scene, shadows: Shadows) -> (usize, usize, usize, usize, f64) {
+    let (samples, seed) = (shadows.samples_per_pixel, shadows.seed);
     let gpu_plain = gpu_render(renderer, s, None);
-    let gpu_shadowed =
-        gpu_render(renderer, s, Some(Shadows { samples_per_pixel: samples, denoise: 0, seed, accumulate: 0 }));
+    let gpu_shadowed = gpu_render(renderer, s, Some(shadows));
     let st = settings(renderer, None);
     let cpu_plain = render(s, W, H, &st).unwrap();
     let cpu_shadowed =
@@ -123,8 +129,9 @@ fn against_cpu(renderer: &Renderer, s: &Scene, samples: u32, seed: u32) -> (usiz
     }
     let mean = sum / f64::from(W * H);
     eprintln!(
-        "{}: umbra {umbra}, penumbra {penumbra}, lit {lit} pixels; |GPU − CPU| visible fraction: mean {mean:.2e}, max {worst:.3}, {off} pixels over 0.02",
-        s.name
+        "{}{}: umbra {umbra}, penumbra {penumbra}, lit {lit} pixels; |GPU − CPU| visible fraction: mean {mean:.2e}, max {worst:.3}, {off} pixels over 0.02",
+        s.name,
+        if shadows.uses_estimate_pass() { " (estimate pass)" } else { "" }
     );
     (umbra, penumbra, lit, off, mean)
 }
@@ -185,7 +192,9 @@ fn a_concave_light_matches_the_cpu_reference() {
 /// samplers in f32) against the CPU reference (`ltc_core::shadow::shape_shadow_sums`, f64), pixel
 /// by pixel with the same seed, behind the half-plane: the same tolerance as for polygons (a ray
 /// flipped where it grazes the occluder's edge; here also where f32 and f64 disagree on whether a
-/// direction grazing a sphere's or tube's silhouette hits it).
+/// direction grazing a sphere's or tube's silhouette hits it). In the shading pass and in the
+/// estimate pass (a first accumulated frame), which compiles the shapes' estimator in only for
+/// scenes with shape lights.
 #[test]
 fn shape_light_penumbrae_match_the_cpu_reference() {
     let Some((gpu, _lock)) = ltc_tests::gpu("shape_light_penumbrae_match_the_cpu_reference") else { return };
@@ -201,10 +210,13 @@ fn shape_light_penumbrae_match_the_cpu_reference() {
         s.name = name.into();
         s.lights.clear();
         s.add_light(AreaLight::from_shape(ShapeLight { shape, radiance: Vec3::splat(6.0), two_sided: false }));
-        let (umbra, penumbra, lit, off, mean) = against_cpu(&renderer, &s, 16, 5);
-        assert!(umbra > 100 && penumbra > 300 && lit > 100, "{name}: {umbra} {penumbra} {lit}");
-        assert!(off as f64 <= 0.01 * f64::from(W * H), "{name}: {off} pixels differ by more than 0.02");
-        assert!(mean < 2e-3, "{name}: mean difference {mean}");
+        for accumulate in [0, 2] {
+            let shadows = Shadows { samples_per_pixel: 16, denoise: 0, seed: 5, accumulate };
+            let (umbra, penumbra, lit, off, mean) = against_cpu_with(&renderer, &s, shadows);
+            assert!(umbra > 100 && penumbra > 300 && lit > 100, "{name}: {umbra} {penumbra} {lit}");
+            assert!(off as f64 <= 0.01 * f64::from(W * H), "{name}: {off} pixels differ by more than 0.02");
+            assert!(mean < 2e-3, "{name}: mean difference {mean}");
+        }
     }
 }
 
@@ -273,7 +285,14 @@ fn denoising_keeps_the_exact_cases_and_lowers_the_noise() {
         "visible fraction vs 1024 rays over {n} shadowed pixels: 4 rays {e_noisy:.4}, 4 rays denoised {e_smooth:.4}"
     );
     assert!(n > 1000, "{n}");
-    assert!(e_smooth < 0.5 * e_noisy, "denoised {e_smooth} vs {e_noisy}");
+    // Bound: 4× lower. At 4 rays a penumbra pixel's fraction f has σ ≈ √(f(1 − f)/4), ~0.2 on
+    // average over the penumbra (the mean |error| measured here: 0.175). Three à-trous
+    // iterations of the B3 spline (tap variance 1, 4 and 16 px² per axis: a ~4.6 px Gaussian)
+    // average Σw² ≈ 0.004 of the pixels on this flat floor, which alone would cut the noise ~16×;
+    // what they add is the blur's bias where f has kinks (the penumbra's ends, at the umbra and
+    // the lit side). Measured: 0.028, 6.3× lower (the CPU twin's samples and kernel give the
+    // same to 1e-7: `the_denoiser_matches_its_cpu_twin`).
+    assert!(e_smooth < 0.25 * e_noisy, "denoised {e_smooth} vs {e_noisy}");
 }
 
 /// The denoiser against its CPU twin (`CpuShadows::denoise`: cpu.rs's `atrous`, the same

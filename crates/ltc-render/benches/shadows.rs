@@ -49,8 +49,8 @@ fn table(renderer: &ltc_render::Renderer, name: &str, size: u32, frames: u32, va
             return;
         }
     };
-    // The lights the GPU shadows: convex polygons and shapes (point lights take one exact ray).
-    let shadowed = scene.lights.iter().filter(|l| l.shape.is_some() || l.light.polygon.is_convex()).count();
+    // The lights the ratio estimator shadows: every area light (point lights take one exact ray).
+    let shadowed = scene.lights.len();
     let shapes = scene.lights.iter().filter(|l| l.shape.is_some()).count();
     let triangles = ltc_render::bvh::Bvh::new(&scene).triangles().len();
     println!(

@@ -1,6 +1,6 @@
 // shadow_estimate.wgsl — denoised shadows, step 2 of 4 (ltc_render::passes::shadow_passes):
 // from the G-buffer (scene.wgsl's fs_gbuffer), each pixel's ratio-estimator sums for every
-// shadow slot (a convex polygon or shape light), shadow_lights.wgsl's estimate through the scene's BVH
+// shadow slot (a polygon or shape light), shadow_lights.wgsl's estimate through the scene's BVH
 // with the same seeds as the forward pass's undenoised estimate. Written to `shadow_sums_out`:
 // the denoiser's guide (shading normal, distance to the eye; 0 where there is no surface) for
 // each pixel, then slot k's sums at (k + 1)·pixels + pixel. Temporal accumulation
@@ -10,6 +10,9 @@
 // declarations (ltc_render::shaders).
 
 override LTC_DISNEY: bool = false; // Disney-diffuse table instead of Lambert (the shading pass's)
+// The scene has shape lights (PipelineKey::SHAPES): without them the shape estimator is compiled
+// out, as the shading pass leaves out the paths its scene does not use.
+override LTC_SHADOW_SHAPES: bool = true;
 
 // The G-buffer pass's depth (read as an unfilterable float texture, as cull.wgsl does: the
 // position is reconstructed from it, so every backend can run this), shading normal +
@@ -51,7 +54,7 @@ fn cs_estimate(@builtin(global_invocation_id) id: vec3u) {
         let two_sided = (ltc_lights[i].flags & LTC_LIGHT_TWO_SIDED) != 0u;
         if (ltc_light_in_range(i, p, two_sided)) {
             let seed = ltc_shadow_pixel_seed(frame.shadow_seed, pixel, i);
-            let st = shadow_light_estimate(prep, i, origin, seed, frame.shadow_samples, true);
+            let st = shadow_light_estimate(prep, i, origin, seed, frame.shadow_samples, LTC_SHADOW_SHAPES);
             sums = ltc_shadow_sums(st, frame.shadow_samples);
         }
         let at = (k + 1u) * pixels + pixel;

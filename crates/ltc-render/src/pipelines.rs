@@ -36,8 +36,13 @@ pub(crate) enum PipelineId {
 /// What a cached compute pipeline is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub(crate) enum ComputeId {
-    /// Denoised shadows' estimate pass, with the Disney diffuse table or not.
-    ShadowEstimate(bool),
+    /// Denoised shadows' estimate pass.
+    ShadowEstimate {
+        /// The Disney diffuse table (else Lambert).
+        disney: bool,
+        /// Shape lights' estimator compiled in (the scene has some: [`PipelineKey::SHAPES`]).
+        shapes: bool,
+    },
     /// One à-trous iteration.
     Denoise,
 }
@@ -345,7 +350,7 @@ impl Pipelines {
                 };
                 let (label, source, entry, groups): (&str, String, &str, Vec<Option<&wgpu::BindGroupLayout>>) = match id
                 {
-                    ComputeId::ShadowEstimate(_) => (
+                    ComputeId::ShadowEstimate { .. } => (
                         "ltc shadow_estimate.wgsl",
                         crate::shaders::shadow_estimate_source(),
                         "cs_estimate",
@@ -368,7 +373,10 @@ impl Pipelines {
                     immediate_size: 0,
                 });
                 let constants: Vec<(&str, f64)> = match id {
-                    ComputeId::ShadowEstimate(disney) => vec![("LTC_DISNEY", if disney { 1.0 } else { 0.0 })],
+                    ComputeId::ShadowEstimate { disney, shapes } => vec![
+                        ("LTC_DISNEY", if disney { 1.0 } else { 0.0 }),
+                        ("LTC_SHADOW_SHAPES", if shapes { 1.0 } else { 0.0 }),
+                    ],
                     ComputeId::Denoise => Vec::new(),
                 };
                 Ok(self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {

@@ -753,8 +753,10 @@ impl Renderer {
                     e.insert(self.pipelines.gbuffer_pipeline(d.double_sided)?);
                 }
             }
-            let estimate =
-                self.pipelines.shadow_compute(ComputeId::ShadowEstimate(key.contains(PipelineKey::DISNEY_DIFFUSE)))?;
+            let estimate = self.pipelines.shadow_compute(ComputeId::ShadowEstimate {
+                disney: key.contains(PipelineKey::DISNEY_DIFFUSE),
+                shapes: key.intersects(PipelineKey::SHAPES),
+            })?;
             let denoise = self.pipelines.shadow_compute(ComputeId::Denoise)?;
             let s = settings.shadows.unwrap_or_default();
             let camera = settings.camera.unwrap_or(scene.camera);

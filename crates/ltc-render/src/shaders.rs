@@ -305,7 +305,7 @@ bitflags! {
         /// variant (`ltc_shade_textured_light`) is compiled in (with [`Self::TEXTURED`]).
         const TEXTURED_GENERAL = 1 << 18;
         /// Area-light shadows ([`crate::RenderSettings::shadows`], a scene with polygon, shape
-        /// or point lights and its BVH uploaded; convex polygons and shapes take the ratio
+        /// or point lights and its BVH uploaded; polygons (convex or not) and shapes take the ratio
         /// estimator, point lights one ray): the ratio estimator (ltc-wgsl's `shadow.wgsl`)
         /// and the BVH traversal (`shaders/bvh.wgsl`) are compiled in.
         const SHADOWS = 1 << 19;
