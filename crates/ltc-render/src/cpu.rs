@@ -419,42 +419,25 @@ fn shade_ray(
             }
         }
         let s = match (tex, l.shape_light(), lighting) {
-            (_, Some(shape), Lighting::MonteCarlo(mc)) => {
-                let seed = pixel_seed(mc.seed, pixel, li as u32);
-                let visible = |d: Vec3, t_max: f32| !mc.visibility || bvh.segment_visible(shadow_origin, p + d * t_max);
-                let emitter = |to_local: glam::Mat3| {
-                    let local = ltc_core::shapes::LocalShape::new(&shape.shape, p, to_local);
-                    shape_sampler(&local.to_f64(), shape.two_sided)
-                };
-                let inside = ltc_core::shapes::LocalShape::new(&shape.shape, p, glam::Mat3::IDENTITY).contains_origin();
-                if inside {
-                    // Emitter all around: nothing to aim at (the LTC's value, as `render`).
-                    ltc_core::shapes::shade_shape(&point, &shape, &material, tables, options)
-                } else {
-                    let (s, var) = monte_carlo_light(
-                        &point,
-                        &emitter,
-                        shape.radiance,
-                        None,
-                        &material,
-                        settings.diffuse,
-                        mc.samples,
-                        seed,
-                        lobes,
-                        visible,
-                    );
-                    variance += var;
-                    s
-                }
+            // Inside a shape light the emitter is all around: nothing to aim at (the LTC's
+            // value, as `render`).
+            (_, Some(shape), Lighting::MonteCarlo(_))
+                if ltc_core::shapes::LocalShape::new(&shape.shape, p, glam::Mat3::IDENTITY).contains_origin() =>
+            {
+                ltc_core::shapes::shade_shape(&point, &shape, &material, tables, options)
             }
-            (_, Some(shape), _) => ltc_core::shapes::shade_shape(&point, &shape, &material, tables, options),
-            (_, None, Lighting::MonteCarlo(mc)) => {
+            (_, shape, Lighting::MonteCarlo(mc)) => {
                 let seed = pixel_seed(mc.seed, pixel, li as u32);
                 // Aimed from the offset origin at the point the ray from `p` ends at (see the
                 // ratio estimator's closure below).
                 let visible = |d: Vec3, t_max: f32| !mc.visibility || bvh.segment_visible(shadow_origin, p + d * t_max);
                 let light = &l.light;
+                // The light's own sampler: a shape's (`shape_sampler`), a polygon's by solid angle.
                 let emitter = |to_local: glam::Mat3| -> Option<Box<dyn DirectionSampler>> {
+                    if let Some(shape) = &shape {
+                        let local = ltc_core::shapes::LocalShape::new(&shape.shape, p, to_local);
+                        return shape_sampler(&local.to_f64(), shape.two_sided);
+                    }
                     let local = LocalPolygon::new(&light.polygon, p, to_local);
                     // The facing rule of `shade()`: nothing behind a one-sided light or on its plane.
                     if local.facing == 0.0 || (!light.two_sided && local.facing < 0.0) {
@@ -463,11 +446,15 @@ fn shade_ray(
                     let v64: Vec<DVec3> = local.vertices().iter().map(|v| v.as_dvec3()).collect();
                     PolygonSampler::new(&v64).map(|s| Box::new(s) as Box<dyn DirectionSampler>)
                 };
+                let (radiance, texture) = match &shape {
+                    Some(shape) => (shape.radiance, None),
+                    None => (light.radiance, tex.as_ref()),
+                };
                 let (s, var) = monte_carlo_light(
                     &point,
                     &emitter,
-                    light.radiance,
-                    tex.as_ref(),
+                    radiance,
+                    texture,
                     &material,
                     settings.diffuse,
                     mc.samples,
@@ -478,6 +465,7 @@ fn shade_ray(
                 variance += var;
                 s
             }
+            (_, Some(shape), _) => ltc_core::shapes::shade_shape(&point, &shape, &material, tables, options),
             (Some((pyramid, frame)), None, _) => {
                 shade_textured(&point, &l.light, frame, pyramid, &material, tables, options)
             }
