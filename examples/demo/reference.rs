@@ -983,12 +983,18 @@ mod tests {
         // On top: the LTC's unshadowed error (at most the unshadowed twin's absolute error per
         // pixel), the noise (4σ of the ground truth's, ×√2 for the twin's, taken alike), and the
         // ratio's O(1/N) bias for N = 2048 rays, below the noise.
+        // Near the umbra the specular's possible share exceeds the value itself (band 0's bound
+        // was 193%: checked, but it says nothing), so the bound must be informative — under
+        // 10% — over the rest of the penumbra: at least 8 of the 11 bands (measured: bands 3–10).
+        let mut informative = 0;
         for (k, b) in bands.iter().enumerate() {
             let err = (b.t - b.g).abs() / b.g;
             let bound = (b.spec + b.fit + 4.0 * std::f64::consts::SQRT_2 * b.var.sqrt()) / b.g;
             println!("band {k}: twin {:.4} ground truth {:.4}: |Δ| {err:.2e} ≤ {bound:.2e}", b.t, b.g);
             assert!(b.g > 0.0 && err <= bound, "band {k}: {b:?}: {err} > {bound}");
+            informative += usize::from(bound < 0.1);
         }
+        assert!(informative >= 8, "only {informative} bands with a bound under 10%");
         // (d) Without shadows the occluder changes nothing (both views stay unshadowed, the
         // Lambert part exact) and no shadow state is kept; with shadows and no occluder the twin
         // is unchanged, bit for bit.
@@ -1095,6 +1101,9 @@ mod tests {
         // exact one); the noise, 4σ of the shadowed ground truth's ×√2 for the twin's (taken
         // alike) and of the unshadowed one's; and the ratio's O(1/N) bias for N = 2048 rays,
         // below the noise.
+        // As for the quad, the bound says nothing near the umbra (band 0: 11 400%); it must be
+        // under 10% in at least 7 of the 10 bands (measured: bands 3–9).
+        let mut informative = 0;
         for (k, b) in bands.iter().enumerate() {
             let err = (b.t - b.g).abs() / b.g;
             let bound = (b.spec + b.fit + 4.0 * (2.0 * b.var + b.var0).sqrt()) / b.g;
@@ -1103,7 +1112,9 @@ mod tests {
                 b.t, b.g, b.spec, b.fit
             );
             assert!(b.g > 0.0 && err <= bound, "band {k}: {b:?}: {err} > {bound}");
+            informative += usize::from(bound < 0.1);
         }
+        assert!(informative >= 7, "only {informative} sphere bands with a bound under 10%");
         // (d) Without shadows the occluder changes nothing and no shadow state is kept; with
         // shadows and no occluder both views are unchanged, bit for bit.
         let (prep, off) = accumulate(&half_plane_sphere_job(occluder, false), 4);
