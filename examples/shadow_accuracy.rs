@@ -95,8 +95,10 @@ fn luminance_sigma(s: &[f32; 4]) -> f64 {
 /// The pixel sets of the metric.
 struct Masks {
     /// The pixel shows a surface lit by some polygon light (the unshadowed ground truth has a
-    /// non-zero standard error: not the background, not a light seen directly) and the shadowed
-    /// ground truth is above the floor.
+    /// non-zero standard error: not the background, not a light polygon seen directly), not an
+    /// emissive surface (a light's own mesh, such as the textured screen: its emission is the
+    /// material's texture, trilinear on the GPU, the finest level on the CPU — not shading), and
+    /// the shadowed ground truth is above the floor.
     lit: Vec<bool>,
     /// Lit, and the shadowed ground truth is below `shadow_fraction` × the unshadowed one by
     /// more than `sigmas` combined standard errors.
@@ -109,9 +111,10 @@ struct Masks {
 }
 
 impl Masks {
-    fn new(gt: &MonteCarloImage, gt_free: &MonteCarloImage, args: &Args) -> Self {
+    fn new(gt: &MonteCarloImage, gt_free: &MonteCarloImage, emissive: &[bool], args: &Args) -> Self {
         let n = gt.image.rgba.len();
-        let surface: Vec<bool> = gt_free.std_error.rgba.iter().map(|s| luminance_sigma(s) > 0.0).collect();
+        let surface: Vec<bool> =
+            gt_free.std_error.rgba.iter().zip(emissive).map(|(s, e)| luminance_sigma(s) > 0.0 && !e).collect();
         let lum_free: Vec<f64> = gt_free.image.rgba.iter().map(luminance).collect();
         let lum: Vec<f64> = gt.image.rgba.iter().map(luminance).collect();
         let count = surface.iter().filter(|s| **s).count().max(1);
@@ -324,15 +327,29 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         None => println!("no GPU rows: no adapter (or no --denoise)"),
     }
 
-    let masks = Masks::new(&gt, &gt_free, &args);
+    // The material the primary ray hits, per pixel: emissive surfaces are left out of the metric,
+    // and the shadowed pixels are broken down by material below.
+    let pixels = (w * h) as usize;
+    let bvh = ltc_render::bvh::Bvh::new(&scene);
+    let camera = settings.camera.unwrap_or_else(|| scene.camera_or_default());
+    let material: Vec<Option<usize>> = (0..pixels)
+        .map(|i| {
+            let (x, y) = ((i as u32 % w) as f32 + 0.5, (i as u32 / w) as f32 + 0.5);
+            let (o, d) = camera.ray(glam::Vec2::new(x, y), w, h);
+            bvh.intersect(o, d).map(|hit| bvh.triangles()[hit.triangle].material)
+        })
+        .collect();
+    let emissive: Vec<bool> =
+        material.iter().map(|m| m.is_some_and(|m| scene.materials[m].emissive != glam::Vec3::ZERO)).collect();
+    let masks = Masks::new(&gt, &gt_free, &emissive, &args);
     let sets = masks.sets();
     let count = |m: &[bool]| m.iter().filter(|x| **x).count();
-    let pixels = (w * h) as usize;
     let surface = gt_free.std_error.rgba.iter().filter(|s| luminance_sigma(s) > 0.0).count();
     println!();
     println!(
-        "Pixels: {pixels}; lit by a polygon light {surface}; lit above the floor (Y > {:.4}, {} of the mean lit Y) {}; \
+        "Pixels: {pixels}; lit by a polygon light {surface}, {} of them emissive (left out); lit above the floor (Y > {:.4}, {} of the mean lit Y) {}; \
          shadowed {} ({:.1}% of the lit); lit but not shadowed {}; umbra (unshadowed above the floor, shadowed below) {}.",
+        (0..pixels).filter(|&i| emissive[i] && luminance_sigma(&gt_free.std_error.rgba[i]) > 0.0).count(),
         masks.floor,
         pct(args.floor),
         count(&masks.lit),
@@ -415,15 +432,6 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     }
     // Where the error is: the shadowed pixels by the material the primary ray hits, and the ratio
     // estimator's visible fraction against the true one (which takes the LTC's own error out).
-    let bvh = ltc_render::bvh::Bvh::new(&scene);
-    let camera = settings.camera.unwrap_or_else(|| scene.camera_or_default());
-    let material: Vec<Option<usize>> = (0..pixels)
-        .map(|i| {
-            let (x, y) = ((i as u32 % w) as f32 + 0.5, (i as u32 / w) as f32 + 0.5);
-            let (o, d) = camera.ray(glam::Vec2::new(x, y), w, h);
-            bvh.intersect(o, d).map(|hit| bvh.triangles()[hit.triangle].material)
-        })
-        .collect();
     let last = ratio.len() - 1;
     let (n_last, ratio_last, plain_last) = (ratio[last].0, &ratio[last].1, &plain[last].1);
     println!();
