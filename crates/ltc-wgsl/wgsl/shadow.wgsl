@@ -411,7 +411,10 @@ fn ltc_shadow_ratio_from_sums(sums: vec4f) -> vec2f {
 // edge-on or from behind, one-sided, a point inside a sphere or tube or within a line's radius).
 // Disk: centre c, half-axes u, v, unit normal n, dual basis du, dv, area. Sphere: centre c,
 // radius r, cone axis n, basis du, dv, sin²σ, 1 − cos σ. Line, tube: ends c (a) and u (b), radius
-// r, axis n, basis du, dv, length, area, caps (tube).
+// r, axis n, length, caps (tube), and what CapsuleSampler samples, the parts the point sees: the
+// side's arc (middle normal du, a quarter turn on dv = n × du, v = (half-angle α, its area
+// 2α·r·len, 0)), each end sphere's facing cap (1 − cos β: sin2 at a, one_minus_cos at b; 0 where
+// not sampled) and area, all of them.
 struct LtcShapeSampler {
     kind: u32,
     c: vec3f,
@@ -478,13 +481,38 @@ fn ltc_shape_sampler(p: LtcPrepared, s: LtcShapeParams, two_sided: bool) -> LtcS
     }
     o.len = length(d);
     o.n = d / o.len;
-    let b = ltc_orthonormal_basis(o.n);
-    o.du = b[0];
-    o.dv = b[1];
+    // The side's arc, seen from the axis's nearest point's side.
+    let towards = -(o.c - dot(o.c, o.n) * o.n);
+    let delta = length(towards);
+    var alpha = 0.0;
+    if (delta > o.r) {
+        o.du = towards / delta;
+        alpha = acos(o.r / delta);
+    } else {
+        o.du = ltc_orthonormal_basis(o.n)[0];
+    }
+    o.dv = cross(o.n, o.du);
+    let side = 2.0 * alpha * o.r * o.len;
+    o.v = vec3f(alpha, side, 0.0);
     o.caps = s.kind == LTC_SHAPE_TUBE;
-    o.area = LTC_TAU * o.r * o.len + select(0.0, 2.0 * LTC_TAU * o.r * o.r, o.caps);
-    o.kind = s.kind;
+    o.sin2 = ltc_capsule_cap(o.c, -o.n, o.r, o.caps);
+    o.one_minus_cos = ltc_capsule_cap(o.u, o.n, o.r, o.caps);
+    o.area = side + LTC_TAU * o.r * o.r * (o.sin2 + o.one_minus_cos);
+    if (o.area > 0.0) {
+        o.kind = s.kind;
+    }
     return o;
+}
+
+// 1 − cos β of the end sphere at `c` (its cap facing the origin, β = acos(r/|c|)); 0 without
+// caps or where that cap lies wholly in the half inside the cylinder (cos γ ≤ −sin β, γ from the
+// end's outward axis). Twin: CapsuleSampler::new's omc.
+fn ltc_capsule_cap(c: vec3f, outward: vec3f, r: f32, caps: bool) -> f32 {
+    let d = length(c);
+    let cos_b = r / d;
+    let cos_g = -dot(c, outward) / d;
+    let hidden = cos_g <= -sqrt(max(1.0 - cos_b * cos_b, 0.0));
+    return select(0.0, max((d - r) / d, 0.0), caps && !hidden);
 }
 
 // Roots t0 ≤ t1 of a t² + b t + c (stable form; Rust's signum: +1 for b = +0), (−1, −1) where
@@ -575,17 +603,28 @@ fn ltc_shape_sampler_sample(s: LtcShapeSampler, u: vec2f, pick: f32) -> vec3f {
     }
     var q: vec3f;
     var nrm: vec3f;
-    if (pick * s.area < LTC_TAU * s.r * s.len) {
-        let phi = LTC_TAU * u.y;
+    let caps = LTC_TAU * s.r * s.r;
+    if (pick * s.area < s.v.y) {
+        let phi = s.v.x * (2.0 * u.y - 1.0);
         nrm = cos(phi) * s.du + sin(phi) * s.dv;
         q = s.c + u.x * s.len * s.n + s.r * nrm;
     } else {
-        // Uniform on a whole sphere (ltc_core::ltc::uniform_sphere); each half to its cap.
-        let z = 1.0 - 2.0 * u.x;
-        let rr = sqrt(max(1.0 - z * z, 0.0));
+        // The facing cap of the end sphere picked by area, uniform in 1 − cos θ about the
+        // direction from its centre to the origin.
+        let at_a = pick * s.area < s.v.y + caps * s.sin2;
+        let centre = select(s.u, s.c, at_a);
+        let omc = select(s.one_minus_cos, s.sin2, at_a);
+        let sign = select(1.0, -1.0, at_a);
+        let to = -normalize(centre);
+        let b = ltc_orthonormal_basis(to);
+        let o = u.x * omc;
+        let sin_t = sqrt(max(o * (2.0 - o), 0.0));
         let phi = LTC_TAU * u.y;
-        nrm = vec3f(rr * cos(phi), rr * sin(phi), z);
-        q = select(s.u, s.c, dot(nrm, s.n) < 0.0) + s.r * nrm;
+        nrm = (1.0 - o) * to + sin_t * (cos(phi) * b[0] + sin(phi) * b[1]);
+        if (sign * dot(nrm, s.n) < 0.0) {
+            return vec3f(0.0); // the half inside the cylinder
+        }
+        q = centre + s.r * nrm;
     }
     // Convex: a surface point is seen from the origin iff it faces it.
     return select(vec3f(0.0), ltc_normalize_or_zero(q), dot(nrm, -q) > 0.0);

@@ -4,14 +4,15 @@
 //! As for polygons ([`super::integrate_polygon`]), BRDF sampling and sampling of the light are
 //! combined by the balance heuristic, one sample of each per iteration: disks and ellipses are
 //! sampled uniformly by area, spheres uniformly in solid angle (the cone they subtend), tubes
-//! (capsules) uniformly by area over their surface (a point on the far side is a zero sample),
-//! lines as the side of their cylinder (no caps), the same way. A point inside a sphere or
+//! (capsules) uniformly by area over the parts the point sees (the side's facing arc and each end
+//! sphere's facing cap: `CapsuleSampler`), lines as the side of their cylinder (no caps), the
+//! same way. A point inside a sphere or
 //! tube, or within a line's radius, sees emitter everywhere: its ground truth is the directional
 //! albedo. Nothing here uses LTCs.
 
 use super::{Estimate, directional_albedo};
 use crate::brdf::Brdf;
-use crate::ltc::{concentric_disk, uniform_sphere};
+use crate::ltc::concentric_disk;
 use crate::numerics::orthonormal_basis_f64;
 use crate::rng::Pcg32;
 use crate::shapes::LocalShapeF64;
@@ -52,8 +53,8 @@ pub fn shape_sampler(shape: &LocalShapeF64, two_sided: bool) -> Option<Box<dyn D
             let d = b - a;
             let t = (-a.dot(d) / d.length_squared()).clamp(0.0, 1.0);
             let caps = matches!(shape, LocalShapeF64::Tube { .. });
-            ((a + t * d).length() > radius)
-                .then(|| Box::new(CapsuleSampler::new(a, b, radius, caps)) as Box<dyn DirectionSampler>)
+            let s = ((a + t * d).length() > radius).then(|| CapsuleSampler::new(a, b, radius, caps))?;
+            s.sees_any().then(|| Box::new(s) as Box<dyn DirectionSampler>)
         }
     }
 }
@@ -202,17 +203,39 @@ impl DirectionSampler for ConeSampler {
     }
 }
 
-/// A capsule (cylinder of radius `r` around `a — b` and two half-spheres), sampled uniformly by
-/// area over its whole surface; or, with `caps = false`, the cylinder's side alone (a line
-/// light: rays that enter through an open end count nothing).
+/// A capsule (cylinder of radius `r` around `a — b` and two half-spheres) or, with `caps =
+/// false`, the cylinder's side alone (a line light: rays that enter through an open end count
+/// nothing), sampled uniformly by area over the parts the origin can see, so that no sample is
+/// spent on the far side:
+///
+/// * the side: from the origin, at distance `δ` from the axis, the points of each circle whose
+///   normals lie within `α = acos(r/δ)` of the direction towards the origin (the same arc at
+///   every height, since the normals are perpendicular to the axis): area `2α·r·len`, none if
+///   `δ ≤ r`;
+/// * each end's sphere: the cap it turns towards the origin, normals within `β = acos(r/|c|)` of
+///   the direction from the centre `c` to the origin, area `2πr²(1 − cos β)`; the cap's half
+///   inside the cylinder is not the capsule's surface, so a sample there is spent (the only
+///   waste: at most the caps' share, about half of it seen from the side; a cap that lies wholly
+///   in that half is not sampled).
+///
+/// A point drawn is uniform over these areas (total [`Self::area`]), so the solid-angle density
+/// of a direction is `t² / (area · |n·w|)` at its first hit (a visible point, which lies in them).
 struct CapsuleSampler {
     a: DVec3,
     b: DVec3,
     axis: DVec3,
     len: f64,
     r: f64,
-    e1: DVec3,
-    e2: DVec3,
+    /// The side's arc: its middle normal (towards the origin), the normal a quarter turn on
+    /// (`axis × m`) and its half-angle `α`.
+    m: DVec3,
+    m2: DVec3,
+    alpha: f64,
+    /// The visible side's area, `2α·r·len`.
+    side: f64,
+    /// The caps' `1 − cos β` (0 without caps), at `a` and at `b`.
+    cap_omc: [f64; 2],
+    /// Everything sampled: the side and the two visible caps, whole.
     area: f64,
     caps: bool,
 }
@@ -221,9 +244,30 @@ impl CapsuleSampler {
     fn new(a: DVec3, b: DVec3, r: f64, caps: bool) -> Self {
         let len = (b - a).length();
         let axis = (b - a) / len;
-        let (e1, e2) = orthonormal_basis_f64(axis);
-        let area = TAU * r * len + if caps { 4.0 * PI * r * r } else { 0.0 };
-        Self { a, b, axis, len, r, e1, e2, area, caps }
+        // From the axis's nearest point to the origin.
+        let towards = -(a - a.dot(axis) * axis);
+        let delta = towards.length();
+        let (m, alpha) =
+            if delta > r { (towards / delta, (r / delta).acos()) } else { (orthonormal_basis_f64(axis).0, 0.0) };
+        let m2 = axis.cross(m);
+        let side = 2.0 * alpha * r * len;
+        // 1 − cos β = 1 − r/|c|, as (|c| − r)/|c| (the origin is outside both end spheres); none
+        // where the facing cap lies wholly in the half inside the cylinder (its middle at least
+        // 90° + β from the end's outward axis: cos γ ≤ −sin β), which the origin then cannot see.
+        let omc = |c: DVec3, outward: DVec3| {
+            let d = c.length();
+            let (cos_b, cos_g) = (r / d, -c.dot(outward) / d);
+            let hidden = cos_g <= -(1.0 - cos_b * cos_b).max(0.0).sqrt();
+            if caps && !hidden { ((d - r) / d).max(0.0) } else { 0.0 }
+        };
+        let cap_omc = [omc(a, -axis), omc(b, axis)];
+        let area = side + TAU * r * r * (cap_omc[0] + cap_omc[1]);
+        Self { a, b, axis, len, r, m, m2, alpha, side, cap_omc, area, caps }
+    }
+
+    /// Whether the origin sees some of it.
+    fn sees_any(&self) -> bool {
+        self.area > 0.0
     }
 
     /// The first hit of the ray `t·w`, `t > 0`, with the surface: `(t, outward normal)`.
@@ -269,18 +313,32 @@ fn quadratic(a: f64, b: f64, c: f64) -> Option<(f64, f64)> {
 
 impl DirectionSampler for CapsuleSampler {
     fn sample(&self, u: DVec2, pick: f64) -> Option<DVec3> {
-        let side = TAU * self.r * self.len;
-        let (p, n) = if pick * self.area < side {
-            let phi = TAU * u.y;
-            let n = phi.cos() * self.e1 + phi.sin() * self.e2;
+        let caps = TAU * self.r * self.r;
+        let (p, n) = if pick * self.area < self.side {
+            let phi = self.alpha * (2.0 * u.y - 1.0);
+            let n = phi.cos() * self.m + phi.sin() * self.m2;
             (self.a + u.x * self.len * self.axis + self.r * n, n)
         } else {
-            // Uniform on a whole sphere; each half goes to the cap on its side.
-            let d = uniform_sphere(u);
-            let centre = if d.dot(self.axis) < 0.0 { self.a } else { self.b };
-            (centre + self.r * d, d)
+            // The visible cap of the end sphere picked by area, uniform in 1 − cos θ about the
+            // direction from its centre to the origin.
+            let (centre, omc, sign) = if pick * self.area < self.side + caps * self.cap_omc[0] {
+                (self.a, self.cap_omc[0], -1.0)
+            } else {
+                (self.b, self.cap_omc[1], 1.0)
+            };
+            let to = -centre.normalize();
+            let (t1, t2) = orthonormal_basis_f64(to);
+            let o = u.x * omc;
+            let sin = (o * (2.0 - o)).max(0.0).sqrt();
+            let phi = TAU * u.y;
+            let n = (1.0 - o) * to + sin * (phi.cos() * t1 + phi.sin() * t2);
+            if sign * n.dot(self.axis) < 0.0 {
+                return None; // the half inside the cylinder
+            }
+            (centre + self.r * n, n)
         };
-        // Convex: a surface point is seen from the origin iff it faces it.
+        // Convex: a surface point is seen from the origin iff it faces it (here by
+        // construction, up to rounding at the arcs' ends).
         if n.dot(-p) > 0.0 { p.try_normalize() } else { None }
     }
     fn pdf(&self, w: DVec3) -> f64 {
@@ -387,6 +445,43 @@ mod tests {
             let sd = (se * se + mis.std_error.powi(2)).sqrt();
             // Two estimators of one number: 5 standard deviations of their difference.
             assert!((m - mis.value).abs() < 5.0 * sd, "sampler {i}: {m} ± {se} vs {mis:?}");
+        }
+    }
+
+    /// The capsule sampler spends no sample on the far side: a line's every sample lands on a
+    /// point the origin sees, a tube's all but those on a facing cap's part inside the cylinder
+    /// (at most the caps' share of the sampled area; measured 28% of the samples for the tube
+    /// seen from its side here, 39% caps' share). Sampling the whole surface, as it once did,
+    /// spent about half of them (the far side of the cylinder and of each end).
+    #[test]
+    fn capsule_samples_land_where_the_origin_sees() {
+        let (a, b) = (DVec3::new(-0.5, 0.2, 0.8), DVec3::new(0.6, -0.1, 1.1));
+        for (caps, r, origin_shift) in
+            [(false, 0.05, DVec3::ZERO), (true, 0.2, DVec3::ZERO), (true, 0.2, DVec3::new(-2.0, 0.6, 0.2))]
+        {
+            // The capsule seen from the origin moved by −origin_shift (the last: nearly end-on).
+            let s = CapsuleSampler::new(a + origin_shift, b + origin_shift, r, caps);
+            let mut rng = Pcg32::new(3, 1);
+            let n = 20_000;
+            let mut missed = 0;
+            for _ in 0..n {
+                let u = DVec2::new(rng.next_f64(), rng.next_f64());
+                match s.sample(u, rng.next_f64()) {
+                    // Every direction drawn hits the capsule first on the point drawn: its pdf.
+                    Some(w) => assert!(s.pdf(w) > 0.0, "{w}"),
+                    None => missed += 1,
+                }
+            }
+            let caps_share = (s.area - s.side) / s.area;
+            let missed = f64::from(missed) / f64::from(n);
+            eprintln!("caps {caps}, shift {origin_shift}: {missed} of the samples missed, caps' share {caps_share}");
+            // Only cap samples can miss (on a cap's part inside the cylinder): at most the caps'
+            // share, with 4σ of room.
+            let bound = caps_share + 4.0 * (0.25 / f64::from(n)).sqrt();
+            assert!(missed <= bound, "caps {caps}: {missed} of the samples missed (caps' share {caps_share})");
+            if !caps {
+                assert_eq!(missed, 0.0, "a line's side arc is all visible");
+            }
         }
     }
 
