@@ -285,14 +285,16 @@ fn denoising_keeps_the_exact_cases_and_lowers_the_noise() {
         "visible fraction vs 1024 rays over {n} shadowed pixels: 4 rays {e_noisy:.4}, 4 rays denoised {e_smooth:.4}"
     );
     assert!(n > 1000, "{n}");
-    // Bound: 4× lower. At 4 rays a penumbra pixel's fraction f has σ ≈ √(f(1 − f)/4), ~0.2 on
-    // average over the penumbra (the mean |error| measured here: 0.175). Three à-trous
-    // iterations of the B3 spline (tap variance 1, 4 and 16 px² per axis: a ~4.6 px Gaussian)
-    // average Σw² ≈ 0.004 of the pixels on this flat floor, which alone would cut the noise ~16×;
-    // what they add is the blur's bias where f has kinks (the penumbra's ends, at the umbra and
-    // the lit side). Measured: 0.028, 6.3× lower (the CPU twin's samples and kernel give the
-    // same to 1e-7: `the_denoiser_matches_its_cpu_twin`).
-    assert!(e_smooth < 0.25 * e_noisy, "denoised {e_smooth} vs {e_noisy}");
+    // Bound: 2× lower. At 4 rays a penumbra pixel's fraction f has σ ≈ √(f(1 − f)/4), ~0.2 on
+    // average over the penumbra (the mean |error| measured here: 0.175). The first à-trous
+    // iteration's visible-fraction scale at 4 rays (`gpu::denoise_sigma`: 0.71) lets nearly
+    // every tap of this flat floor through, and that iteration alone lowers the noise by
+    // 1/DENOISE_NOISE_DECAY ≈ 3.7×; the later ones, whose scales shrink with the noise they
+    // expect, stop where the penumbra's slope between taps 2 and 4 pixels apart exceeds them
+    // (they keep its shape), so they add less. Measured: 0.054, 3.3× lower (the CPU twin's
+    // samples and kernel give the same: `the_denoiser_matches_its_cpu_twin`); without the
+    // visible-fraction stopping it was 6.3×, at the cost of blurring contact shadows (docs/ACCURACY.md).
+    assert!(e_smooth < 0.5 * e_noisy, "denoised {e_smooth} vs {e_noisy}");
 }
 
 /// The denoiser against its CPU twin (`CpuShadows::denoise`: cpu.rs's `atrous`, the same

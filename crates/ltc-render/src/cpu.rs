@@ -600,7 +600,7 @@ fn render_denoised(
         .map(|li| {
             pixels.iter().any(|p| p.lights[li].is_some()).then(|| {
                 let sums = pixels.iter().map(|p| p.lights[li].map_or([0.0; 4], |(_, s)| s)).collect();
-                atrous(width, height, &guide, sums, sh.denoise)
+                atrous(width, height, &guide, sums, sh.denoise, (sh.samples as u32).saturating_mul(sh.frames.max(1)))
             })
         })
         .collect();
@@ -633,15 +633,30 @@ pub const DENOISE_KERNEL: [f32; 5] = [0.0625, 0.25, 0.375, 0.25, 0.0625];
 pub const DENOISE_NORMAL_POWER: f32 = 32.0;
 /// The relative distance difference of weight 1/e at step 1 (twin: `DENOISE_DEPTH_SIGMA`).
 pub const DENOISE_DEPTH_SIGMA: f32 = 0.01;
+/// A lobe's visible fraction from its (numerator, denominator) sums: 1 where the denominator
+/// is 0 (no information), as the shading pass takes it (twin: `denoise_fraction`).
+fn denoise_fraction(num: f32, den: f32) -> f32 {
+    if den > 0.0 { (num / den).clamp(0.0, 1.0) } else { 1.0 }
+}
 
-/// `iterations` edge-avoiding à-trous iterations of one light's `sums` (per pixel, rows top to
-/// bottom) guided by `guide` (shading normal, distance to the eye; `w` = 0: no surface, left out
-/// and set to 0): the CPU twin of `shaders/denoise.wgsl`'s `cs_atrous`, iteration `i` with taps
-/// `2^i` pixels apart, in f32 as there.
-fn atrous(width: u32, height: u32, guide: &[[f32; 4]], mut sums: Vec<[f32; 4]>, iterations: u32) -> Vec<[f32; 4]> {
+/// `iterations` edge-avoiding à-trous iterations of one light's `sums` of `rays` shadow rays
+/// (per pixel, rows top to bottom) guided by `guide` (shading normal, distance to the eye; `w` =
+/// 0: no surface, left out and set to 0) and, per lobe, by the visible fractions
+/// ([`crate::gpu::denoise_sigma`]): the CPU twin of `shaders/denoise.wgsl`'s `cs_atrous`, iteration `i` with
+/// taps `2^i` pixels apart, in f32 as there.
+fn atrous(
+    width: u32,
+    height: u32,
+    guide: &[[f32; 4]],
+    mut sums: Vec<[f32; 4]>,
+    iterations: u32,
+    rays: u32,
+) -> Vec<[f32; 4]> {
     let (w, h) = (width as i32, height as i32);
     for it in 0..iterations {
         let step = 1i32 << it;
+        let sigma = crate::gpu::denoise_sigma(rays, it);
+        let inv = 1.0 / (2.0 * sigma * sigma);
         let src = sums;
         sums = (0..width * height)
             .into_par_iter()
@@ -651,7 +666,9 @@ fn atrous(width: u32, height: u32, guide: &[[f32; 4]], mut sums: Vec<[f32; 4]>, 
                     return [0.0; 4];
                 }
                 let (x, y) = ((pixel % width) as i32, (pixel / width) as i32);
-                let (mut sum, mut weight) = ([0.0f32; 4], 0.0f32);
+                let own = src[pixel as usize];
+                let fp = [denoise_fraction(own[0], own[1]), denoise_fraction(own[2], own[3])];
+                let (mut sum, mut weight) = ([0.0f32; 4], [0.0f32; 2]);
                 for j in 0..5 {
                     for i in 0..5 {
                         let (qx, qy) = (x + (i - 2) * step, y + (j - 2) * step);
@@ -667,13 +684,19 @@ fn atrous(width: u32, height: u32, guide: &[[f32; 4]], mut sums: Vec<[f32; 4]>, 
                         let wn = cos.powf(DENOISE_NORMAL_POWER);
                         let wz = (-(g[3] - gq[3]).abs() / (DENOISE_DEPTH_SIGMA * g[3] * step as f32)).exp();
                         let wt = DENOISE_KERNEL[i as usize] * DENOISE_KERNEL[j as usize] * wn * wz;
-                        for (s, v) in sum.iter_mut().zip(src[q]) {
-                            *s += wt * v;
+                        let v = src[q];
+                        // Per lobe: numerator and denominator with the same weight.
+                        for lobe in 0..2 {
+                            let d = fp[lobe] - denoise_fraction(v[2 * lobe], v[2 * lobe + 1]);
+                            let wl = wt * (-d * d * inv).exp();
+                            sum[2 * lobe] += wl * v[2 * lobe];
+                            sum[2 * lobe + 1] += wl * v[2 * lobe + 1];
+                            weight[lobe] += wl;
                         }
-                        weight += wt;
                     }
                 }
-                if weight > 0.0 { sum.map(|s| s / weight) } else { src[pixel as usize] }
+                let lobe = |k: usize| if weight[k / 2] > 0.0 { sum[k] / weight[k / 2] } else { own[k] };
+                [lobe(0), lobe(1), lobe(2), lobe(3)]
             })
             .collect();
     }

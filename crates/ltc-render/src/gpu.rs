@@ -357,6 +357,23 @@ pub fn pack_bvh(
     (out, depth(nodes), slots)
 }
 
+/// How much one à-trous iteration lowers the noise's standard deviation where the guide lets
+/// every tap through: `√(Σ w²)` of the 5 × 5 B3 kernel, `Σ w²` of the 1-D one, 70/256.
+pub const DENOISE_NOISE_DECAY: f32 = 0.273_437_5;
+
+/// The visible-fraction scale of à-trous iteration `iteration`'s edge stopping over sums of
+/// `rays` shadow rays (samples per pixel × frames averaged): a neighbour's lobe counts with
+/// `exp(−Δf² / (2σ²))`, `Δf` the difference of the two pixels' visible fractions, as Dammertz et
+/// al. 2010 stop at the image's own edges with a scale that shrinks each iteration. `σ` is 2√2
+/// standard deviations of the noise in that difference: a fraction's noise is at most
+/// `0.5/√rays` (binomial) and each iteration has lowered it by [`DENOISE_NOISE_DECAY`] — so
+/// noise is averaged and a change of the fraction beyond it (a contact shadow's edge) is kept.
+/// The GPU's iterations ([`GpuDenoise::sigma`]) and the CPU twin's take this value.
+#[must_use]
+pub fn denoise_sigma(rays: u32, iteration: u32) -> f32 {
+    2.0 * std::f32::consts::SQRT_2 * 0.5 / (rays.max(1) as f32).sqrt() * DENOISE_NOISE_DECAY.powi(iteration as i32)
+}
+
 /// One à-trous iteration's parameters. WGSL twin: `Denoise` in `shaders/denoise.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
@@ -369,6 +386,10 @@ pub struct GpuDenoise {
     pub slots: u32,
     /// Pixels between the taps (2^iteration).
     pub step: u32,
+    /// The visible fractions' edge-stopping scale of this iteration ([`denoise_sigma`]).
+    pub sigma: f32,
+    /// Padding to 16 bytes.
+    pub _pad: [u32; 3],
 }
 
 /// Depth of an obvhs BVH2 (1 for a lone leaf, 0 for an empty tree).

@@ -71,6 +71,8 @@ pub(crate) struct ShadowRun {
     pub(crate) denoise: bool,
     /// Frames the image averages.
     pub(crate) frames: u32,
+    /// Shadow rays per pixel per light in each frame.
+    pub(crate) samples: u32,
 }
 
 impl ShadowTargets {
@@ -119,7 +121,7 @@ impl ShadowTargets {
         if key.accumulate <= 1 {
             self.run = None;
             self.denoised = None;
-            return ShadowRun { history: 0, trace: true, denoise, frames: 1 };
+            return ShadowRun { history: 0, trace: true, denoise, frames: 1, samples: key.samples };
         }
         let before = match self.run {
             Some((k, frames)) if k == key => frames,
@@ -129,11 +131,11 @@ impl ShadowTargets {
             // Converged: the sums stay, and so does their denoised result once it is made.
             let denoise = denoise && self.denoised != Some(iterations);
             self.denoised = Some(iterations);
-            return ShadowRun { history: before, trace: false, denoise, frames: before };
+            return ShadowRun { history: before, trace: false, denoise, frames: before, samples: key.samples };
         }
         self.run = Some((key, before + 1));
         self.denoised = Some(iterations);
-        ShadowRun { history: before, trace: true, denoise, frames: before + 1 }
+        ShadowRun { history: before, trace: true, denoise, frames: before + 1, samples: key.samples }
     }
 
     /// Drops the accumulation (the next frame starts one).
@@ -443,7 +445,14 @@ pub(crate) fn shadow_passes(
     }
     let first = passes - iterations;
     for it in 0..iterations {
-        let params = crate::gpu::GpuDenoise { width: w, height: h, slots: st.slots, step: 1 << it };
+        let params = crate::gpu::GpuDenoise {
+            width: w,
+            height: h,
+            slots: st.slots,
+            step: 1 << it,
+            sigma: crate::gpu::denoise_sigma(run.samples.saturating_mul(run.frames.max(1)), it),
+            _pad: [0; 3],
+        };
         let uniform = wgpu::util::DeviceExt::create_buffer_init(
             device,
             &wgpu::util::BufferInitDescriptor {

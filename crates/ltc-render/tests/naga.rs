@@ -177,7 +177,16 @@ fn struct_layouts_match_rust() {
         &denoise,
         "Denoise",
         size_of::<ltc_render::gpu::GpuDenoise>(),
-        offsets!(ltc_render::gpu::GpuDenoise; width, height, slots, step),
+        &[
+            ("width", offset_of!(ltc_render::gpu::GpuDenoise, width)),
+            ("height", offset_of!(ltc_render::gpu::GpuDenoise, height)),
+            ("slots", offset_of!(ltc_render::gpu::GpuDenoise, slots)),
+            ("step", offset_of!(ltc_render::gpu::GpuDenoise, step)),
+            ("sigma", offset_of!(ltc_render::gpu::GpuDenoise, sigma)),
+            ("_pad0", offset_of!(ltc_render::gpu::GpuDenoise, _pad)),
+            ("_pad1", offset_of!(ltc_render::gpu::GpuDenoise, _pad) + 4),
+            ("_pad2", offset_of!(ltc_render::gpu::GpuDenoise, _pad) + 8),
+        ],
     );
 
     let tonemap = naga::front::wgsl::parse_str(shaders::TONEMAP_WGSL).unwrap();
