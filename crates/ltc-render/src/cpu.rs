@@ -98,8 +98,9 @@ pub struct CpuShadows {
     /// À-trous iterations of the denoiser (0: none), the twin of the GPU's
     /// ([`crate::Shadows::denoise`], `shaders/denoise.wgsl`): every area light's sums, over the
     /// whole image, filtered numerator and denominator apart with the same weights — the B3
-    /// spline's 5 × 5 taps `2^i` pixels apart, guided by the shading normals (cosine^32) and the
-    /// distances to the eye — before each pixel takes their ratio. Guide where a light polygon
+    /// spline's 5 × 5 taps `2^i` pixels apart, guided by the shading normals (cosine^32), the
+    /// distances to the eye and each lobe's visible fraction ([`crate::gpu::denoise_sigma`]) —
+    /// before each pixel takes their ratio. Guide where a light polygon
     /// covers the surface: none (the GPU's G-buffer sees the surface behind it).
     pub denoise: u32,
 }
