@@ -601,7 +601,14 @@ fn render_denoised(
         .map(|li| {
             pixels.iter().any(|p| p.lights[li].is_some()).then(|| {
                 let sums = pixels.iter().map(|p| p.lights[li].map_or([0.0; 4], |(_, s)| s)).collect();
-                atrous(width, height, &guide, sums, sh.denoise, (sh.samples as u32).saturating_mul(sh.frames.max(1)))
+                atrous(
+                    width,
+                    height,
+                    &guide,
+                    sums,
+                    sh.denoise,
+                    u32::try_from(sh.samples).unwrap_or(u32::MAX).saturating_mul(sh.frames.max(1)),
+                )
             })
         })
         .collect();
@@ -616,10 +623,8 @@ fn render_denoised(
             for (li, light) in p.lights.iter().enumerate() {
                 if let (Some((s, _)), Some(f)) = (light, &filtered[li]) {
                     let [ns, ds, nd, dd] = f[i];
-                    // Twin of ltc_shadow_ratio_from_sums.
-                    let r = |n: f32, d: f32| if d > 0.0 { (n / d).clamp(0.0, 1.0) } else { 1.0 };
-                    spec += s.specular * r(ns, ds);
-                    diff += s.diffuse * r(nd, dd);
+                    spec += s.specular * denoise_fraction(ns, ds);
+                    diff += s.diffuse * denoise_fraction(nd, dd);
                 }
             }
             let c = output(settings.debug_view, spec, diff, emissive, n, unshadowed);
@@ -635,7 +640,8 @@ pub const DENOISE_NORMAL_POWER: f32 = 32.0;
 /// The relative distance difference of weight 1/e at step 1 (twin: `DENOISE_DEPTH_SIGMA`).
 pub const DENOISE_DEPTH_SIGMA: f32 = 0.01;
 /// A lobe's visible fraction from its (numerator, denominator) sums: 1 where the denominator
-/// is 0 (no information), as the shading pass takes it (twin: `denoise_fraction`).
+/// is 0 (no information). The denoiser's edge stopping and the final ratio both take it (twins:
+/// denoise.wgsl's `denoise_fraction`, shadow.wgsl's `ltc_shadow_ratio_from_sums`).
 fn denoise_fraction(num: f32, den: f32) -> f32 {
     if den > 0.0 { (num / den).clamp(0.0, 1.0) } else { 1.0 }
 }
