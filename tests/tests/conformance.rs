@@ -687,6 +687,8 @@ fn conformance_shape_lights() {
         let centre = dir * lerp(0.3, 3.0, r.next_f32());
         let size = lerp(0.05, 1.0, r.next_f32());
         let shape = match k % 4 {
+            // Every other disk a circle (the Lambert lobe's closed form), the others ellipses.
+            0 if k % 8 == 4 => Shape::Disk(Disk::circle(centre, rand_unit(&mut r), size)),
             0 => Shape::Disk(Disk::new(centre, rand_unit(&mut r) * size, {
                 let (a, _) = dir.any_orthonormal_pair();
                 (a + 0.5 * rand_unit(&mut r)).normalize() * size * lerp(0.3, 1.0, r.next_f32())
@@ -704,7 +706,7 @@ fn conformance_shape_lights() {
         let light = ltc_render::AreaLight::from_shape(ShapeLight {
             shape,
             radiance: Vec3::new(1.0, 0.6, 0.3) * lerp(0.5, 4.0, r.next_f32()),
-            two_sided: k % 8 == 0,
+            two_sided: k % 8 == 0 || k % 24 == 4,
         });
         let material = Material {
             base_color: Vec3::new(r.next_f32(), r.next_f32(), r.next_f32()),
@@ -765,6 +767,24 @@ fn conformance_shape_lights() {
                     inp,
                     res.ellipse_ff[3],
                     ltc_core::shapes::ellipse_form_factor_z(c, u, v),
+                    1e-6,
+                );
+            }
+            // Stage circle: the closed form of a circle's Lambert integral (the same f32 steps on
+            // both sides, one square root and two divisions), where it is meant: a circle
+            // wholly above z = 0; and the Lambert dispatch (circle or cone) for every ellipse
+            // above. Tolerance as the cone's.
+            if above {
+                let circle = ltc_core::shapes::circle_form_factor_z(c, u, v);
+                if ltc_core::shapes::is_circle(u, v) {
+                    rep.scalar("circle (z)", k, inp, res.circle_ff[0], circle, 1e-6);
+                }
+                rep.scalar(
+                    "Lambert ellipse (circle or cone)",
+                    k,
+                    inp,
+                    res.circle_ff[1],
+                    ltc_core::shapes::lambert_ellipse(c, u, v),
                     1e-6,
                 );
             }

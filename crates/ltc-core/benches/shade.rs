@@ -265,9 +265,15 @@ fn bench_shapes(c: &mut Criterion) {
     let normal = quad.polygon.normal();
     // The quad's area and place: a disk of the same area, a sphere and tube of similar extent.
     let r = (quad.polygon.area() / std::f32::consts::PI).sqrt();
-    let (t, _) = ltc_core::numerics::orthonormal_basis(normal);
+    let (t, b) = ltc_core::numerics::orthonormal_basis(normal);
     let shapes = [
         ("disk", Shape::Disk(Disk::circle(centre, normal, r))),
+        // The same area as an ellipse of aspect 2 (its Lambert lobe takes the cone, not the
+        // circle's closed form).
+        (
+            "ellipse",
+            Shape::Disk(Disk::new(centre, r * std::f32::consts::SQRT_2 * t, r * std::f32::consts::FRAC_1_SQRT_2 * b)),
+        ),
         ("sphere", Shape::Sphere(Sphere::new(centre, 0.5 * r))),
         ("line", Shape::Line(Line::new(centre - r * t, centre + r * t, 0.05))),
         ("tube", Shape::Tube(Tube::new(centre - r * t, centre + r * t, 0.2 * r))),

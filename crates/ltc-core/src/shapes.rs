@@ -16,7 +16,10 @@
 //!   `F = |det(u', v', c')| / √(|μ|·p′(μ))` (`p` the characteristic polynomial of `S`; on the axis
 //!   of a circular disk it is `r²/(r² + h²)`), and by the cone's symmetry its vector form factor
 //!   is `F·â`. Where the ellipse lies wholly above both horizons (`c_z > √(u_z² + v_z²)` before
-//!   and after `M⁻¹`) the integral is its `z`, **exact** ([`ellipse_form_factor_z`]). Where it
+//!   and after `M⁻¹`) the integral is its `z`, **exact** ([`ellipse_form_factor_z`]); for the
+//!   identity lobe (Lambert) of a circular disk, which the identity keeps a circle, the same
+//!   number comes in closed form without the cubic ([`circle_form_factor_z`]: the disk's
+//!   classical view factors, written without cancellation). Where it
 //!   straddles one, its visible part — the arc between the two horizon crossings, closed by the
 //!   horizon — becomes a polygon of [`ELLIPSE_POLYGON_VERTICES`] vertices with area-keeping
 //!   chords (within ~1e-5 of the disk's Lambert integral close to a large disk): built after
@@ -51,7 +54,7 @@ use crate::edge::{form_factor_vector_f64, form_factor_z, sphere_form_factor_f64}
 use crate::error::{LtcError, ShapeError};
 use crate::ltc::{Ltc, LtcF64};
 use crate::numerics::{orthonormal_basis, orthonormal_basis_f64};
-use crate::polygon::{MAX_CLIPPED_VERTICES, MAX_ONCE_CLIPPED_VERTICES, MAX_VERTICES, clip_to_horizon_f64};
+use crate::polygon::{MAX_VERTICES, clip_to_horizon_f64};
 use crate::shade::{
     HorizonMode, InvM, LobeMat, Material, PointLobes, ShadeOptions, Shaded, ShadingPoint, Tables, clip_surface,
     combine_lobes, facing_from_nearest, outline_integral, point_lobes, shading_frame, sphere_integral, validate_inputs,
@@ -515,6 +518,74 @@ pub fn ellipse_form_factor_z(c: Vec3, u: Vec3, v: Vec3) -> f32 {
     ((e * adj / x).sqrt() / dk).min(1.0)
 }
 
+/// How far from a circle half-axes `u`, `v` may be for the identity lobe to take the circle's
+/// closed form ([`circle_form_factor_z`]) instead of the cone: `|u·u − v·v|` and `|u·v|` at most this times `u·u`. A circle built from
+/// an orthonormal basis (`Disk::circle`) and rotated into a shading frame is one to a few ulps
+/// (~1e-7); the closed form's error for an ellipse this far from a circle is measured in this
+/// module's tests (`circle_closed_form_matches_the_f64_cone`).
+pub const CIRCLE_TOLERANCE: f32 = 1e-5;
+
+/// Whether `c + u cos t + v sin t` is a circle to [`CIRCLE_TOLERANCE`] (conjugate half-axes of a
+/// circle are perpendicular radii).
+#[inline(always)]
+#[must_use]
+pub fn is_circle(u: Vec3, v: Vec3) -> bool {
+    let (uu, vv, uv) = (u.length_squared(), v.length_squared(), u.dot(v));
+    (uu - vv).abs() <= CIRCLE_TOLERANCE * uu && uv.abs() <= CIRCLE_TOLERANCE * uu
+}
+
+/// `ẑ·` the vector form factor of the circle `c + u cos t + v sin t` (`u ⊥ v`, `|u| = |v| = R`)
+/// wholly above `z = 0`, in closed form — three square roots and two divisions where the
+/// ellipse's cone needs a cubic. By the circle's symmetry the vector lies in the plane of its unit normal
+/// `n̂` and of `ê`, the direction of the centre's component in the circle's plane,
+/// `c∥ = c − (c·n̂)n̂ = ρ ê`; with `h = |c·n̂|`, `A = h² + ρ² + R²` and
+/// `S = √(A² − 4R²ρ²) = √((h² + (ρ − R)²)(h² + (ρ + R)²))` (the product of the squared
+/// distances to the circle's nearest and farthest points, accurate next to the rim), the
+/// classical view factors of a disk to an element parallel and perpendicular to it are
+/// `F∥ = ½(1 − (A − 2R²)/S)` and `F⊥ = (h/2ρ)((A/S) − 1)`. Rewritten without cancellation
+/// (`S − A = −4R²ρ²/(S + A)`, and `(S + h² + R² − ρ²)(S − h² − R² + ρ²) = 4h²ρ²`):
+/// `F∥ = R²X/(S(S + A))` with `X = S + h² + R² − ρ²`, `F⊥ = 2hR²ρ/(S(S + A))`, so
+/// `F_z = R²(X·sgn(c·n̂)·n̂_z + 2h·c∥_z)/(S(S + A))` — every term vanishes with `h` for a circle
+/// seen edge-on, instead of cancelling. On the axis it is `R²/(R² + h²)`. Zero for a circle
+/// through the origin.
+#[inline]
+#[must_use]
+pub fn circle_form_factor_z(c: Vec3, u: Vec3, v: Vec3) -> f32 {
+    // With the unnormalized n = u × v (|n| = R²): h² = (c·n)²/|n|², c∥ = c − (c·n/|n|²)n, and
+    // R²·sgn(c·n̂)·n̂_z = sgn(c·n)·n_z, R²·h = |c·n| — no square root for |n|.
+    let n = u.cross(v);
+    let nn = n.length_squared();
+    if !(nn > 0.0) {
+        return 0.0;
+    }
+    let r2 = 0.5 * (u.length_squared() + v.length_squared());
+    let dn = c.dot(n);
+    let t = dn / nn;
+    let h2 = dn * t;
+    let par = c - t * n;
+    let rho2 = par.length_squared();
+    let (rho, r) = (rho2.sqrt(), r2.sqrt());
+    let s = ((h2 + (rho - r) * (rho - r)) * (h2 + (rho + r) * (rho + r))).sqrt();
+    if !(s > 0.0) {
+        return 0.0;
+    }
+    let k = h2 + r2 - rho2;
+    let x = if k >= 0.0 { s + k } else { 4.0 * h2 * rho2 / (s - k) };
+    let sign = if dn < 0.0 { -1.0 } else { 1.0 };
+    let f = (x * sign * n.z + 2.0 * dn.abs() * par.z) / (s * (s + h2 + rho2 + r2));
+    f.clamp(0.0, 1.0)
+}
+
+/// The identity lobe's (Lambert's) integral of an ellipse wholly above `z = 0`: a circle's
+/// (to [`CIRCLE_TOLERANCE`]) in closed form ([`circle_form_factor_z`]), any other through its
+/// cone ([`ellipse_form_factor_z`]). Only the identity keeps a circular disk a circle: after a
+/// lobe's `M⁻¹` the ellipse takes the cone without the test.
+#[inline(always)]
+#[must_use]
+pub fn lambert_ellipse(c: Vec3, u: Vec3, v: Vec3) -> f32 {
+    if is_circle(u, v) { circle_form_factor_z(c, u, v) } else { ellipse_form_factor_z(c, u, v) }
+}
+
 /// `(sin, cos)` of `acos(a)/3` for `a ∈ [−1, 1]` to ~1e-4: Abramowitz & Stegun 4.4.45 for the
 /// arc cosine (|ε| ≤ 6.8e-5), short Taylor series on `[0, π/3]`. Only [`cone_root`]'s starting
 /// point: its Newton steps polish the root (an error δ becomes ~δ², then ~δ⁴).
@@ -775,19 +846,30 @@ enum Prepared {
     /// An ellipse (with [`HorizonMode::Clip`]: wholly above the surface's horizon); `exact`: a
     /// sphere light's own vector form factor, exact for the identity lobe.
     Ellipse { c: Vec3, u: Vec3, v: Vec3, exact: Option<Vec3> },
-    /// A polygon of at most 16 vertices facing the origin, clipped at the surface's horizon with
-    /// [`HorizonMode::Clip`] (`n` ≤ 24).
-    Outline { v: [Vec3; MAX_ONCE_CLIPPED_VERTICES], n: usize, exact: Option<Vec3> },
+    /// A polygon facing the origin, clipped at the surface's horizon with [`HorizonMode::Clip`]:
+    /// an ellipse's visible part (16 vertices, built above it) or a tube's outline (10, at most
+    /// 15 once clipped); `n` ≤ [`OUTLINE_VERTICES`].
+    Outline { v: [Vec3; OUTLINE_VERTICES], n: usize, exact: Option<Vec3> },
     /// A line's quad, clipped at the surface's horizon with [`HorizonMode::Clip`] (`n` ≤ 6).
     Quad { v: [Vec3; 6], n: usize },
 }
 
-/// The outline `v` (≤ 16 vertices) clipped at the surface's horizon (Clip) or as it is.
+/// Capacity of [`Prepared::Outline`]: the ellipse's visible part, or a tube's outline clipped
+/// once at the surface's horizon (a clip turns `n` vertices into at most `3n/2`). Its second
+/// clip, at a lobe's cosine horizon, needs at most `3/2` of it ([`OUTLINE_CLIPPED_VERTICES`]).
+/// Sized for the shapes' own outlines instead of the polygons' 24/36: every shading call
+/// zero-fills and copies these buffers.
+const OUTLINE_VERTICES: usize = ELLIPSE_POLYGON_VERTICES;
+const OUTLINE_CLIPPED_VERTICES: usize = OUTLINE_VERTICES * 3 / 2;
+const _: () = assert!((4 + 2 * TUBE_ARC_POINTS) * 3 / 2 <= OUTLINE_VERTICES);
+const _: () = assert!(ELLIPSE_POLYGON_VERTICES <= MAX_VERTICES);
+
+/// The tube's outline `v` (10 vertices) clipped at the surface's horizon (Clip) or as it is.
 #[inline(always)]
 fn prepared_outline(v: &[Vec3], options: ShadeOptions, exact: Option<Vec3>) -> Prepared {
-    let mut out = [Vec3::ZERO; MAX_ONCE_CLIPPED_VERTICES];
+    let mut out = [Vec3::ZERO; OUTLINE_VERTICES];
     let n = if options.horizon == HorizonMode::Clip {
-        let mut buf = [Vec3::ZERO; MAX_ONCE_CLIPPED_VERTICES];
+        let mut buf = [Vec3::ZERO; OUTLINE_VERTICES];
         let above = clip_surface(v, &mut buf);
         out[..above.len()].copy_from_slice(above);
         above.len()
@@ -806,10 +888,8 @@ fn prepared_ellipse(c: Vec3, u: Vec3, v: Vec3, options: ShadeOptions, exact: Opt
     if options.horizon != HorizonMode::Clip || ellipse_above(c, u, v) {
         Prepared::Ellipse { c, u, v, exact }
     } else {
-        let mut poly = [Vec3::ZERO; MAX_VERTICES];
-        let n = ellipse_visible_polygon(c, u, v, &mut poly);
-        let mut out = [Vec3::ZERO; MAX_ONCE_CLIPPED_VERTICES];
-        out[..n].copy_from_slice(&poly[..n]);
+        let mut out = [Vec3::ZERO; OUTLINE_VERTICES];
+        let n = ellipse_visible_polygon(c, u, v, &mut out);
         Prepared::Outline { v: out, n, exact }
     }
 }
@@ -890,7 +970,7 @@ fn integrate_prepared<I: InvM>(inv: I, p: &Prepared, options: ShadeOptions, tabl
                 sphere_integral(ellipse_form_factor(tc, tu, tv), options.horizon, table)
             } else if ellipse_above(tc, tu, tv) {
                 // The cone above the cosine's horizon: its form factor vector's z, exact.
-                ellipse_form_factor_z(tc, tu, tv)
+                if inv.is_identity() { lambert_ellipse(tc, tu, tv) } else { ellipse_form_factor_z(tc, tu, tv) }
             } else {
                 // It straddles the cosine's horizon: its visible part as a polygon, built in the
                 // cosine's space (where the ellipse is (tc, tu, tv)), needs no clip.
@@ -900,7 +980,7 @@ fn integrate_prepared<I: InvM>(inv: I, p: &Prepared, options: ShadeOptions, tabl
             }
         }
         Prepared::Outline { ref v, n, .. } => {
-            outline_integral::<I, MAX_VERTICES, MAX_CLIPPED_VERTICES>(inv, &v[..n], options, table)
+            outline_integral::<I, OUTLINE_VERTICES, OUTLINE_CLIPPED_VERTICES>(inv, &v[..n], options, table)
         }
         Prepared::Quad { ref v, n } => outline_integral::<I, 4, 9>(inv, &v[..n], options, table),
     };
@@ -1228,6 +1308,51 @@ mod tests {
         }
         eprintln!("ellipse F_z, adjugate vs eigenvector: max {worst:e}");
         assert!(worst < 3e-5, "{worst}");
+    }
+
+    #[test]
+    fn circle_closed_form_matches_the_f64_cone() {
+        // The closed form against the independent f64 Jacobi cone, for circles (as Disk::circle
+        // builds them, rotated) and for ellipses CIRCLE_TOLERANCE away from one, wholly above
+        // z = 0: centres from on-axis to next to the rim, sizes over four decades, views down to
+        // edge-on. Measured 6.8e-6 for the closed form and 1.4e-5 for the f32 cone (at a circle
+        // seen nearly edge-on, F = 0.0038: the f32 inputs' own rounding). Bound: 3e-5.
+        let mut rng = crate::rng::Pcg32::new(6, 6);
+        let mut g = || 2.0 * rng.next_f32() - 1.0;
+        let (mut worst, mut worst_cone, mut tested) = (0.0_f64, 0.0_f64, 0);
+        for i in 0..40_000 {
+            let n = Vec3::new(g(), g(), g()).normalize_or_zero();
+            if n == Vec3::ZERO {
+                continue;
+            }
+            let r = 10f32.powf(2.0 * g());
+            let (t, b) = orthonormal_basis(n);
+            let (mut u, mut v) = (r * t, r * b);
+            if i % 2 == 1 {
+                // An ellipse at the tolerance: stretched and sheared by 0.9·CIRCLE_TOLERANCE.
+                let d = 0.45 * CIRCLE_TOLERANCE;
+                (u, v) = (u * (1.0 + d), v * (1.0 - d) + d * u);
+            }
+            let c = Vec3::new(g(), g(), g() + 1.05) * 10f32.powf(g());
+            if !ellipse_above(c, u, v) || !is_circle(u, v) {
+                continue;
+            }
+            tested += 1;
+            let a = f64::from(circle_form_factor_z(c, u, v));
+            let b = ellipse_form_factor_f64(c.as_dvec3(), u.as_dvec3(), v.as_dvec3()).z;
+            let cone = f64::from(ellipse_form_factor_z(c, u, v));
+            worst = worst.max((a - b).abs() / b.max(1e-3));
+            worst_cone = worst_cone.max((cone - b).abs() / b.max(1e-3));
+        }
+        eprintln!("circle vs f64 cone, {tested} cases: closed form {worst:e}, f32 cone {worst_cone:e} (max relative)");
+        assert!(tested > 5000, "{tested}");
+        assert!(worst < 3e-5, "{worst}");
+        // On the axis: R²/(R² + h²).
+        for (r, h) in [(1.0_f32, 1.0_f32), (0.01, 2.0), (100.0, 1.0), (0.3, 0.001)] {
+            let f = circle_form_factor_z(Vec3::new(0.0, 0.0, h), Vec3::new(r, 0.0, 0.0), Vec3::new(0.0, r, 0.0));
+            let exact = r * r / (r * r + h * h);
+            assert!((f - exact).abs() < 2e-6 * exact.max(1e-3), "r {r} h {h}: {f} vs {exact}");
+        }
     }
 
     #[test]

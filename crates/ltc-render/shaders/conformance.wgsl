@@ -69,6 +69,8 @@ struct ConfResult {
     // Stage `visible part`: ltc_visible_ellipse_lobes of the CPU's ellipse with the CPU's M⁻¹ —
     // through M⁻¹ and the cosine's clip (x), the z of its form factor as it is (y); valid (w).
     ellipse_visible: vec4f,
+    // Stage `circle`: ltc_circle_form_factor_z of the CPU's ellipse (x), ltc_lambert_ellipse (y).
+    circle_ff: vec4f,
     // The same end to end through ltc_shade_shape (shape lights, every kind compiled in; zero for
     // polygons): Lambert, then Disney.
     specular_shape: vec4f,
@@ -183,6 +185,7 @@ fn conformance(@builtin(global_invocation_id) gid: vec3u) {
     prep_cpu.spec_inv_m = inv_m;
     prep_cpu.diff_inv_m = mat3x3f(vec3f(1.0, 0.0, 0.0), vec3f(0.0, 1.0, 0.0), vec3f(0.0, 0.0, 1.0));
     r.ellipse_visible = vec4f(ltc_visible_ellipse_lobes(prep_cpu, vis, edge, false), 0.0, select(0.0, 1.0, vis.valid));
+    r.circle_ff = vec4f(ltc_circle_form_factor_z(ec, eu, ev), ltc_lambert_ellipse(ec, eu, ev), 0.0, 0.0);
     let kind = (c.light.flags >> LTC_LIGHT_SHAPE_SHIFT) & 7u;
     if (kind != 0u) {
         let pa = c.light.vertices[LTC_SHAPE_SLOT];

@@ -90,6 +90,9 @@ pub struct ConfResult {
     /// `ltc_visible_ellipse_lobes` of the case's ellipse with the case's `inv_m`: through `M⁻¹`
     /// and the cosine's clip (x), the z of its form factor (y); 1 in w where the polygon exists.
     pub ellipse_visible: [f32; 4],
+    /// `ltc_circle_form_factor_z` of the case's ellipse (x; the stage's input only where it is a
+    /// circle wholly above z = 0), `ltc_lambert_ellipse` (y).
+    pub circle_ff: [f32; 4],
     /// End to end through `ltc_shade_shape` (shape lights; zero for polygons, Lambert): specular.
     pub specular_shape: [f32; 4],
     /// End to end through `ltc_shade_shape` (Lambert): diffuse.

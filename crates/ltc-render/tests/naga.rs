@@ -265,7 +265,7 @@ fn struct_layouts_match_rust() {
         &conf,
         "ConfResult",
         size_of::<ConfResult>(),
-        offsets!(ConfResult; frame, facing, local, clip_count, clipped, ff_exact, ff_fast, ff_poly, ff_unclipped, sphere, integrate, specular, diffuse, specular_disney, diffuse_disney, specular_quad, diffuse_quad, specular_quad_disney, diffuse_quad_disney, ellipse_ff, ellipse_visible, specular_shape, diffuse_shape, specular_shape_disney, diffuse_shape_disney),
+        offsets!(ConfResult; frame, facing, local, clip_count, clipped, ff_exact, ff_fast, ff_poly, ff_unclipped, sphere, integrate, specular, diffuse, specular_disney, diffuse_disney, specular_quad, diffuse_quad, specular_quad_disney, diffuse_quad_disney, ellipse_ff, ellipse_visible, circle_ff, specular_shape, diffuse_shape, specular_shape_disney, diffuse_shape_disney),
     );
 }
 

@@ -186,6 +186,51 @@ fn ltc_ellipse_form_factor_z(c_in: vec3f, u_in: vec3f, v_in: vec3f) -> f32 {
     return min(sqrt(k.e * adj / k.x) / k.dk, 1.0);
 }
 
+// Twin: ltc_core::shapes::CIRCLE_TOLERANCE.
+const LTC_CIRCLE_TOLERANCE: f32 = 1e-5;
+
+// Twin: ltc_core::shapes::is_circle.
+fn ltc_is_circle(u: vec3f, v: vec3f) -> bool {
+    let uu = dot(u, u);
+    return abs(uu - dot(v, v)) <= LTC_CIRCLE_TOLERANCE * uu && abs(dot(u, v)) <= LTC_CIRCLE_TOLERANCE * uu;
+}
+
+// Twin: ltc_core::shapes::circle_form_factor_z — the z of a circle's vector form factor (wholly
+// above z = 0) in closed form, from the disk's view factors to elements parallel and
+// perpendicular to it, written without cancellation.
+fn ltc_circle_form_factor_z(c: vec3f, u: vec3f, v: vec3f) -> f32 {
+    let n = cross(u, v);
+    let nn = dot(n, n);
+    if (!(nn > 0.0)) {
+        return 0.0;
+    }
+    let r2 = 0.5 * (dot(u, u) + dot(v, v));
+    let dn = dot(c, n);
+    let t = dn / nn;
+    let h2 = dn * t;
+    let par = c - t * n;
+    let rho2 = dot(par, par);
+    let rho = sqrt(rho2);
+    let r = sqrt(r2);
+    let s = sqrt((h2 + (rho - r) * (rho - r)) * (h2 + (rho + r) * (rho + r)));
+    if (!(s > 0.0)) {
+        return 0.0;
+    }
+    let k = h2 + r2 - rho2;
+    let x = select(4.0 * h2 * rho2 / (s - k), s + k, k >= 0.0);
+    let f = (x * select(1.0, -1.0, dn < 0.0) * n.z + 2.0 * abs(dn) * par.z) / (s * (s + h2 + rho2 + r2));
+    return clamp(f, 0.0, 1.0);
+}
+
+// Twin: ltc_core::shapes::lambert_ellipse — the identity lobe's integral of an ellipse wholly
+// above z = 0: a circle's closed form, else its cone.
+fn ltc_lambert_ellipse(c: vec3f, u: vec3f, v: vec3f) -> f32 {
+    if (ltc_is_circle(u, v)) {
+        return ltc_circle_form_factor_z(c, u, v);
+    }
+    return ltc_ellipse_form_factor_z(c, u, v);
+}
+
 // Twin: ltc_core::shapes::ellipse_above.
 fn ltc_ellipse_above(c: vec3f, u: vec3f, v: vec3f) -> bool {
     return c.z > 0.0 && c.z * c.z > u.z * u.z + v.z * v.z;
@@ -557,7 +602,7 @@ fn ltc_ellipse_lobes(p: LtcPrepared, c: vec3f, u: vec3f, v: vec3f, exact: vec3f,
         i.x = ltc_ellipse_form_factor_z(sc, su, sv);
         if (!disney) {
             // Lambert: the identity keeps an ellipse above the surface above the cosine.
-            i.y = ltc_ellipse_form_factor_z(c, u, v);
+            i.y = ltc_lambert_ellipse(c, u, v);
         } else {
             i.y = ltc_ellipse_form_factor_z(dc, du, dv);
         }
