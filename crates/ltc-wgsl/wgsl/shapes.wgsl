@@ -601,8 +601,12 @@ fn ltc_ellipse_lobes(p: LtcPrepared, c: vec3f, u: vec3f, v: vec3f, exact: vec3f,
         let spec_above = ltc_ellipse_above(sc, su, sv);
         i.x = ltc_ellipse_form_factor_z(sc, su, sv);
         if (!disney) {
-            // Lambert: the identity keeps an ellipse above the surface above the cosine.
-            i.y = ltc_lambert_ellipse(c, u, v);
+            // Lambert: the identity keeps an ellipse above the surface above the cosine (a
+            // sphere's is its exact formula, below: not computed at all where `has_exact` is a
+            // constant, see ltc_shade_shape).
+            if (!has_exact) {
+                i.y = ltc_lambert_ellipse(c, u, v);
+            }
         } else {
             i.y = ltc_ellipse_form_factor_z(dc, du, dv);
         }
@@ -744,7 +748,11 @@ fn ltc_shade_shape(p: LtcPrepared, s: LtcShapeParams, radiance: vec3f, two_sided
         }
     }
     if (ellipse) {
-        i = ltc_ellipse_lobes(p, k.c, k.u, k.v, k.exact, has_exact, horizon, edge, disney);
+        // Without disks compiled in, every ellipse is a sphere's or a tube cap's: `has_exact` is
+        // then a constant, and the driver drops the Lambert cone those never use (on a driver
+        // that runs every branch under a mask, a run-time `has_exact` would not).
+        let exact = has_exact || (paths & LTC_PATH_DISKS) == 0u;
+        i = ltc_ellipse_lobes(p, k.c, k.u, k.v, k.exact, exact, horizon, edge, disney);
     }
     if (inside) {
         // The point inside the emitter (whatever the lines above computed for it).
