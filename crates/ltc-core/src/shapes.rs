@@ -973,10 +973,13 @@ fn integrate_prepared<I: InvM>(inv: I, p: &Prepared, options: ShadeOptions, tabl
                 if inv.is_identity() { lambert_ellipse(tc, tu, tv) } else { ellipse_form_factor_z(tc, tu, tv) }
             } else {
                 // It straddles the cosine's horizon: its visible part as a polygon, built in the
-                // cosine's space (where the ellipse is (tc, tu, tv)), needs no clip.
-                let mut poly = [Vec3::ZERO; MAX_VERTICES];
+                // cosine's space (where the ellipse is (tc, tu, tv)). The clip passes it through
+                // (its ends lie on the horizon, the rest above it) except where an area-keeping
+                // vertex next to an end dips below; the WGSL twin clips it the same way.
+                let mut poly = [Vec3::ZERO; OUTLINE_VERTICES];
                 let n = ellipse_visible_polygon(tc, tu, tv, &mut poly);
-                form_factor_z(&poly[..n], options.edge).max(0.0)
+                let mut buf = [Vec3::ZERO; OUTLINE_CLIPPED_VERTICES];
+                form_factor_z(clip_surface(&poly[..n], &mut buf), options.edge).max(0.0)
             }
         }
         Prepared::Outline { ref v, n, .. } => {

@@ -184,7 +184,7 @@ fn conformance(@builtin(global_invocation_id) gid: vec3u) {
     var prep_cpu: LtcPrepared;
     prep_cpu.spec_inv_m = inv_m;
     prep_cpu.diff_inv_m = mat3x3f(vec3f(1.0, 0.0, 0.0), vec3f(0.0, 1.0, 0.0), vec3f(0.0, 0.0, 1.0));
-    r.ellipse_visible = vec4f(ltc_visible_ellipse_lobes(prep_cpu, vis, edge, false), 0.0, select(0.0, 1.0, vis.valid));
+    r.ellipse_visible = vec4f(ltc_visible_ellipse_lobes(prep_cpu, vis, true, true, false, edge), 0.0, select(0.0, 1.0, vis.valid));
     r.circle_ff = vec4f(ltc_circle_form_factor_z(ec, eu, ev), ltc_lambert_ellipse(ec, eu, ev), 0.0, 0.0);
     let kind = (c.light.flags >> LTC_LIGHT_SHAPE_SHIFT) & 7u;
     if (kind != 0u) {

@@ -409,18 +409,21 @@ fn ltc_arc_vertex(e: LtcVisibleEllipse, cs: vec2f) -> vec3f {
     return e.c + e.s * (cs.x * e.u + cs.y * e.v);
 }
 
-// Both lobes (x: specular, y: diffuse, each max(·, 0)) of the visible part of an ellipse, vertex
-// by vertex: y is the z of its vector form factor (Lambert, or the whole integral where the
-// ellipse was built in a lobe's cosine space; no clip: the part is above z = 0, and the Rust
-// twin integrates it as it is), x and (Disney) y through M⁻¹ and the cosine's clip. The vertices
-// are generated as they are used, each transformed and normalized once: no array, and one loop
-// (the closing edges included) whose iterations a driver skips when no invocation of the group
-// needs the polygon.
-fn ltc_visible_ellipse_lobes(p: LtcPrepared, e: LtcVisibleEllipse, edge: u32, disney: bool) -> vec2f {
-    let s0 = p.spec_inv_m * e.first;
+// The visible part of an ellipse, vertex by vertex (each max(·, 0)): x through the cosine's clip
+// — with `spec`, of the part built in the surface's space through the specular M⁻¹; without,
+// the whole integral of a part built in a lobe's own cosine space (there the part is above
+// z = 0 and the clip passes it through, as the Rust twin's clip does); y, only where
+// `sum` (Lambert's: the z of the part's vector form factor as it is) or `disney` (the Disney
+// lobe through its M⁻¹ and clip) asks for it, else 0. The vertices are generated as they are
+// used, each transformed and normalized once: no array, and one loop (the closing edges
+// included) whose iterations a driver skips when no invocation of the group needs the polygon.
+// Where `sum` and `disney` are constants false (spheres and tube caps: their Lambert lobe is
+// exact) the loop integrates one chain.
+fn ltc_visible_ellipse_lobes(p: LtcPrepared, e: LtcVisibleEllipse, spec: bool, sum_lambert: bool, disney: bool, edge: u32) -> vec2f {
+    let s0 = select(e.first, p.spec_inv_m * e.first, spec);
     let d0 = p.diff_inv_m * e.first;
     let n0 = ltc_normalize_or_zero(e.first);
-    var spec = LtcChain(s0, s0, 0.0);
+    var main = LtcChain(s0, s0, 0.0);
     var diff = LtcChain(d0, d0, 0.0);
     var sum = 0.0;
     var cs = vec2f(e.ct, e.st);
@@ -436,19 +439,21 @@ fn ltc_visible_ellipse_lobes(p: LtcPrepared, e: LtcVisibleEllipse, edge: u32, di
         if (k == LTC_ELLIPSE_POLYGON_VERTICES) {
             next = e.first;
         }
-        let next_n = ltc_normalize_or_zero(next);
-        let next_s = p.spec_inv_m * next;
-        sum += ltc_edge(prev_n, next_n, edge).z;
-        spec = ltc_chain_add(spec, prev_s, next_s, edge);
-        prev_n = next_n;
+        let next_s = select(next, p.spec_inv_m * next, spec);
+        main = ltc_chain_add(main, prev_s, next_s, edge);
         prev_s = next_s;
+        if (sum_lambert) {
+            let next_n = ltc_normalize_or_zero(next);
+            sum += ltc_edge(prev_n, next_n, edge).z;
+            prev_n = next_n;
+        }
         if (disney) {
             let next_d = p.diff_inv_m * next;
             diff = ltc_chain_add(diff, prev_d, next_d, edge);
             prev_d = next_d;
         }
     }
-    var i = vec2f(ltc_chain_close(spec, edge), -LTC_INV_TWO_PI * sum);
+    var i = vec2f(ltc_chain_close(main, edge), -LTC_INV_TWO_PI * sum);
     if (disney) {
         i.y = ltc_chain_close(diff, edge);
     }
@@ -611,24 +616,25 @@ fn ltc_ellipse_lobes(p: LtcPrepared, c: vec3f, u: vec3f, v: vec3f, exact: vec3f,
             i.y = ltc_ellipse_form_factor_z(dc, du, dv);
         }
         if (!above || !spec_above) {
-            // The straddled horizon's polygon: the surface's (both lobes from it), else the
-            // specular lobe's own (its visible part in the lobe's space: the y of the loop).
+            // The straddled horizon's polygon: the surface's (the specular lobe through M⁻¹,
+            // the diffuse lobe from it too unless exact), else the specular lobe's own (its
+            // visible part in the lobe's space, through the identity).
             let e = ltc_ellipse_visible_polygon(select(sc, c, !above), select(su, u, !above), select(sv, v, !above));
+            let diffuse_here = !above && (disney || !has_exact);
             var r = vec2f(0.0);
             if (e.valid) {
-                r = ltc_visible_ellipse_lobes(p, e, edge, disney && !above);
+                r = ltc_visible_ellipse_lobes(p, e, !above, !has_exact && !disney && !above, disney && !above, edge);
             }
-            if (above) {
-                i.x = r.y;
-            } else {
-                i = r;
+            i.x = r.x;
+            if (diffuse_here) {
+                i.y = r.y;
             }
         }
         if (disney && above && !ltc_ellipse_above(dc, du, dv)) {
             let e = ltc_ellipse_visible_polygon(dc, du, dv);
             i.y = 0.0;
             if (e.valid) {
-                i.y = ltc_visible_ellipse_lobes(p, e, edge, false).y;
+                i.y = ltc_visible_ellipse_lobes(p, e, false, false, false, edge).x;
             }
         }
     }
