@@ -47,8 +47,8 @@
 //!   textures, `Rgba32Float` where the adapter filters f32, else `Rgba16Float`; bilinear,
 //!   clamp-to-edge, sampled exactly where [`ltc_core::LtcTable::sample`] looks.
 //! * **Shaders** ([`shaders`]): ltc-wgsl's `ltc.wgsl` is the line-by-line twin of ltc-core
-//!   (`ltc_clip_to_horizon` ⇔ `clip_to_horizon`, ...); a conformance kernel ([`conformance`])
-//!   checks it stage by stage on the GPU; a naga test validates every variant and the struct
+//!   (`ltc_clip_to_horizon` ⇔ `clip_to_horizon`, ...); a conformance kernel (the `conformance` module,
+//!   with the `testing` feature) checks it stage by stage on the GPU; a naga test validates every variant and the struct
 //!   layouts of [`gpu`].
 //! * **Specialization**: a [`PipelineKey`] (bitflags) derived from the scene and settings
 //!   (two-sided lights, textured lights, horizon and edge modes, light-count class, light-class
@@ -57,8 +57,8 @@
 //!   register-resident `ltc_shade_convex_quad` (constant-index vertex reads, fixed-size segment
 //!   clipping, no loops; textured ones `ltc_shade_textured_quad`); shape lights the shape path;
 //!   other lights the general `ltc_shade_light`. Each path is
-//!   compiled in only when the scene has such a light. [`kernel_bench`] times both against the
-//!   paper's quad shader (`shaders/paper.wgsl`) and a point light.
+//!   compiled in only when the scene has such a light. `kernel_bench` (with `testing`) times
+//!   both against the paper's quad shader (`shaders/paper.wgsl`) and a point light.
 //! * **Textured lights** ([`light_texture`], Heitz et al. 2016 §5.3): an [`AreaLight`] with a
 //!   [`LightTextureRef`] (a [`LightImage`] — PNG, JPEG, EXR, HDR, or a glTF `emissiveTexture` —
 //!   and a texture frame) is shaded as each lobe's LTC integral × the prefiltered texture where
