@@ -433,6 +433,7 @@ fn every_twin_function_exists() {
         "ltc_shadow_pixel_seed",
         "ltc_shadow_numbers",
         "ltc_concentric_disk",
+        "ltc_cone_direction",
         "ltc_triangle_solid_angle",
         "ltc_sample_spherical_triangle",
         "ltc_shadow_ratio",

@@ -588,6 +588,15 @@ fn ltc_shape_sampler_hit(s: LtcShapeSampler, w: vec3f) -> vec2f {
     return vec2f(h.x, h.x * h.x / (s.area * h.y));
 }
 
+// Twin: ltc_core::ground_truth::shapes::cone_direction — uniform in the cone of half-angle σ
+// about the unit `axis` (t1, t2 completing the basis): 1 − cos θ = u.x·(1 − cos σ), φ = 2π·u.y.
+fn ltc_cone_direction(axis: vec3f, t1: vec3f, t2: vec3f, one_minus_cos: f32, u: vec2f) -> vec3f {
+    let omc = u.x * one_minus_cos;
+    let sin_t = sqrt(max(omc * (2.0 - omc), 0.0));
+    let phi = LTC_TAU * u.y;
+    return (1.0 - omc) * axis + sin_t * (cos(phi) * t1 + sin(phi) * t2);
+}
+
 // A direction towards the emitter from three uniform numbers (0 for a sample on a part the point
 // does not see). Twin: each sampler's sample.
 fn ltc_shape_sampler_sample(s: LtcShapeSampler, u: vec2f, pick: f32) -> vec3f {
@@ -596,10 +605,7 @@ fn ltc_shape_sampler_sample(s: LtcShapeSampler, u: vec2f, pick: f32) -> vec3f {
         return ltc_normalize_or_zero(s.c + d.x * s.u + d.y * s.v);
     }
     if (s.kind == LTC_SHAPE_SPHERE) {
-        let omc = u.x * s.one_minus_cos;
-        let sin_t = sqrt(max(omc * (2.0 - omc), 0.0));
-        let phi = LTC_TAU * u.y;
-        return normalize((1.0 - omc) * s.n + sin_t * (cos(phi) * s.du + sin(phi) * s.dv));
+        return normalize(ltc_cone_direction(s.n, s.du, s.dv, s.one_minus_cos, u));
     }
     var q: vec3f;
     var nrm: vec3f;
@@ -617,10 +623,7 @@ fn ltc_shape_sampler_sample(s: LtcShapeSampler, u: vec2f, pick: f32) -> vec3f {
         let sign = select(1.0, -1.0, at_a);
         let to = -normalize(centre);
         let b = ltc_orthonormal_basis(to);
-        let o = u.x * omc;
-        let sin_t = sqrt(max(o * (2.0 - o), 0.0));
-        let phi = LTC_TAU * u.y;
-        nrm = (1.0 - o) * to + sin_t * (cos(phi) * b[0] + sin(phi) * b[1]);
+        nrm = ltc_cone_direction(to, b[0], b[1], omc, u);
         if (sign * dot(nrm, s.n) < 0.0) {
             return vec3f(0.0); // the half inside the cylinder
         }

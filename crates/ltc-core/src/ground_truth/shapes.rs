@@ -176,14 +176,20 @@ impl ConeSampler {
     }
 }
 
+/// A direction uniform in the cone of half-angle `σ` about the unit `axis` (`t1`, `t2` completing
+/// an orthonormal basis) from two uniform numbers: `1 − cos θ = u.x·(1 − cos σ)`, `φ = 2π·u.y`.
+/// Unit up to rounding. What the sphere's cone and a capsule's caps share. Twin:
+/// `ltc_cone_direction` (shadow.wgsl).
+fn cone_direction(axis: DVec3, t1: DVec3, t2: DVec3, one_minus_cos: f64, u: DVec2) -> DVec3 {
+    let omc = u.x * one_minus_cos;
+    let sin = (omc * (2.0 - omc)).max(0.0).sqrt();
+    let phi = TAU * u.y;
+    (1.0 - omc) * axis + sin * (phi.cos() * t1 + phi.sin() * t2)
+}
+
 impl DirectionSampler for ConeSampler {
     fn sample(&self, u: DVec2, _: f64) -> Option<DVec3> {
-        // 1 − cos θ uniform in [0, 1 − cos σ].
-        let omc = u.x * self.one_minus_cos;
-        let cos = 1.0 - omc;
-        let sin = (omc * (2.0 - omc)).max(0.0).sqrt();
-        let phi = TAU * u.y;
-        Some((cos * self.axis + sin * (phi.cos() * self.t1 + phi.sin() * self.t2)).normalize())
+        Some(cone_direction(self.axis, self.t1, self.t2, self.one_minus_cos, u).normalize())
     }
     fn pdf(&self, w: DVec3) -> f64 {
         // |w × axis|² ≤ sin²σ on the near side: accurate where cos θ ≈ 1 cannot resolve σ.
@@ -328,10 +334,7 @@ impl DirectionSampler for CapsuleSampler {
             };
             let to = -centre.normalize();
             let (t1, t2) = orthonormal_basis_f64(to);
-            let o = u.x * omc;
-            let sin = (o * (2.0 - o)).max(0.0).sqrt();
-            let phi = TAU * u.y;
-            let n = (1.0 - o) * to + sin * (phi.cos() * t1 + phi.sin() * t2);
+            let n = cone_direction(to, t1, t2, omc, u);
             if sign * n.dot(self.axis) < 0.0 {
                 return None; // the half inside the cylinder
             }
