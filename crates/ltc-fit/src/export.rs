@@ -145,17 +145,34 @@ pub fn write_exr(
     let (inv, mag) = (table.inv_plane(), table.mag_plane());
     let p1 = dir.join(format!("{stem}_1.exr"));
     let p2 = dir.join(format!("{stem}_2.exr"));
+    // Tiles in increasing order: the same table gives the same bytes (exr's default order writes
+    // tiles as its compression threads finish them, which differs from run to run for tables of
+    // more than one 64² tile).
+    use exr::prelude::{Encoding, Image, LineOrder, SpecificChannels, Vec2, WritableImage};
+    let encoding = Encoding { line_order: LineOrder::Increasing, ..Encoding::FAST_LOSSLESS };
     for (path, plane) in [(&p1, inv), (&p2, mag)] {
-        let px = |x: usize, y: usize| plane[y * n + x];
+        let px = |Vec2(x, y): Vec2<usize>| plane[y * n + x];
         let r = match precision {
-            ExrPrecision::F32 => exr::prelude::write_rgba_file(path, n, n, |x, y| {
-                let c = px(x, y);
-                (c[0], c[1], c[2], c[3])
-            }),
-            ExrPrecision::F16 => exr::prelude::write_rgba_file(path, n, n, |x, y| {
-                let c = px(x, y).map(f16::from_f32);
-                (c[0], c[1], c[2], c[3])
-            }),
+            ExrPrecision::F32 => Image::from_encoded_channels(
+                (n, n),
+                encoding,
+                SpecificChannels::rgba(|p| {
+                    let c = px(p);
+                    (c[0], c[1], c[2], c[3])
+                }),
+            )
+            .write()
+            .to_file(path),
+            ExrPrecision::F16 => Image::from_encoded_channels(
+                (n, n),
+                encoding,
+                SpecificChannels::rgba(|p| {
+                    let c = px(p).map(f16::from_f32);
+                    (c[0], c[1], c[2], c[3])
+                }),
+            )
+            .write()
+            .to_file(path),
         };
         r.map_err(|source| ExportError::Exr { path: path.clone(), source })?;
     }

@@ -72,6 +72,11 @@ fn exports_round_trip() {
     .unwrap();
     assert_eq!(img.layer_data.channel_data.pixels, t.inv_plane());
     write_exr(t, &dir, "ggx_f16", ExrPrecision::F16).unwrap();
+    // Deterministic bytes for a table of several 64² tiles, written twice.
+    let big = LtcTable::identity(TableBrdf::Ggx, 130);
+    let [a, _] = write_exr(&big, &dir, "big_a", ExrPrecision::F32).unwrap();
+    let [b, _] = write_exr(&big, &dir, "big_b", ExrPrecision::F32).unwrap();
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap(), "two writes of one table differ");
     let previews = write_previews(t, &dir.join("preview"), "ggx").unwrap();
     assert_eq!(previews.len(), 8);
     assert!(previews.iter().all(|(p, _, _)| p.exists()));

@@ -154,18 +154,25 @@ pub fn read_png(path: &Path) -> Result<Image, RenderError> {
     Ok(Image { width: rgba.width(), height: rgba.height(), rgba8: rgba.into_raw() })
 }
 
-/// Writes a linear RGBA EXR (32-bit float channels).
+/// Writes a linear RGBA EXR (32-bit float channels, RLE in 64² tiles, tiles in increasing
+/// order): the same image gives the same bytes. (exr's default order, `Unspecified`, writes the
+/// tiles as its compression threads finish them, so two writes of one image differed.)
 ///
 /// # Errors
 /// [`RenderError::Output`].
 #[cfg(feature = "image-io")]
 pub fn write_exr(path: &Path, image: &HdrImage) -> Result<(), RenderError> {
+    use exr::prelude::{Encoding, Image as ExrImage, LineOrder, SpecificChannels, Vec2, WritableImage};
     let w = image.width as usize;
-    exr::prelude::write_rgba_file(path, w, image.height as usize, |x, y| {
+    let channels = SpecificChannels::rgba(|Vec2(x, y): Vec2<usize>| {
         let p = image.rgba[y * w + x];
         (p[0], p[1], p[2], p[3])
-    })
-    .map_err(|e| RenderError::Output { path: path.to_owned(), source: e.into() })
+    });
+    let encoding = Encoding { line_order: LineOrder::Increasing, ..Encoding::FAST_LOSSLESS };
+    ExrImage::from_encoded_channels((w, image.height as usize), encoding, channels)
+        .write()
+        .to_file(path)
+        .map_err(|e| RenderError::Output { path: path.to_owned(), source: e.into() })
 }
 
 /// Checks, before any rendering, that an image can be written to `path`: its extension is one

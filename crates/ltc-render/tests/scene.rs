@@ -291,6 +291,16 @@ fn light_textures_load_from_png_jpeg_exr_and_hdr() {
     ltc_render::write_exr(&exr, &HdrImage { width: w, height: h, rgba: hdr_px.clone() }).unwrap();
     let e = LightImage::load(&exr).unwrap();
     assert_eq!((e.width, e.height), (w, h));
+    // Deterministic bytes: an image of several tiles (130 × 70: 3 × 2 of exr's 64² tiles),
+    // written twice.
+    let big: Vec<[f32; 4]> = (0..130 * 70).map(|i| [(i % 97) as f32 * 0.25, (i / 130) as f32, 1.0, 1.0]).collect();
+    let (b1, b2) = (dir.join("b1.exr"), dir.join("b2.exr"));
+    for b in [&b1, &b2] {
+        ltc_render::write_exr(b, &HdrImage { width: 130, height: 70, rgba: big.clone() }).unwrap();
+    }
+    assert_eq!(std::fs::read(&b1).unwrap(), std::fs::read(&b2).unwrap(), "two writes of one image differ");
+    let back = LightImage::load(&b1).unwrap();
+    assert_eq!(back.texels[131], Vec3::new(34.0 * 0.25, 1.0, 1.0));
     assert!((e.texels[5] - Vec3::new(2.5, 2.0, 7.5)).abs().max_element() < 1e-2, "{}", e.texels[5]);
     let rgb: Vec<image::Rgb<f32>> = hdr_px.iter().map(|p| image::Rgb([p[0], p[1], p[2]])).collect();
     let hdr = dir.join("t.hdr");
