@@ -519,11 +519,15 @@ pub fn ellipse_form_factor_z(c: Vec3, u: Vec3, v: Vec3) -> f32 {
 }
 
 /// How far from a circle half-axes `u`, `v` may be for the identity lobe to take the circle's
-/// closed form ([`circle_form_factor_z`]) instead of the cone: `|u·u − v·v|` and `|u·v|` at most this times `u·u`. A circle built from
-/// an orthonormal basis (`Disk::circle`) and rotated into a shading frame is one to a few ulps
-/// (~1e-7); the closed form's error for an ellipse this far from a circle is measured in this
-/// module's tests (`circle_closed_form_matches_the_f64_cone`).
-pub const CIRCLE_TOLERANCE: f32 = 1e-5;
+/// closed form ([`circle_form_factor_z`]) instead of the cone: `|u·u − v·v|` and `|u·v|` at most
+/// this times `u·u`. Measured in this module's tests (`circle_closed_form_matches_the_f64_cone`):
+/// a `Disk::circle` rotated into a shading frame is a circle to 2.6e-6 at worst (the frame's and
+/// the basis's f32 rounding), which this admits with a margin. The closed form's error grows with
+/// the deviation (it ignores the second harmonic of `|p(t)|²`): 1.0e-5 relative at worst over
+/// those circles and ellipses at 0.8× this tolerance, against 2.4e-5 for the f32 cone itself,
+/// but 7e-5 at a deviation of 8e-6. An ellipse that fails the test takes the cone: the
+/// tolerance trades speed, not correctness.
+pub const CIRCLE_TOLERANCE: f32 = 4e-6;
 
 /// Whether `c + u cos t + v sin t` is a circle to [`CIRCLE_TOLERANCE`] (conjugate half-axes of a
 /// circle are perpendicular radii).
@@ -1315,40 +1319,48 @@ mod tests {
 
     #[test]
     fn circle_closed_form_matches_the_f64_cone() {
-        // The closed form against the independent f64 Jacobi cone, for circles (as Disk::circle
-        // builds them, rotated) and for ellipses CIRCLE_TOLERANCE away from one, wholly above
-        // z = 0: centres from on-axis to next to the rim, sizes over four decades, views down to
-        // edge-on. Measured 6.8e-6 for the closed form and 1.4e-5 for the f32 cone (at a circle
-        // seen nearly edge-on, F = 0.0038: the f32 inputs' own rounding). Bound: 3e-5.
+        // The closed form against the independent f64 Jacobi cone, wholly above z = 0, for
+        // circles as shading builds them (Disk::circle's axes rotated into a shading frame) and
+        // for ellipses 0.8·CIRCLE_TOLERANCE from one: centres from on-axis to next to the rim,
+        // sizes over four decades, views down to edge-on. Measured: 1.0e-5 for the closed form
+        // and 2.4e-5 for the f32 cone (worst at circles seen nearly edge-on, F ≈ 0.004: the f32
+        // inputs' own rounding). Bound: 3e-5. Every such circle must pass `is_circle` (else
+        // shading would take the cone): measured deviation ≤ 2.6e-6 against the 4e-6 tolerance.
         let mut rng = crate::rng::Pcg32::new(6, 6);
         let mut g = || 2.0 * rng.next_f32() - 1.0;
-        let (mut worst, mut worst_cone, mut tested) = (0.0_f64, 0.0_f64, 0);
+        let (mut worst, mut worst_cone, mut tested, mut near) = (0.0_f64, 0.0_f64, 0, 0);
         for i in 0..40_000 {
-            let n = Vec3::new(g(), g(), g()).normalize_or_zero();
-            if n == Vec3::ZERO {
+            let (n, nf, vf) = (Vec3::new(g(), g(), g()), Vec3::new(g(), g(), g()), Vec3::new(g(), g(), g()));
+            let (Some(nf), Some(vf)) = (nf.try_normalize(), vf.try_normalize()) else { continue };
+            let Ok(disk) = Disk::try_circle(Vec3::ZERO, n, 10f32.powf(2.0 * g())) else { continue };
+            if nf.dot(vf).abs() > 0.99 {
                 continue;
             }
-            let r = 10f32.powf(2.0 * g());
-            let (t, b) = orthonormal_basis(n);
-            let (mut u, mut v) = (r * t, r * b);
+            let (to_local, _) = shading_frame(nf, (vf - 0.5 * nf.dot(vf) * nf).normalize());
+            let (mut u, mut v) = (to_local * disk.axis_u(), to_local * disk.axis_v());
+            assert!(is_circle(u, v), "a rotated Disk::circle fails is_circle: {u} {v}");
             if i % 2 == 1 {
-                // An ellipse at the tolerance: stretched and sheared by 0.9·CIRCLE_TOLERANCE.
-                let d = 0.45 * CIRCLE_TOLERANCE;
+                // Stretched and sheared: |u·u − v·v| ≈ 0.8·CIRCLE_TOLERANCE·u·u, |u·v| ≈ 0.2·.
+                let d = 0.2 * CIRCLE_TOLERANCE;
                 (u, v) = (u * (1.0 + d), v * (1.0 - d) + d * u);
+                assert!(is_circle(u, v), "the near-circle must pass the test it stands next to");
             }
             let c = Vec3::new(g(), g(), g() + 1.05) * 10f32.powf(g());
-            if !ellipse_above(c, u, v) || !is_circle(u, v) {
+            if !ellipse_above(c, u, v) {
                 continue;
             }
             tested += 1;
+            near += i % 2;
             let a = f64::from(circle_form_factor_z(c, u, v));
             let b = ellipse_form_factor_f64(c.as_dvec3(), u.as_dvec3(), v.as_dvec3()).z;
             let cone = f64::from(ellipse_form_factor_z(c, u, v));
             worst = worst.max((a - b).abs() / b.max(1e-3));
             worst_cone = worst_cone.max((cone - b).abs() / b.max(1e-3));
         }
-        eprintln!("circle vs f64 cone, {tested} cases: closed form {worst:e}, f32 cone {worst_cone:e} (max relative)");
-        assert!(tested > 5000, "{tested}");
+        eprintln!(
+            "circle vs f64 cone, {tested} cases ({near} near-circles): closed form {worst:e}, f32 cone {worst_cone:e} (max relative)"
+        );
+        assert!(tested > 5000 && near > 2000, "{tested} {near}");
         assert!(worst < 3e-5, "{worst}");
         // On the axis: R²/(R² + h²).
         for (r, h) in [(1.0_f32, 1.0_f32), (0.01, 2.0), (100.0, 1.0), (0.3, 0.001)] {

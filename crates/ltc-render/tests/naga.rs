@@ -305,6 +305,7 @@ fn wgsl_constants_match_ltc_core() {
         assert_eq!(constant(&m, "LTC_SHAPE_LINE"), naga::Literal::U32(SHAPE_LINE));
         assert_eq!(constant(&m, "LTC_SHAPE_TUBE"), naga::Literal::U32(SHAPE_TUBE));
         assert_eq!(constant(&m, "LTC_SHAPE_SLOT"), naga::Literal::U32(SHAPE_SLOT as u32));
+        assert_eq!(constant(&m, "LTC_CIRCLE_TOLERANCE"), naga::Literal::F32(ltc_core::shapes::CIRCLE_TOLERANCE));
         assert_eq!(constant(&m, "LTC_TUBE_ARC_POINTS"), naga::Literal::U32(ltc_core::shapes::TUBE_ARC_POINTS as u32));
         assert_eq!(
             constant(&m, "LTC_ELLIPSE_POLYGON_VERTICES"),

@@ -187,7 +187,7 @@ fn ltc_ellipse_form_factor_z(c_in: vec3f, u_in: vec3f, v_in: vec3f) -> f32 {
 }
 
 // Twin: ltc_core::shapes::CIRCLE_TOLERANCE.
-const LTC_CIRCLE_TOLERANCE: f32 = 1e-5;
+const LTC_CIRCLE_TOLERANCE: f32 = 4e-6;
 
 // Twin: ltc_core::shapes::is_circle.
 fn ltc_is_circle(u: vec3f, v: vec3f) -> bool {
