@@ -771,12 +771,12 @@ fn conformance_shape_lights() {
                 );
             }
             // Stage circle: the closed form of a circle's Lambert integral (the same f32 steps on
-            // both sides, one square root and two divisions), where it is meant: a circle
+            // both sides, three square roots and two divisions), where it is meant: a circle
             // wholly above z = 0; and the Lambert dispatch (circle or cone) for every ellipse
             // above. Tolerance as the cone's.
             if above {
-                let circle = ltc_core::shapes::circle_form_factor_z(c, u, v);
                 if ltc_core::shapes::is_circle(u, v) {
+                    let circle = ltc_core::shapes::circle_form_factor_z(c, u, v);
                     rep.scalar("circle (z)", k, inp, res.circle_ff[0], circle, 1e-6);
                 }
                 rep.scalar(

@@ -413,11 +413,11 @@ fn ltc_arc_vertex(e: LtcVisibleEllipse, cs: vec2f) -> vec3f {
 // — with `spec`, of the part built in the surface's space through the specular M⁻¹; without,
 // the whole integral of a part built in a lobe's own cosine space (there the part is above
 // z = 0 and the clip passes it through, as the Rust twin's clip does); y, only where
-// `sum` (Lambert's: the z of the part's vector form factor as it is) or `disney` (the Disney
-// lobe through its M⁻¹ and clip) asks for it, else 0. The vertices are generated as they are
+// `sum_lambert` (Lambert's: the z of the part's vector form factor as it is) or `disney` (the
+// Disney lobe through its M⁻¹ and clip) asks for it, else 0. The vertices are generated as they are
 // used, each transformed and normalized once: no array, and one loop (the closing edges
 // included) whose iterations a driver skips when no invocation of the group needs the polygon.
-// Where `sum` and `disney` are constants false (spheres and tube caps: their Lambert lobe is
+// Where `sum_lambert` and `disney` are constants false (spheres and tube caps: their Lambert lobe is
 // exact) the loop integrates one chain.
 fn ltc_visible_ellipse_lobes(p: LtcPrepared, e: LtcVisibleEllipse, spec: bool, sum_lambert: bool, disney: bool, edge: u32) -> vec2f {
     let s0 = select(e.first, p.spec_inv_m * e.first, spec);
@@ -620,13 +620,14 @@ fn ltc_ellipse_lobes(p: LtcPrepared, c: vec3f, u: vec3f, v: vec3f, exact: vec3f,
             // the diffuse lobe from it too unless exact), else the specular lobe's own (its
             // visible part in the lobe's space, through the identity).
             let e = ltc_ellipse_visible_polygon(select(sc, c, !above), select(su, u, !above), select(sv, v, !above));
-            let diffuse_here = !above && (disney || !has_exact);
+            let sum_lambert = !above && !has_exact && !disney;
+            let disney_here = !above && disney;
             var r = vec2f(0.0);
             if (e.valid) {
-                r = ltc_visible_ellipse_lobes(p, e, !above, !has_exact && !disney && !above, disney && !above, edge);
+                r = ltc_visible_ellipse_lobes(p, e, !above, sum_lambert, disney_here, edge);
             }
             i.x = r.x;
-            if (diffuse_here) {
+            if (sum_lambert || disney_here) {
                 i.y = r.y;
             }
         }
