@@ -148,31 +148,24 @@ pub fn write_exr(
     // Tiles in increasing order: the same table gives the same bytes (exr's default order writes
     // tiles as its compression threads finish them, which differs from run to run for tables of
     // more than one 64² tile).
-    use exr::prelude::{Encoding, Image, LineOrder, SpecificChannels, Vec2, WritableImage};
-    let encoding = Encoding { line_order: LineOrder::Increasing, ..Encoding::FAST_LOSSLESS };
+    use exr::prelude::{Encoding, Image, IntoSample, LineOrder, SpecificChannels, Vec2, WritableImage};
+    fn write<T: IntoSample>(
+        path: &Path,
+        n: usize,
+        px: impl Sync + Fn(Vec2<usize>) -> [T; 4],
+    ) -> exr::error::UnitResult {
+        let encoding = Encoding { line_order: LineOrder::Increasing, ..Encoding::FAST_LOSSLESS };
+        let channels = SpecificChannels::rgba(|p| {
+            let [r, g, b, a] = px(p);
+            (r, g, b, a)
+        });
+        Image::from_encoded_channels((n, n), encoding, channels).write().to_file(path)
+    }
     for (path, plane) in [(&p1, inv), (&p2, mag)] {
         let px = |Vec2(x, y): Vec2<usize>| plane[y * n + x];
         let r = match precision {
-            ExrPrecision::F32 => Image::from_encoded_channels(
-                (n, n),
-                encoding,
-                SpecificChannels::rgba(|p| {
-                    let c = px(p);
-                    (c[0], c[1], c[2], c[3])
-                }),
-            )
-            .write()
-            .to_file(path),
-            ExrPrecision::F16 => Image::from_encoded_channels(
-                (n, n),
-                encoding,
-                SpecificChannels::rgba(|p| {
-                    let c = px(p).map(f16::from_f32);
-                    (c[0], c[1], c[2], c[3])
-                }),
-            )
-            .write()
-            .to_file(path),
+            ExrPrecision::F32 => write(path, n, px),
+            ExrPrecision::F16 => write(path, n, |p| px(p).map(f16::from_f32)),
         };
         r.map_err(|source| ExportError::Exr { path: path.clone(), source })?;
     }
