@@ -18,14 +18,16 @@
 use glam::{Mat3, Vec2, Vec3, Vec4};
 use ltc_core::rng::Pcg32;
 use ltc_core::shade::{LocalPolygon, shading_frame, specular_ltc};
-use ltc_core::texture::{DEFAULT_FOOTPRINT, LightTexture, TextureFrame, fetch_point, polygon_mask, shade_textured};
-use ltc_core::{Ltc, Polygon, PolygonLight, ShadeOptions, ShadingPoint, Tables};
+use ltc_core::texture::{
+    DEFAULT_FOOTPRINT, Level, LightTexture, TextureFrame, fetch_point, polygon_mask, shade_textured,
+};
+use ltc_core::{Ltc, Polygon, PolygonLight, ShadeOptions, ShadingPoint, Tables, shade};
 use ltc_render::LtcLighting;
 use ltc_render::conformance::{TexConfCase, run_texture};
-use ltc_render::light_texture::{PrefilterPlan, prefilter_on_gpu};
+use ltc_render::light_texture::{Atlas, PrefilterPlan, SAMPLER_PATH_TOLERANCE, prefilter_on_gpu};
 use ltc_render::{
-    AreaLight, Camera, DebugView, DiffuseModel, LightImage, Mesh, PbrMaterial, PipelineKey, RenderSettings, Renderer,
-    Scene, Tonemap,
+    AreaLight, Camera, DebugView, DiffuseModel, LightImage, LightTextureFetch, Mesh, PbrMaterial, PipelineKey,
+    RenderSettings, Renderer, Scene, Tonemap,
 };
 
 /// A colourful procedural texture: stripes, a checker and a gradient (every level differs).
@@ -205,9 +207,56 @@ fn cases(seed: u64, count: usize) -> Vec<Case> {
 /// The CPU pyramid as the GPU lays it out (levels concatenated) and its descriptor.
 fn upload(tex: &LightTexture, w: usize, h: usize) -> (ltc_render::light_texture::GpuLightTexture, Vec<[f32; 4]>) {
     let plan = PrefilterPlan::new(w as u32, h as u32, 0);
-    let desc = plan.descriptor(&TextureFrame { origin: Vec3::ZERO, u_axis: Vec3::X, v_axis: Vec3::Y });
+    // run_texture places the pyramid in its own atlas (set_raw_pyramids).
+    let atlas = Atlas::pack(&[plan.level_sizes()], 8192).unwrap();
+    let desc = plan.descriptor(&TextureFrame { origin: Vec3::ZERO, u_axis: Vec3::X, v_axis: Vec3::Y }, &atlas, 0);
     let texels = tex.levels().iter().flat_map(|l| l.texels.iter().map(|t| t.extend(1.0).to_array())).collect();
     (desc, texels)
+}
+
+/// The two texel indices and the weight of the second along one axis of `size` texels, as
+/// ltc-core's bilinear computes them (clamp-to-edge).
+fn taps(u: f32, size: usize) -> (usize, usize, f32) {
+    let p = u.clamp(0.0, 1.0) * size as f32 - 0.5;
+    let i0 = p.floor();
+    let clamp = |i: f32| (i.max(0.0) as usize).min(size - 1);
+    (clamp(i0), clamp(i0 + 1.0), p - i0)
+}
+
+/// The bilinear of `level` at `uv` as a sampler computes it: texels rounded by `round` (the atlas's
+/// format) and weights by `weight` (the filter's precision).
+fn emulated_bilinear(level: &Level, uv: Vec2, round: impl Fn(f32) -> f32, weight: impl Fn(f32) -> f32) -> Vec3 {
+    let ((x0, x1, fx), (y0, y1, fy)) = (taps(uv.x, level.width), taps(uv.y, level.height));
+    let t = |x: usize, y: usize| Vec3::from(level.texels[y * level.width + x].to_array().map(&round));
+    let (fx, fy) = (weight(fx), weight(fy));
+    let top: Vec3 = t(x0, y0) * (1.0 - fx) + t(x1, y0) * fx;
+    let bottom: Vec3 = t(x0, y1) * (1.0 - fx) + t(x1, y1) * fx;
+    top * (1.0 - fy) + bottom * fy
+}
+
+/// The largest channel of the four texels the bilinear of `level` at `uv` blends.
+fn footprint_max(level: &Level, uv: Vec2) -> f32 {
+    let ((x0, x1, _), (y0, y1, _)) = (taps(uv.x, level.width), taps(uv.y, level.height));
+    [(x0, y0), (x1, y0), (x0, y1), (x1, y1)]
+        .iter()
+        .map(|(x, y)| level.texels[y * level.width + x].max_element())
+        .fold(0.0, f32::max)
+}
+
+/// LightTexture::sample's trilinear with each level's bilinear by `bilinear`, and the largest
+/// texel the two levels blend (the scale of SAMPLER_PATH_TOLERANCE).
+fn trilinear_with(tex: &LightTexture, uv: Vec2, lod: f32, bilinear: impl Fn(&Level, Vec2) -> Vec3) -> (Vec3, f32) {
+    let levels = tex.levels();
+    let lod = lod.clamp(0.0, (levels.len() - 1) as f32);
+    let k0 = lod.floor() as usize;
+    let k1 = (k0 + 1).min(levels.len() - 1);
+    let f = lod - k0 as f32;
+    let scale = footprint_max(&levels[k0], uv).max(footprint_max(&levels[k1], uv));
+    let a = bilinear(&levels[k0], uv);
+    if f == 0.0 || k0 == k1 {
+        return (a, scale);
+    }
+    (a * (1.0 - f) + bilinear(&levels[k1], uv) * f, scale)
 }
 
 #[test]
@@ -251,6 +300,7 @@ fn fetch_point_lod_and_sample_match_ltc_core() {
     let (mut worst_inv, mut worst_at, mut worst_uv, mut worst_sigma, mut worst_lod, mut worst_sample) =
         (0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32);
     let (mut worst_fetched, mut worst_f, mut max_drift) = (0.0f32, 0.0f32, 0.0f32);
+    let (mut worst_atlas, mut worst_emulated) = (0.0f32, 0.0f32);
     let (mut valid, mut ill) = (0, 0);
     let (mut worst_quad, mut quads) = (0.0f32, 0usize);
     let mut ill_by_family: std::collections::BTreeMap<&str, usize> = std::collections::BTreeMap::new();
@@ -286,6 +336,21 @@ fn fetch_point_lod_and_sample_match_ltc_core() {
         if d > 1e-5 {
             fail(i, c, "sample", format!("{:?} vs {s}", g.sample));
         }
+        // Stage sample through the atlas's sampler: within SAMPLER_PATH_TOLERANCE of the
+        // largest texel blended (its derivation: f16 texels, 8-bit weights), measured here on
+        // this adapter and on an emulated 8-bit filter (truncated weights, the worse rounding)
+        // over f16 texels.
+        let (_, scale) = trilinear_with(&tex, c.sample.truncate().truncate(), c.sample.z, |_, _| Vec3::ZERO);
+        let d = (Vec4::from_array(g.sample_atlas).truncate() - s).abs().max_element() / scale.max(1e-6);
+        worst_atlas = worst_atlas.max(d);
+        if d > SAMPLER_PATH_TOLERANCE {
+            fail(i, c, "sample (atlas)", format!("{:?} vs {s} ({d:.2e} of the texels' max)", g.sample_atlas));
+        }
+        let f16 = |x: f32| half::f16::from_f32(x).to_f32();
+        let (e, _) = trilinear_with(&tex, c.sample.truncate().truncate(), c.sample.z, |l, uv| {
+            emulated_bilinear(l, uv, f16, |w| (w * 256.0).floor() / 256.0)
+        });
+        worst_emulated = worst_emulated.max((e - s).abs().max_element() / scale.max(1e-6));
         // Stage fetch point.
         let cpu = fetch_point(&c.ltc, &c.local, &c.frame, DEFAULT_FOOTPRINT);
         assert_eq!(cpu.is_some(), lobe.is_some(), "case {i}: lobe_f must mirror fetch_point");
@@ -397,6 +462,14 @@ fn fetch_point_lod_and_sample_match_ltc_core() {
          {max_drift:.2e}, by family {ill_by_family:?}",
         battery.len()
     );
+    eprintln!(
+        "texture conformance, sampler path: max |atlas sample − exact| = {worst_atlas:.2e} of the largest texel \
+         blended (bound SAMPLER_PATH_TOLERANCE = {SAMPLER_PATH_TOLERANCE:.2e}); an emulated 8-bit filter over f16 \
+         texels: {worst_emulated:.2e}"
+    );
+    // The derivation's bound holds for the emulation too (it is what real 8-bit filters need).
+    assert!(worst_emulated <= SAMPLER_PATH_TOLERANCE, "8-bit emulation {worst_emulated:.2e}");
+    assert!(worst_emulated > 1e-3, "the emulation should show 8-bit weights ({worst_emulated:.2e})");
     assert!(valid > battery.len() / 2, "most lobes should see the light ({valid})");
     assert!(fails.is_empty(), "{}", fails.join("\n"));
 }
@@ -427,8 +500,29 @@ fn gpu_prefilter_equals_cpu_pyramid() {
                 assert!(d <= 2e-5, "{w}×{h} level {k} texel ({}, {}): GPU {a} vs CPU {b}", i % gl.width, i / gl.width);
             }
         }
+        // The atlas holds the same levels: the pyramid's f32 bits, or their f16 roundings where
+        // the adapter cannot filter f32 (relative ≤ 2⁻¹⁰: round toward zero is allowed, and
+        // GL on llvmpipe truncates; below f16's smallest normal, 6.1e-5, subnormals are 2⁻²⁴
+        // apart).
+        let format = ltc_render::tables::TableFormat::for_device(&gpu.device);
+        let (bound, floor) =
+            if format == ltc_render::tables::TableFormat::F32 { (0.0, 0.0) } else { (1.0 / 1024.0, 2f32.powi(-24)) };
+        let mut worst_atlas = 0.0f32;
+        assert_eq!(g.atlas_levels.len(), g.levels.len());
+        for (k, (al, gl)) in g.atlas_levels.iter().zip(&g.levels).enumerate() {
+            assert_eq!((al.width, al.height), (gl.width, gl.height));
+            for (i, (a, b)) in al.texels.iter().zip(&gl.texels).enumerate() {
+                let excess = (*a - *b).abs() - (b.abs() * bound + Vec3::splat(floor));
+                worst_atlas = worst_atlas.max((*a - *b).abs().max_element() / b.max_element().max(6.1e-5));
+                assert!(
+                    excess.max_element() <= 0.0,
+                    "{w}×{h} level {k} texel {i}: atlas {a} vs pyramid {b} ({format:?})"
+                );
+            }
+        }
         eprintln!(
-            "prefilter {w}×{h} ({} levels, mask {ngon_mask}): max |GPU − CPU| = {worst:.2e} of the level's max; GPU {:?} ms",
+            "prefilter {w}×{h} ({} levels, mask {ngon_mask}): max |GPU − CPU| = {worst:.2e} of the level's max, atlas \
+             ({format:?}) vs pyramid {worst_atlas:.2e} relative (to ≥ 6.1e-5); GPU {:?} ms",
             g.levels.len(),
             g.gpu_ms
         );
@@ -514,11 +608,20 @@ fn textured_plane_matches_shade_textured() {
             (LightTexture::prefilter(w, h, &im.texels, Some(&mask)).unwrap(), t.frame)
         })
         .collect();
+    let brightest = pyramids
+        .iter()
+        .flat_map(|(tex, _)| tex.levels().iter().flat_map(|l| l.texels.iter().map(|t| t.max_element())))
+        .fold(0.0f32, f32::max);
     let cam = scene.camera.unwrap();
-    for diffuse in [DiffuseModel::Lambert, DiffuseModel::Disney] {
-        let (settings, rounding) = linear(&renderer, diffuse);
+    let fetches = [(DiffuseModel::Lambert, LightTextureFetch::Exact), (DiffuseModel::Disney, LightTextureFetch::Exact)];
+    let sampled =
+        [(DiffuseModel::Lambert, LightTextureFetch::Sampler), (DiffuseModel::Disney, LightTextureFetch::Sampler)];
+    for (diffuse, fetch) in fetches.into_iter().chain(sampled) {
+        let (mut settings, rounding) = linear(&renderer, diffuse);
+        settings.light_textures = fetch;
         let frame = renderer.render_offscreen(&prepared, N, N, &settings).unwrap();
         assert!(frame.stats.key.contains(PipelineKey::TEXTURED));
+        assert_eq!(frame.stats.key.contains(PipelineKey::EXACT_LIGHT_TEXTURES), fetch == LightTextureFetch::Exact);
         let tables = Tables {
             ggx: ltc_core::defaults::ggx(),
             diffuse: (diffuse == DiffuseModel::Disney).then(ltc_core::defaults::disney_diffuse),
@@ -543,8 +646,20 @@ fn textured_plane_matches_shade_textured() {
                 // gradient (~2 per texel, 32 texels per uv): 2e-3 relative. Where the fetch is
                 // ill-conditioned (grazing lobes, see the conformance test) a dim pixel may
                 // fetch a neighbouring texel: 1e-3 absolute (< 0.1% of the brightest pixel).
-                // Plus the HDR target's rounding.
-                let tol = (2e-3 + rounding) * cpu.max_element() + 1e-3;
+                // Plus the HDR target's rounding. Through the atlas's sampler each lobe's fetch
+                // may also differ by SAMPLER_PATH_TOLERANCE of the texels it blends, at most
+                // the pyramids' largest: that times the lobes' untextured sum (`shade`).
+                let sampler = if fetch == LightTextureFetch::Sampler {
+                    let plain: Vec3 = scene
+                        .lights
+                        .iter()
+                        .map(|l| shade(&p, &l.light, &material.core(), tables, ShadeOptions::default()).total())
+                        .sum();
+                    SAMPLER_PATH_TOLERANCE * brightest * plain.max_element()
+                } else {
+                    0.0
+                };
+                let tol = (2e-3 + rounding) * cpu.max_element() + 1e-3 + sampler;
                 worst_abs = worst_abs.max(d);
                 if cpu.max_element() > 1e-2 {
                     worst_rel = worst_rel.max(d / cpu.max_element());
@@ -556,7 +671,7 @@ fn textured_plane_matches_shade_textured() {
             }
         }
         eprintln!(
-            "textured plane ({diffuse:?}): {n} pixels, max |Δ| {worst_abs:.3e}, max relative {worst_rel:.3e} (values > 1e-2)"
+            "textured plane ({diffuse:?}, {fetch:?}): {n} pixels, max |Δ| {worst_abs:.3e}, max relative {worst_rel:.3e} (values > 1e-2)"
         );
         assert!(n > N * N / 2, "the floor should fill most of the image ({n} pixels)");
         assert!(fails.is_empty(), "{}", fails.join("\n"));

@@ -13,6 +13,7 @@ override BENCH_VARIANT: u32 = 0u;
 override BENCH_EDGE: u32 = 0u;     // LTC_EDGE_*
 override BENCH_HORIZON: u32 = 0u;  // LTC_HORIZON_*
 override BENCH_PATHS: u32 = LTC_PATHS_ALL;  // variant 4: the shape kinds compiled in (LTC_PATH_*)
+override BENCH_SAMPLER: bool = true; // variants 5, 6: the pyramid through the atlas's sampler (else the exact bilinear)
 
 // Twin: ltc_render::kernel_bench::BenchCase.
 struct BenchCase {
@@ -69,9 +70,9 @@ fn bench(@builtin(global_invocation_id) gid: vec3u) {
                 let v3 = select(bench_lights[i].vertices[3].xyz, v0, bench_lights[i].count < 4u);
                 let q = LtcQuad(array<vec3f, 4>(v0, bench_lights[i].vertices[1].xyz, bench_lights[i].vertices[2].xyz, v3));
                 s = ltc_shade_textured_quad(prep, q, bench_lights[i].count, bench_lights[i].normal.xyz, bench_lights[i].radiance.xyz,
-                    two_sided, bench_lights[i].texture, m, BENCH_HORIZON, BENCH_EDGE, false);
+                    two_sided, bench_lights[i].texture, m, BENCH_HORIZON, BENCH_EDGE, false, BENCH_SAMPLER);
             } else if (BENCH_VARIANT == 6u) {
-                s = ltc_shade_textured_light(prep, bench_lights[i], ltc_light_textures[bench_lights[i].texture], m, BENCH_HORIZON, BENCH_EDGE, false, true);
+                s = ltc_shade_textured_light(prep, bench_lights[i], ltc_light_textures[bench_lights[i].texture], m, BENCH_HORIZON, BENCH_EDGE, false, true, BENCH_SAMPLER);
             } else if (BENCH_VARIANT == 4u) {
                 let pa = bench_lights[i].vertices[LTC_SHAPE_SLOT];
                 let kind = (bench_lights[i].flags >> LTC_LIGHT_SHAPE_SHIFT) & 7u;

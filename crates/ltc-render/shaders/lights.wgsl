@@ -73,7 +73,8 @@ fn fs_light(in: LightOut, @builtin(front_facing) front: bool) -> @location(0) ve
         return vec4f(0.0, 0.0, 0.0, 1.0);
     }
     if ((light.flags & LTC_LIGHT_TEXTURED) != 0u) {
-        return vec4f(light.radiance.xyz * ltc_light_texture_at(ltc_light_textures[light.texture], in.world), 1.0);
+        // The exact bilinear (the few pixels a light covers; the CPU twin's arithmetic).
+        return vec4f(light.radiance.xyz * ltc_light_texture_at(ltc_light_textures[light.texture], in.world, false), 1.0);
     }
     return vec4f(light.radiance.xyz, 1.0);
 }

@@ -7,8 +7,11 @@
 // of the Rust loop (ltc_render::light_texture::PrefilterPlan builds the steps and the kernels
 // with the Rust twin's arithmetic, so the weights are the CPU's bits):
 //   init → blur_x → blur_y → normalize(level 0) →
-//   [blur_x → blur_y → resample → normalize(level k)]… → fill(level L−2) … fill(level 0).
-// Each thread computes one output texel; `work` holds two ping-pong images.
+//   [blur_x → blur_y → resample → normalize(level k)]… → fill(level L−2) … fill(level 0)
+//   → pack(level 0) … pack(level L−1).
+// Each thread computes one output texel; `work` holds two ping-pong images. `pack` copies each
+// finished level into its region of the light atlas, the texture the shaders' sampler path
+// reads (its format, rgba32float or rgba16float, is ltc_render::light_texture::atlas_format's).
 
 // Twin: ltc_render::light_texture::GpuPrefilterStep (256 bytes: one dynamic-offset slot).
 struct Step {
@@ -18,7 +21,8 @@ struct Step {
     height: u32,
     // Kernel radius r (2r + 1 taps) for the blurs.
     radius: u32,
-    // Destination image: first texel (in `work`, or in `pyramid` for normalize/fill) and size.
+    // Destination image: first texel (in `work`, or in `pyramid` for normalize/fill; for pack
+    // the region's corner in the atlas, x | y << 16) and size.
     dst: u32,
     dst_width: u32,
     dst_height: u32,
@@ -33,6 +37,7 @@ struct Step {
 @group(0) @binding(2) var<storage, read> mask: array<f32>;
 @group(0) @binding(3) var<storage, read_write> work: array<vec4f>;
 @group(0) @binding(4) var<storage, read_write> pyramid: array<vec4f>;
+@group(0) @binding(5) var atlas: texture_storage_2d<rgba32float, write>;
 
 fn weight(j: u32) -> f32 {
     return params.weights[j / 4u][j % 4u];
@@ -162,4 +167,15 @@ fn prefilter_fill(@builtin(global_invocation_id) gid: vec3u) {
     }
     let uv = vec2f((f32(gid.x) + 0.5) / f32(params.dst_width), (f32(gid.y) + 0.5) / f32(params.dst_height));
     pyramid[i] = vec4f(pyramid_bilinear(params.src, params.width, params.height, uv), 0.0);
+}
+
+// Level `src` (`width × height` texels of `pyramid`) into its atlas region (corner `dst`):
+// the rgb as computed (rounded to half floats in an rgba16float atlas), w = 1.
+@compute @workgroup_size(8, 8)
+fn prefilter_pack(@builtin(global_invocation_id) gid: vec3u) {
+    if (gid.x >= params.width || gid.y >= params.height) {
+        return;
+    }
+    let corner = vec2u(params.dst & 0xffffu, params.dst >> 16u);
+    textureStore(atlas, corner + gid.xy, vec4f(pyramid[params.src + gid.y * params.width + gid.x].xyz, 1.0));
 }

@@ -10,6 +10,7 @@ override LTC_DISNEY: bool = false;      // Disney-diffuse table instead of Lambe
 override LTC_TWO_SIDED: bool = true;    // some light is two-sided
 override LTC_TEXTURED: bool = false;    // some light is textured (prefiltered light textures)
 override LTC_TEXTURED_GENERAL: bool = false; // some textured light is not a convex quad (the general textured path)
+override LTC_TEXTURE_SAMPLER: bool = true; // light textures through the light atlas's sampler (else the exact bilinear)
 override LTC_TILED: bool = false;       // light lists from the GPU tile pass (many lights)
 override LTC_AREA_LIGHTS: bool = true;  // the scene has polygon lights
 override LTC_POINT_LIGHTS: bool = false; // the scene has point lights
@@ -104,6 +105,7 @@ struct Accum {
 fn key_paths() -> u32 {
     return select(0u, LTC_PATH_TWO_SIDED, LTC_TWO_SIDED) | select(0u, LTC_PATH_TEXTURED, LTC_TEXTURED)
         | select(0u, LTC_PATH_TEXTURED_GENERAL, LTC_TEXTURED_GENERAL)
+        | select(0u, LTC_PATH_TEXTURE_SAMPLER, LTC_TEXTURE_SAMPLER)
         | select(0u, LTC_PATH_CONVEX_QUADS, LTC_CONVEX_QUADS) | select(0u, LTC_PATH_GENERAL, LTC_GENERAL_LIGHTS)
         | select(0u, LTC_PATH_DISKS, LTC_DISKS) | select(0u, LTC_PATH_SPHERES, LTC_SPHERES)
         | select(0u, LTC_PATH_LINES, LTC_LINES) | select(0u, LTC_PATH_TUBES, LTC_TUBES);

@@ -1,8 +1,8 @@
 // texture_conformance.wgsl — composed after ltc.wgsl and light_texture.wgsl. Runs the textured-
 // light twins on a battery of cases so that a test can compare them stage by stage with
 // ltc_core::texture: ltc_inverse (glam's Mat3::inverse), ltc_fetch_point (fetch_point, and its second half ltc_fetch_point_at from the CPU's form-factor vector),
-// ltc_lod_for_sigma (LightTexture::lod_for_sigma), ltc_texture_sample (LightTexture::sample) and
-// the fetch end to end. Each stage gets the CPU's input. Twin of the Rust structs
+// ltc_lod_for_sigma (LightTexture::lod_for_sigma), ltc_texture_sample (LightTexture::sample; on
+// the exact path, and on the sampler path through the atlas) and the fetch end to end. Each stage gets the CPU's input. Twin of the Rust structs
 // ltc_render::conformance::{TexConfCase, TexConfResult}.
 
 struct TexConfCase {
@@ -39,6 +39,8 @@ struct TexConfResult {
     // ltc_quad_fetch_point(CPU M, CPU M⁻¹·local as a quad, CPU f, CPU frame, footprint) for 3 or
     // 4 vertices (the textured convex-quad path's fetch point): uv, σ; zero otherwise.
     fetch_quad: vec4f,
+    // ltc_texture_sample(case uv, case lod) through the atlas's sampler.
+    sample_atlas: vec4f,
 }
 
 @group(1) @binding(0) var<storage, read> cases: array<TexConfCase>;
@@ -83,8 +85,9 @@ fn texture_conformance(@builtin(global_invocation_id) gid: vec3u) {
         0.0,
         0.0,
     );
-    r.sample = vec4f(ltc_texture_sample(tex, c.sample.xy, c.sample.z), 0.0);
-    r.fetched = vec4f(ltc_fetch_textured(tex, inv_m, m, &local, frame), 0.0);
+    r.sample = vec4f(ltc_texture_sample(tex, c.sample.xy, c.sample.z, false), 0.0);
+    r.sample_atlas = vec4f(ltc_texture_sample(tex, c.sample.xy, c.sample.z, true), 0.0);
+    r.fetched = vec4f(ltc_fetch_textured(tex, inv_m, m, &local, frame, false), 0.0);
     if (n == 3u || n == 4u) {
         let v3 = select(local.v[3], local.v[0], n == 3u);
         let q = LtcQuad(array<vec3f, 4>(local.v[0], local.v[1], local.v[2], v3));

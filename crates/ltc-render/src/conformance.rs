@@ -242,6 +242,9 @@ pub struct TexConfResult {
     pub fetched: [f32; 4],
     /// `ltc_quad_fetch_point` from the CPU's form-factor vector, for 3 or 4 vertices: uv, σ.
     pub fetch_quad: [f32; 4],
+    /// `ltc_texture_sample` at the case's uv and lod through the atlas's sampler (the sampler
+    /// path; `sample` is the exact one).
+    pub sample_atlas: [f32; 4],
 }
 
 /// Runs the textured-light conformance kernel on `cases` against the pyramids `texels` described
@@ -259,7 +262,7 @@ pub fn run_texture(
     textures: &[crate::light_texture::GpuLightTexture],
     texels: &[[f32; 4]],
 ) -> Result<Vec<TexConfResult>, crate::RenderError> {
-    lighting.set_raw_pyramids(textures, texels)?;
+    lighting.set_raw_pyramids(queue, textures, texels)?;
     let lighting = &*lighting;
     crate::error::captured(device, "the texture conformance kernel", || {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {

@@ -50,6 +50,9 @@ pub const PATH_DISKS: u32 = 16;
 pub const PATH_SHAPES: u32 = 0xF0;
 /// `LTC_PATH_TEXTURED_GENERAL`: the general path's textured variant.
 pub const PATH_TEXTURED_GENERAL: u32 = 0x100;
+/// `LTC_PATH_TEXTURE_SAMPLER`: light textures through the light atlas's sampler (scene.wgsl sets
+/// it from [`crate::PipelineKey::EXACT_LIGHT_TEXTURES`]'s absence).
+pub const PATH_TEXTURE_SAMPLER: u32 = 0x200;
 
 /// The `LTC_PATH_*` bit that compiles in the code of shape kind `kind` ([`SHAPE_DISK`] ..
 /// [`SHAPE_TUBE`]); 0 for a polygon (kind 0).

@@ -7,7 +7,7 @@
 use crate::gpu::GpuLight;
 use crate::lighting::LtcLighting;
 use crate::timing::GpuTimer;
-use crate::{PipelineKey, RenderError};
+use crate::{LightTextureFetch, PipelineKey, RenderError};
 use bytemuck::{Pod, Zeroable};
 use ltc_core::{EdgeMode, HorizonMode};
 use wgpu::util::DeviceExt;
@@ -88,7 +88,8 @@ pub fn standard_table(
     let clip = HorizonMode::Clip;
     let poly = EdgeMode::Polynomial;
     // (name, variant, light: 0 quad, 1 triangle, 2.. the shapes of `shape_lights`)
-    let rows: [(&'static str, KernelVariant, usize); 17] = [
+    let (sampler, exact) = (LightTextureFetch::Sampler, LightTextureFetch::Exact);
+    let rows: [(&'static str, KernelVariant, usize); 18] = [
         ("point light (GGX + Lambert)", KernelVariant::Point, 0),
         ("paper's quad shader (`paper.wgsl`)", KernelVariant::Paper, 0),
         ("ltc convex-quad path, clip, polynomial edges (default)", KernelVariant::ConvexQuad(clip, poly), 0),
@@ -108,8 +109,13 @@ pub fn standard_table(
         ("ltc shape path: line, clip, polynomial", KernelVariant::Shape(clip, poly, ShapeKinds::One), 5),
         ("ltc shape path: disk straddling the horizon, clip", KernelVariant::Shape(clip, poly, ShapeKinds::One), 6),
         ("ltc shape path: disk, all four kinds compiled in", KernelVariant::Shape(clip, poly, ShapeKinds::All), 2),
-        ("ltc textured quad, convex-quad path (default)", KernelVariant::TexturedQuad(clip, poly), 7),
-        ("ltc textured quad, general path", KernelVariant::TexturedGeneral(clip, poly), 7),
+        (
+            "ltc textured quad, convex-quad path, atlas sampler (default)",
+            KernelVariant::TexturedQuad(clip, poly, sampler),
+            7,
+        ),
+        ("ltc textured quad, convex-quad path, exact bilinear", KernelVariant::TexturedQuad(clip, poly, exact), 7),
+        ("ltc textured quad, general path, exact bilinear", KernelVariant::TexturedGeneral(clip, poly, exact), 7),
     ];
     let [disk, sphere, tube, line, straddling] = shape_lights(quad);
     // The textured quad: the layer holds its pyramid (texture 0), read by the textured kernels.
@@ -226,10 +232,11 @@ pub enum KernelVariant {
     /// The shape path (`ltc_shade_shape`, shapes.wgsl) for a disk, sphere, line or tube light,
     /// with the code of the kinds [`ShapeKinds`] compiled in.
     Shape(HorizonMode, EdgeMode, ShapeKinds),
-    /// A textured convex quad through its register-resident path (`ltc_shade_textured_quad`).
-    TexturedQuad(HorizonMode, EdgeMode),
+    /// A textured convex quad through its register-resident path (`ltc_shade_textured_quad`),
+    /// its pyramid read as given.
+    TexturedQuad(HorizonMode, EdgeMode, LightTextureFetch),
     /// A textured light through the general path (`ltc_shade_textured_light`).
-    TexturedGeneral(HorizonMode, EdgeMode),
+    TexturedGeneral(HorizonMode, EdgeMode, LightTextureFetch),
 }
 
 /// The shape kinds a [`KernelVariant::Shape`] pipeline compiles in (`LTC_PATH_DISKS` ..
@@ -250,8 +257,8 @@ impl KernelVariant {
             Self::ConvexQuad(h, e) => (2.0, h, e),
             Self::General(h, e) | Self::General16(h, e) => (3.0, h, e),
             Self::Shape(h, e, _) => (4.0, h, e),
-            Self::TexturedQuad(h, e) => (5.0, h, e),
-            Self::TexturedGeneral(h, e) => (6.0, h, e),
+            Self::TexturedQuad(h, e, _) => (5.0, h, e),
+            Self::TexturedGeneral(h, e, _) => (6.0, h, e),
         };
         let key = PipelineKey::from_horizon(horizon) | PipelineKey::from_edge(edge);
         let mut c: Vec<(&'static str, f64)> = key
@@ -261,6 +268,9 @@ impl KernelVariant {
             .map(|(name, v)| (if name == "LTC_HORIZON" { "BENCH_HORIZON" } else { "BENCH_EDGE" }, v))
             .collect();
         c.push(("BENCH_VARIANT", variant));
+        if let Self::TexturedQuad(.., f) | Self::TexturedGeneral(.., f) = self {
+            c.push(("BENCH_SAMPLER", if f == LightTextureFetch::Sampler { 1.0 } else { 0.0 }));
+        }
         if let (Self::Shape(_, _, kinds), Some(kind)) = (self, light_shape) {
             let paths = match kinds {
                 ShapeKinds::One => crate::gpu::shape_path(kind),

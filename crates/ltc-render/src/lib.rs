@@ -65,7 +65,9 @@
 //!   the lobe's vector form factor points on the light. The pyramid is built by a compute pass
 //!   (`shaders/prefilter.wgsl`, the twin of `ltc_core::texture::LightTexture::prefilter`) at
 //!   [`Renderer::prepare`] and again whenever [`Renderer::update_light_texture`] is given new
-//!   texels (video, animated screens).
+//!   texels (video, animated screens); the shaders sample it through the light atlas's
+//!   hardware filter ([`light_texture::Atlas`]) or, with [`LightTextureFetch::Exact`], with the
+//!   CPU's bilinear arithmetic.
 //! * **Culling** ([`culling`]): per draw on the CPU; per 16×16 tile on the GPU from
 //!   [`TILED_LIGHT_THRESHOLD`] lights on; per fragment in the shader.
 //! * **Frame** (one function per pass in `passes.rs`, pipelines from one cache in
@@ -132,7 +134,7 @@ pub use renderer::{FrameStats, Renderer};
 pub use scene::{
     AreaLight, Camera, Instance, LightImage, LightTextureRef, Mesh, PbrMaterial, PointLight, Projection, Scene, Texture,
 };
-pub use settings::{DebugView, DiffuseModel, HdrFormat, LightLists, RenderSettings, Shadows};
+pub use settings::{DebugView, DiffuseModel, HdrFormat, LightLists, LightTextureFetch, RenderSettings, Shadows};
 pub use shaders::PipelineKey;
 pub use timing::PassTimings;
 pub use tonemap::Tonemap;

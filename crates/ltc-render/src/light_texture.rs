@@ -14,11 +14,21 @@
 //!
 //! The pyramids of all textured lights of a scene share one storage buffer of `vec4f` texels
 //! (rgb + a coverage flag); each light has a [`GpuLightTexture`] with its frame and level table.
-//! Storage buffers rather than textures: the levels are `⌈w/3^k⌉` wide (not mip sizes), and the
-//! bilinear arithmetic then equals the CPU's instead of a sampler's 8-bit weights.
+//! The prefilter's last steps copy every level into its region of one float texture, the
+//! [`Atlas`]. The shaders read either:
+//! * the atlas, one hardware-filtered sample per level (the default, `LTC_PATH_TEXTURE_SAMPLER`):
+//!   the levels are `⌈w/3^k⌉` wide, not mip sizes, so they are regions of one texture rather
+//!   than a mip chain, and the blend between two levels stays in the shader; or
+//! * the storage buffer, with the CPU's bilinear arithmetic (the exact path,
+//!   [`crate::PipelineKey::EXACT_LIGHT_TEXTURES`]): the conformance reference.
+//!
+//! The two differ by the atlas's format ([`TableFormat`]: f32 where the adapter filters it, else
+//! f16, relative rounding ≤ 2⁻¹⁰) and by the sampler's weight precision (8 fractional bits on
+//! common GPUs). [`SAMPLER_PATH_TOLERANCE`] states what both allow, and the tests measure them.
 
 use crate::RenderError;
 use crate::scene::LightImage;
+use crate::tables::TableFormat;
 use crate::timing::GpuTimer;
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
@@ -45,10 +55,28 @@ pub struct GpuLightTexture {
     /// Number of levels.
     pub level_count: u32,
     /// Padding.
-    pub _pad: [u32; 3],
-    /// Per level: first texel in the pyramid buffer, width, height, 0.
+    pub _pad: u32,
+    /// 1 / the [`Atlas`]'s size in texels.
+    pub atlas_texel: [f32; 2],
+    /// Per level: first texel in the pyramid buffer, width, height, and the corner of its
+    /// region in the [`Atlas`] (`x | y << 16`).
     pub levels: [[u32; 4]; MAX_LEVELS],
 }
+
+/// What the sampler path may differ from the exact path by, per bilinear fetch, as a fraction of
+/// the largest of the four texels it blends (the rgb channels' maximum), from its two causes:
+/// * the atlas's texels in f16 ([`TableFormat::F16`], adapters without `FLOAT32_FILTERABLE`):
+///   relative rounding ≤ 2⁻¹⁰ (the conversion may round toward zero: GL on llvmpipe does), and
+///   a blend of rounded texels errs by at most the largest one's (below f16's smallest normal,
+///   6.1e-5, add 2⁻²⁴ absolute: subnormals are that far apart);
+/// * the filter's weights: Vulkan guarantees `subTexelPrecisionBits` ≥ 4 and common GPUs have 8,
+///   so a weight may be off by 2⁻⁹ (rounded) or 2⁻⁸ (truncated) in each of the two directions,
+///   moving the result by at most 2 × 2⁻⁸ of the four texels' spread, itself ≤ their maximum.
+///
+/// `2⁻¹⁰ + 2⁻⁷` ≈ 8.8e-3 for an 8-bit filter. The exact bilinear itself is f32 arithmetic
+/// (≤ a few ulps). `tests/tests/textured.rs` measures the GPU at hand against it and an
+/// emulation of an 8-bit filter over the same pyramids.
+pub const SAMPLER_PATH_TOLERANCE: f32 = 1.0 / 1024.0 + 1.0 / 128.0;
 
 /// One prefilter dispatch's parameters (a 256-byte dynamic-offset uniform slot). WGSL twin:
 /// `Step` in `prefilter.wgsl`.
@@ -95,10 +123,13 @@ pub enum StepKind {
     Normalize,
     /// Uncovered texels from the next coarser level.
     Fill,
+    /// A finished level into its [`Atlas`] region.
+    Pack,
 }
 
 impl StepKind {
-    const ALL: [Self; 6] = [Self::Init, Self::BlurX, Self::BlurY, Self::Resample, Self::Normalize, Self::Fill];
+    const ALL: [Self; 7] =
+        [Self::Init, Self::BlurX, Self::BlurY, Self::Resample, Self::Normalize, Self::Fill, Self::Pack];
 
     fn entry(self) -> &'static str {
         match self {
@@ -108,6 +139,7 @@ impl StepKind {
             Self::Resample => "prefilter_resample",
             Self::Normalize => "prefilter_normalize",
             Self::Fill => "prefilter_fill",
+            Self::Pack => "prefilter_pack",
         }
     }
 }
@@ -236,25 +268,174 @@ impl PrefilterPlan {
         self.levels.iter().map(|(_, w, h)| (*w * *h) as usize).sum()
     }
 
-    /// The shaders' descriptor for a light with this pyramid and a world-space frame.
+    /// The level sizes, finest first (what [`Atlas::pack`] lays out).
     #[must_use]
-    pub fn descriptor(&self, frame: &ltc_core::texture::TextureFrame) -> GpuLightTexture {
+    pub fn level_sizes(&self) -> Vec<(u32, u32)> {
+        self.levels.iter().map(|(_, w, h)| (*w, *h)).collect()
+    }
+
+    /// Appends the steps that copy each level into its region of the atlas (`corners`, one per
+    /// level, from [`Atlas::pack`]): after the fills, which finish the levels.
+    pub fn push_pack(&mut self, corners: &[(u32, u32)]) {
+        for ((o, w, h), (x, y)) in self.levels.iter().zip(corners) {
+            let step =
+                GpuPrefilterStep { src: *o, width: *w, height: *h, dst: x | y << 16, ..GpuPrefilterStep::zeroed() };
+            self.steps.push(PlannedStep { kind: StepKind::Pack, step, threads: (*w, *h) });
+        }
+    }
+
+    /// The shaders' descriptor for a light with this pyramid, a world-space frame, and pyramid
+    /// `pyramid` of `atlas`.
+    #[must_use]
+    pub fn descriptor(
+        &self,
+        frame: &ltc_core::texture::TextureFrame,
+        atlas: &Atlas,
+        pyramid: usize,
+    ) -> GpuLightTexture {
         let mut levels = [[0; 4]; MAX_LEVELS];
-        for (dst, (o, w, h)) in levels.iter_mut().zip(&self.levels) {
-            *dst = [*o, *w, *h, 0];
+        for (dst, ((o, w, h), (x, y))) in levels.iter_mut().zip(self.levels.iter().zip(&atlas.corners[pyramid])) {
+            *dst = [*o, *w, *h, x | y << 16];
         }
         GpuLightTexture {
             origin: frame.origin.extend(self.sigmas[0]).to_array(),
             u_axis: frame.u_axis.extend(0.0).to_array(),
             v_axis: frame.v_axis.extend(0.0).to_array(),
             level_count: self.levels.len() as u32,
-            _pad: [0; 3],
+            _pad: 0,
+            atlas_texel: atlas.texel(),
             levels,
         }
     }
 }
 
-/// The compute pipelines of `prefilter.wgsl` and their bind-group layout.
+/// Where the levels of a scene's pyramids lie in the light atlas, the texture the sampler path
+/// reads. Each pyramid is one rectangle: level 0, and the coarser levels side by side in a row
+/// below it (level 0 at least as wide as tall) or stacked in a column beside it (taller than
+/// wide) — each level is at most ⅓ + 1 texel of the one before, so the rest take about half of
+/// level 0's side and fit. The rectangles go on shelves, left to right, at most `max_side` wide.
+///
+/// Written here rather than taken from an allocator crate (etagere, guillotiere): a scene has a
+/// handful of rectangles, laid out whole whenever its textured lights change, and the layout
+/// must be the same on every run; an allocator is for caches that free and reuse space.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Atlas {
+    /// Width in texels (≥ 1).
+    pub width: u32,
+    /// Height in texels (≥ 1).
+    pub height: u32,
+    /// Per pyramid, per level: the corner of its region.
+    pub corners: Vec<Vec<(u32, u32)>>,
+}
+
+impl Atlas {
+    /// Lays out `pyramids` (per pyramid its level sizes, finest first) in an atlas at most
+    /// `max_side` texels on a side (the device's `max_texture_dimension_2d`; corners are stored
+    /// in 16 bits, so at most 65535 is used).
+    ///
+    /// # Errors
+    /// [`RenderError::Limit`] if the pyramids do not fit.
+    pub fn pack(pyramids: &[Vec<(u32, u32)>], max_side: u32) -> Result<Self, RenderError> {
+        let max_side = max_side.min(u32::from(u16::MAX));
+        let mut corners = Vec::with_capacity(pyramids.len());
+        let (mut x, mut shelf_y, mut shelf_h, mut width) = (0u32, 0u32, 0u32, 1u32);
+        for levels in pyramids {
+            // The pyramid's rectangle and its levels' offsets inside it.
+            let (w0, h0) = levels.first().copied().unwrap_or((1, 1));
+            let rest = levels.get(1..).unwrap_or(&[]);
+            let below = w0 >= h0;
+            let mut offsets = vec![(0, 0)];
+            let mut along = 0;
+            for (w, h) in rest {
+                offsets.push(if below { (along, h0) } else { (w0, along) });
+                along += if below { w } else { h };
+            }
+            let across = rest.iter().map(|(w, h)| if below { *h } else { *w }).max().unwrap_or(0);
+            let (rw, rh) = if below { (w0.max(along), h0 + across) } else { (w0 + across, h0.max(along)) };
+            crate::error::check_limit(
+                "light atlas width (texels)",
+                u64::from(rw),
+                u64::from(max_side),
+                "max_texture_dimension_2d",
+            )?;
+            if x + rw > max_side {
+                shelf_y += shelf_h;
+                x = 0;
+                shelf_h = 0;
+            }
+            corners.push(offsets.iter().map(|(ox, oy)| (x + ox, shelf_y + oy)).collect());
+            x += rw;
+            width = width.max(x);
+            shelf_h = shelf_h.max(rh);
+        }
+        let height = (shelf_y + shelf_h).max(1);
+        crate::error::check_limit(
+            "light atlas height (texels)",
+            u64::from(height),
+            u64::from(max_side),
+            "max_texture_dimension_2d",
+        )?;
+        Ok(Self { width, height, corners })
+    }
+
+    /// `1 / (width, height)`: the shaders' scale from atlas texels to uv.
+    #[must_use]
+    pub fn texel(&self) -> [f32; 2] {
+        [1.0 / self.width as f32, 1.0 / self.height as f32]
+    }
+
+    /// The atlas texture of this layout in the device's [`TableFormat`] (written by the
+    /// prefilter's pack steps, sampled by the shaders).
+    #[must_use]
+    pub fn create_texture(&self, device: &wgpu::Device) -> wgpu::Texture {
+        device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("ltc light atlas"),
+            size: wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: TableFormat::for_device(device).texture_format(),
+            usage: wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::STORAGE_BINDING
+                | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        })
+    }
+}
+
+/// The atlas's sampler: bilinear, clamp-to-edge, one level (the shaders keep every sample
+/// inside its region and blend between levels themselves).
+#[must_use]
+pub fn atlas_sampler(device: &wgpu::Device) -> wgpu::Sampler {
+    device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("ltc light atlas sampler"),
+        address_mode_u: wgpu::AddressMode::ClampToEdge,
+        address_mode_v: wgpu::AddressMode::ClampToEdge,
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        mipmap_filter: wgpu::MipmapFilterMode::Nearest,
+        ..Default::default()
+    })
+}
+
+/// What a prefilter job reads and writes.
+#[derive(Clone, Copy, Debug)]
+pub struct PrefilterResources<'a> {
+    /// `vec4f` rgb per texel: the texture.
+    pub source: &'a wgpu::Buffer,
+    /// `f32` per texel: the light's polygon in texture space.
+    pub mask: &'a wgpu::Buffer,
+    /// Work space, ≥ [`PrefilterPlan::work_texels`] `vec4f`.
+    pub work: &'a wgpu::Buffer,
+    /// The pyramid buffer: the levels are written at the plan's offsets.
+    pub pyramid: &'a wgpu::Buffer,
+    /// The atlas the pack steps write ([`PrefilterPlan::push_pack`]; from
+    /// [`Atlas::create_texture`]).
+    pub atlas: &'a wgpu::TextureView,
+}
+
+/// The compute pipelines of `prefilter.wgsl` and their bind-group layout (the pack step's atlas
+/// in the device's [`TableFormat`]).
 pub struct Prefilter {
     layout: wgpu::BindGroupLayout,
     pipelines: Vec<(StepKind, wgpu::ComputePipeline)>,
@@ -281,9 +462,10 @@ fn storage(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
 }
 
 impl Prefilter {
-    /// Compiles the prefilter (six small compute pipelines).
+    /// Compiles the prefilter (seven small compute pipelines).
     #[must_use]
     pub fn new(device: &wgpu::Device) -> Self {
+        let format = TableFormat::for_device(device).texture_format();
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ltc prefilter"),
             entries: &[
@@ -301,6 +483,16 @@ impl Prefilter {
                 storage(2, true),
                 storage(3, false),
                 storage(4, false),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 5,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::StorageTexture {
+                        access: wgpu::StorageTextureAccess::WriteOnly,
+                        format,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                    },
+                    count: None,
+                },
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -310,7 +502,10 @@ impl Prefilter {
         });
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("ltc prefilter.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(PREFILTER_WGSL.into()),
+            source: wgpu::ShaderSource::Wgsl(match format {
+                wgpu::TextureFormat::Rgba16Float => PREFILTER_WGSL.replace("rgba32float", "rgba16float").into(),
+                _ => PREFILTER_WGSL.into(),
+            }),
         });
         let pipelines = StepKind::ALL
             .iter()
@@ -329,19 +524,10 @@ impl Prefilter {
         Self { layout, pipelines }
     }
 
-    /// Binds a plan to its buffers: `source` (`vec4f` rgb per texel, the texture), `mask` (`f32`
-    /// per texel), `work` (≥ [`PrefilterPlan::work_texels`] `vec4f`), `pyramid` (the levels are
-    /// written at the plan's offsets).
+    /// Binds a plan to its resources ([`PrefilterResources`]).
     #[must_use]
-    pub fn job(
-        &self,
-        device: &wgpu::Device,
-        plan: PrefilterPlan,
-        source: &wgpu::Buffer,
-        mask: &wgpu::Buffer,
-        work: &wgpu::Buffer,
-        pyramid: &wgpu::Buffer,
-    ) -> PrefilterJob {
+    pub fn job(&self, device: &wgpu::Device, plan: PrefilterPlan, io: &PrefilterResources<'_>) -> PrefilterJob {
+        let PrefilterResources { source, mask, work, pyramid, atlas } = *io;
         let mut bytes = Vec::with_capacity(plan.steps.len() * STEP_STRIDE as usize);
         for s in &plan.steps {
             bytes.extend_from_slice(bytemuck::bytes_of(&s.step));
@@ -367,9 +553,39 @@ impl Prefilter {
                 wgpu::BindGroupEntry { binding: 2, resource: mask.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 3, resource: work.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 4, resource: pyramid.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(atlas) },
             ],
         });
         PrefilterJob { plan, _steps: steps, bind_group }
+    }
+
+    /// A job of pack steps only: the levels `levels` (first texel, width, height) of `pyramid`,
+    /// already prefiltered (e.g. the CPU's), into `atlas` at `corners`.
+    #[must_use]
+    pub fn pack_job(
+        &self,
+        device: &wgpu::Device,
+        levels: Vec<(u32, u32, u32)>,
+        corners: &[(u32, u32)],
+        pyramid: &wgpu::Buffer,
+        atlas: &wgpu::TextureView,
+    ) -> PrefilterJob {
+        let mut plan = PrefilterPlan { steps: Vec::new(), sigmas: vec![0.0; levels.len()], levels, work_texels: 1 };
+        plan.push_pack(corners);
+        // The prefilter's other buffers, which pack steps do not read.
+        let unused = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("ltc pack (unused)"),
+            size: 16,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        let work = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("ltc pack work (unused)"),
+            size: 16,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        self.job(device, plan, &PrefilterResources { source: &unused, mask: &unused, work: &work, pyramid, atlas })
     }
 
     /// Records a job's dispatches into a compute pass (wgpu orders the storage accesses of
@@ -396,6 +612,9 @@ pub fn source_bytes(texels: &[Vec3]) -> Vec<u8> {
 pub struct GpuPrefilterResult {
     /// The levels, finest first, as [`ltc_core::texture::LightTexture::levels`].
     pub levels: Vec<Level>,
+    /// The same levels read back from their [`Atlas`] regions (the sampler path's texels: f16
+    /// rounded where the atlas is [`TableFormat::F16`]).
+    pub atlas_levels: Vec<Level>,
     /// GPU time of each run (timestamp queries), when the adapter has them.
     pub gpu_ms: Vec<f64>,
 }
@@ -427,7 +646,11 @@ pub fn prefilter_on_gpu(
         }
         let ones = vec![1.0f32; n];
         let prefilter = Prefilter::new(device);
-        let plan = PrefilterPlan::new(width, height, 0);
+        let mut plan = PrefilterPlan::new(width, height, 0);
+        let atlas = Atlas::pack(&[plan.level_sizes()], device.limits().max_texture_dimension_2d)?;
+        plan.push_pack(&atlas.corners[0]);
+        let atlas_texture = atlas.create_texture(device);
+        let atlas_view = atlas_texture.create_view(&wgpu::TextureViewDescriptor::default());
         let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::COPY_SRC;
         let source = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("ltc light texture source"),
@@ -452,7 +675,9 @@ pub fn prefilter_on_gpu(
             usage,
             mapped_at_creation: false,
         });
-        let job = prefilter.job(device, plan, &source, &mask_buf, &work, &pyramid);
+        let io =
+            PrefilterResources { source: &source, mask: &mask_buf, work: &work, pyramid: &pyramid, atlas: &atlas_view };
+        let job = prefilter.job(device, plan, &io);
         let timer = GpuTimer::new(device, queue);
         let mut gpu_ms = Vec::new();
         for _ in 0..runs.max(1) {
@@ -477,6 +702,33 @@ pub fn prefilter_on_gpu(
             device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("ltc pyramid readback") });
         let bytes = crate::readback::read_buffer(device, queue, enc, &pyramid, pyramid_size)?;
         let texels: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes);
+        let atlas_bytes = match TableFormat::for_device(device) {
+            TableFormat::F32 => crate::readback::read_texture(device, queue, &atlas_texture, 16)?,
+            TableFormat::F16 => crate::readback::read_texture(device, queue, &atlas_texture, 8)?,
+        };
+        let atlas_texels: Vec<Vec3> = match TableFormat::for_device(device) {
+            TableFormat::F32 => bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&atlas_bytes)
+                .iter()
+                .map(|t| Vec3::new(t[0], t[1], t[2]))
+                .collect(),
+            TableFormat::F16 => bytemuck::pod_collect_to_vec::<u8, [u16; 4]>(&atlas_bytes).iter().map(half3).collect(),
+        };
+        let atlas_levels = job
+            .plan
+            .levels
+            .iter()
+            .zip(&job.plan.sigmas)
+            .zip(&atlas.corners[0])
+            .map(|(((_, w, h), s), (x, y))| Level {
+                width: *w as usize,
+                height: *h as usize,
+                texels: (0..*h)
+                    .flat_map(|j| (0..*w).map(move |i| ((y + j) * atlas.width + x + i) as usize))
+                    .map(|i| atlas_texels[i])
+                    .collect(),
+                sigma: *s,
+            })
+            .collect();
         let levels = job
             .plan
             .levels
@@ -492,8 +744,14 @@ pub fn prefilter_on_gpu(
                 sigma: *s,
             })
             .collect();
-        Ok(GpuPrefilterResult { levels, gpu_ms })
+        Ok(GpuPrefilterResult { levels, atlas_levels, gpu_ms })
     })?
+}
+
+/// An rgba16float texel's rgb as f32.
+fn half3(t: &[u16; 4]) -> Vec3 {
+    let f = |b: u16| half::f16::from_bits(b).to_f32();
+    Vec3::new(f(t[0]), f(t[1]), f(t[2]))
 }
 
 #[cfg(test)]

@@ -38,7 +38,9 @@
 
 use crate::error::{RenderError, captured};
 use crate::gpu::{GpuLight, LIGHT_HIDDEN, LIGHT_TEXTURED};
-use crate::light_texture::{GpuLightTexture, Prefilter, PrefilterJob, PrefilterPlan, source_bytes};
+use crate::light_texture::{
+    Atlas, GpuLightTexture, Prefilter, PrefilterJob, PrefilterPlan, PrefilterResources, source_bytes,
+};
 use crate::scene::{AreaLight, LightImage};
 use crate::shaders::LightStorage;
 use crate::tables::TablePlanes;
@@ -106,17 +108,36 @@ impl PyramidKey {
     }
 }
 
-/// Resources of the textured lights: descriptors, pyramids, what they were built from, and the
-/// prefilter jobs that rebuild them from their source texels (kept: new texels are one write and
-/// one compute pass, [`LtcLighting::set_light_texels`]).
+/// Resources of the textured lights: descriptors, pyramids (in the storage buffer and in the
+/// atlas), what they were built from, and the prefilter jobs that rebuild them from their source
+/// texels (kept: new texels are one write and one compute pass, [`LtcLighting::set_light_texels`]).
 struct Pyramids {
     keys: Vec<PyramidKey>,
     plans: Vec<PrefilterPlan>,
     descriptors: wgpu::Buffer,
     texels: wgpu::Buffer,
+    /// Where each pyramid's levels lie in `atlas`.
+    layout: Atlas,
+    /// The atlas (storage-buffer devices only: the uniform flavour has no textured lights).
+    atlas: Option<AtlasTexture>,
     /// Per key: its source texels (COPY_DST), its source texel count and its prefilter job.
     sources: Vec<(wgpu::Buffer, usize)>,
     jobs: Vec<PrefilterJob>,
+}
+
+/// The light atlas's texture, the view the group binds and its sampler.
+struct AtlasTexture {
+    _texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    sampler: wgpu::Sampler,
+}
+
+impl AtlasTexture {
+    fn new(device: &wgpu::Device, layout: &Atlas) -> Self {
+        let texture = layout.create_texture(device);
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        Self { _texture: texture, view, sampler: crate::light_texture::atlas_sampler(device) }
+    }
 }
 
 /// ltc's area lights for an engine's own pipeline (see the [module docs](self)).
@@ -261,7 +282,8 @@ impl LtcLighting {
         self.storage
     }
 
-    /// The layout of the layer's group (any group index: bindings 0..=8).
+    /// The layout of the layer's group (any group index: bindings 0..=10; 0..=6 on devices
+    /// without storage buffers).
     #[must_use]
     pub fn bind_group_layout(&self) -> &wgpu::BindGroupLayout {
         &self.layout
@@ -389,11 +411,10 @@ impl LtcLighting {
             }
             // Descriptors follow the lights' current frames; indices follow the key order.
             let mut descriptors = Vec::with_capacity(self.pyramids.keys.len());
-            for (key, plan) in self.pyramids.keys.iter().zip(&self.pyramids.plans) {
+            for (k, (key, plan)) in self.pyramids.keys.iter().zip(&self.pyramids.plans).enumerate() {
                 // Keys are made from textured lights only.
                 let Some(t) = &lights[key.light].texture else { continue };
-                let k = descriptors.len();
-                descriptors.push(plan.descriptor(&t.frame));
+                descriptors.push(plan.descriptor(&t.frame, &self.pyramids.layout, k));
                 self.packed[key.light].flags |= LIGHT_TEXTURED;
                 self.packed[key.light].texture = k as u32;
             }
@@ -461,6 +482,7 @@ impl LtcLighting {
             }
             .into());
         }
+        check_atlas_range(&self.device, texels)?;
         queue.write_buffer(source, 0, &source_bytes(texels));
         captured(&self.device, "prefiltering a light texture", || self.record_prefilter(queue, &[k], None))
     }
@@ -500,9 +522,14 @@ impl LtcLighting {
     /// # Errors
     /// [`RenderError::Wgpu`] if the device refuses a buffer.
     #[cfg(feature = "testing")]
-    pub fn set_raw_pyramids(&mut self, textures: &[GpuLightTexture], texels: &[[f32; 4]]) -> Result<(), RenderError> {
+    pub fn set_raw_pyramids(
+        &mut self,
+        queue: &wgpu::Queue,
+        textures: &[GpuLightTexture],
+        texels: &[[f32; 4]],
+    ) -> Result<(), RenderError> {
         let device = self.device.clone();
-        captured(&device, "LtcLighting::set_raw_pyramids", || {
+        captured(&device, "LtcLighting::set_raw_pyramids", || -> Result<(), RenderError> {
             let buf = |label: &str, bytes: &[u8]| {
                 device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some(label),
@@ -511,15 +538,40 @@ impl LtcLighting {
                 })
             };
             let mut pyramids = empty_pyramids(&device, self.storage);
-            if !textures.is_empty() {
-                pyramids.descriptors = buf("ltc raw light textures", bytemuck::cast_slice(textures));
-            }
             if !texels.is_empty() {
                 pyramids.texels = buf("ltc raw light texels", bytemuck::cast_slice(texels));
             }
+            if !textures.is_empty() && self.storage == LightStorage::Storage {
+                // The atlas from these pyramids' levels, packed on the GPU.
+                let sizes: Vec<Vec<(u32, u32)>> = textures
+                    .iter()
+                    .map(|t| t.levels[..t.level_count as usize].iter().map(|l| (l[1], l[2])).collect())
+                    .collect();
+                let layout = Atlas::pack(&sizes, device.limits().max_texture_dimension_2d)?;
+                let atlas = AtlasTexture::new(&device, &layout);
+                let prefilter = self.prefilter.get_or_init(|| Prefilter::new(&device));
+                let mut placed = textures.to_vec();
+                let mut jobs = Vec::new();
+                for (k, t) in placed.iter_mut().enumerate() {
+                    t.atlas_texel = layout.texel();
+                    for (l, (x, y)) in t.levels.iter_mut().zip(&layout.corners[k]) {
+                        l[3] = x | y << 16;
+                    }
+                    let levels = t.levels[..t.level_count as usize].iter().map(|l| (l[0], l[1], l[2])).collect();
+                    jobs.push(prefilter.pack_job(&device, levels, &layout.corners[k], &pyramids.texels, &atlas.view));
+                }
+                pyramids.descriptors = buf("ltc raw light textures", bytemuck::cast_slice(&placed));
+                pyramids.layout = layout;
+                pyramids.atlas = Some(atlas);
+                pyramids.jobs = jobs;
+            }
             self.pyramids = pyramids;
+            let all: Vec<usize> = (0..self.pyramids.jobs.len()).collect();
+            self.record_prefilter(queue, &all, None);
+            self.pyramids.jobs.clear();
             self.rebind();
-        })
+            Ok(())
+        })?
     }
 
     /// Writes the parameter uniform when it changed (a light move keeps it: no write).
@@ -577,6 +629,9 @@ impl LtcLighting {
                 backend: format!("{:?}", device.adapter_info().backend),
             });
         }
+        for k in &keys {
+            check_atlas_range(device, &images[k.image].texels)?;
+        }
         let mut plans = Vec::with_capacity(keys.len());
         let mut total = 0usize;
         for k in &keys {
@@ -584,6 +639,12 @@ impl LtcLighting {
             total += plan.pyramid_texels();
             plans.push(plan);
         }
+        let sizes: Vec<Vec<(u32, u32)>> = plans.iter().map(PrefilterPlan::level_sizes).collect();
+        let layout = Atlas::pack(&sizes, device.limits().max_texture_dimension_2d)?;
+        for (plan, corners) in plans.iter_mut().zip(&layout.corners) {
+            plan.push_pack(corners);
+        }
+        let atlas = AtlasTexture::new(device, &layout);
         crate::error::check_limit(
             "light-texture pyramid bytes",
             (total * 16) as u64,
@@ -630,10 +691,13 @@ impl LtcLighting {
                 usage: wgpu::BufferUsages::STORAGE,
             });
             // The job's bind group keeps the mask and work buffers alive.
-            jobs.push(prefilter.job(device, plan.clone(), &source, &mask, &work, &texels));
+            let io =
+                PrefilterResources { source: &source, mask: &mask, work: &work, pyramid: &texels, atlas: &atlas.view };
+            jobs.push(prefilter.job(device, plan.clone(), &io));
             sources.push((source, im.texels.len()));
         }
-        self.pyramids = Pyramids { keys, plans, descriptors, texels, sources, jobs };
+        let atlas = Some(atlas);
+        self.pyramids = Pyramids { keys, plans, descriptors, texels, layout, atlas, sources, jobs };
         let all: Vec<usize> = (0..self.pyramids.jobs.len()).collect();
         self.record_prefilter(queue, &all, None);
         self.rebind();
@@ -669,14 +733,35 @@ fn empty_pyramids(device: &wgpu::Device, storage: LightStorage) -> Pyramids {
             mapped_at_creation: false,
         })
     };
+    let layout = Atlas { width: 1, height: 1, corners: Vec::new() };
+    let atlas = (storage == LightStorage::Storage).then(|| AtlasTexture::new(device, &layout));
     Pyramids {
         keys: Vec::new(),
         plans: Vec::new(),
         descriptors: buffer("ltc lighting light textures", std::mem::size_of::<GpuLightTexture>()),
         texels: buffer("ltc lighting pyramids", 16),
+        layout,
+        atlas,
         sources: Vec::new(),
         jobs: Vec::new(),
     }
+}
+
+/// Light texels must fit the atlas's format: an f16 atlas ([`crate::tables::TableFormat::F16`],
+/// adapters without `FLOAT32_FILTERABLE`) holds at most 65504.
+fn check_atlas_range(device: &wgpu::Device, texels: &[Vec3]) -> Result<(), RenderError> {
+    let max = texels.iter().fold(0.0f32, |m, t| m.max(t.max_element()));
+    if crate::tables::TableFormat::for_device(device) == crate::tables::TableFormat::F16
+        && max > f32::from(half::f16::MAX)
+    {
+        return Err(RenderError::Unsupported {
+            what: format!(
+                "light texels above 65504 (this one has {max}) without FLOAT32_FILTERABLE (the light atlas is half float there)"
+            ),
+            backend: format!("{:?}", device.adapter_info().backend),
+        });
+    }
+    Ok(())
 }
 
 fn bind_group(
@@ -700,6 +785,18 @@ fn bind_group(
             },
             wgpu::BindGroupEntry { binding: at("ltc_light_texels"), resource: pyramids.texels.as_entire_binding() },
         ]);
+        if let Some(a) = &pyramids.atlas {
+            entries.extend([
+                wgpu::BindGroupEntry {
+                    binding: at("ltc_light_atlas"),
+                    resource: wgpu::BindingResource::TextureView(&a.view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: at("ltc_light_atlas_sampler"),
+                    resource: wgpu::BindingResource::Sampler(&a.sampler),
+                },
+            ]);
+        }
     }
     entries.extend([
         wgpu::BindGroupEntry { binding: at("ltc_lights"), resource: lights.as_entire_binding() },

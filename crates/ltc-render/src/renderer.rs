@@ -233,6 +233,9 @@ impl Renderer {
         if settings.diffuse == DiffuseModel::Disney && self.planes.has_diffuse {
             key |= PipelineKey::DISNEY_DIFFUSE;
         }
+        if settings.light_textures == crate::LightTextureFetch::Exact && key.contains(PipelineKey::TEXTURED) {
+            key |= PipelineKey::EXACT_LIGHT_TEXTURES;
+        }
         let tiled = match settings.light_lists {
             LightLists::Auto => scene.light_count >= TILED_LIGHT_THRESHOLD && self.pipelines.cull.is_some(),
             LightLists::PerDraw => false,

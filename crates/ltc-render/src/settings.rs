@@ -60,6 +60,19 @@ pub enum LightLists {
     Tiled,
 }
 
+/// How the shaders read textured lights' prefiltered pyramids
+/// ([`crate::light_texture`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum LightTextureFetch {
+    /// One hardware-filtered sample per level from the light atlas: the paper's cost (a
+    /// texture fetch), within [`crate::light_texture::SAMPLER_PATH_TOLERANCE`] of the exact path.
+    #[default]
+    Sampler,
+    /// The CPU's bilinear arithmetic on the pyramid's storage buffer, four texel loads per
+    /// level: the conformance reference (`ltc_core::texture::LightTexture::sample`'s results).
+    Exact,
+}
+
 /// Precision of the HDR target the shading pass writes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum HdrFormat {
@@ -170,6 +183,9 @@ pub struct RenderSettings {
     /// Area-light shadows ([`Shadows`]; `None`: unshadowed, and the shadow code is not compiled
     /// in).
     pub shadows: Option<Shadows>,
+    /// How textured lights' pyramids are read (a pipeline-key bit: only in scenes with textured
+    /// lights).
+    pub light_textures: LightTextureFetch,
 }
 
 impl Default for RenderSettings {
@@ -188,6 +204,7 @@ impl Default for RenderSettings {
             hdr_format: HdrFormat::F16,
             gpu_timing: false,
             shadows: None,
+            light_textures: LightTextureFetch::Sampler,
         }
     }
 }

@@ -313,6 +313,10 @@ bitflags! {
         /// estimate pass, denoised or accumulated ([`crate::Shadows::uses_estimate_pass`]),
         /// instead of estimating them itself.
         const SHADOWS_DENOISED = 1 << 20;
+        /// With [`Self::TEXTURED`]: textured lights read their pyramids with the CPU's bilinear
+        /// from storage ([`crate::LightTextureFetch::Exact`], the conformance reference)
+        /// instead of through the light atlas's sampler (the default).
+        const EXACT_LIGHT_TEXTURES = 1 << 21;
         /// All four shape kinds.
         const SHAPES = Self::DISKS.bits() | Self::SPHERES.bits() | Self::LINES.bits() | Self::TUBES.bits();
     }
@@ -408,6 +412,7 @@ impl PipelineKey {
             ("LTC_TWO_SIDED", b(Self::TWO_SIDED)),
             ("LTC_TEXTURED", b(Self::TEXTURED)),
             ("LTC_TEXTURED_GENERAL", b(Self::TEXTURED_GENERAL)),
+            ("LTC_TEXTURE_SAMPLER", 1.0 - b(Self::EXACT_LIGHT_TEXTURES)),
             ("LTC_TILED", b(Self::TILED)),
             ("LTC_AREA_LIGHTS", b(Self::AREA_LIGHTS)),
             ("LTC_POINT_LIGHTS", b(Self::POINT_LIGHTS)),
@@ -453,6 +458,7 @@ impl PipelineKey {
                         Self::TUBES,
                         both | Self::SHAPES,
                         both | Self::TEXTURED_GENERAL,
+                        both | Self::TEXTURED_GENERAL | Self::EXACT_LIGHT_TEXTURES,
                         Self::CONVEX_QUADS | Self::SHADOWS,
                         both | Self::SHAPES | Self::SHADOWS,
                         both | Self::SHADOWS | Self::SHADOWS_DENOISED,

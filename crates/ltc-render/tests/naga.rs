@@ -211,6 +211,7 @@ fn struct_layouts_match_rust() {
             ("v_axis", offset_of!(GpuLightTexture, v_axis)),
             ("level_count", offset_of!(GpuLightTexture, level_count)),
             ("_pad", offset_of!(GpuLightTexture, _pad)),
+            ("atlas_texel", offset_of!(GpuLightTexture, atlas_texel)),
             ("levels", offset_of!(GpuLightTexture, levels)),
         ],
     );
@@ -233,7 +234,7 @@ fn struct_layouts_match_rust() {
         &texconf,
         "TexConfResult",
         size_of::<TexConfResult>(),
-        offsets!(TexConfResult; inverse, fetch, fetch_at, f_gpu, lod, sample, fetched, fetch_quad),
+        offsets!(TexConfResult; inverse, fetch, fetch_at, f_gpu, lod, sample, fetched, fetch_quad, sample_atlas),
     );
     let kb = naga::front::wgsl::parse_str(&ltc_render::kernel_bench::source()).unwrap();
     check_layout(
@@ -324,7 +325,9 @@ fn wgsl_constants_match_ltc_core() {
         assert_eq!(constant(&m, "LTC_PATH_SHAPES"), naga::Literal::U32(PATH_SHAPES));
         let general = ltc_render::gpu::PATH_TEXTURED_GENERAL;
         assert_eq!(constant(&m, "LTC_PATH_TEXTURED_GENERAL"), naga::Literal::U32(general));
-        assert_eq!(constant(&m, "LTC_PATHS_ALL"), naga::Literal::U32(PATH_SHAPES | general | 15));
+        let sampler = ltc_render::gpu::PATH_TEXTURE_SAMPLER;
+        assert_eq!(constant(&m, "LTC_PATH_TEXTURE_SAMPLER"), naga::Literal::U32(sampler));
+        assert_eq!(constant(&m, "LTC_PATHS_ALL"), naga::Literal::U32(PATH_SHAPES | general | sampler | 15));
     }
     // The edge modes follow ltc_core::EdgeMode's order.
     assert_eq!(constant(&m, "LTC_EDGE_POLYNOMIAL"), naga::Literal::U32(0));

@@ -38,7 +38,10 @@
 //! * Lights: `LtcLight` values (320 bytes each, layout in `wgsl/ltc.wgsl`), from any buffer the
 //!   caller declares — the functions take the light by value.
 //! * Textured lights ([`LIGHT_TEXTURE_BINDINGS`], only with [`light_texture_source`]): the
-//!   prefiltered pyramids ltc-render's prefilter writes.
+//!   prefiltered pyramids ltc-render's prefilter writes, as a storage buffer (the exact
+//!   bilinear) and as an atlas texture with a bilinear sampler (the sampler path; the
+//!   `sampler_path` argument of the textured functions, `LTC_PATH_TEXTURE_SAMPLER` of
+//!   `ltc_shade_stored_light`, picks one).
 //!
 //! [`LtcTable`]: https://docs.rs/ltc-core/latest/ltc_core/struct.LtcTable.html
 
@@ -141,8 +144,11 @@ pub const TABLE_BINDINGS: [Binding; 5] = [
     },
 ];
 
-/// The prefiltered light-texture pyramids [`LIGHT_TEXTURE_WGSL`] reads, in binding order.
-pub const LIGHT_TEXTURE_BINDINGS: [Binding; 2] = [
+/// The prefiltered light-texture pyramids [`LIGHT_TEXTURE_WGSL`] reads, in binding order: each
+/// level twice, as `vec4f` texels in a storage buffer (the exact bilinear, the conformance
+/// reference) and as a region of one float texture, the atlas, sampled by the hardware's filter
+/// (the default path; `LTC_PATH_TEXTURE_SAMPLER`).
+pub const LIGHT_TEXTURE_BINDINGS: [Binding; 4] = [
     Binding {
         name: "ltc_light_textures",
         resource: Resource::ReadOnlyStorage("array<LtcLightTexture>"),
@@ -153,12 +159,22 @@ pub const LIGHT_TEXTURE_BINDINGS: [Binding; 2] = [
         resource: Resource::ReadOnlyStorage("array<vec4f>"),
         doc: "every pyramid's texels (rgb, w = coverage), levels at LtcLightTexture::levels[k].x",
     },
+    Binding {
+        name: "ltc_light_atlas",
+        resource: Resource::FilterableTexture2d,
+        doc: "the same texels in one RGBA float texture, level k of a light at LtcLightTexture::levels[k].w",
+    },
+    Binding {
+        name: "ltc_light_atlas_sampler",
+        resource: Resource::FilteringSampler,
+        doc: "linear (bilinear), clamp-to-edge, no mipmaps: the atlas's sampler",
+    },
 ];
 
 /// One group holding everything [`LIGHTING_WGSL`] reads, in binding order: the tables
-/// (first + 0..=4), the light-texture pyramids (+ 5, 6), the lights (+ 7) and the layer's
-/// parameters (+ 8). ltc-render's `LtcLighting` creates exactly this group.
-pub const LIGHTING_BINDINGS: [Binding; 9] = [
+/// (first + 0..=4), the light-texture pyramids (+ 5..=8), the lights (+ 9) and the layer's
+/// parameters (+ 10). ltc-render's `LtcLighting` creates exactly this group.
+pub const LIGHTING_BINDINGS: [Binding; 11] = [
     TABLE_BINDINGS[0],
     TABLE_BINDINGS[1],
     TABLE_BINDINGS[2],
@@ -166,6 +182,8 @@ pub const LIGHTING_BINDINGS: [Binding; 9] = [
     TABLE_BINDINGS[4],
     LIGHT_TEXTURE_BINDINGS[0],
     LIGHT_TEXTURE_BINDINGS[1],
+    LIGHT_TEXTURE_BINDINGS[2],
+    LIGHT_TEXTURE_BINDINGS[3],
     Binding {
         name: "ltc_lights",
         resource: Resource::ReadOnlyStorage("array<LtcLight>"),
@@ -193,7 +211,7 @@ pub const LIGHTING_UNIFORM_BINDINGS: [Binding; 7] = [
         resource: Resource::Uniform("array<LtcLight, LTC_UNIFORM_LIGHTS>"),
         doc: "the layer's lights (LtcLight, 320 bytes each; at most LTC_UNIFORM_LIGHTS, the first ltc_lighting.light_count are shaded)",
     },
-    LIGHTING_BINDINGS[8],
+    LIGHTING_BINDINGS[10],
 ];
 
 /// Size in bytes of one `LtcLight` (ltc-render's `GpuLight`).
@@ -252,11 +270,20 @@ pub fn ltc_source(tables: Slot) -> String {
     format!("{}\n{LTC_WGSL}", declarations(&TABLE_BINDINGS, tables))
 }
 
+/// `ltc_light_atlas_bilinear(uv)`, the one function of [`LIGHT_TEXTURE_WGSL`] that touches the
+/// atlas (its sampler path): given by the composing functions beside the bindings, so that a
+/// device without the atlas ([`lighting_uniform_source`]) gets a stand-in instead.
+const ATLAS_FETCH_WGSL: &str = "// The atlas's hardware bilinear at atlas uv `uv` (light_texture.wgsl's sampler path).
+fn ltc_light_atlas_bilinear(uv: vec2f) -> vec3f {
+    return textureSampleLevel(ltc_light_atlas, ltc_light_atlas_sampler, uv, 0.0).xyz;
+}
+";
+
 /// The textured-light library with its pyramid bindings at `textures`: compose it after
 /// [`ltc_source`].
 #[must_use]
 pub fn light_texture_source(textures: Slot) -> String {
-    format!("{}\n{LIGHT_TEXTURE_WGSL}", declarations(&LIGHT_TEXTURE_BINDINGS, textures))
+    format!("{}{ATLAS_FETCH_WGSL}\n{LIGHT_TEXTURE_WGSL}", declarations(&LIGHT_TEXTURE_BINDINGS, textures))
 }
 
 /// Everything [`LIGHTING_BINDINGS`] needs, with its bindings in `group` from binding 0: the
@@ -266,7 +293,7 @@ pub fn light_texture_source(textures: Slot) -> String {
 #[must_use]
 pub fn lighting_source(group: u32) -> String {
     let prelude = format!(
-        "{}fn ltc_light_capacity() -> u32 {{\n    return arrayLength(&ltc_lights);\n}}\n",
+        "{}{ATLAS_FETCH_WGSL}fn ltc_light_capacity() -> u32 {{\n    return arrayLength(&ltc_lights);\n}}\n",
         declarations(&LIGHTING_BINDINGS, Slot::new(group, 0))
     );
     format!("{prelude}\n{LTC_WGSL}\n{LIGHT_TEXTURE_WGSL}\n{SHAPES_WGSL}\n{LIGHTING_WGSL}")
@@ -284,6 +311,7 @@ pub fn lighting_uniform_source(group: u32, max_lights: u32) -> String {
          // No pyramids without storage buffers: textured lights cannot occur.\n\
          var<private> ltc_light_textures: array<LtcLightTexture, 1>;\n\
          var<private> ltc_light_texels: array<vec4f, 1>;\n\
+         fn ltc_light_atlas_bilinear(uv: vec2f) -> vec3f {{\n    return vec3f(0.0);\n}}\n\
          fn ltc_light_capacity() -> u32 {{\n    return LTC_UNIFORM_LIGHTS;\n}}\n",
         declarations(&LIGHTING_UNIFORM_BINDINGS, Slot::new(group, 0))
     );
@@ -379,6 +407,8 @@ mod tests {
         assert!(d.contains("@group(3) @binding(11) var ltc_lut_sampler: sampler;"), "{d}");
         let t = declarations(&LIGHT_TEXTURE_BINDINGS, Slot::new(1, 5));
         assert!(t.contains("@group(1) @binding(6) var<storage, read> ltc_light_texels: array<vec4f>;"), "{t}");
+        assert!(t.contains("@group(1) @binding(7) var ltc_light_atlas: texture_2d<f32>;"), "{t}");
+        assert!(t.contains("@group(1) @binding(8) var ltc_light_atlas_sampler: sampler;"), "{t}");
         assert_eq!(d.matches("@group").count(), TABLE_BINDINGS.len());
     }
 
@@ -391,11 +421,15 @@ mod tests {
         for b in TABLE_BINDINGS {
             assert!(LTC_WGSL.contains(b.name), "ltc.wgsl does not use {}", b.name);
         }
+        // The atlas is touched only by ATLAS_FETCH_WGSL, which the composing functions add.
+        assert!(!ATLAS_FETCH_WGSL.contains("@group") && !ATLAS_FETCH_WGSL.contains("@binding"));
         for b in LIGHT_TEXTURE_BINDINGS {
-            assert!(LIGHT_TEXTURE_WGSL.contains(b.name), "light_texture.wgsl does not use {}", b.name);
+            let user = if b.name.starts_with("ltc_light_atlas") { ATLAS_FETCH_WGSL } else { LIGHT_TEXTURE_WGSL };
+            assert!(user.contains(b.name), "light_texture.wgsl does not use {}", b.name);
         }
+        assert!(LIGHT_TEXTURE_WGSL.contains("ltc_light_atlas_bilinear("));
         assert!(!LIGHTING_WGSL.contains("@group") && !LIGHTING_WGSL.contains("@binding"));
-        for b in &LIGHTING_BINDINGS[7..] {
+        for b in &LIGHTING_BINDINGS[9..] {
             assert!(LIGHTING_WGSL.contains(b.name), "lighting.wgsl does not use {}", b.name);
         }
     }

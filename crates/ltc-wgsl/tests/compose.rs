@@ -26,7 +26,7 @@ fn fs_main(@location(0) world: vec3f, @location(1) normal: vec3f) -> @location(0
         let light = engine_lights[i];
         var s: LtcShaded;
         if ((light.flags & LTC_LIGHT_TEXTURED) != 0u) {
-            s = ltc_shade_textured_light(prep, light, ltc_light_textures[light.texture], m, LTC_HORIZON_CLIP, LTC_EDGE_POLYNOMIAL, false, true);
+            s = ltc_shade_textured_light(prep, light, ltc_light_textures[light.texture], m, LTC_HORIZON_CLIP, LTC_EDGE_POLYNOMIAL, false, true, true);
         } else if ((light.flags & LTC_LIGHT_CONVEX_QUAD) != 0u) {
             let q = LtcQuad(array<vec3f, 4>(light.vertices[0].xyz, light.vertices[1].xyz, light.vertices[2].xyz, light.vertices[3].xyz));
             s = ltc_shade_convex_quad(prep, q, light.normal.xyz, light.radiance.xyz, false, m, LTC_HORIZON_CLIP, LTC_EDGE_POLYNOMIAL, false);
@@ -126,7 +126,13 @@ fn imported_through_naga_oil_validates_with_naga_29() {
         if let Some(i) = TABLE_BINDINGS.iter().position(|t| name.contains(t.name)) {
             assert_eq!((b.group, b.binding), (2, i as u32), "{name}");
             tables += 1;
-        } else if let Some(i) = LIGHT_TEXTURE_BINDINGS.iter().position(|t| name.contains(t.name)) {
+        } else if let Some((i, _)) = LIGHT_TEXTURE_BINDINGS
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| name.contains(t.name))
+            .max_by_key(|(_, t)| t.name.len())
+        {
+            // The longest name contained: ltc_light_atlas_sampler also contains ltc_light_atlas.
             assert_eq!((b.group, b.binding), (2, 5 + i as u32), "{name}");
         } else {
             assert!(b.group < 2, "{name} at group {}", b.group);

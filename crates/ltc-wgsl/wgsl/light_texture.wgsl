@@ -1,15 +1,22 @@
 // light_texture.wgsl — prefiltered light textures (Heitz et al. 2016 §5.3), composed after
 // ltc.wgsl by the shaders that shade or draw textured lights (scene.wgsl, lights.wgsl, the
-// texture conformance kernel). The two pyramid bindings it reads (ltc_light_textures,
-// ltc_light_texels) are generated for the caller's group and first binding from
-// ltc_wgsl::LIGHT_TEXTURE_BINDINGS (ltc_wgsl::light_texture_source composes both).
+// texture conformance kernel). The four pyramid bindings it reads (ltc_light_textures,
+// ltc_light_texels, ltc_light_atlas and its sampler) are generated for the caller's group and
+// first binding from ltc_wgsl::LIGHT_TEXTURE_BINDINGS, with ltc_light_atlas_bilinear, the one
+// function that samples the atlas (ltc_wgsl::light_texture_source composes them).
 //
-// The pyramid of every textured light lives in one storage buffer of vec4f texels (rgb; w is
-// the prefilter's coverage flag): level k of a light is `width × height` texels from `offset`,
-// exactly ltc_core::texture::Level, sampled by the same bilinear/trilinear arithmetic as
-// ltc_core::texture::LightTexture::sample (a hardware sampler would round its weights to 8 bits
-// and could not hold the 1/3-resolution levels as mips). The pyramid is written by the compute
-// prefilter (prefilter.wgsl).
+// Every textured light's pyramid is held twice, written by the compute prefilter
+// (prefilter.wgsl):
+// * in one storage buffer of vec4f texels (rgb; w is the prefilter's coverage flag): level k of
+//   a light is `width × height` texels from `offset`, exactly ltc_core::texture::Level, sampled
+//   by the same bilinear/trilinear arithmetic as ltc_core::texture::LightTexture::sample: the
+//   exact path, the conformance reference;
+// * in one RGBA float texture, the atlas: level k of a light is a `width × height` region at
+//   its corner, read with one hardware-filtered sample per level (the sampler path, the
+//   default: LTC_PATH_TEXTURE_SAMPLER). The ⅓-resolution levels are no mip chain, so the
+//   trilinear's blend between two levels stays in the shader; the region's clamp reproduces the
+//   exact path's clamp-to-edge, and the two differ by the hardware's weight precision and the
+//   atlas's format (ltc_render::light_texture::Atlas gives the measured bound).
 
 // Twin: ltc_core::texture's level bound — ltc_render::light_texture::MAX_LEVELS.
 const LTC_MAX_TEXTURE_LEVELS: u32 = 12u;
@@ -23,8 +30,11 @@ struct LtcLightTexture {
     // v_axis (xyz); w unused.
     v_axis: vec4f,
     level_count: u32,
-    _pad: array<u32, 3>,
-    // Per level: x = first texel in ltc_light_texels, y = width, z = height, w unused.
+    _pad: u32,
+    // 1 / the atlas's size in texels (the sampler path's uv scale).
+    atlas_texel: vec2f,
+    // Per level: x = first texel in ltc_light_texels, y = width, z = height, w = its region's
+    // corner in ltc_light_atlas, x | y << 16.
     levels: array<vec4u, LTC_MAX_TEXTURE_LEVELS>,
 }
 
@@ -47,34 +57,50 @@ fn ltc_texture_bilinear(level: vec4u, uv: vec2f) -> vec3f {
     return top * (1.0 - f.y) + bottom * f.y;
 }
 
-// Twin: ltc_core::texture::LightTexture::sample (trilinear between levels ⌊lod⌋ and ⌊lod⌋ + 1).
-fn ltc_texture_sample(tex: LtcLightTexture, uv: vec2f, lod_in: f32) -> vec3f {
+// The bilinear of one level at `uv`: `sampler_path` true, one hardware-filtered sample of its
+// atlas region (`atlas_texel` = 1 / the atlas's size), its uv clamped as ltc_texture_bilinear's
+// to [0,1]² and then to the outer texels' centres, so that no neighbouring region leaks in and
+// the borders clamp to the edge as the exact path's do; false, ltc_texture_bilinear.
+fn ltc_texture_level(level: vec4u, atlas_texel: vec2f, uv: vec2f, sampler_path: bool) -> vec3f {
+    if (sampler_path) {
+        let size = vec2f(f32(level.y), f32(level.z));
+        let p = clamp(clamp(uv, vec2f(0.0), vec2f(1.0)) * size, vec2f(0.5), size - 0.5);
+        let corner = vec2f(f32(level.w & 0xffffu), f32(level.w >> 16u));
+        return ltc_light_atlas_bilinear((corner + p) * atlas_texel);
+    }
+    return ltc_texture_bilinear(level, uv);
+}
+
+// Twin: ltc_core::texture::LightTexture::sample (trilinear between levels ⌊lod⌋ and ⌊lod⌋ + 1),
+// each level's bilinear by ltc_texture_level.
+fn ltc_texture_sample(tex: LtcLightTexture, uv: vec2f, lod_in: f32, sampler_path: bool) -> vec3f {
     let count = min(tex.level_count, LTC_MAX_TEXTURE_LEVELS);
     let lod = clamp(lod_in, 0.0, f32(count - 1u));
     let k0 = u32(floor(lod));
     let k1 = min(k0 + 1u, count - 1u);
     let f = lod - f32(k0);
-    let a = ltc_texture_bilinear(tex.levels[k0], uv);
+    let a = ltc_texture_level(tex.levels[k0], tex.atlas_texel, uv, sampler_path);
     if (f == 0.0 || k0 == k1) {
         return a;
     }
-    return a * (1.0 - f) + ltc_texture_bilinear(tex.levels[k1], uv) * f;
+    return a * (1.0 - f) + ltc_texture_level(tex.levels[k1], tex.atlas_texel, uv, sampler_path) * f;
 }
 
 // Twin: the `fetch` closure of ltc_core::texture::shade_textured: the prefiltered texture where
 // the lobe (M⁻¹, M) looks, at the blur of its footprint; 0 when it sees nothing of the light.
-fn ltc_fetch_textured(tex: LtcLightTexture, inv_m: mat3x3f, m: mat3x3f, local: ptr<function, LtcPolygon>, frame: LtcTextureFrame) -> vec3f {
+fn ltc_fetch_textured(tex: LtcLightTexture, inv_m: mat3x3f, m: mat3x3f, local: ptr<function, LtcPolygon>, frame: LtcTextureFrame, sampler_path: bool) -> vec3f {
     let fp = ltc_fetch_point(inv_m, m, local, frame, LTC_DEFAULT_FOOTPRINT);
     if (fp.w == 0.0) {
         return vec3f(0.0);
     }
-    return ltc_texture_sample(tex, fp.xy, ltc_lod_for_sigma(fp.z, tex.origin.w, tex.level_count));
+    return ltc_texture_sample(tex, fp.xy, ltc_lod_for_sigma(fp.z, tex.origin.w, tex.level_count), sampler_path);
 }
 
 // Twin: ltc_core::texture::shade_textured (after ltc_prepare): ltc_shade_light with each lobe
-// multiplied by its texture fetch. A lobe whose result is 0 skips its fetch (the Rust twin skips
-// it when the integral is 0; a zero product is zero either way).
-fn ltc_shade_textured_light(p: LtcPrepared, light: LtcLight, tex: LtcLightTexture, m: LtcMaterial, horizon: u32, edge: u32, disney: bool, allow_two_sided: bool) -> LtcShaded {
+// multiplied by its texture fetch (through the atlas's sampler where `sampler_path`). A lobe
+// whose result is 0 skips its fetch (the Rust twin skips it when the integral is 0; a zero
+// product is zero either way).
+fn ltc_shade_textured_light(p: LtcPrepared, light: LtcLight, tex: LtcLightTexture, m: LtcMaterial, horizon: u32, edge: u32, disney: bool, allow_two_sided: bool, sampler_path: bool) -> LtcShaded {
     var s = ltc_shade_light(p, light, m, horizon, edge, disney, allow_two_sided);
     let spec_lit = any(s.specular != vec3f(0.0));
     let diff_lit = any(s.diffuse != vec3f(0.0));
@@ -89,14 +115,14 @@ fn ltc_shade_textured_light(p: LtcPrepared, light: LtcLight, tex: LtcLightTextur
         p.to_local * tex.v_axis.xyz,
     );
     if (spec_lit) {
-        s.specular *= ltc_fetch_textured(tex, p.spec_inv_m, ltc_inverse(p.spec_inv_m), &local, frame);
+        s.specular *= ltc_fetch_textured(tex, p.spec_inv_m, ltc_inverse(p.spec_inv_m), &local, frame, sampler_path);
     }
     if (diff_lit) {
         var diff_m = mat3x3f(vec3f(1.0, 0.0, 0.0), vec3f(0.0, 1.0, 0.0), vec3f(0.0, 0.0, 1.0));
         if (disney) {
             diff_m = ltc_inverse(p.diff_inv_m);
         }
-        s.diffuse *= ltc_fetch_textured(tex, p.diff_inv_m, diff_m, &local, frame);
+        s.diffuse *= ltc_fetch_textured(tex, p.diff_inv_m, diff_m, &local, frame, sampler_path);
     }
     return s;
 }
@@ -112,15 +138,16 @@ fn ltc_shade_textured_light(p: LtcPrepared, light: LtcLight, tex: LtcLightTextur
 // the quad's four vertices by constant index, and the pyramid's levels read from storage.
 
 // Twin: ltc_core::texture::LightTexture::sample, the texture `t` of ltc_light_textures read in
-// place (no copy of its level array).
-fn ltc_texture_sample_stored(t: u32, uv: vec2f, lod_in: f32) -> vec3f {
+// place (no copy of its level array); each level's bilinear by ltc_texture_level.
+fn ltc_texture_sample_stored(t: u32, uv: vec2f, lod_in: f32, sampler_path: bool) -> vec3f {
     let count = min(ltc_light_textures[t].level_count, LTC_MAX_TEXTURE_LEVELS);
     let lod = clamp(lod_in, 0.0, f32(count - 1u));
     let k0 = u32(floor(lod));
     let k1 = min(k0 + 1u, count - 1u);
     let f = lod - f32(k0);
-    let a = ltc_texture_bilinear(ltc_light_textures[t].levels[k0], uv);
-    let b = ltc_texture_bilinear(ltc_light_textures[t].levels[k1], uv);
+    let texel = ltc_light_textures[t].atlas_texel;
+    let a = ltc_texture_level(ltc_light_textures[t].levels[k0], texel, uv, sampler_path);
+    let b = ltc_texture_level(ltc_light_textures[t].levels[k1], texel, uv, sampler_path);
     return select(a * (1.0 - f) + b * f, a, f == 0.0 || k0 == k1);
 }
 
@@ -156,17 +183,18 @@ fn ltc_quad_fetch_point(m: mat3x3f, t: LtcQuad, count: u32, f: vec3f, frame: Ltc
 
 // One lobe's fetch: the pyramid `t` where the lobe (M⁻¹ `inv_m`, M `m`, its clipped region's
 // vector form factor `f`) looks on the light, at the blur of its footprint.
-fn ltc_quad_fetch(t: u32, inv_m: mat3x3f, m: mat3x3f, local: LtcQuad, count: u32, f: vec3f, frame: LtcTextureFrame) -> vec3f {
+fn ltc_quad_fetch(t: u32, inv_m: mat3x3f, m: mat3x3f, local: LtcQuad, count: u32, f: vec3f, frame: LtcTextureFrame, sampler_path: bool) -> vec3f {
     let fp = ltc_quad_fetch_point(m, ltc_quad_transform(inv_m, local), count, f, frame, LTC_DEFAULT_FOOTPRINT);
     let s0 = ltc_light_textures[t].origin.w;
-    return ltc_texture_sample_stored(t, fp.xy, ltc_lod_for_sigma(fp.z, s0, ltc_light_textures[t].level_count));
+    return ltc_texture_sample_stored(t, fp.xy, ltc_lod_for_sigma(fp.z, s0, ltc_light_textures[t].level_count), sampler_path);
 }
 
 // Twin: ltc_core::texture::shade_textured for a light with LTC_LIGHT_CONVEX_QUAD and
 // LTC_LIGHT_TEXTURED: world-space vertices `w` (`count` 3 or 4; a triangle repeats vertex 0),
 // front normal, radiance, texture `t` (its index in ltc_light_textures). As
-// ltc_shade_convex_quad, each lobe × its fetch where the lobe's integral is positive.
-fn ltc_shade_textured_quad(p: LtcPrepared, w: LtcQuad, count: u32, normal: vec3f, radiance: vec3f, two_sided: bool, t: u32, m: LtcMaterial, horizon: u32, edge: u32, disney: bool) -> LtcShaded {
+// ltc_shade_convex_quad, each lobe × its fetch (through the atlas's sampler where
+// `sampler_path`) where the lobe's integral is positive.
+fn ltc_shade_textured_quad(p: LtcPrepared, w: LtcQuad, count: u32, normal: vec3f, radiance: vec3f, two_sided: bool, t: u32, m: LtcMaterial, horizon: u32, edge: u32, disney: bool, sampler_path: bool) -> LtcShaded {
     let lq = ltc_local_quad(p, w, normal);
     let facing = lq.facing;
     if (facing == 0.0 || (!two_sided && facing < 0.0)) {
@@ -193,18 +221,18 @@ fn ltc_shade_textured_quad(p: LtcPrepared, w: LtcQuad, count: u32, normal: vec3f
         p.to_local * ltc_light_textures[t].u_axis.xyz,
         p.to_local * ltc_light_textures[t].v_axis.xyz,
     );
-    s.specular *= select(vec3f(0.0), ltc_quad_fetch(t, p.spec_inv_m, ltc_inverse(p.spec_inv_m), local, count, fs, frame), i_spec > 0.0);
+    s.specular *= select(vec3f(0.0), ltc_quad_fetch(t, p.spec_inv_m, ltc_inverse(p.spec_inv_m), local, count, fs, frame, sampler_path), i_spec > 0.0);
     var diff_m = mat3x3f(vec3f(1.0, 0.0, 0.0), vec3f(0.0, 1.0, 0.0), vec3f(0.0, 0.0, 1.0));
     if (disney) {
         diff_m = ltc_inverse(p.diff_inv_m);
     }
-    s.diffuse *= select(vec3f(0.0), ltc_quad_fetch(t, p.diff_inv_m, diff_m, local, count, fd, frame), i_diff > 0.0);
+    s.diffuse *= select(vec3f(0.0), ltc_quad_fetch(t, p.diff_inv_m, diff_m, local, count, fd, frame, sampler_path), i_diff > 0.0);
     return s;
 }
 
 // The texture of a textured light at a world point on it, finest level (what the light looks
 // like where it is drawn; twin of ltc_render::cpu's drawing of visible textured lights).
-fn ltc_light_texture_at(tex: LtcLightTexture, world: vec3f) -> vec3f {
+fn ltc_light_texture_at(tex: LtcLightTexture, world: vec3f, sampler_path: bool) -> vec3f {
     let frame = LtcTextureFrame(tex.origin.xyz, tex.u_axis.xyz, tex.v_axis.xyz);
-    return ltc_texture_bilinear(tex.levels[0], ltc_texture_frame_uv(frame, world));
+    return ltc_texture_level(tex.levels[0], tex.atlas_texel, ltc_texture_frame_uv(frame, world), sampler_path);
 }

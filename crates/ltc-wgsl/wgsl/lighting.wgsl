@@ -34,7 +34,8 @@ const LTC_PATH_LINES: u32 = 64u;        // line lights
 const LTC_PATH_TUBES: u32 = 128u;       // tube lights
 const LTC_PATH_SHAPES: u32 = 240u;      // every shape kind
 const LTC_PATH_TEXTURED_GENERAL: u32 = 256u; // textured lights the general path takes (not convex quads), with LTC_PATH_TEXTURED
-const LTC_PATHS_ALL: u32 = 511u;
+const LTC_PATH_TEXTURE_SAMPLER: u32 = 512u; // light textures through the atlas's sampler (else the exact bilinear from ltc_light_texels)
+const LTC_PATHS_ALL: u32 = 1023u;
 
 // Can light `i` reach `p` at all? Beyond the light's range (range ≥ 0), or, one-sided, `p` on
 // or behind the light's plane: then its result is 0 and it is skipped. Reads the light's fields
@@ -69,6 +70,7 @@ fn ltc_shade_stored_light(prep: LtcPrepared, i: u32, n: vec3f, m: LtcMaterial, h
         return ltc_shade_stored_shape(prep, i, shape, m, horizon, edge, disney, paths);
     }
     let textured = (paths & LTC_PATH_TEXTURED) != 0u && (flags & LTC_LIGHT_TEXTURED) != 0u;
+    let sampler_path = (paths & LTC_PATH_TEXTURE_SAMPLER) != 0u;
     if ((paths & LTC_PATH_CONVEX_QUADS) != 0u && (flags & LTC_LIGHT_CONVEX_QUAD) != 0u) {
         // Four vertices read by constant index from storage (a triangle repeats vertex 0).
         let count = ltc_lights[i].count;
@@ -83,7 +85,7 @@ fn ltc_shade_stored_light(prep: LtcPrepared, i: u32, n: vec3f, m: LtcMaterial, h
         let normal = ltc_lights[i].normal.xyz;
         let radiance = ltc_lights[i].radiance.xyz;
         if (textured) {
-            return ltc_shade_textured_quad(prep, q, count, normal, radiance, two_sided, ltc_lights[i].texture, m, horizon, edge, disney);
+            return ltc_shade_textured_quad(prep, q, count, normal, radiance, two_sided, ltc_lights[i].texture, m, horizon, edge, disney, sampler_path);
         }
         return ltc_shade_convex_quad(prep, q, normal, radiance, two_sided, m, horizon, edge, disney);
     }
@@ -103,7 +105,7 @@ fn ltc_shade_stored_light(prep: LtcPrepared, i: u32, n: vec3f, m: LtcMaterial, h
         // Heitz et al. 2016 §5.3: each lobe × the prefiltered texture where its form-factor
         // vector points on the light (light.texture = its index in ltc_light_textures). Its
         // own bit: a scene whose textured lights are all convex quads compiles it out.
-        return ltc_shade_textured_light(prep, light, ltc_light_textures[light.texture], m, horizon, edge, disney, sided);
+        return ltc_shade_textured_light(prep, light, ltc_light_textures[light.texture], m, horizon, edge, disney, sided, sampler_path);
     }
     return ltc_shade_light(prep, light, m, horizon, edge, disney, sided);
 }
