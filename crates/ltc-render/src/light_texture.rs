@@ -782,6 +782,42 @@ mod tests {
     }
 
     #[test]
+    fn atlas_regions_are_disjoint_and_inside() {
+        // Wide, tall, square and one-texel pyramids, on shelves of a narrow atlas.
+        let sizes = [(37, 20), (5, 300), (128, 128), (1, 1), (256, 81), (2, 1), (64, 64)];
+        let plans: Vec<Vec<(u32, u32)>> =
+            sizes.iter().map(|(w, h)| PrefilterPlan::new(*w, *h, 0).level_sizes()).collect();
+        for max_side in [450, 1000, 8192] {
+            let atlas = Atlas::pack(&plans, max_side).unwrap();
+            assert!(atlas.width <= max_side && atlas.height <= max_side);
+            let mut regions = Vec::new();
+            for (levels, corners) in plans.iter().zip(&atlas.corners) {
+                assert_eq!(levels.len(), corners.len());
+                for ((w, h), (x, y)) in levels.iter().zip(corners) {
+                    assert!(x + w <= atlas.width && y + h <= atlas.height, "{w}×{h} at ({x}, {y}) outside");
+                    regions.push((*x, *y, *w, *h));
+                }
+            }
+            for (i, a) in regions.iter().enumerate() {
+                for b in &regions[i + 1..] {
+                    let apart = a.0 + a.2 <= b.0 || b.0 + b.2 <= a.0 || a.1 + a.3 <= b.1 || b.1 + b.3 <= a.1;
+                    assert!(apart, "{a:?} overlaps {b:?} (max side {max_side})");
+                }
+            }
+            // How much of the atlas the regions fill (printed: 450 needs two shelves).
+            let used: u32 = regions.iter().map(|r| r.2 * r.3).sum();
+            eprintln!("atlas {}×{} for {used} texels (max side {max_side})", atlas.width, atlas.height);
+        }
+        // A pyramid wider than the device allows is a typed error, not a clipped atlas.
+        let wide = [PrefilterPlan::new(MAX_SIDE, 1, 0).level_sizes()];
+        assert!(matches!(Atlas::pack(&wide, 4096), Err(RenderError::Limit { .. })));
+        assert!(Atlas::pack(&wide, 8192).is_ok());
+        // Too many pyramids for the height: an error too.
+        let many = vec![PrefilterPlan::new(300, 300, 0).level_sizes(); 20];
+        assert!(matches!(Atlas::pack(&many, 1024), Err(RenderError::Limit { .. })));
+    }
+
+    #[test]
     fn layouts_are_one_uniform_slot_and_256_bytes() {
         assert_eq!(std::mem::size_of::<GpuPrefilterStep>() as u64, STEP_STRIDE);
         assert_eq!(std::mem::size_of::<GpuLightTexture>(), 256);
