@@ -4,7 +4,16 @@
 //! and Lambert diffuse (`Tables { diffuse: None, .. }`), rewritten so that every step acts on
 //! [`LANES`] lanes at once. Each operation of [`F32x8`] is a fixed-length loop over the lanes that
 //! LLVM turns into one AVX2 instruction (the kernel is compiled twice and picked at run time:
-//! AVX2 where the CPU has it, the baseline target's SSE2 otherwise); there is no per-lane branch.
+//! AVX2 + FMA where the CPU has them, the baseline target's SSE2 otherwise); there is no per-lane
+//! branch, only uniform ones (taken when all 8 lanes agree).
+//!
+//! Three operations have no portable form and are issued by hand in the AVX2 build (a const
+//! parameter of the kernel says which build it is): `1/√x` from the hardware estimate and one
+//! Newton step (≤ 4e-7 relative, instead of a square root and a divide per normalization), fused
+//! multiply-adds in the edge integral, the polynomial and `M⁻¹` (not in the clip, whose crossing
+//! points must round as the scalar twin's do), and the table lookup as 256-bit loads and a
+//! transpose. Measured on the bench scene (`cargo bench -p ltc-core --bench shade`, its ratio rounds,
+//! 2-core AMD EPYC Zen 3, 2026-12-17): 0.37× the paper's scalar algorithm before these, 0.18× after.
 //!
 //! What makes it branch-free:
 //! * **Clipping by segments.** Clipping a closed *convex* polygon against a plane keeps, of each
@@ -22,13 +31,13 @@
 //!   < 1e-7, i.e. f32 rounding); for `a·b ≤ 0`, `π/sin θ − θ'/sin θ'` with `θ' = π − θ` and
 //!   `sin θ = |a × (b − a)|` (accurate near antipodal edges, where `1 − (a·b)²` is not). The fast
 //!   fit ([`EdgeMode::Fast`]) takes `sin θ` from the same length.
-//! * **Table lookups** are the one gather: per lane, 4 texels × 6 channels are loaded; the
-//!   bilinear weights and interpolation are lane-wise again.
+//! * **Table lookups** are the one gather: per lane, the two texel pairs of rows `y0` and `y1` of
+//!   both planes (4 runs of 8 floats), blended per lane and transposed into channels.
 //!
 //! Agreement with [`crate::shade()`]: every output channel within `1e-6 × radiance + 1e-5 × |scalar|`
-//! (tested on a seeded battery of 3200 points; measured max 5.1e-8 × radiance with exact edges,
-//! 1.6e-8 with the fast fit; differences come from the polynomial, the summation order and one
-//! reciprocal in the clip).
+//! (tested on a seeded battery of 3200 points; measured max 1.2e-7 × radiance with exact edges,
+//! 1.1e-7 with the fast fit, both builds; differences come from `1/√x`, the fused operations, the
+//! polynomial, the summation order and one reciprocal in the clip).
 //!
 //! Twin of: [`crate::shade::shade`] (no WGSL twin: the GPU already runs many points in lockstep).
 //!
@@ -490,43 +499,132 @@ pub fn theta_over_sin(x: F32x8) -> F32x8 {
     crate::edge::estrin9(x, crate::edge::THETA_OVER_SIN.map(F32x8::splat))
 }
 
+/// The hardware estimate of `1/√x` (relative error ≤ 1.5·2⁻¹², `rsqrtps`), for normal positive
+/// `x`; `AVX` says the caller is the AVX2 kernel (see [`kernel`]).
+#[inline(always)]
+fn rsqrt_estimate<const AVX: bool>(x: F32x8) -> F32x8 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{
+            _mm_load_ps, _mm_rsqrt_ps, _mm_store_ps, _mm256_load_ps, _mm256_rsqrt_ps, _mm256_store_ps,
+        };
+        let mut o = F32x8::default();
+        // SAFETY: `F32x8` is 32-byte aligned and 8 floats long, so both aligned loads and stores
+        // are in bounds. SSE is part of the x86-64 baseline; `AVX` is true only in the kernel
+        // built by `kernel_avx2`, which runs after the CPU was checked for AVX2 (a superset).
+        unsafe {
+            if AVX {
+                _mm256_store_ps(o.0.as_mut_ptr(), _mm256_rsqrt_ps(_mm256_load_ps(x.0.as_ptr())));
+            } else {
+                _mm_store_ps(o.0.as_mut_ptr(), _mm_rsqrt_ps(_mm_load_ps(x.0.as_ptr())));
+                _mm_store_ps(o.0[4..].as_mut_ptr(), _mm_rsqrt_ps(_mm_load_ps(x.0[4..].as_ptr())));
+            }
+        }
+        o
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        F32x8::splat(1.0) / x.sqrt()
+    }
+}
+
+/// `1/√x` for `x ≥ f32::MIN_POSITIVE` (the callers raise smaller values to it: the estimate
+/// flushes subnormals to 0 and would return ∞): the estimate refined by one Newton step
+/// `y (3 − x y²) / 2`, which turns its relative error `e` into `−(3/2) e² − e³/2`, at most
+/// 2.1e-7, plus the rounding of the step's 5 operations: ≤ 4e-7 in all (measured 1.95e-7 on
+/// Zen 3, both builds: `rsqrt_within_its_bound`). Two multiplies and a subtract cost less than the square root and the divide
+/// they replace (latency 14 + 11 cycles on Zen 3, 12 + 11 on Skylake, and not pipelined).
+#[inline(always)]
+fn rsqrt<const AVX: bool>(x: F32x8) -> F32x8 {
+    let y = rsqrt_estimate::<AVX>(x);
+    y * madd::<AVX>(-(x * 0.5) * y, y, F32x8::splat(1.5))
+}
+
+/// `a b + c`: one fused multiply-add in the AVX2 kernel (which also has FMA; one rounding
+/// instead of two), a multiply and an add in the baseline build.
+#[inline(always)]
+fn madd<const AVX: bool>(a: F32x8, b: F32x8, c: F32x8) -> F32x8 {
+    if AVX {
+        let mut o = [0.0; LANES];
+        for i in 0..LANES {
+            o[i] = a.0[i].mul_add(b.0[i], c.0[i]);
+        }
+        F32x8(o)
+    } else {
+        a * b + c
+    }
+}
+
+/// `a · b` with [`madd`].
+#[inline(always)]
+fn dot<const AVX: bool>(a: Vec3x8, b: Vec3x8) -> F32x8 {
+    madd::<AVX>(a.z, b.z, madd::<AVX>(a.y, b.y, a.x * b.x))
+}
+
+/// `a × b` with [`madd`].
+#[inline(always)]
+fn cross<const AVX: bool>(a: Vec3x8, b: Vec3x8) -> Vec3x8 {
+    Vec3x8 {
+        x: madd::<AVX>(a.y, b.z, -(b.y * a.z)),
+        y: madd::<AVX>(a.z, b.x, -(b.z * a.x)),
+        z: madd::<AVX>(a.x, b.y, -(b.x * a.y)),
+    }
+}
+
+/// `v / |v|`, and 0 for a zero vector (whose squared length is raised to the smallest normal
+/// f32 first: a zero vector is scaled by a finite 9.2e18 instead of ∞); differs from glam's
+/// `normalize_or_zero` only for vectors shorter than 1.1e-19, and by [`rsqrt`]'s error.
+#[inline(always)]
+fn normalize<const AVX: bool>(v: Vec3x8) -> Vec3x8 {
+    v.scale(inv_length::<AVX>(v))
+}
+
+/// `1/|v|`, raised as in [`normalize`].
+#[inline(always)]
+fn inv_length<const AVX: bool>(v: Vec3x8) -> F32x8 {
+    rsqrt::<AVX>(dot::<AVX>(v, v).max(F32x8::splat(f32::MIN_POSITIVE)))
+}
+
 /// Lane-wise `z` of the edge vector of segment `(s, e)` (any length; zero tolerated): the
 /// contribution of the segment to `Σ θ n̂` (`edge_vector(a, b).z` / `edge_vector_fast(a, b).z`).
 #[inline(always)]
-fn edge_z<const FAST: bool>(s: Vec3x8, e: Vec3x8) -> F32x8 {
-    edge_z_unit::<FAST>(s.normalize_or_zero(), e.normalize_or_zero())
+fn edge_z<const FAST: bool, const AVX: bool>(s: Vec3x8, e: Vec3x8) -> F32x8 {
+    edge_z_unit::<FAST, AVX>(normalize::<AVX>(s), normalize::<AVX>(e))
 }
 
 /// [`edge_z`] for unit (or zero) `a`, `b`.
 #[inline(always)]
-fn edge_z_unit<const FAST: bool>(a: Vec3x8, b: Vec3x8) -> F32x8 {
+fn edge_z_unit<const FAST: bool, const AVX: bool>(a: Vec3x8, b: Vec3x8) -> F32x8 {
     let d = b - a;
-    let dot = a.dot(b);
+    let dot = dot::<AVX>(a, b);
     let zero = F32x8::splat(0.0);
     if FAST {
         // Twin of `edge_vector_fast` (Heitz & Hill 2017): the cubic rational fit, with
         // sin θ = |a × (b − a)| for the obtuse lanes (see `edge_vector_fast` for why not
         // √(1 − x²)).
-        let c = a.cross(d);
+        let c = cross::<AVX>(a, d);
         let y = dot.abs();
         let p = (y * 0.014_520_6 + 0.496_515_5) * y + 0.854_398_5;
         let q = (y + 4.161_672_4) * y + 3.417_594;
         let v = p * TAU / q;
-        let sin = c.length_squared().sqrt().max(F32x8::splat(1e-30));
-        let k = dot.gt(zero).select(v, F32x8::splat(PI) / sin - v);
-        c.z * k
+        c.z * obtuse_branch::<AVX>(dot.gt(zero), v, c)
     } else {
         // a × (b − a): accurate for short edges (see `edge_vector`).
-        let c = a.cross(d);
+        let c = cross::<AVX>(a, d);
         let pos = dot.gt(zero);
-        // Only the obtuse lanes need sin θ; max() keeps 0/0 out of exactly coincident points,
-        // whose c is 0 anyway.
-        let sin = c.length_squared().sqrt().max(F32x8::splat(1e-30));
         let x = pos.select(F32x8::splat(1.0) - dot, F32x8::splat(1.0) + dot);
-        let g = theta_over_sin(x);
-        let k = pos.select(g, F32x8::splat(PI) / sin - g);
-        c.z * k
+        let g = crate::edge::estrin9_by(x, crate::edge::THETA_OVER_SIN.map(F32x8::splat), madd::<AVX>);
+        c.z * obtuse_branch::<AVX>(pos, g, c)
     }
+}
+
+/// `θ/sin θ` from `g`, its value (acute lanes, `pos`) or the supplement's (obtuse lanes:
+/// `π/sin θ − g` with `sin θ = |c|`). Only obtuse lanes need `1/sin θ`, and most edges of a light
+/// of moderate size are acute in all 8 lanes: a uniform branch skips the reciprocal square root
+/// there. [`inv_length`] keeps ∞ out of exactly coincident points, whose `c` is 0 anyway.
+#[inline(always)]
+fn obtuse_branch<const AVX: bool>(pos: Mask8, g: F32x8, c: Vec3x8) -> F32x8 {
+    if all(pos) { g } else { pos.select(g, F32x8::splat(PI) * inv_length::<AVX>(c) - g) }
 }
 
 /// Clips a closed convex loop of `N` segments against `z > 0` (see the module docs): writes `N`
@@ -545,6 +643,8 @@ fn clip_segments<const N: usize>(s: &[Vec3x8; N], e: &[Vec3x8; N], out_s: &mut [
         // As `clip_to_horizon`: the convex combination of a and b with weights −b.z/d and a.z/d;
         // d ≠ 0 wherever the lane crosses (one z > 0, the other ≤ 0). Elsewhere p = a, finite.
         let r = F32x8::splat(1.0) / (a.z - b.z);
+        // Not fused: the crossing point of an edge that grazes the plane moves with the rounding,
+        // and the scalar twin rounds twice (`degenerate_lanes_match_scalar` caught a fused one).
         let mut p = a.scale(-b.z * r) + b.scale(a.z * r);
         p.z = zero;
         let p = crossing.select3(p, a);
@@ -560,10 +660,10 @@ fn clip_segments<const N: usize>(s: &[Vec3x8; N], e: &[Vec3x8; N], out_s: &mut [
 
 /// `z` of the vector form factor of a loop of segments, without the `−1/(2π)` factor.
 #[inline(always)]
-fn sum_edges<const FAST: bool, const N: usize>(s: &[Vec3x8; N], e: &[Vec3x8; N]) -> F32x8 {
+fn sum_edges<const FAST: bool, const AVX: bool, const N: usize>(s: &[Vec3x8; N], e: &[Vec3x8; N]) -> F32x8 {
     let mut sum = F32x8::splat(0.0);
     for i in 0..N {
-        sum = sum + edge_z::<FAST>(s[i], e[i]);
+        sum = sum + edge_z::<FAST, AVX>(s[i], e[i]);
     }
     sum
 }
@@ -571,14 +671,14 @@ fn sum_edges<const FAST: bool, const N: usize>(s: &[Vec3x8; N], e: &[Vec3x8; N])
 /// `z` of the vector form factor of the closed polygon `v` (no clipping), without the `−1/(2π)`
 /// factor: each vertex normalized once, as `form_factor_vector` does.
 #[inline(always)]
-fn sum_loop<const FAST: bool, const N: usize>(v: &[Vec3x8; N]) -> F32x8 {
+fn sum_loop<const FAST: bool, const AVX: bool, const N: usize>(v: &[Vec3x8; N]) -> F32x8 {
     let mut u = [Vec3x8::default(); N];
     for i in 0..N {
-        u[i] = v[i].normalize_or_zero();
+        u[i] = normalize::<AVX>(v[i]);
     }
     let mut sum = F32x8::splat(0.0);
     for i in 0..N {
-        sum = sum + edge_z_unit::<FAST>(u[i], u[(i + 1) % N]);
+        sum = sum + edge_z_unit::<FAST, AVX>(u[i], u[(i + 1) % N]);
     }
     sum
 }
@@ -587,6 +687,12 @@ fn sum_loop<const FAST: bool, const N: usize>(v: &[Vec3x8; N]) -> F32x8 {
 #[inline(always)]
 fn any(m: Mask8) -> bool {
     m.0.iter().fold(0, |a, &b| a | b) != 0
+}
+
+/// Whether every lane of `m` is set.
+#[inline(always)]
+fn all(m: Mask8) -> bool {
+    m.0.iter().fold(u32::MAX, |a, &b| a & b) == u32::MAX
 }
 
 /// Lanes where some vertex of the loop has `z ≤ 0`.
@@ -601,8 +707,15 @@ fn any_below<const N: usize>(v: &[Vec3x8; N]) -> Mask8 {
 }
 
 /// The bilinear table lookup of [`LtcTable::sample`] for every lane: `(inv[4], norm, fresnel)`.
+///
+/// Texels are read in pairs: the two corners of a row, `x0` and `x0 + 1`, are 8 contiguous
+/// floats of a plane, so each lane reads 4 runs of 8 floats (2 rows × 2 planes) and blends them
+/// as 8-float vectors, one vector per lane holding all channels; the AVX2 build then transposes
+/// the 8 lane vectors into 8 channel vectors. (24 `vgatherdps`, one per channel and corner, took
+/// a quarter of the kernel on Zen 3.) At the table's last column the pair is `(N − 2, N − 1)`
+/// with weight 1 instead of `(N − 1, N − 1)` with weight 0: the same texel, to one rounding.
 #[inline(always)]
-fn sample_table(table: &LtcTable, roughness: F32x8, cos_theta: F32x8) -> ([F32x8; 4], F32x8, F32x8) {
+fn sample_table<const AVX: bool>(table: &LtcTable, roughness: F32x8, cos_theta: F32x8) -> ([F32x8; 4], F32x8, F32x8) {
     let n = table.size();
     let nf = n as f32;
     let scale = (nf - 1.0) / nf;
@@ -614,51 +727,132 @@ fn sample_table(table: &LtcTable, roughness: F32x8, cos_theta: F32x8) -> ([F32x8
     let ty = (v * scale + bias) * nf - 0.5;
     let fx = tx.map(f32::floor);
     let fy = ty.map(f32::floor);
-    let wx = tx - fx;
-    let wy = ty - fy;
     let last = (n - 1) as f32;
-    // Texel indices, clamped to the edge, lane-wise (`as i32` of a value in [0, N−1] is exact).
+    // Texel indices, clamped to the edge, lane-wise (the clamp also maps NaN to 0); the pair's
+    // first column at most N − 2 (tables are at least 2 wide), its weight raised by as much.
     let x0 = fx.clamp(0.0, last);
+    let pair = x0.min(F32x8::splat(last - 1.0));
+    let wx = (tx - fx) + (x0 - pair);
+    let wy = ty - fy;
     let y0 = fy.clamp(0.0, last);
-    let x1 = (x0 + 1.0).min(F32x8::splat(last));
     let y1 = (y0 + 1.0).min(F32x8::splat(last));
-    let mut idx = [[0_i32; LANES]; 4];
+    // Float offsets of texels (pair, y0) and (pair, y1) in a plane of 4 floats per texel.
     let ni = n as i32;
+    // SAFETY (`to_int_unchecked`): every value is finite and in [0, N − 1] by the clamps.
+    let int = |v: f32| unsafe { v.to_int_unchecked::<i32>() };
+    let mut o0 = [0_i32; LANES];
+    let mut o1 = [0_i32; LANES];
     for l in 0..LANES {
-        let (x0, x1, y0, y1) = (x0.0[l] as i32, x1.0[l] as i32, y0.0[l] as i32, y1.0[l] as i32);
-        idx[0][l] = y0 * ni + x0;
-        idx[1][l] = y0 * ni + x1;
-        idx[2][l] = y1 * ni + x0;
-        idx[3][l] = y1 * ni + x1;
+        o0[l] = (int(y0.0[l]) * ni + int(pair.0[l])) * 4;
+        o1[l] = (int(y1.0[l]) * ni + int(pair.0[l])) * 4;
     }
-    let (inv, mag) = (table.inv_plane(), table.mag_plane());
-    // The gather: corners 00, 10, 01, 11 of 6 channels (inv ×4, norm, fresnel).
-    let mut c = [[[0.0_f32; LANES]; 6]; 4];
+    let (inv, mag) = (table.inv_plane().as_flattened(), table.mag_plane().as_flattened());
+    // Each run is 8 floats from an offset ≥ 0; row y1 ≥ y0 has the largest. True by the clamps
+    // (pair ≤ N − 2, y1 ≤ N − 1), checked once for all 32 reads.
+    let max = o1.iter().fold(0, |m, &i| m.max(i)) as usize;
+    assert!(max + 8 <= inv.len() && max + 8 <= mag.len(), "table offset {max} out of its planes");
+    #[cfg(target_arch = "x86_64")]
+    if AVX {
+        // SAFETY: offsets in bounds (checked above); `AVX` is true only in the kernel built by
+        // `kernel_avx2`, which runs after the CPU was checked for AVX2 and FMA.
+        let c = unsafe { blend_avx2(inv, mag, &o0, &o1, wx, wy) };
+        return ([c[0], c[1], c[2], c[3]], c[4], c[5]);
+    }
+    let mut c = [F32x8::default(); 6];
     for l in 0..LANES {
-        for k in 0..4 {
-            let idx = idx[k][l] as usize;
-            let (i, m) = (inv[idx], mag[idx]);
-            c[k][0][l] = i[0];
-            c[k][1][l] = i[1];
-            c[k][2][l] = i[2];
-            c[k][3][l] = i[3];
-            c[k][4][l] = m[0];
-            c[k][5][l] = m[1];
+        let run = |plane: &[f32], o: i32| -> [f32; 8] { plane[o as usize..o as usize + 8].try_into().unwrap() };
+        let (r0, r1, s0, s1) = (run(inv, o0[l]), run(inv, o1[l]), run(mag, o0[l]), run(mag, o1[l]));
+        let (wx, wy) = (wx.0[l], wy.0[l]);
+        for ch in 0..6 {
+            let (row0, row1, k) = if ch < 4 { (&r0, &r1, ch) } else { (&s0, &s1, ch - 4) };
+            let top = row0[k] + wx * (row0[k + 4] - row0[k]);
+            let bottom = row1[k] + wx * (row1[k + 4] - row1[k]);
+            c[ch].0[l] = top + wy * (bottom - top);
         }
     }
-    let mut out = [F32x8::default(); 6];
-    for (ch, o) in out.iter_mut().enumerate() {
-        let (c00, c10, c01, c11) = (F32x8(c[0][ch]), F32x8(c[1][ch]), F32x8(c[2][ch]), F32x8(c[3][ch]));
-        let top = c00 + wx * (c10 - c00);
-        let bottom = c01 + wx * (c11 - c01);
-        *o = top + wy * (bottom - top);
+    ([c[0], c[1], c[2], c[3]], c[4], c[5])
+}
+
+/// The AVX2 blend of [`sample_table`]: per lane, the 4 runs as 256-bit loads, the corners
+/// regrouped as `[inv | mag]` vectors, the blend (unfused, as the scalar `LtcTable::bilinear`
+/// rounds), then an 8 × 8 transpose of the lane vectors into channel vectors.
+///
+/// # Safety
+/// The CPU has AVX2 and FMA; `o + 8 ≤ len` for every offset in `o0`, `o1` and both planes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn blend_avx2(
+    inv: &[f32],
+    mag: &[f32],
+    o0: &[i32; LANES],
+    o1: &[i32; LANES],
+    wx: F32x8,
+    wy: F32x8,
+) -> [F32x8; 6] {
+    use std::arch::x86_64::{
+        __m256, _mm256_add_ps, _mm256_loadu_ps, _mm256_mul_ps, _mm256_permute2f128_ps, _mm256_set1_ps,
+        _mm256_shuffle_ps, _mm256_store_ps, _mm256_sub_ps, _mm256_unpackhi_ps, _mm256_unpacklo_ps,
+    };
+    let lerp = |a: __m256, b: __m256, w: __m256| _mm256_add_ps(a, _mm256_mul_ps(w, _mm256_sub_ps(b, a)));
+    let mut r = [_mm256_set1_ps(0.0); LANES];
+    for l in 0..LANES {
+        // SAFETY: in bounds by the caller's contract.
+        let load = |plane: &[f32], o: i32| unsafe { _mm256_loadu_ps(plane.as_ptr().add(o as usize)) };
+        let (r0, r1, s0, s1) = (load(inv, o0[l]), load(inv, o1[l]), load(mag, o0[l]), load(mag, o1[l]));
+        // [inv | mag] of corners 00, 10, 01, 11.
+        let c00 = _mm256_permute2f128_ps::<0x20>(r0, s0);
+        let c10 = _mm256_permute2f128_ps::<0x31>(r0, s0);
+        let c01 = _mm256_permute2f128_ps::<0x20>(r1, s1);
+        let c11 = _mm256_permute2f128_ps::<0x31>(r1, s1);
+        let (wx, wy) = (_mm256_set1_ps(wx.0[l]), _mm256_set1_ps(wy.0[l]));
+        r[l] = lerp(lerp(c00, c10, wx), lerp(c01, c11, wx), wy);
     }
-    ([out[0], out[1], out[2], out[3]], out[4], out[5])
+    // Transpose: t = pairs of lanes interleaved, u = quads, then the 128-bit halves regrouped.
+    let t = [
+        _mm256_unpacklo_ps(r[0], r[1]),
+        _mm256_unpackhi_ps(r[0], r[1]),
+        _mm256_unpacklo_ps(r[2], r[3]),
+        _mm256_unpackhi_ps(r[2], r[3]),
+        _mm256_unpacklo_ps(r[4], r[5]),
+        _mm256_unpackhi_ps(r[4], r[5]),
+        _mm256_unpacklo_ps(r[6], r[7]),
+        _mm256_unpackhi_ps(r[6], r[7]),
+    ];
+    // u[k]: channels k | k + 4 (k = 0..3) of lanes 0–3, then u[4 + k] the same of lanes 4–7.
+    let u = [
+        _mm256_shuffle_ps::<0x44>(t[0], t[2]),
+        _mm256_shuffle_ps::<0xEE>(t[0], t[2]),
+        _mm256_shuffle_ps::<0x44>(t[1], t[3]),
+        _mm256_shuffle_ps::<0xEE>(t[1], t[3]),
+        _mm256_shuffle_ps::<0x44>(t[4], t[6]),
+        _mm256_shuffle_ps::<0xEE>(t[4], t[6]),
+        _mm256_shuffle_ps::<0x44>(t[5], t[7]),
+        _mm256_shuffle_ps::<0xEE>(t[5], t[7]),
+    ];
+    let ch = [
+        _mm256_permute2f128_ps::<0x20>(u[0], u[4]),
+        _mm256_permute2f128_ps::<0x20>(u[1], u[5]),
+        _mm256_permute2f128_ps::<0x20>(u[2], u[6]),
+        _mm256_permute2f128_ps::<0x20>(u[3], u[7]),
+        _mm256_permute2f128_ps::<0x31>(u[0], u[4]),
+        _mm256_permute2f128_ps::<0x31>(u[1], u[5]),
+    ];
+    let mut out = [F32x8::default(); 6];
+    for (o, c) in out.iter_mut().zip(ch) {
+        // SAFETY: `F32x8` is 32-byte aligned and 8 floats long.
+        unsafe { _mm256_store_ps(o.0.as_mut_ptr(), c) };
+    }
+    out
 }
 
 /// The kernel, compiled once per instruction set by the wrappers below.
 #[inline(always)]
-fn kernel<const FAST: bool>(p: &PointBatch, m: &MaterialBatch, light: &QuadLight, table: &LtcTable) -> ShadedBatch {
+fn kernel<const FAST: bool, const AVX: bool>(
+    p: &PointBatch,
+    m: &MaterialBatch,
+    light: &QuadLight,
+    table: &LtcTable,
+) -> ShadedBatch {
     let zero = F32x8::splat(0.0);
     let one = F32x8::splat(1.0);
     // --- Shading frame (twin of `shading_frame`, Gram–Schmidt twice). ---
@@ -667,8 +861,7 @@ fn kernel<const FAST: bool>(p: &PointBatch, m: &MaterialBatch, light: &QuadLight
     let t = p.view - n.scale(cos_raw);
     let t = t - n.scale(n.dot(t));
     let len2 = t.length_squared();
-    let len = len2.sqrt();
-    let t_unit = Vec3x8 { x: t.x / len, y: t.y / len, z: t.z / len };
+    let t_unit = t.scale(rsqrt::<AVX>(len2.max(F32x8::splat(f32::MIN_POSITIVE))));
     // `orthonormal_basis(n).0` (Duff et al. 2017) for views along the normal.
     // copysign(1, n.z), as the scalar `orthonormal_basis`: −1 for n.z = −0.0 too (a `< 0` test
     // flipped the tangent there, and with it the anisotropic grazing lobe).
@@ -706,14 +899,15 @@ fn kernel<const FAST: bool>(p: &PointBatch, m: &MaterialBatch, light: &QuadLight
         return ShadedBatch::default();
     }
     let roughness = m.roughness.clamp(0.0, 1.0);
-    let (q, norm, fresnel) = sample_table(table, roughness, cos_theta);
+    let (q, norm, fresnel) = sample_table::<AVX>(table, roughness, cos_theta);
     // `Ltc::try_from_inverse`'s singularity test; the identity where it fails (as `specular_ltc`).
     let det = q[0] * q[3] - q[1] * q[2];
     let regular = det.abs().gt(F32x8::splat(1e-20));
     let q =
         [regular.select(q[0], one), regular.select(q[1], zero), regular.select(q[2], zero), regular.select(q[3], one)];
     // M⁻¹ rows [[q0, 0, q2], [0, 1, 0], [q1, 0, q3]] (`Ltc::inverse_from_packed`).
-    let tr = |v: Vec3x8| Vec3x8 { x: q[0] * v.x + q[2] * v.z, y: v.y, z: q[1] * v.x + q[3] * v.z };
+    let tr =
+        |v: Vec3x8| Vec3x8 { x: madd::<AVX>(q[0], v.x, q[2] * v.z), y: v.y, z: madd::<AVX>(q[1], v.x, q[3] * v.z) };
 
     // Uniform branches skip a clip no lit lane needs (the common case of a light well above the
     // horizon): a polygon wholly above a plane is its own clip, and its integral is the same.
@@ -728,11 +922,11 @@ fn kernel<const FAST: bool>(p: &PointBatch, m: &MaterialBatch, light: &QuadLight
             let mut s1 = [Vec3x8::default(); 5];
             let mut e1 = [Vec3x8::default(); 5];
             clip_segments(&s0, &e0, &mut s1, &mut e1);
-            sum_edges::<FAST, 5>(&s1, &e1)
+            sum_edges::<FAST, AVX, 5>(&s1, &e1)
         } else {
-            sum_loop::<FAST, 4>(&t)
+            sum_loop::<FAST, AVX, 4>(&t)
         };
-        (sum_loop::<FAST, 4>(&local), spec)
+        (sum_loop::<FAST, AVX, 4>(&local), spec)
     } else {
         // Clip at the surface's horizon: 4 segments → 5; diffuse (Lambert, the identity LTC) is
         // the form factor of the result.
@@ -741,7 +935,7 @@ fn kernel<const FAST: bool>(p: &PointBatch, m: &MaterialBatch, light: &QuadLight
         let mut s1 = [Vec3x8::default(); 5];
         let mut e1 = [Vec3x8::default(); 5];
         clip_segments(&s0, &e0, &mut s1, &mut e1);
-        let diff = sum_edges::<FAST, 5>(&s1, &e1);
+        let diff = sum_edges::<FAST, AVX, 5>(&s1, &e1);
         // Specular: M⁻¹, clip at the cosine's horizon (5 → 6), integrate. Plain loops:
         // `array::map` is not always inlined, and a call boundary spills every lane.
         let mut s2 = [Vec3x8::default(); 5];
@@ -753,7 +947,7 @@ fn kernel<const FAST: bool>(p: &PointBatch, m: &MaterialBatch, light: &QuadLight
         let mut s3 = [Vec3x8::default(); 6];
         let mut e3 = [Vec3x8::default(); 6];
         clip_segments(&s2, &e2, &mut s3, &mut e3);
-        (diff, sum_edges::<FAST, 6>(&s3, &e3))
+        (diff, sum_edges::<FAST, AVX, 6>(&s3, &e3))
     };
     let i_diff = (facing * (sum_diff * -INV_TWO_PI)).max(zero);
     let i_spec = (facing * (sum_spec * -INV_TWO_PI)).max(zero);
@@ -785,14 +979,14 @@ fn kernel<const FAST: bool>(p: &PointBatch, m: &MaterialBatch, light: &QuadLight
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 unsafe fn kernel_avx2<const FAST: bool>(
     p: &PointBatch,
     m: &MaterialBatch,
     light: &QuadLight,
     table: &LtcTable,
 ) -> ShadedBatch {
-    kernel::<FAST>(p, m, light, table)
+    kernel::<FAST, true>(p, m, light, table)
 }
 
 #[inline(never)]
@@ -802,15 +996,15 @@ fn kernel_baseline<const FAST: bool>(
     light: &QuadLight,
     table: &LtcTable,
 ) -> ShadedBatch {
-    kernel::<FAST>(p, m, light, table)
+    kernel::<FAST, false>(p, m, light, table)
 }
 
-/// Whether [`shade_batch`] runs the AVX2 build of the kernel on this CPU.
+/// Whether [`shade_batch`] runs the AVX2 (+ FMA) build of the kernel on this CPU.
 #[must_use]
 pub fn uses_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::arch::is_x86_feature_detected!("avx2")
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -983,6 +1177,31 @@ mod tests {
             }
         }
         (worst, nonzero)
+    }
+
+    /// `rsqrt` against f64 over every binade of the normal f32 range (random mantissas), in
+    /// both builds of the kernel: within the bound derived in its docs.
+    #[test]
+    fn rsqrt_within_its_bound() {
+        let mut rng = crate::rng::Pcg32::new(5, 0);
+        for avx in [false, true] {
+            if avx && !uses_avx2() {
+                continue;
+            }
+            let mut worst = 0.0_f64;
+            for e in -126..128 {
+                for _ in 0..64 {
+                    let x = F32x8(std::array::from_fn(|_| (1.0 + rng.next_f32()) * 2f32.powi(e)));
+                    let y = if avx { rsqrt::<true>(x) } else { rsqrt::<false>(x) };
+                    for l in 0..LANES {
+                        let r = 1.0 / f64::from(x.0[l]).sqrt();
+                        worst = worst.max((f64::from(y.0[l]) - r).abs() / r);
+                    }
+                }
+            }
+            eprintln!("rsqrt (avx {avx}): max relative error {worst:e}");
+            assert!(worst <= 4e-7, "{worst:e}");
+        }
     }
 
     #[test]

@@ -72,16 +72,27 @@ pub fn estrin9<T>(x: T, c: [T; 10]) -> T
 where
     T: Copy + std::ops::Add<Output = T> + std::ops::Mul<Output = T>,
 {
+    estrin9_by(x, c, |a, b, c| a * b + c)
+}
+
+/// [`estrin9`] with each `a b + c` step done by `madd` (the batched kernel passes a fused
+/// multiply-add where the CPU has one).
+#[inline(always)]
+#[must_use]
+pub fn estrin9_by<T>(x: T, c: [T; 10], madd: impl Fn(T, T, T) -> T) -> T
+where
+    T: Copy + std::ops::Mul<Output = T>,
+{
     let x2 = x * x;
     let x4 = x2 * x2;
-    let p01 = c[0] + c[1] * x;
-    let p23 = c[2] + c[3] * x;
-    let p45 = c[4] + c[5] * x;
-    let p67 = c[6] + c[7] * x;
-    let p89 = c[8] + c[9] * x;
-    let p03 = p01 + p23 * x2;
-    let p47 = p45 + p67 * x2;
-    p03 + (p47 + p89 * x4) * x4
+    let p01 = madd(c[1], x, c[0]);
+    let p23 = madd(c[3], x, c[2]);
+    let p45 = madd(c[5], x, c[4]);
+    let p67 = madd(c[7], x, c[6]);
+    let p89 = madd(c[9], x, c[8]);
+    let p03 = madd(p23, x2, p01);
+    let p47 = madd(p67, x2, p45);
+    madd(madd(p89, x4, p47), x4, p03)
 }
 
 /// `θ / sin θ` over the whole range `cos θ ∈ [−1, 1]` without atan2, from `cos θ` and the
