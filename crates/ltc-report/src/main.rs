@@ -317,7 +317,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
          of arrays, {} kernel; agrees with `shade` to 1e-6 × radiance, see its tests): {} ns per point-light \
          evaluation on the bench scene ({:.1}× the scalar `shade`), {} ns on the floor scene ({:.1}×), {} ns with the \
          fast edge fit (quad bench scene). **Goal ≤ 0.25× the paper's scalar cost: {}** ({:.2}× measured).\n",
-        if ltc_core::batch::uses_avx2() { "AVX2" } else { "baseline-SSE2" },
+        if ltc_core::batch::uses_avx2() { "AVX2 + FMA" } else { "baseline-SSE2" },
         ns(b_mixed),
         s_mixed / b_mixed,
         ns(b_floor),
@@ -504,23 +504,20 @@ fn kernel_section(gpu: &ltc_render::GpuContext) -> Result<String, Box<dyn std::e
 }
 
 const BATCH_ANALYSIS: &str = "\
-What one evaluation costs, counted in the kernel (`crates/ltc-core/src/batch.rs`) as f32 operations per lane \
-(add, mul, compare, select, sqrt and divide each 1): shading frame ≈ 58; light to the local frame, nearest vertex and \
-facing ≈ 125; table lookup (coordinates, 4 texel indices, 24 gathered loads, 6 bilinear channels, singularity \
-test) ≈ 90; then per edge integral ≈ 10 per endpoint normalization and ≈ 48 for the exact edge (cross product, \
-length, the degree-9 θ/sin θ polynomial, one divide) or ≈ 25 for the fast fit; Fresnel and output ≈ 40. With \
-the light above the horizon (floor scene) that is 4 + 4 edges with 8 normalizations: **≈ 800 operations** \
-(≈ 620 with the fast fit); a lit lane that needs clipping takes the general branch: two branch-free clips \
-(4 → 5 and 5 → 6 segments, ≈ 30 each per segment) and 5 + 6 edges with two normalizations each: **≈ 1400**. \
-The ~150 operations of the issue are the specular integral alone of an unclipped quad with the fast fit \
-(4 normalizations + 4 edges); a full `shade` also needs the frame, the lookup, Fresnel and the diffuse integral. \
-At 8 lanes per AVX2 instruction the floor scene is ≈ 100 vector instructions per evaluation; the measured time \
-is several times the issue rate because (from the disassembly) about a quarter of the kernel's ≈ 2000 \
-instructions per batch are spills and reloads of the segment arrays (16 ymm registers for ≈ 60 live vectors), the \
-gather is 8 lanes × 4 texels of scalar loads and stores followed by vector reloads (store-forwarding stalls), \
-and ≈ 30 divides and square roots per batch run at one per 5–6 cycles. The next steps, in order of expected \
-gain: AVX2 `vgatherdps` (or a transposed table layout) for the lookup, an AVX-512 build with 16 lanes and 32 \
-registers, and reciprocal square roots with one Newton step.\n";
+What one batch of 8 does (`crates/ltc-core/src/batch.rs`): the shading frame; the light's 4 vertices in the local \
+frame, the nearest one and the facing test; one table lookup; then the clip-free branch (4 + 4 edge integrals on \
+vertices normalized once) where no lit lane needs a clip (the floor scene), else the general one (two branch-free \
+clips, 4 → 5 and 5 → 6 segments, and 5 + 6 edge integrals with both endpoints normalized); Fresnel and output. \
+What made it fast, each step measured as the median ratio of the interleaved rounds that `cargo bench -p ltc-core \
+--bench shade` prints at its end (2-core AMD EPYC, Zen 3, 2026-12-17), starting from 0.37×: reciprocal square \
+roots from `rsqrtps` with one Newton step (≤ 4e-7 relative) instead of a square root and a divide per \
+normalization, and `vgatherdps` for the lookup: 0.33×; an AVX2 + FMA build with fused dot and cross products, \
+polynomial and `M⁻¹`: 0.28×; a uniform branch that skips `1/sin θ` when no lane's edge is obtuse: 0.23–0.25×; the \
+lookup as 4 runs of 8 floats per lane (the two texels of a row are contiguous), blended per lane and transposed, \
+instead of 24 gathers that took a quarter of the kernel under `perf`: 0.18×. The AVX2 kernel is now ≈ 2500 \
+instructions (both branches; `perf annotate`; was ≈ 3800), 41 of them square roots, estimates or divides (was \
+85), ≈ 620 loads and stores of the stack (was ≈ 960): the segment arrays do not fit 16 ymm registers. An AVX-512 \
+build (16 lanes, 32 registers) is the next step if a CPU that has it needs more.\n";
 
 const PLOTS_TEXT: &str = "
 ### Plots
