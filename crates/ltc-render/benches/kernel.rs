@@ -3,7 +3,7 @@
 //! point light in the same run:
 //!
 //! ```text
-//! LP_NUM_THREADS=1 cargo bench -p ltc-render --bench kernel -- [--cases 262144] [--rounds 5]
+//! LP_NUM_THREADS=1 cargo bench -p ltc-render --bench kernel -- [--cases 262144] [--rounds 5] [--lights 1]
 //! ```
 //!
 //! Cases: the points, normals, views and materials of the CPU bench scene
@@ -12,7 +12,9 @@
 //! variant after a warm-up pass (llvmpipe compiles a pipeline at its first dispatch); a variant's
 //! time is its fastest round, its ratios the medians of its per-round ratios
 //! (`ltc_render::kernel_bench::standard_table`, also run by `ltc-report --gpu`). Prints a
-//! Markdown table.
+//! Markdown table. `--lights N` lights every case by N copies of the light: the per-case work
+//! (reading the case, ltc's table lookup, writing the sum) is then shared by N evaluations, as a
+//! frame shares it among a pixel's lights.
 
 use ltc_core::testing::scene;
 use ltc_render::GpuContext;
@@ -30,6 +32,7 @@ fn main() {
     };
     let n_cases = arg("--cases", 1 << 18);
     let rounds = arg("--rounds", 5).max(1);
+    let lights = arg("--lights", 1).max(1);
     let gpu = match GpuContext::new_headless() {
         Ok(g) => g,
         Err(e) => {
@@ -53,6 +56,7 @@ fn main() {
         &scene::quad_light(),
         &scene::triangle_light(),
         rounds,
+        lights,
     ) {
         Ok(r) => r,
         Err(e) => {
@@ -60,7 +64,10 @@ fn main() {
             return;
         }
     };
-    println!("adapter: {}, {n_cases} cases, {rounds} interleaved rounds (GPU timestamps)\n", gpu.describe());
+    println!(
+        "adapter: {}, {n_cases} cases × {lights} light(s), {rounds} interleaved rounds (GPU timestamps)\n",
+        gpu.describe()
+    );
     println!("| kernel | ns / evaluation | × point light | × paper | × ltc quad |\n|---|---:|---:|---:|---:|");
     for r in rows {
         println!("| {} | {:.1} | {:.2} | {:.2} | {:.2} |", r.name, r.ns, r.vs_point, r.vs_paper, r.vs_quad);

@@ -72,7 +72,9 @@ pub struct KernelRow {
 /// a sphere, a tube and a line at its centre and the disk straddling the cases' horizon
 /// ([`shape_lights`]), each with only its kind's code compiled in, and the disk again with all
 /// four kinds' code (a scene with every kind); `rounds` interleaved rounds after a warm-up pass
-/// of each.
+/// of each. Each case is lit by `lights_per_case` copies of its row's light: with 1, the per-case
+/// work (reading the case, ltc's table lookup, writing the sum) is in every evaluation; with more
+/// it is shared among them, as a frame shares it among a pixel's lights.
 ///
 /// # Errors
 /// As [`KernelBench::new`] and [`KernelBench::time`].
@@ -84,6 +86,7 @@ pub fn standard_table(
     quad: &ltc_core::PolygonLight,
     triangle: &ltc_core::PolygonLight,
     rounds: usize,
+    lights_per_case: usize,
 ) -> Result<Vec<KernelRow>, RenderError> {
     let clip = HorizonMode::Clip;
     let poly = EdgeMode::Polynomial;
@@ -133,7 +136,7 @@ pub fn standard_table(
     ];
     let benches: Vec<(KernelBench, usize)> = rows
         .iter()
-        .map(|(_, v, l)| Ok((KernelBench::new(device, queue, lighting, cases, &lights[*l], &[*v])?, 0)))
+        .map(|(_, v, l)| Ok((KernelBench::new(device, queue, lighting, cases, &lights[*l], lights_per_case, &[*v])?, 0)))
         .collect::<Result<_, RenderError>>()?;
     for (b, i) in &benches {
         b.time(device, queue, lighting, *i)?; // warm-up: llvmpipe compiles at the first dispatch
@@ -287,12 +290,13 @@ pub struct KernelBench {
     pipelines: Vec<(KernelVariant, wgpu::ComputePipeline)>,
     bind: wgpu::BindGroup,
     cases: u32,
+    lights: u32,
     timer: GpuTimer,
 }
 
 impl KernelBench {
-    /// Builds the pipelines of `variants` over `cases` and `light` (one module: a
-    /// [`KernelVariant::General16`] among them sizes every general-path variant's buffers at 16).
+    /// Builds the pipelines of `variants` over `cases` and `copies` copies of `light` (one module:
+    /// a [`KernelVariant::General16`] among them sizes every general-path variant's buffers at 16).
     ///
     /// # Errors
     /// [`RenderError::Unsupported`] without timestamp queries.
@@ -302,6 +306,7 @@ impl KernelBench {
         lighting: &LtcLighting,
         cases: &[BenchCase],
         light: &crate::AreaLight,
+        copies: usize,
         variants: &[KernelVariant],
     ) -> Result<Self, RenderError> {
         crate::error::captured(device, "the kernel bench pipelines", || {
@@ -360,7 +365,9 @@ impl KernelBench {
                 packed.flags |= crate::gpu::LIGHT_TEXTURED;
                 packed.texture = 0;
             }
-            let light_buf = buf("ltc kernel bench light", bytemuck::cast_slice(&[packed]), wgpu::BufferUsages::STORAGE);
+            let copies = copies.max(1);
+            let light_buf =
+                buf("ltc kernel bench light", bytemuck::cast_slice(&vec![packed; copies]), wgpu::BufferUsages::STORAGE);
             let out = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("ltc kernel bench out"),
                 size: (cases.len() * 16) as u64,
@@ -376,12 +383,12 @@ impl KernelBench {
                     wgpu::BindGroupEntry { binding: 2, resource: out.as_entire_binding() },
                 ],
             });
-            Ok(Self { pipelines, bind, cases: cases.len() as u32, timer })
+            Ok(Self { pipelines, bind, cases: cases.len() as u32, lights: copies as u32, timer })
         })?
     }
 
     /// GPU time of one pass of variant `i` (in the order given to [`KernelBench::new`]), in ns per
-    /// case.
+    /// evaluation (case × light).
     ///
     /// # Errors
     /// [`RenderError::Poll`] or [`RenderError::Map`] if the timestamps cannot be read back.
@@ -408,7 +415,7 @@ impl KernelBench {
             self.timer.resolve(&mut enc);
             queue.submit([enc.finish()]);
             let ms = self.timer.read_pass_ms(device, 0)?;
-            Ok(ms * 1e6 / f64::from(self.cases))
+            Ok(ms * 1e6 / (f64::from(self.cases) * f64::from(self.lights)))
         })?
     }
 

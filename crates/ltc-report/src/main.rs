@@ -485,6 +485,7 @@ fn kernel_section(gpu: &ltc_render::GpuContext) -> Result<String, Box<dyn std::e
         &scene::quad_light(),
         &scene::triangle_light(),
         rounds,
+        1,
     )?;
     let mut s = format!(
         "\n### WGSL shading kernels\n\nOne compute pass per kernel over {n} stored cases (the CPU bench scene's \
