@@ -90,32 +90,10 @@ fn lobe_f(ltc: &Ltc, local: &LocalPolygon) -> Option<(Vec3, f32)> {
     Some((f, s))
 }
 
-/// The second half of `fetch_point` from a given form-factor vector (a replica for the error
-/// propagation below; checked to equal `fetch_point` bit for bit at the CPU's own `f`).
+/// The second half of `fetch_point` from a given form-factor vector (the error propagation
+/// below perturbs `f`).
 fn fetch_at(ltc: &Ltc, local: &LocalPolygon, frame: &TextureFrame, f: Vec3) -> (Vec2, f32) {
-    let n = local.len;
-    let t: Vec<Vec3> = local.vertices().iter().map(|v| ltc.inv_m * *v).collect();
-    let mut nrm = (t[1] - t[0]).cross(t[n - 1] - t[0]);
-    for i in 1..n - 1 {
-        let c = (t[i] - t[0]).cross(t[i + 1] - t[0]);
-        if c.length_squared() > nrm.length_squared() {
-            nrm = c;
-        }
-    }
-    let nn = nrm / nrm.length_squared().sqrt();
-    let dist = nn.dot(t[0]);
-    let denom = nn.dot(f);
-    let x_prime = if denom.abs() > 1e-12 * f.length() && (dist / denom) > 0.0 {
-        f * (dist / denom)
-    } else {
-        t.iter().copied().sum::<Vec3>() / n as f32
-    };
-    let mut area_vec = Vec3::ZERO;
-    for i in 1..n - 1 {
-        area_vec += (t[i] - t[0]).cross(t[i + 1] - t[0]);
-    }
-    let area = 0.5 * area_vec.length();
-    (frame.uv(ltc.m * x_prime), DEFAULT_FOOTPRINT * dist.abs() / area.max(f32::MIN_POSITIVE).sqrt())
+    ltc_core::texture::fetch_point_at(ltc, local, frame, f, DEFAULT_FOOTPRINT)
 }
 
 /// How far the fetch uv (clamped to the texture) moves when `f` moves by up to `delta` per
@@ -360,9 +338,8 @@ fn fetch_point_lod_and_sample_match_ltc_core() {
             }
             continue;
         };
-        // The replica is the Rust twin, bit for bit.
-        let (uv_at, sigma_at) = fetch_at(&c.ltc, &c.local, &c.frame, f);
-        assert!(uv_at == uv && sigma_at == sigma, "case {i}: fetch_at replica differs from fetch_point");
+        // fetch_point is its second half at the lobe's f.
+        assert_eq!(fetch_at(&c.ltc, &c.local, &c.frame, f), (uv, sigma), "case {i}");
         if g.fetch[3] == 0.0 {
             fail(i, c, "fetch", format!("GPU none, CPU {uv} σ {sigma}"));
             continue;

@@ -338,11 +338,6 @@ fn blur(lm: &mut [Vec3], mm: &mut [f32], w: usize, h: usize, sigma: f32) {
 /// Returns `(uv, sigma_uv)`, or `None` when the lobe sees nothing of the light.
 #[must_use]
 pub fn fetch_point(ltc: &Ltc, local: &LocalPolygon, frame_local: &TextureFrame, footprint: f32) -> Option<(Vec2, f32)> {
-    let n = local.len;
-    let mut t = [Vec3::ZERO; crate::polygon::MAX_VERTICES];
-    for (ti, v) in t.iter_mut().zip(&local.vertices[..n]) {
-        *ti = ltc.inv_m * *v;
-    }
     // The same region the integral sees (`integrate_light`): clipped at the surface's horizon,
     // transformed, clipped at the cosine's horizon.
     let above = crate::polygon::clip_to_horizon(local.vertices());
@@ -355,36 +350,45 @@ pub fn fetch_point(ltc: &Ltc, local: &LocalPolygon, frame_local: &TextureFrame, 
         return None;
     }
     let f = crate::edge::form_factor_vector(clipped.vertices(), crate::edge::EdgeMode::Exact);
-    // The transformed plane: normal n' = cofactor of M⁻¹ applied to the plane normal.
-    let e1 = t[1] - t[0];
-    let e2 = t[n - 1] - t[0];
-    let mut nrm = e1.cross(e2);
+    Some(fetch_point_at(ltc, local, frame_local, f, footprint))
+}
+
+/// The second half of [`fetch_point`], from the lobe's vector form factor `f`: where the ray
+/// along `f` meets the transformed light plane, mapped back by `M`, as `(uv, sigma_uv)`.
+///
+/// The transformed polygon `M⁻¹ P` is never built. With `a` the light's area vector in the local
+/// frame (the fan sum `Σ (vᵢ − v₀) × (vᵢ₊₁ − v₀)`, twice the area along the normal), the
+/// transformed plane's normal is `cof(M⁻¹) a = det(M⁻¹) Mᵀa`, so with `g = M f`:
+/// * the intersection, mapped back, is `x = g (a·v₀)/(a·g)` (on the light's own plane);
+/// * the transformed plane's distance is `|a·v₀| / |Mᵀa|` and the transformed area
+///   `|det M⁻¹| |Mᵀa| / 2`;
+/// * where `f` runs along the plane (`|a·g| ≤ 1e-12 |f| |Mᵀa|`, or the intersection behind),
+///   `x` is the centroid of the light (`M` of the transformed centroid).
+///
+/// Two 3×3 products per lobe instead of transforming, crossing and summing the polygon (the
+/// WGSL twin's fetch point was most of a textured light's cost).
+#[must_use]
+pub fn fetch_point_at(ltc: &Ltc, local: &LocalPolygon, frame_local: &TextureFrame, f: Vec3, footprint: f32) -> (Vec2, f32) {
+    let v = local.vertices();
+    let n = v.len();
+    let mut a = Vec3::ZERO;
     for i in 1..n - 1 {
-        let c = (t[i] - t[0]).cross(t[i + 1] - t[0]);
-        if c.length_squared() > nrm.length_squared() {
-            nrm = c;
-        }
+        a += (v[i] - v[0]).cross(v[i + 1] - v[0]);
     }
-    let area2 = nrm.length_squared();
-    let nn = nrm / area2.sqrt();
-    let dist = nn.dot(t[0]);
-    let denom = nn.dot(f);
-    let x_prime = if denom.abs() > 1e-12 * f.length() && (dist / denom) > 0.0 {
-        f * (dist / denom)
+    let g = ltc.m * f;
+    let k = (ltc.m.transpose() * a).length();
+    let offset = a.dot(v[0]);
+    let along = a.dot(g);
+    let x = if along.abs() > 1e-12 * f.length() * k && (offset / along) > 0.0 {
+        g * (offset / along)
     } else {
-        // The form-factor vector runs along the plane: fall back to the centroid.
-        t[..n].iter().copied().sum::<Vec3>() / n as f32
+        v.iter().copied().sum::<Vec3>() / n as f32
     };
-    let x = ltc.m * x_prime;
     let uv = frame_local.uv(x);
-    // Polygon area in the transformed space ≈ |fan cross| / 2 over its triangles.
-    let mut area_vec = Vec3::ZERO;
-    for i in 1..n - 1 {
-        area_vec += (t[i] - t[0]).cross(t[i + 1] - t[0]);
-    }
-    let area = 0.5 * area_vec.length();
+    let dist = offset / k.max(f32::MIN_POSITIVE);
+    let area = 0.5 * ltc.det_inv_m * k;
     let sigma = footprint * dist.abs() / area.max(f32::MIN_POSITIVE).sqrt();
-    Some((uv, sigma))
+    (uv, sigma)
 }
 
 /// The default footprint factor of [`fetch_point`]'s blur (σ = 0.5 · distance / √area), chosen
@@ -548,6 +552,77 @@ mod tests {
                 assert!(d <= 1e-5 * plain.total().max_element().max(1e-3), "case {i}: {plain:?} vs {tex_out:?}");
             }
         }
+    }
+
+    /// `fetch_point_at`'s closed form against the construction it replaces, in f64: the polygon
+    /// transformed by M⁻¹, its plane from the fan, the ray along `f` intersected with it and mapped
+    /// back by M, the transformed area from the fan. Lobes of the default table over roughness and
+    /// view angle, triangles to 9-gons at varied distances and tilts, `f` of the lobe itself.
+    #[test]
+    fn fetch_point_at_matches_the_explicit_construction() {
+        use glam::{DMat3, DVec3};
+        let table = crate::defaults::ggx();
+        let mut r = crate::rng::Pcg32::new(41, 2);
+        let mut u = move || f64::from(r.next_f32());
+        let (mut worst_uv, mut worst_sigma, mut checked) = (0.0_f64, 0.0_f64, 0);
+        for i in 0..2000 {
+            let n = 3 + i % 7;
+            let center = Vec3::new((u() * 4.0 - 2.0) as f32, (0.05 + u() * 2.0) as f32, (u() * 4.0 - 2.0) as f32);
+            let tilt = Vec3::new((u() - 0.5) as f32, -1.0, (u() - 0.5) as f32).normalize();
+            let a_axis = tilt.any_orthonormal_vector();
+            let b_axis = tilt.cross(a_axis);
+            let poly = Polygon::regular(center, a_axis, b_axis, (0.05 + u()) as f32, n);
+            let frame = TextureFrame::for_polygon(&poly);
+            let (to_local, cos_theta) = crate::shade::shading_frame(Vec3::Y, {
+                let phi = u() * std::f64::consts::TAU;
+                let ct = u().max(0.02);
+                let st = (1.0 - ct * ct).sqrt();
+                Vec3::new((st * phi.cos()) as f32, ct as f32, (st * phi.sin()) as f32)
+            });
+            let local = LocalPolygon::new(&poly, Vec3::ZERO, to_local);
+            let frame_local = TextureFrame {
+                origin: to_local * frame.origin,
+                u_axis: to_local * frame.u_axis,
+                v_axis: to_local * frame.v_axis,
+            };
+            let (ltc, _) = crate::shade::specular_ltc(table, u() as f32, cos_theta);
+            let Some((uv, sigma)) = fetch_point(&ltc, &local, &frame_local, DEFAULT_FOOTPRINT) else { continue };
+            // The lobe's f, as fetch_point computes it (its first half is unchanged).
+            let above = crate::polygon::clip_to_horizon(local.vertices());
+            let ta: Vec<Vec3> = above.vertices().iter().map(|v| ltc.inv_m * *v).collect();
+            let clipped = crate::polygon::clip_to_horizon(&ta);
+            let f = crate::edge::form_factor_vector(clipped.vertices(), crate::edge::EdgeMode::Exact).as_dvec3();
+            // The explicit construction, f64.
+            let (inv, m) = (ltc.inv_m.as_dmat3(), ltc.m.as_dmat3());
+            let t: Vec<DVec3> = local.vertices().iter().map(|v| inv * v.as_dvec3()).collect();
+            let mut area_vec = DVec3::ZERO;
+            for k in 1..n - 1 {
+                area_vec += (t[k] - t[0]).cross(t[k + 1] - t[0]);
+            }
+            let nn = area_vec.normalize();
+            let (dist, denom) = (nn.dot(t[0]), nn.dot(f));
+            if !(denom.abs() > 1e-9 * f.length() && dist / denom > 0.0) {
+                continue; // the centroid fallback: the same expression in both
+            }
+            let x = m * (f * (dist / denom));
+            let (o, a, b) = (frame_local.origin.as_dvec3(), frame_local.u_axis.as_dvec3(), frame_local.v_axis.as_dvec3());
+            let gram = DMat3::from_cols(a, b, a.cross(b)).inverse();
+            let uvw = gram * (x - o);
+            let sigma64 = f64::from(DEFAULT_FOOTPRINT) * dist.abs() / (0.5 * area_vec.length()).sqrt();
+            // The uv of a lobe whose direction is close to the plane moves fast with rounding:
+            // scale by the conditioning |f| / |denom| (1 where the ray meets the plane head-on).
+            let cond = f.length() / denom.abs();
+            let duv = (uv.as_dvec2() - uvw.truncate()).abs().max_element() / (1.0 + uvw.truncate().abs().max_element());
+            worst_uv = worst_uv.max(duv / cond);
+            worst_sigma = worst_sigma.max((f64::from(sigma) - sigma64).abs() / sigma64);
+            checked += 1;
+        }
+        eprintln!("fetch_point_at vs construction: {checked} lobes, uv {worst_uv:e} (÷ conditioning), σ {worst_sigma:e}");
+        assert!(checked > 1000, "{checked}");
+        // f32 rounding, amplified by the LTC's conditioning (M M⁻¹ = I only to f32): the
+        // construction this replaces, run in f32 on the same lobes, measured uv 1.4e-6 and
+        // σ 1.8e-5 (this one: 3.4e-6 and 8.1e-6); the bounds leave a factor ~2–3 over both.
+        assert!(worst_uv < 1e-5 && worst_sigma < 4e-5, "uv {worst_uv:e}, σ {worst_sigma:e}");
     }
 
     #[test]

@@ -70,12 +70,7 @@ fn texture_conformance(@builtin(global_invocation_id) gid: vec3u) {
     let frame = LtcTextureFrame(c.frame[0].xyz, c.frame[1].xyz, c.frame[2].xyz);
     let footprint = bitcast<f32>(c.counts.z);
     r.fetch = ltc_fetch_point(inv_m, m, &local, frame, footprint);
-    var t: LtcPolygon;
-    for (var i = 0u; i < n; i++) {
-        t.v[i] = inv_m * local.v[i];
-    }
-    t.len = n;
-    r.fetch_at = ltc_fetch_point_at(m, &t, c.f.xyz, frame, footprint);
+    r.fetch_at = ltc_fetch_point_at(m, abs(determinant(inv_m)), &local, c.f.xyz, frame, footprint);
     r.f_gpu = ltc_fetch_form_factor(inv_m, &local);
 
     let tex = ltc_light_textures[c.counts.y];
@@ -91,7 +86,7 @@ fn texture_conformance(@builtin(global_invocation_id) gid: vec3u) {
     if (n == 3u || n == 4u) {
         let v3 = select(local.v[3], local.v[0], n == 3u);
         let q = LtcQuad(array<vec3f, 4>(local.v[0], local.v[1], local.v[2], v3));
-        r.fetch_quad = vec4f(ltc_quad_fetch_point(m, ltc_quad_transform(inv_m, q), n, c.f.xyz, frame, footprint), 0.0);
+        r.fetch_quad = vec4f(ltc_quad_fetch_point(m, abs(determinant(inv_m)), q, n, c.f.xyz, frame, footprint), 0.0);
     }
     results[idx] = r;
 }

@@ -151,40 +151,23 @@ fn ltc_texture_sample_stored(t: u32, uv: vec2f, lod_in: f32, sampler_path: bool)
     return select(a * (1.0 - f) + b * f, a, f == 0.0 || k0 == k1);
 }
 
-// Twin: ltc_core::texture::fetch_point's second half for a quad (`count` 4) or a triangle (3,
-// its vertex 3 repeating vertex 0): `t` = M⁻¹ × the local quad, `f` the lobe's vector form factor
-// of its clipped region. Returns (uv, σ).
-fn ltc_quad_fetch_point(m: mat3x3f, t: LtcQuad, count: u32, f: vec3f, frame: LtcTextureFrame, footprint: f32) -> vec3f {
+// Twin: ltc_core::texture::fetch_point_at for a quad (`count` 4) or a triangle (3, its vertex 3
+// repeating vertex 0): the local quad `q`, M of the lobe, |det M⁻¹|, `f` the lobe's vector form
+// factor of its clipped region. Returns (uv, σ).
+fn ltc_quad_fetch_point(m: mat3x3f, det_inv_m: f32, q: LtcQuad, count: u32, f: vec3f, frame: LtcTextureFrame, footprint: f32) -> vec3f {
     let tri = count < 4u;
-    let e1 = t.v[1] - t.v[0];
-    let e2 = select(t.v[3] - t.v[0], t.v[2] - t.v[0], tri);
-    // The largest fan cross product (first of equals, as the loop of the twin).
-    var nrm = cross(e1, e2);
-    let c1 = cross(e1, t.v[2] - t.v[0]);
-    let c2 = select(cross(t.v[2] - t.v[0], t.v[3] - t.v[0]), vec3f(0.0), tri);
-    if (dot(c1, c1) > dot(nrm, nrm)) {
-        nrm = c1;
-    }
-    if (dot(c2, c2) > dot(nrm, nrm)) {
-        nrm = c2;
-    }
-    let nn = nrm / sqrt(dot(nrm, nrm));
-    let dist = dot(nn, t.v[0]);
-    let denom = dot(nn, f);
-    // The form-factor vector running along the plane: the centroid.
-    let centroid = (t.v[0] + t.v[1] + t.v[2] + select(t.v[3], vec3f(0.0), tri)) / f32(select(4u, 3u, tri));
-    let along = !(abs(denom) > 1e-12 * length(f) && (dist / denom) > 0.0);
-    let x_prime = select(f * (dist / denom), centroid, along);
-    let uv = ltc_texture_frame_uv(frame, m * x_prime);
-    let area = 0.5 * length(c1 + c2);
-    let sigma = footprint * abs(dist) / sqrt(max(area, LTC_F32_MIN_POSITIVE));
-    return vec3f(uv, sigma);
+    let e1 = q.v[1] - q.v[0];
+    let e2 = q.v[2] - q.v[0];
+    // The fan sum (the twin's loop: (v1 − v0) × (v2 − v0), then (v2 − v0) × (v3 − v0)).
+    let a = select(cross(e1, e2) + cross(e2, q.v[3] - q.v[0]), cross(e1, e2), tri);
+    let centroid = (q.v[0] + q.v[1] + q.v[2] + select(q.v[3], vec3f(0.0), tri)) / f32(select(4u, 3u, tri));
+    return ltc_fetch_from_plane(m, det_inv_m, a, q.v[0], centroid, f, frame, footprint).xyz;
 }
 
 // One lobe's fetch: the pyramid `t` where the lobe (M⁻¹ `inv_m`, M `m`, its clipped region's
 // vector form factor `f`) looks on the light, at the blur of its footprint.
 fn ltc_quad_fetch(t: u32, inv_m: mat3x3f, m: mat3x3f, local: LtcQuad, count: u32, f: vec3f, frame: LtcTextureFrame, sampler_path: bool) -> vec3f {
-    let fp = ltc_quad_fetch_point(m, ltc_quad_transform(inv_m, local), count, f, frame, LTC_DEFAULT_FOOTPRINT);
+    let fp = ltc_quad_fetch_point(m, abs(determinant(inv_m)), local, count, f, frame, LTC_DEFAULT_FOOTPRINT);
     let s0 = ltc_light_textures[t].origin.w;
     return ltc_texture_sample_stored(t, fp.xy, ltc_lod_for_sigma(fp.z, s0, ltc_light_textures[t].level_count), sampler_path);
 }

@@ -833,13 +833,7 @@ fn ltc_fetch_point(inv_m: mat3x3f, m: mat3x3f, local: ptr<function, LtcPolygon>,
     if (f.w == 0.0) {
         return vec4f(0.0);
     }
-    let n = min((*local).len, min(LTC_MAX_VERTICES, LTC_ONCE_CAPACITY));
-    var t: LtcPolygon;
-    for (var i = 0u; i < n; i++) {
-        t.v[i] = inv_m * (*local).v[i];
-    }
-    t.len = n;
-    return ltc_fetch_point_at(m, &t, f.xyz, frame, footprint);
+    return ltc_fetch_point_at(m, abs(determinant(inv_m)), local, f.xyz, frame, footprint);
 }
 
 // The first half of ltc_fetch_point: the lobe's vector form factor over the region the integral
@@ -861,42 +855,37 @@ fn ltc_fetch_form_factor(inv_m: mat3x3f, local: ptr<function, LtcPolygon>) -> ve
     return vec4f(ltc_form_factor_vector(&above, LTC_EDGE_EXACT), 1.0);
 }
 
-// The second half of ltc_fetch_point (a stage of its own for the conformance kernel): from the
-// transformed polygon `t` = M⁻¹·local (unclipped) and the lobe's form-factor vector `f`.
-fn ltc_fetch_point_at(m: mat3x3f, t: ptr<function, LtcPolygon>, f: vec3f, frame: LtcTextureFrame, footprint: f32) -> vec4f {
-    let n = (*t).len;
-    // The transformed plane's normal: the largest fan cross product (robust to a short edge).
-    let e1 = (*t).v[1] - (*t).v[0];
-    let e2 = (*t).v[n - 1u] - (*t).v[0];
-    var nrm = cross(e1, e2);
-    for (var i = 1u; i + 1u < n; i++) {
-        let c = cross((*t).v[i] - (*t).v[0], (*t).v[i + 1u] - (*t).v[0]);
-        if (dot(c, c) > dot(nrm, nrm)) {
-            nrm = c;
+// The second half of ltc_fetch_point (a stage of its own for the conformance kernel). Twin:
+// ltc_core::texture::fetch_point_at, closed form: with `a` the light's area vector in the local
+// frame (fan sum), the ray along g = M f meets the light's plane at g (a·v₀)/(a·g); the
+// transformed plane's distance is |a·v₀|/|Mᵀa| and its area |det M⁻¹| |Mᵀa|/2 (`det_inv_m` =
+// |det M⁻¹|); no polygon is transformed.
+fn ltc_fetch_point_at(m: mat3x3f, det_inv_m: f32, local: ptr<function, LtcPolygon>, f: vec3f, frame: LtcTextureFrame, footprint: f32) -> vec4f {
+    let n = min((*local).len, LTC_CAPACITY);
+    let v0 = (*local).v[0];
+    var a = vec3f(0.0);
+    var sum = v0;
+    for (var i = 1u; i < n; i++) {
+        sum += (*local).v[i];
+        if (i + 1u < n) {
+            a += cross((*local).v[i] - v0, (*local).v[i + 1u] - v0);
         }
     }
-    let area2 = dot(nrm, nrm);
-    let nn = nrm / sqrt(area2);
-    let dist = dot(nn, (*t).v[0]);
-    let denom = dot(nn, f);
-    var x_prime: vec3f;
-    if (abs(denom) > 1e-12 * length(f) && (dist / denom) > 0.0) {
-        x_prime = f * (dist / denom);
-    } else {
-        // The form-factor vector runs along the plane: fall back to the centroid.
-        var s = vec3f(0.0);
-        for (var i = 0u; i < n; i++) {
-            s += (*t).v[i];
-        }
-        x_prime = s / f32(n);
-    }
-    let x = m * x_prime;
+    return ltc_fetch_from_plane(m, det_inv_m, a, v0, sum / f32(n), f, frame, footprint);
+}
+
+// The plane part of ltc_fetch_point_at, from the light's area vector `a`, a vertex `v0` and the
+// centroid (the fallback where `f` runs along the plane). Returns (uv, σ, 1).
+fn ltc_fetch_from_plane(m: mat3x3f, det_inv_m: f32, a: vec3f, v0: vec3f, centroid: vec3f, f: vec3f, frame: LtcTextureFrame, footprint: f32) -> vec4f {
+    let g = m * f;
+    let k = length(transpose(m) * a);
+    let offset = dot(a, v0);
+    let along = dot(a, g);
+    let hit = abs(along) > 1e-12 * length(f) * k && (offset / along) > 0.0;
+    let x = select(centroid, g * (offset / along), hit);
     let uv = ltc_texture_frame_uv(frame, x);
-    var area_vec = vec3f(0.0);
-    for (var i = 1u; i + 1u < n; i++) {
-        area_vec += cross((*t).v[i] - (*t).v[0], (*t).v[i + 1u] - (*t).v[0]);
-    }
-    let area = 0.5 * length(area_vec);
+    let dist = offset / max(k, LTC_F32_MIN_POSITIVE);
+    let area = 0.5 * det_inv_m * k;
     let sigma = footprint * abs(dist) / sqrt(max(area, LTC_F32_MIN_POSITIVE));
     return vec4f(uv, sigma, 1.0);
 }
