@@ -271,10 +271,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // 6. Markdown.
     let mut md = String::new();
     let cmd = format!(
-        "cargo run --release -p ltc-report -- --out {} --cases {} --samples {}",
+        "cargo run --release -p ltc-report -- --out {} --cases {} --samples {}{}",
         args.out.display(),
         args.cases,
-        args.samples
+        args.samples,
+        if args.gpu { " --gpu" } else { "" }
     );
     writeln!(md, "## CPU shading benches\n")?;
     writeln!(
