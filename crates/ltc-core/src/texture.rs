@@ -365,10 +365,16 @@ pub fn fetch_point(ltc: &Ltc, local: &LocalPolygon, frame_local: &TextureFrame, 
 /// * where `f` runs along the plane (`|a·g| ≤ 1e-12 |f| |Mᵀa|`, or the intersection behind),
 ///   `x` is the centroid of the light (`M` of the transformed centroid).
 ///
-/// Two 3×3 products per lobe instead of transforming, crossing and summing the polygon (the
-/// WGSL twin's fetch point was most of a textured light's cost).
+/// Two 3×3 products per lobe instead of transforming, crossing and summing the polygon (the WGSL
+/// twins run this per lobe, light and pixel).
 #[must_use]
-pub fn fetch_point_at(ltc: &Ltc, local: &LocalPolygon, frame_local: &TextureFrame, f: Vec3, footprint: f32) -> (Vec2, f32) {
+pub fn fetch_point_at(
+    ltc: &Ltc,
+    local: &LocalPolygon,
+    frame_local: &TextureFrame,
+    f: Vec3,
+    footprint: f32,
+) -> (Vec2, f32) {
     let v = local.vertices();
     let n = v.len();
     let mut a = Vec3::ZERO;
@@ -605,7 +611,8 @@ mod tests {
                 continue; // the centroid fallback: the same expression in both
             }
             let x = m * (f * (dist / denom));
-            let (o, a, b) = (frame_local.origin.as_dvec3(), frame_local.u_axis.as_dvec3(), frame_local.v_axis.as_dvec3());
+            let (o, a, b) =
+                (frame_local.origin.as_dvec3(), frame_local.u_axis.as_dvec3(), frame_local.v_axis.as_dvec3());
             let gram = DMat3::from_cols(a, b, a.cross(b)).inverse();
             let uvw = gram * (x - o);
             let sigma64 = f64::from(DEFAULT_FOOTPRINT) * dist.abs() / (0.5 * area_vec.length()).sqrt();
@@ -617,7 +624,9 @@ mod tests {
             worst_sigma = worst_sigma.max((f64::from(sigma) - sigma64).abs() / sigma64);
             checked += 1;
         }
-        eprintln!("fetch_point_at vs construction: {checked} lobes, uv {worst_uv:e} (÷ conditioning), σ {worst_sigma:e}");
+        eprintln!(
+            "fetch_point_at vs construction: {checked} lobes, uv {worst_uv:e} (÷ conditioning), σ {worst_sigma:e}"
+        );
         assert!(checked > 1000, "{checked}");
         // f32 rounding, amplified by the LTC's conditioning (M M⁻¹ = I only to f32): the
         // construction this replaces, run in f32 on the same lobes, measured uv 1.4e-6 and

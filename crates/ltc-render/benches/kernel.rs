@@ -19,7 +19,7 @@
 use ltc_core::testing::scene;
 use ltc_render::GpuContext;
 use ltc_render::LtcLighting;
-use ltc_render::kernel_bench::{cases_from, standard_table};
+use ltc_render::kernel_bench::{TableRun, cases_from, standard_table};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -55,8 +55,7 @@ fn main() {
         &cases,
         &scene::quad_light(),
         &scene::triangle_light(),
-        rounds,
-        lights,
+        TableRun { rounds, lights_per_case: lights },
     ) {
         Ok(r) => r,
         Err(e) => {

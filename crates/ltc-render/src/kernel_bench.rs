@@ -66,13 +66,22 @@ pub struct KernelRow {
     pub vs_quad: f64,
 }
 
+/// How [`standard_table`] runs.
+#[derive(Clone, Copy, Debug)]
+pub struct TableRun {
+    /// Interleaved rounds after the warm-up pass.
+    pub rounds: usize,
+    /// Copies of each row's light lighting every case (see [`standard_table`]).
+    pub lights_per_case: usize,
+}
+
 /// The standard table of the kernel bench (`cargo bench -p ltc-render --bench kernel`,
 /// `ltc-report --gpu`): point light, the paper's shader and ltc's paths on `quad`, ltc's
 /// convex-quad path on `triangle`, and the shape path on a disk of the quad's area in its plane,
 /// a sphere, a tube and a line at its centre and the disk straddling the cases' horizon
 /// ([`shape_lights`]), each with only its kind's code compiled in, and the disk again with all
 /// four kinds' code (a scene with every kind); `rounds` interleaved rounds after a warm-up pass
-/// of each. Each case is lit by `lights_per_case` copies of its row's light: with 1, the per-case
+/// of each (`run.rounds`). Each case is lit by `run.lights_per_case` copies of its row's light: with 1, the per-case
 /// work (reading the case, ltc's table lookup, writing the sum) is in every evaluation; with more
 /// it is shared among them, as a frame shares it among a pixel's lights.
 ///
@@ -85,9 +94,9 @@ pub fn standard_table(
     cases: &[BenchCase],
     quad: &ltc_core::PolygonLight,
     triangle: &ltc_core::PolygonLight,
-    rounds: usize,
-    lights_per_case: usize,
+    run: TableRun,
 ) -> Result<Vec<KernelRow>, RenderError> {
+    let TableRun { rounds, lights_per_case } = run;
     let clip = HorizonMode::Clip;
     let poly = EdgeMode::Polynomial;
     // (name, variant, light: 0 quad, 1 triangle, 2.. the shapes of `shape_lights`)
@@ -136,7 +145,9 @@ pub fn standard_table(
     ];
     let benches: Vec<(KernelBench, usize)> = rows
         .iter()
-        .map(|(_, v, l)| Ok((KernelBench::new(device, queue, lighting, cases, &lights[*l], lights_per_case, &[*v])?, 0)))
+        .map(|(_, v, l)| {
+            Ok((KernelBench::new(device, queue, lighting, cases, &lights[*l], lights_per_case, &[*v])?, 0))
+        })
         .collect::<Result<_, RenderError>>()?;
     for (b, i) in &benches {
         b.time(device, queue, lighting, *i)?; // warm-up: llvmpipe compiles at the first dispatch

@@ -473,7 +473,7 @@ fn gpu_section() -> Result<String, Box<dyn std::error::Error>> {
 /// (`ltc_render::kernel_bench::standard_table`, the table of `cargo bench -p ltc-render --bench kernel`).
 fn kernel_section(gpu: &ltc_render::GpuContext) -> Result<String, Box<dyn std::error::Error>> {
     use ltc_core::testing::scene;
-    use ltc_render::kernel_bench::{cases_from, standard_table};
+    use ltc_render::kernel_bench::{TableRun, cases_from, standard_table};
     let threads = std::env::var("LP_NUM_THREADS").unwrap_or_else(|_| "unset (all cores)".into());
     let (n, rounds) = (1usize << 18, 5);
     let mut lighting = ltc_render::LtcLighting::new(&gpu.device, &gpu.queue, ltc_core::defaults::ggx(), None)?;
@@ -485,8 +485,7 @@ fn kernel_section(gpu: &ltc_render::GpuContext) -> Result<String, Box<dyn std::e
         &cases,
         &scene::quad_light(),
         &scene::triangle_light(),
-        rounds,
-        1,
+        TableRun { rounds, lights_per_case: 1 },
     )?;
     let mut s = format!(
         "\n### WGSL shading kernels\n\nOne compute pass per kernel over {n} stored cases (the CPU bench scene's \
