@@ -13,6 +13,7 @@
 //! Twins: `ltc_edge_vector`, `ltc_edge_vector_fast`, `ltc_form_factor_vector`,
 //! `ltc_sphere_form_factor` in `ltc.wgsl`.
 
+use crate::batch::{F32x8, LANES, Vec3x8};
 use crate::numerics::safe_sqrt;
 use glam::{DVec3, Vec3};
 use std::f32::consts::FRAC_1_PI;
@@ -222,12 +223,136 @@ pub fn form_factor_vector(v: &[Vec3], mode: EdgeMode) -> Vec3 {
 /// horizon, i.e. the LTC integral of a clipped polygon.
 #[must_use]
 pub fn form_factor_z(v: &[Vec3], mode: EdgeMode) -> f32 {
-    -INV_TWO_PI
-        * match mode {
-            EdgeMode::Polynomial => sum_edges(v, 0.0, edge_vector_poly_z),
-            EdgeMode::Exact => sum_edges(v, 0.0, |a, b| edge_vector(a, b).z),
-            EdgeMode::Fast => sum_edges(v, 0.0, |a, b| edge_vector_fast(a, b).z),
+    form_factor_z_pair(v, &[], mode).0
+}
+
+/// [`form_factor_z`] of two polygons at once, bit for bit: the specular and the diffuse lobe of
+/// [`crate::shade()`]. With [`EdgeMode::Polynomial`] and [`EdgeMode::Fast`] the edges of both are
+/// integrated [`LANES`] at a time (see [`edge_z_lanes`]): a quad light's 4 + 4 edges are one pass
+/// of vector instructions instead of eight scalar edges, each with its own square roots and
+/// divides. [`EdgeMode::Exact`] (libm's atan2) stays scalar.
+#[must_use]
+pub fn form_factor_z_pair(p: &[Vec3], q: &[Vec3], mode: EdgeMode) -> (f32, f32) {
+    let fast = match mode {
+        EdgeMode::Exact => {
+            let exact = |v: &[Vec3]| -INV_TWO_PI * sum_edges(v, 0.0, |a, b| edge_vector(a, b).z);
+            return (exact(p), exact(q));
         }
+        EdgeMode::Polynomial => false,
+        EdgeMode::Fast => true,
+    };
+    // Fewer than 3 vertices integrate to 0, as in `sum_edges`.
+    let np = if p.len() < 3 { 0 } else { p.len() };
+    let nq = if q.len() < 3 { 0 } else { q.len() };
+    if np <= 4 && nq <= 4 {
+        return small_pair(p, q, np, nq, fast);
+    }
+    let total = np + nq;
+    let (mut sp, mut sq) = (0.0, 0.0);
+    for k in (0..total).step_by(LANES) {
+        // Edge `i` of the pass: of `p` first, then of `q`; lanes past the last are zero edges.
+        let (mut a, mut b) = (Vec3x8::default(), Vec3x8::default());
+        for j in 0..LANES {
+            let i = k + j;
+            let (s, e) = if i < np {
+                (p[i], p[if i + 1 == np { 0 } else { i + 1 }])
+            } else if i < total {
+                let i = i - np;
+                (q[i], q[if i + 1 == nq { 0 } else { i + 1 }])
+            } else {
+                (Vec3::ZERO, Vec3::ZERO)
+            };
+            (a.x.0[j], a.y.0[j], a.z.0[j]) = (s.x, s.y, s.z);
+            (b.x.0[j], b.y.0[j], b.z.0[j]) = (e.x, e.y, e.z);
+        }
+        let ez = edge_z_lanes(normalize_lanes(a), normalize_lanes(b), fast);
+        // Summed in the scalar loop's order.
+        for j in 0..LANES.min(total - k) {
+            if k + j < np {
+                sp += ez.0[j];
+            } else {
+                sq += ez.0[j];
+            }
+        }
+    }
+    (-INV_TWO_PI * sp, -INV_TWO_PI * sq)
+}
+
+/// [`form_factor_z_pair`] for two polygons of at most 4 vertices (`np`, `nq` ∈ {0, 3, 4}: the
+/// common case of a triangle or quad light above both horizons): `p` in lanes 0–3, `q` in lanes
+/// 4–7, each vertex normalized once and the edges' ends taken by rotating each half.
+#[inline(always)]
+fn small_pair(p: &[Vec3], q: &[Vec3], np: usize, nq: usize, fast: bool) -> (f32, f32) {
+    let mut a = Vec3x8::default();
+    for j in 0..4 {
+        let (s, t) = (if j < np { p[j] } else { Vec3::ZERO }, if j < nq { q[j] } else { Vec3::ZERO });
+        (a.x.0[j], a.y.0[j], a.z.0[j]) = (s.x, s.y, s.z);
+        (a.x.0[j + 4], a.y.0[j + 4], a.z.0[j + 4]) = (t.x, t.y, t.z);
+    }
+    let u = normalize_lanes(a);
+    // The end of edge j is vertex j + 1 of its polygon: a rotation of each half by one, of 4 lanes
+    // for a quad and of the first 3 for a triangle (lane 3 is then not summed).
+    const QUAD: [usize; 4] = [1, 2, 3, 0];
+    const TRI: [usize; 4] = [1, 2, 0, 3];
+    let rotate = |x: F32x8| {
+        let (rp, rq) = (if np == 3 { TRI } else { QUAD }, if nq == 3 { TRI } else { QUAD });
+        let mut o = [0.0; LANES];
+        for j in 0..4 {
+            o[j] = x.0[rp[j]];
+            o[j + 4] = x.0[rq[j] + 4];
+        }
+        F32x8(o)
+    };
+    let ez = edge_z_lanes(u, Vec3x8 { x: rotate(u.x), y: rotate(u.y), z: rotate(u.z) }, fast);
+    let (mut sp, mut sq) = (0.0, 0.0);
+    for j in 0..np {
+        sp += ez.0[j];
+    }
+    for j in 0..nq {
+        sq += ez.0[j + 4];
+    }
+    (-INV_TWO_PI * sp, -INV_TWO_PI * sq)
+}
+
+/// `Vec3::normalize_or_zero` lane-wise, bit for bit: times the reciprocal of the length, zero
+/// where that reciprocal is not finite and positive. The test is `|v|² > 0 && 1/|v| > 0`: the
+/// first fails where the reciprocal is ∞ (`|v|² = 0`; a subnormal `|v|²` has `|v| ≥ 3.7e-23`,
+/// whose reciprocal is finite), the second where it is 0 (`|v|² = ∞`), both for NaN. (Written as
+/// `0 < 1/|v| < ∞`, LLVM folds the two compares into a scalar float-class test per lane.)
+#[inline(always)]
+fn normalize_lanes(v: Vec3x8) -> Vec3x8 {
+    let zero = F32x8::splat(0.0);
+    let l2 = v.length_squared();
+    let rcp = F32x8::splat(1.0) / l2.sqrt();
+    l2.gt(zero).and(rcp.gt(zero)).select3(v.scale(rcp), Vec3x8::default())
+}
+
+/// `z` of [`edge_vector_poly`] (`fast = false`) or of [`edge_vector_fast`] for unit (or zero)
+/// `a`, `b`, lane-wise and bit for bit: the same operations in the same order (`+` and `×`
+/// commuted where the lane type wants the vector first, which IEEE rounding does not see), and
+/// `sqrt` and `/` are correctly rounded in vector form too. `1/sin θ` is computed only when
+/// some lane's edge is obtuse (a uniform branch; most edges of a light are acute).
+#[inline(always)]
+fn edge_z_lanes(a: Vec3x8, b: Vec3x8, fast: bool) -> F32x8 {
+    let c = a.cross(b - a);
+    let d = a.dot(b);
+    let pos = d.gt(F32x8::splat(0.0));
+    let g = if fast {
+        let y = d.abs();
+        let p = (y * 0.014_520_6 + 0.496_515_5) * y + 0.854_398_5;
+        let q = (y + 4.161_672_4) * y + 3.417_594;
+        p * std::f32::consts::TAU / q
+    } else {
+        crate::batch::theta_over_sin(F32x8::splat(1.0) - d.abs())
+    };
+    let acute = pos.0.iter().fold(u32::MAX, |m, &l| m & l) == u32::MAX;
+    let k = if acute {
+        g
+    } else {
+        let sin = c.length_squared().sqrt().max(F32x8::splat(1e-30));
+        pos.select(g, F32x8::splat(std::f32::consts::PI) / sin - g)
+    };
+    c.z * k
 }
 
 /// `Σ edge(v̂_i, v̂_{i+1})` over the closed polygon `v` (each vertex normalized once; zero
@@ -473,6 +598,46 @@ mod tests {
             let b =
                 Vec3::new(r.next_f64() as f32 - 0.5, r.next_f64() as f32 - 0.5, r.next_f64() as f32 - 0.5).normalize();
             assert_eq!(edge_vector_poly(a, b).z.to_bits(), edge_vector_poly_z(a, b).to_bits());
+        }
+    }
+
+    /// The lane paths of `form_factor_z` and `form_factor_z_pair` against the scalar
+    /// `form_factor_vector(..).z`, to the bit: polygons of 0–40 vertices (both lane paths and
+    /// the scalar fallback), with zero, tiny (|v|² subnormal or 0), huge and opposite vertices,
+    /// edges acute and obtuse, and every mix of sizes for the pair.
+    #[test]
+    fn lane_form_factors_are_the_scalar_ones() {
+        let mut r = crate::rng::Pcg32::new(11, 3);
+        let vertex = |r: &mut crate::rng::Pcg32| {
+            let v = Vec3::new(r.next_f64() as f32 - 0.5, r.next_f64() as f32 - 0.5, r.next_f64() as f32 - 0.3);
+            match r.next_u32() % 16 {
+                0 => Vec3::ZERO,
+                1 => v * 1e-21, // |v|² subnormal: glam still normalizes it
+                2 => v * 1e-25, // |v|² = 0: glam gives zero
+                3 => v * 1e18,
+                _ => v,
+            }
+        };
+        let poly = |r: &mut crate::rng::Pcg32| {
+            let n = match r.next_u32() % 4 {
+                0 => r.next_u32() as usize % 41,
+                _ => 3 + r.next_u32() as usize % 3,
+            };
+            let mut v: Vec<Vec3> = (0..n).map(|_| vertex(r)).collect();
+            if n > 2 && r.next_u32().is_multiple_of(4) {
+                v[1] = -v[0]; // an antipodal edge
+            }
+            v
+        };
+        for _ in 0..20_000 {
+            let (p, q) = (poly(&mut r), poly(&mut r));
+            for mode in [EdgeMode::Polynomial, EdgeMode::Fast, EdgeMode::Exact] {
+                let (fp, fq) = (form_factor_vector(&p, mode).z, form_factor_vector(&q, mode).z);
+                let (zp, zq) = form_factor_z_pair(&p, &q, mode);
+                let msg = || format!("{mode:?} {p:?} {q:?}");
+                assert_eq!(form_factor_z(&p, mode).to_bits(), fp.to_bits(), "{}", msg());
+                assert_eq!((zp.to_bits(), zq.to_bits()), (fp.to_bits(), fq.to_bits()), "{}", msg());
+            }
         }
     }
 

@@ -2,7 +2,7 @@
 //!
 //! Twin: `ltc_shade_light` in `ltc.wgsl`.
 
-use crate::edge::{EdgeMode, form_factor_vector, form_factor_z, sphere_form_factor};
+use crate::edge::{EdgeMode, form_factor_vector, form_factor_z, form_factor_z_pair, sphere_form_factor};
 use crate::error::LtcError;
 use crate::ltc::Ltc;
 use crate::polygon::{MAX_CLIPPED_VERTICES, MAX_ONCE_CLIPPED_VERTICES, MAX_VERTICES, Polygon, clip_to_horizon_into};
@@ -279,16 +279,28 @@ fn clip_if_needed<'a, const C: usize>(v: &'a [Vec3], buf: &'a mut [Vec3; C]) -> 
 /// `z = 0` vertices come in exit/entry pairs that a second clip re-emits exactly).
 #[inline(always)]
 fn integrate_above<const C2: usize>(inv: impl InvM, above: &[Vec3], edge: EdgeMode) -> f32 {
+    let (mut t, mut buf) = ([Vec3::ZERO; C2], [Vec3::ZERO; C2]);
+    form_factor_z(lobe_polygon(inv, above, &mut t, &mut buf), edge)
+}
+
+/// The polygon whose form factor [`integrate_above`] takes: `M⁻¹ above` (in `t`), clipped at
+/// the cosine's horizon where some vertex went below (into `buf`); `above` itself for the
+/// identity.
+#[inline(always)]
+fn lobe_polygon<'a, const C2: usize>(
+    inv: impl InvM,
+    above: &'a [Vec3],
+    t: &'a mut [Vec3; C2],
+    buf: &'a mut [Vec3; C2],
+) -> &'a [Vec3] {
     if inv.is_identity() {
-        return form_factor_z(above, edge);
+        return above;
     }
-    let mut t = [Vec3::ZERO; C2];
     let n = above.len();
     for i in 0..n {
         t[i] = inv.apply(above[i]);
     }
-    let mut buf = [Vec3::ZERO; C2];
-    form_factor_z(clip_if_needed(&t[..n], &mut buf), edge)
+    clip_if_needed(&t[..n], buf)
 }
 
 /// The unclipped vector form factor of `M⁻¹ v` (the sphere approximation's input).
@@ -435,10 +447,15 @@ fn shade_class<const C1: usize, const C2: usize>(
             // clipped before the LTC), then each lobe's cosine horizon.
             let mut buf = [Vec3::ZERO; C1];
             let above = clip_if_needed(local, &mut buf);
-            (
-                (facing * integrate_above::<C2>(spec, above, options.edge)).max(0.0),
-                (facing * integrate_above::<C2>(diff, above, options.edge)).max(0.0),
-            )
+            // Both lobes' edges in one lane pass (`form_factor_z_pair`).
+            let (mut ts, mut bs) = ([Vec3::ZERO; C2], [Vec3::ZERO; C2]);
+            let (mut td, mut bd) = ([Vec3::ZERO; C2], [Vec3::ZERO; C2]);
+            let (zs, zd) = form_factor_z_pair(
+                lobe_polygon(spec, above, &mut ts, &mut bs),
+                lobe_polygon(diff, above, &mut td, &mut bd),
+                options.edge,
+            );
+            ((facing * zs).max(0.0), (facing * zd).max(0.0))
         }
         HorizonMode::Sphere | HorizonMode::SphereTable => {
             let lobe = |inv: Lobe| {

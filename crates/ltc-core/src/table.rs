@@ -213,22 +213,30 @@ impl LtcTable {
         Vec2::new(roughness.clamp(0.0, 1.0), (1.0 - cos_theta.clamp(0.0, 1.0)).sqrt())
     }
 
-    #[inline]
-    fn bilinear(&self, plane: &[[f32; 4]], uv: Vec2) -> [f32; 4] {
+    /// The four texels (`c00, c10, c01, c11`, as plane indices) and the weights of a bilinear
+    /// lookup at `uv`, shared by both planes of [`Self::sample`].
+    #[inline(always)]
+    fn footprint(&self, uv: Vec2) -> ([usize; 4], Vec2) {
         let n = self.size as f32;
         // The shader's LUT scale/bias, then the sampler's texel-centre convention.
         let scale = (n - 1.0) / n;
         let bias = 0.5 / n;
         let tex = (uv.clamp(Vec2::ZERO, Vec2::ONE) * scale + bias) * n - 0.5;
-        let i0 = tex.floor();
-        let f = tex - i0;
+        // `tex` is in [0, n − 1] (NaN clamps to 0), so truncation is the floor (and libm's
+        // `floorf`, a call on the SSE2 baseline, is not needed).
         let last = self.size - 1;
-        let x0 = (i0.x.max(0.0) as usize).min(last);
-        let y0 = (i0.y.max(0.0) as usize).min(last);
+        let x0 = (tex.x as usize).min(last);
+        let y0 = (tex.y as usize).min(last);
+        let f = tex - Vec2::new(x0 as f32, y0 as f32);
         let x1 = (x0 + 1).min(last);
         let y1 = (y0 + 1).min(last);
-        let at = |x: usize, y: usize| plane[y * self.size + x];
-        let (c00, c10, c01, c11) = (at(x0, y0), at(x1, y0), at(x0, y1), at(x1, y1));
+        let at = |x: usize, y: usize| y * self.size + x;
+        ([at(x0, y0), at(x1, y0), at(x0, y1), at(x1, y1)], f)
+    }
+
+    #[inline(always)]
+    fn blend(plane: &[[f32; 4]], [i00, i10, i01, i11]: [usize; 4], f: Vec2) -> [f32; 4] {
+        let (c00, c10, c01, c11) = (plane[i00], plane[i10], plane[i01], plane[i11]);
         let mut out = [0.0; 4];
         for k in 0..4 {
             let top = c00[k] + f.x * (c10[k] - c00[k]);
@@ -238,12 +246,19 @@ impl LtcTable {
         out
     }
 
+    #[inline]
+    fn bilinear(&self, plane: &[[f32; 4]], uv: Vec2) -> [f32; 4] {
+        let (texels, f) = self.footprint(uv);
+        Self::blend(plane, texels, f)
+    }
+
     /// Bilinear lookup for a roughness (`√α`) and view cosine.
+    #[inline]
     #[must_use]
     pub fn sample(&self, roughness: f32, cos_theta: f32) -> TableSample {
-        let uv = Self::coords(roughness, cos_theta);
-        let inv = self.bilinear(&self.inv, uv);
-        let m = self.bilinear(&self.mag, uv);
+        let (texels, f) = self.footprint(Self::coords(roughness, cos_theta));
+        let inv = Self::blend(&self.inv, texels, f);
+        let m = Self::blend(&self.mag, texels, f);
         TableSample { inv, norm: m[0], fresnel: m[1] }
     }
 
