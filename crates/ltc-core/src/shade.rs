@@ -273,6 +273,28 @@ fn clip_if_needed<'a, const C: usize>(v: &'a [Vec3], buf: &'a mut [Vec3; C]) -> 
     }
 }
 
+/// `f` of `v` clipped at `z > 0` (into a buffer of capacity `C`), or of `v` itself when every
+/// vertex is above, without touching a buffer: the continuation form of [`clip_if_needed`].
+#[inline(always)]
+fn with_clipped<const C: usize, R>(v: &[Vec3], f: impl FnOnce(&[Vec3]) -> R) -> R {
+    if v.iter().all(|p| p.z > 0.0) {
+        f(v)
+    } else {
+        let mut buf = [Vec3::ZERO; C];
+        let k = clip_to_horizon_into(v, &mut buf);
+        f(&buf[..k])
+    }
+}
+
+/// `M⁻¹ v` into `t` (capacity `C ≥ v.len()`).
+#[inline(always)]
+fn transform<'a, const C: usize>(inv: impl InvM, v: &[Vec3], t: &'a mut [Vec3; C]) -> &'a [Vec3] {
+    for (ti, vi) in t.iter_mut().zip(v) {
+        *ti = inv.apply(*vi);
+    }
+    &t[..v.len()]
+}
+
 /// The signed LTC integral of a polygon already clipped at the surface's horizon (`above`, at
 /// most `C2·2/3` vertices): transform by `M⁻¹`, clip at the cosine's horizon where some vertex
 /// went below, integrate. The identity skips both: a clip's output re-clipped is itself (its
@@ -445,16 +467,24 @@ fn shade_class<const C1: usize, const C2: usize>(
         HorizonMode::Clip => {
             // The surface's horizon once for both lobes (see `integrate_light` for why it is
             // clipped before the LTC), then each lobe's cosine horizon.
-            let mut buf = [Vec3::ZERO; C1];
-            let above = clip_if_needed(local, &mut buf);
-            // Both lobes' edges in one lane pass (`form_factor_z_pair`).
-            let (mut ts, mut bs) = ([Vec3::ZERO; C2], [Vec3::ZERO; C2]);
-            let (mut td, mut bd) = ([Vec3::ZERO; C2], [Vec3::ZERO; C2]);
-            let (zs, zd) = form_factor_z_pair(
-                lobe_polygon(spec, above, &mut ts, &mut bs),
-                lobe_polygon(diff, above, &mut td, &mut bd),
-                options.edge,
-            );
+            // Both lobes' edges in one lane pass (`form_factor_z_pair`). The clips hand their
+            // output to a continuation, so that a clip's buffer is only filled (and zeroed) where
+            // the clip is needed: most lights are above both horizons.
+            let (zs, zd) = with_clipped::<C1, _>(local, |above| {
+                let mut ts = [Vec3::ZERO; C1];
+                let spec_poly = transform(spec, above, &mut ts);
+                with_clipped::<C2, _>(spec_poly, |spec_poly| {
+                    if diff.is_identity() {
+                        form_factor_z_pair(spec_poly, above, options.edge)
+                    } else {
+                        let mut td = [Vec3::ZERO; C1];
+                        let diff_poly = transform(diff, above, &mut td);
+                        with_clipped::<C2, _>(diff_poly, |diff_poly| {
+                            form_factor_z_pair(spec_poly, diff_poly, options.edge)
+                        })
+                    }
+                })
+            });
             ((facing * zs).max(0.0), (facing * zd).max(0.0))
         }
         HorizonMode::Sphere | HorizonMode::SphereTable => {
