@@ -253,7 +253,7 @@ impl LtcTable {
     }
 
     /// Bilinear lookup for a roughness (`√α`) and view cosine.
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn sample(&self, roughness: f32, cos_theta: f32) -> TableSample {
         let (texels, f) = self.footprint(Self::coords(roughness, cos_theta));
