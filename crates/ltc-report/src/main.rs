@@ -312,6 +312,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         get("shade/quad_clip_poly"),
         get("shade/floor_clip_poly"),
     );
+    let (r_poly, r_fast) = (get_ratio("shade/quad_clip_poly"), get_ratio("shade/quad_clip_fast_edges"));
+    let met = |r: f64, goal: f64| if r <= goal { "met" } else { "not met" };
+    writeln!(
+        md,
+        "\n**Scalar path** (`shade`, one point × one light, the baseline target's SSE2 build): the default \
+         (polynomial edges) costs {r_poly:.2}× the paper's algorithm, **goal ≤ 1.0×: {}**; with the fast edge fit \
+         {r_fast:.2}×, **goal ≤ 0.7×: {}**. Both lobes' edges are integrated together in lanes \
+         (`ltc_core::edge::form_factor_z_pair`: a quad's 4 + 4 edges in one pass of 8, each vertex normalized \
+         once, bit for bit the scalar edges), so the edge integral is no longer what a call waits on and the fit \
+         saves little over the polynomial: the rest is the frame, the light's vertices in it with the facing \
+         test, the table lookup (which the paper's algorithm shares) and the clips' tests.",
+        met(r_poly, 1.0),
+        met(r_fast, 0.7),
+    )?;
     writeln!(
         md,
         "\n**Batched path** (`ltc_core::batch::shade_batch`: 8 points × one convex quad, f32 lanes in structure \
