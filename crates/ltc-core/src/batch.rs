@@ -327,16 +327,20 @@ impl Vec3x8 {
     pub fn scale(self, s: F32x8) -> Self {
         Self { x: self.x * s, y: self.y * s, z: self.z * s }
     }
-    /// `v / |v|` (times the reciprocal length, as glam's `normalize_or_zero`), and 0 for a zero
-    /// vector: `|v|²` is raised to the smallest normal f32 first, so a zero vector is scaled by a
-    /// finite 9.2e18 instead of ∞. (A finite-and-positive test on the reciprocal, glam's way, is
-    /// turned by LLVM into a float-class test that it does not vectorize: 8 scalar tests per call.)
-    /// Differs from glam only for vectors shorter than 1.1e-19.
+    /// `Vec3::normalize_or_zero` lane-wise, bit for bit: times the reciprocal of the length, zero
+    /// where that reciprocal is not finite and positive. The test is `|v|² > 0 && 1/|v| > 0`: the
+    /// first fails where the reciprocal is ∞ (`|v|² = 0`; a subnormal `|v|²` has `|v| ≥ 3.7e-23`,
+    /// whose reciprocal is finite), the second where it is 0 (`|v|² = ∞`), both for NaN. (Written
+    /// as `0 < 1/|v| < ∞`, LLVM folds the two compares into a scalar float-class test per lane.)
+    /// The exact path of [`crate::edge::form_factor_z_pair`]; the kernel's own `normalize` trades
+    /// exactness for a reciprocal square root.
     #[inline(always)]
     #[must_use]
     pub fn normalize_or_zero(self) -> Self {
-        let r = F32x8::splat(1.0) / self.length_squared().max(F32x8::splat(f32::MIN_POSITIVE)).sqrt();
-        self.scale(r)
+        let zero = F32x8::splat(0.0);
+        let l2 = self.length_squared();
+        let rcp = F32x8::splat(1.0) / l2.sqrt();
+        l2.gt(zero).and(rcp.gt(zero)).select3(self.scale(rcp), Self::default())
     }
 }
 

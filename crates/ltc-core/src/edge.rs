@@ -265,7 +265,7 @@ pub fn form_factor_z_pair(p: &[Vec3], q: &[Vec3], mode: EdgeMode) -> (f32, f32) 
             (a.x.0[j], a.y.0[j], a.z.0[j]) = (s.x, s.y, s.z);
             (b.x.0[j], b.y.0[j], b.z.0[j]) = (e.x, e.y, e.z);
         }
-        let ez = edge_z_lanes(normalize_lanes(a), normalize_lanes(b), fast);
+        let ez = edge_z_lanes(a.normalize_or_zero(), b.normalize_or_zero(), fast);
         // Summed in the scalar loop's order.
         for j in 0..LANES.min(total - k) {
             if k + j < np {
@@ -289,7 +289,7 @@ fn small_pair(p: &[Vec3], q: &[Vec3], np: usize, nq: usize, fast: bool) -> (f32,
         (a.x.0[j], a.y.0[j], a.z.0[j]) = (s.x, s.y, s.z);
         (a.x.0[j + 4], a.y.0[j + 4], a.z.0[j + 4]) = (t.x, t.y, t.z);
     }
-    let u = normalize_lanes(a);
+    let u = a.normalize_or_zero();
     // The end of edge j is vertex j + 1 of its polygon: a rotation of each half by one, of 4 lanes
     // for a quad and of the first 3 for a triangle (lane 3 is then not summed).
     const QUAD: [usize; 4] = [1, 2, 3, 0];
@@ -312,19 +312,6 @@ fn small_pair(p: &[Vec3], q: &[Vec3], np: usize, nq: usize, fast: bool) -> (f32,
         sq += ez.0[j + 4];
     }
     (-INV_TWO_PI * sp, -INV_TWO_PI * sq)
-}
-
-/// `Vec3::normalize_or_zero` lane-wise, bit for bit: times the reciprocal of the length, zero
-/// where that reciprocal is not finite and positive. The test is `|v|² > 0 && 1/|v| > 0`: the
-/// first fails where the reciprocal is ∞ (`|v|² = 0`; a subnormal `|v|²` has `|v| ≥ 3.7e-23`,
-/// whose reciprocal is finite), the second where it is 0 (`|v|² = ∞`), both for NaN. (Written as
-/// `0 < 1/|v| < ∞`, LLVM folds the two compares into a scalar float-class test per lane.)
-#[inline(always)]
-fn normalize_lanes(v: Vec3x8) -> Vec3x8 {
-    let zero = F32x8::splat(0.0);
-    let l2 = v.length_squared();
-    let rcp = F32x8::splat(1.0) / l2.sqrt();
-    l2.gt(zero).and(rcp.gt(zero)).select3(v.scale(rcp), Vec3x8::default())
 }
 
 /// `z` of [`edge_vector_poly`] (`fast = false`) or of [`edge_vector_fast`] for unit (or zero)
