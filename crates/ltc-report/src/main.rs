@@ -271,10 +271,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // 6. Markdown.
     let mut md = String::new();
     let cmd = format!(
-        "cargo run --release -p ltc-report -- --out {} --cases {} --samples {}{}",
+        "cargo run --release -p ltc-report -- --out {} --cases {} --samples {} --passes {}{}{}",
         args.out.display(),
         args.cases,
         args.samples,
+        args.passes,
+        if (args.pass_s - 0.25).abs() > 1e-9 { format!(" --pass-s {}", args.pass_s) } else { String::new() },
         if args.gpu { " --gpu" } else { "" }
     );
     writeln!(md, "## CPU shading benches\n")?;
