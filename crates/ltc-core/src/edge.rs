@@ -10,6 +10,10 @@
 //! runs clockwise around it and `Σ θ_i n̂_i` (with `n̂_i = v_i × v_{i+1}`) points *away* from it;
 //! [`form_factor_vector`] negates the sum so that a front-facing polygon gives `F·n > 0`.
 //!
+//! [`form_factor_z`] and [`form_factor_z_pair`] (the clipped path of [`crate::shade()`]) integrate
+//! their edges in [`LANES`] f32 lanes, bit for bit the scalar edges: the same operations in the
+//! same order, with correctly rounded vector square roots and divides.
+//!
 //! Twins: `ltc_edge_vector`, `ltc_edge_vector_fast`, `ltc_form_factor_vector`,
 //! `ltc_sphere_form_factor` in `ltc.wgsl`.
 

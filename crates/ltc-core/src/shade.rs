@@ -425,8 +425,10 @@ pub fn specular_ltc(table: &LtcTable, roughness: f32, cos_theta: f32) -> (Ltc, c
 ///
 /// One kernel per light class (triangles, quads, up to 8 and up to 16 vertices), each with buffers
 /// sized for its largest clipped polygon; clips are skipped where every vertex is above the
-/// plane (a provable no-op), the surface-horizon clip is shared by both lobes, and `M⁻¹` is
-/// applied from the table's packed form without inverting it.
+/// plane (a provable no-op), the surface-horizon clip is shared by both lobes, `M⁻¹` is
+/// applied from the table's packed form without inverting it, and with
+/// [`HorizonMode::Clip`] both lobes' edges are integrated together in lanes
+/// ([`crate::edge::form_factor_z_pair`], bit for bit the scalar edges).
 #[must_use]
 pub fn shade(
     point: &ShadingPoint,
