@@ -74,7 +74,7 @@ use crate::shade::{PolygonLight, Shaded, ShadingPoint};
 use crate::table::LtcTable;
 use crate::{Material, Polygon};
 use glam::Vec3;
-use std::f32::consts::{PI, TAU};
+use std::f32::consts::PI;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// Lanes per batch: 8 f32 = one AVX2 register.
@@ -607,10 +607,7 @@ fn edge_z_unit<const FAST: bool, const AVX: bool>(a: Vec3x8, b: Vec3x8) -> F32x8
         // sin θ = |a × (b − a)| for the obtuse lanes (see `edge_vector_fast` for why not
         // √(1 − x²)).
         let c = cross::<AVX>(a, d);
-        let y = dot.abs();
-        let p = (y * 0.014_520_6 + 0.496_515_5) * y + 0.854_398_5;
-        let q = (y + 4.161_672_4) * y + 3.417_594;
-        let v = p * TAU / q;
+        let v = crate::edge::fast_fit(dot.abs());
         c.z * obtuse_branch::<AVX>(dot.gt(zero), v, c)
     } else {
         // a × (b − a): accurate for short edges (see `edge_vector`).
@@ -695,7 +692,7 @@ fn any(m: Mask8) -> bool {
 
 /// Whether every lane of `m` is set.
 #[inline(always)]
-fn all(m: Mask8) -> bool {
+pub(crate) fn all(m: Mask8) -> bool {
     m.0.iter().fold(u32::MAX, |a, &b| a & b) == u32::MAX
 }
 
@@ -1092,7 +1089,7 @@ mod tests {
         let mut u = move || r.next_f64() as f32;
         let unit = |u: &mut dyn FnMut() -> f32| {
             let z = 2.0 * u() - 1.0;
-            let phi = TAU * u();
+            let phi = std::f32::consts::TAU * u();
             let s = (1.0 - z * z).max(0.0).sqrt();
             Vec3::new(s * phi.cos(), s * phi.sin(), z)
         };

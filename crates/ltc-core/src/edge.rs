@@ -150,12 +150,8 @@ pub fn edge_vector_poly_z(a: Vec3, b: Vec3) -> f32 {
 #[must_use]
 pub fn edge_vector_fast(a: Vec3, b: Vec3) -> Vec3 {
     let x = a.dot(b);
-    let y = x.abs();
-    let p = 0.854_398_5 + (0.496_515_5 + 0.014_520_6 * y) * y;
-    let q = 3.417_594 + (4.161_672_4 + y) * y;
-    // The fit approximates θ/(2π sin θ); ×2π puts it in the units of `edge_vector`. For x < 0,
-    // θ/sin θ = π/sin θ − θ'/sin θ with θ' = π − θ, the angle whose cosine is |x|.
-    let v = std::f32::consts::TAU * p / q;
+    // For x < 0, θ/sin θ = π/sin θ − θ'/sin θ with θ' = π − θ, the angle whose cosine is |x|.
+    let v = fast_fit(x.abs());
     // a × (b − a), not a × b: see `edge_vector`.
     let c = a.cross(b - a);
     // sin θ = |c|, not √(1 − x²): near antipodal edges 1 − x² cancels to a few ulps (and the
@@ -165,6 +161,21 @@ pub fn edge_vector_fast(a: Vec3, b: Vec3) -> Vec3 {
     // `theta_over_sin_select`; max(): coincident vertices give c = 0, and 0·large = 0.
     let theta_sintheta = if x > 0.0 { v } else { std::f32::consts::PI / c.length().max(1e-30) - v };
     c * theta_sintheta
+}
+
+/// `θ/sin θ` of the fast cubic rational fit at `y = cos θ ≥ 0` (Heitz & Hill 2017; the fit
+/// approximates θ/(2π sin θ), ×2π puts it in the units of `edge_vector`), for any number type:
+/// [`edge_vector_fast`], its lane twin and the batch kernel's share it, in one order of
+/// operations (so the lane twin is the scalar one to the bit).
+#[inline(always)]
+pub(crate) fn fast_fit<T>(y: T) -> T
+where
+    T: Copy + std::ops::Add<f32, Output = T> + std::ops::Mul<Output = T> + std::ops::Mul<f32, Output = T>,
+    T: std::ops::Div<Output = T>,
+{
+    let p = (y * 0.014_520_6 + 0.496_515_5) * y + 0.854_398_5;
+    let q = (y + 4.161_672_4) * y + 3.417_594;
+    p * std::f32::consts::TAU / q
 }
 
 /// f64 twin of [`edge_vector`] for the reference path.
@@ -232,9 +243,8 @@ pub fn form_factor_z(v: &[Vec3], mode: EdgeMode) -> f32 {
 
 /// [`form_factor_z`] of two polygons at once, bit for bit: the specular and the diffuse lobe of
 /// [`crate::shade()`]. With [`EdgeMode::Polynomial`] and [`EdgeMode::Fast`] the edges of both are
-/// integrated [`LANES`] at a time (each the scalar edge, bit for bit): a quad light's 4 + 4 edges are one pass
-/// of vector instructions instead of eight scalar edges, each with its own square roots and
-/// divides. [`EdgeMode::Exact`] (libm's atan2) stays scalar.
+/// integrated [`LANES`] at a time: a quad light's 4 + 4 edges are one pass of vector
+/// instructions instead of eight scalar edges, each with its own square roots and divides. [`EdgeMode::Exact`] (libm's atan2) stays scalar.
 #[must_use]
 pub fn form_factor_z_pair(p: &[Vec3], q: &[Vec3], mode: EdgeMode) -> (f32, f32) {
     let fast = match mode {
@@ -328,16 +338,8 @@ fn edge_z_lanes(a: Vec3x8, b: Vec3x8, fast: bool) -> F32x8 {
     let c = a.cross(b - a);
     let d = a.dot(b);
     let pos = d.gt(F32x8::splat(0.0));
-    let g = if fast {
-        let y = d.abs();
-        let p = (y * 0.014_520_6 + 0.496_515_5) * y + 0.854_398_5;
-        let q = (y + 4.161_672_4) * y + 3.417_594;
-        p * std::f32::consts::TAU / q
-    } else {
-        crate::batch::theta_over_sin(F32x8::splat(1.0) - d.abs())
-    };
-    let acute = pos.0.iter().fold(u32::MAX, |m, &l| m & l) == u32::MAX;
-    let k = if acute {
+    let g = if fast { fast_fit(d.abs()) } else { crate::batch::theta_over_sin(F32x8::splat(1.0) - d.abs()) };
+    let k = if crate::batch::all(pos) {
         g
     } else {
         let sin = c.length_squared().sqrt().max(F32x8::splat(1e-30));

@@ -301,28 +301,11 @@ fn transform<'a, const C: usize>(inv: impl InvM, v: &[Vec3], t: &'a mut [Vec3; C
 /// `z = 0` vertices come in exit/entry pairs that a second clip re-emits exactly).
 #[inline(always)]
 fn integrate_above<const C2: usize>(inv: impl InvM, above: &[Vec3], edge: EdgeMode) -> f32 {
-    let (mut t, mut buf) = ([Vec3::ZERO; C2], [Vec3::ZERO; C2]);
-    form_factor_z(lobe_polygon(inv, above, &mut t, &mut buf), edge)
-}
-
-/// The polygon whose form factor [`integrate_above`] takes: `M⁻¹ above` (in `t`), clipped at
-/// the cosine's horizon where some vertex went below (into `buf`); `above` itself for the
-/// identity.
-#[inline(always)]
-fn lobe_polygon<'a, const C2: usize>(
-    inv: impl InvM,
-    above: &'a [Vec3],
-    t: &'a mut [Vec3; C2],
-    buf: &'a mut [Vec3; C2],
-) -> &'a [Vec3] {
     if inv.is_identity() {
-        return above;
+        return form_factor_z(above, edge);
     }
-    let n = above.len();
-    for i in 0..n {
-        t[i] = inv.apply(above[i]);
-    }
-    clip_if_needed(&t[..n], buf)
+    let mut t = [Vec3::ZERO; C2];
+    with_clipped::<C2, _>(transform(inv, above, &mut t), |p| form_factor_z(p, edge))
 }
 
 /// The unclipped vector form factor of `M⁻¹ v` (the sphere approximation's input).
@@ -332,10 +315,7 @@ fn transformed_form_factor<const C: usize>(inv: impl InvM, v: &[Vec3], edge: Edg
         return form_factor_vector(v, edge);
     }
     let mut t = [Vec3::ZERO; C];
-    for (ti, vi) in t.iter_mut().zip(v) {
-        *ti = inv.apply(*vi);
-    }
-    form_factor_vector(&t[..v.len()], edge)
+    form_factor_vector(transform(inv, v, &mut t), edge)
 }
 
 /// The sphere-mode integral of [`integrate_light`] from a vector form factor (facing applied).
