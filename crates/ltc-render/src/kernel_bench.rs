@@ -80,10 +80,10 @@ pub struct TableRun {
 /// convex-quad path on `triangle`, and the shape path on a disk of the quad's area in its plane,
 /// a sphere, a tube and a line at its centre and the disk straddling the cases' horizon
 /// ([`shape_lights`]), each with only its kind's code compiled in, and the disk again with all
-/// four kinds' code (a scene with every kind); `rounds` interleaved rounds after a warm-up pass
-/// of each (`run.rounds`). Each case is lit by `run.lights_per_case` copies of its row's light: with 1, the per-case
-/// work (reading the case, ltc's table lookup, writing the sum) is in every evaluation; with more
-/// it is shared among them, as a frame shares it among a pixel's lights.
+/// four kinds' code (a scene with every kind); `run.rounds` interleaved rounds after a warm-up
+/// pass of each. Each case is lit by `run.lights_per_case` copies of its row's light: with 1, the
+/// per-case work (reading the case, ltc's table lookup, writing the sum) is in every evaluation;
+/// with more it is shared among them, as a frame shares it among a pixel's lights.
 ///
 /// # Errors
 /// As [`KernelBench::new`] and [`KernelBench::time`].

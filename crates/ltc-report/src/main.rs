@@ -27,7 +27,7 @@ struct Args {
     #[arg(long, default_value_t = 1 << 18)]
     samples: usize,
     /// Minimum length of one timing pass (s).
-    #[arg(long, default_value_t = 0.25)]
+    #[arg(long, default_value_t = DEFAULT_PASS_S)]
     pass_s: f64,
     /// Timing passes (the fastest is kept).
     #[arg(long, default_value_t = 5)]
@@ -36,6 +36,9 @@ struct Args {
     #[arg(long)]
     gpu: bool,
 }
+
+/// `--pass-s`'s default (the generated command line names the option only when it differs).
+const DEFAULT_PASS_S: f64 = 0.25;
 
 const MC_SAMPLES: [usize; 7] = [1, 4, 16, 64, 256, 1024, 4096];
 
@@ -276,7 +279,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         args.cases,
         args.samples,
         args.passes,
-        if (args.pass_s - 0.25).abs() > 1e-9 { format!(" --pass-s {}", args.pass_s) } else { String::new() },
+        if args.pass_s != DEFAULT_PASS_S { format!(" --pass-s {}", args.pass_s) } else { String::new() },
         if args.gpu { " --gpu" } else { "" }
     );
     writeln!(md, "## CPU shading benches\n")?;
