@@ -308,6 +308,33 @@ fn integrate_above<const C2: usize>(inv: impl InvM, above: &[Vec3], edge: EdgeMo
     with_clipped::<C2, _>(transform(inv, above, &mut t), |p| form_factor_z(p, edge))
 }
 
+/// Both lobes' signed LTC integrals of a polygon already clipped at the surface's horizon
+/// (`above`, at most `C1` vertices; `C2` for a cosine clip's output): each lobe's `M⁻¹` and
+/// cosine-horizon clip (only where a vertex went below), then both lobes' edges in one lane pass
+/// ([`form_factor_z_pair`]), bit for bit [`integrate_above`] of each. The identity (Lambert)
+/// diffuse lobe integrates `above` itself. The clips hand their output to a continuation, so
+/// that a buffer is only filled (and zeroed) where its clip is needed. [`shade`]'s polygons and
+/// `crate::shapes`' outlines.
+#[inline(always)]
+pub(crate) fn lobes_above<const C1: usize, const C2: usize>(
+    spec: impl InvM,
+    diff: impl InvM,
+    above: &[Vec3],
+    edge: EdgeMode,
+) -> (f32, f32) {
+    let mut ts = [Vec3::ZERO; C1];
+    let spec_poly = transform(spec, above, &mut ts);
+    with_clipped::<C2, _>(spec_poly, |spec_poly| {
+        if diff.is_identity() {
+            form_factor_z_pair(spec_poly, above, edge)
+        } else {
+            let mut td = [Vec3::ZERO; C1];
+            let diff_poly = transform(diff, above, &mut td);
+            with_clipped::<C2, _>(diff_poly, |diff_poly| form_factor_z_pair(spec_poly, diff_poly, edge))
+        }
+    })
+}
+
 /// The unclipped vector form factor of `M⁻¹ v` (the sphere approximation's input).
 #[inline(always)]
 fn transformed_form_factor<const C: usize>(inv: impl InvM, v: &[Vec3], edge: EdgeMode) -> Vec3 {
@@ -448,25 +475,10 @@ fn shade_class<const C1: usize, const C2: usize>(
     let (i_spec, i_diff) = match options.horizon {
         HorizonMode::Clip => {
             // The surface's horizon once for both lobes (see `integrate_light` for why it is
-            // clipped before the LTC), then each lobe's cosine horizon.
-            // Both lobes' edges in one lane pass (`form_factor_z_pair`). The clips hand their
-            // output to a continuation, so that a clip's buffer is only filled (and zeroed) where
-            // the clip is needed: most lights are above both horizons.
-            let (zs, zd) = with_clipped::<C1, _>(local, |above| {
-                let mut ts = [Vec3::ZERO; C1];
-                let spec_poly = transform(spec, above, &mut ts);
-                with_clipped::<C2, _>(spec_poly, |spec_poly| {
-                    if diff.is_identity() {
-                        form_factor_z_pair(spec_poly, above, options.edge)
-                    } else {
-                        let mut td = [Vec3::ZERO; C1];
-                        let diff_poly = transform(diff, above, &mut td);
-                        with_clipped::<C2, _>(diff_poly, |diff_poly| {
-                            form_factor_z_pair(spec_poly, diff_poly, options.edge)
-                        })
-                    }
-                })
-            });
+            // clipped before the LTC), then each lobe's cosine horizon and both lobes' edges in
+            // one lane pass (`lobes_above`). Most lights are above both horizons: no clip buffer
+            // is filled for them.
+            let (zs, zd) = with_clipped::<C1, _>(local, |above| lobes_above::<C1, C2>(spec, diff, above, options.edge));
             ((facing * zs).max(0.0), (facing * zd).max(0.0))
         }
         HorizonMode::Sphere | HorizonMode::SphereTable => {

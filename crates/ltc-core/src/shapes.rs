@@ -57,7 +57,8 @@ use crate::numerics::{orthonormal_basis, orthonormal_basis_f64};
 use crate::polygon::{MAX_VERTICES, clip_to_horizon_f64};
 use crate::shade::{
     HorizonMode, InvM, LobeMat, Material, PointLobes, ShadeOptions, Shaded, ShadingPoint, Tables, clip_surface,
-    combine_lobes, facing_from_nearest, outline_integral, point_lobes, shading_frame, sphere_integral, validate_inputs,
+    combine_lobes, facing_from_nearest, lobes_above, outline_integral, point_lobes, shading_frame, sphere_integral,
+    validate_inputs,
 };
 use crate::table::LtcTable;
 use glam::{DMat3, DVec3, Mat3, Vec3};
@@ -1033,8 +1034,17 @@ pub fn shade_shape(
     }
     let PointLobes { spec, s, diff, diff_norm } = point_lobes(material, tables, cos_theta);
     let table = Some(tables.ggx);
-    let i_spec = integrate_prepared(spec, &prepared, options, table);
-    let i_diff = integrate_prepared(diff, &prepared, options, table);
+    // Polygons with both lobes exact under the clip: their edges in one lane pass, as `shade`'s.
+    let unit = |(s, d): (f32, f32)| (s.clamp(0.0, 1.0), d.clamp(0.0, 1.0));
+    let (i_spec, i_diff) = match prepared {
+        Prepared::Outline { ref v, n, exact: None } if options.horizon == HorizonMode::Clip => {
+            unit(lobes_above::<OUTLINE_VERTICES, OUTLINE_CLIPPED_VERTICES>(spec, diff, &v[..n], options.edge))
+        }
+        Prepared::Quad { ref v, n } if options.horizon == HorizonMode::Clip => {
+            unit(lobes_above::<6, 9>(spec, diff, &v[..n], options.edge))
+        }
+        _ => (integrate_prepared(spec, &prepared, options, table), integrate_prepared(diff, &prepared, options, table)),
+    };
     combine_lobes(light.radiance, material, &s, diff_norm, i_spec, i_diff)
 }
 
@@ -1286,6 +1296,60 @@ pub fn integrate_shape_f64(ltc: &LtcF64, local: &LocalShapeF64, two_sided: bool)
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::EdgeMode;
+
+    /// `shade_shape` integrates the line's quad and the tube's and straddling ellipse's outlines
+    /// for both lobes in one lane pass (`lobes_above`); each lobe on its own
+    /// (`integrate_prepared`, `integrate_shape`'s path) must give the same bits (zeros up to
+    /// sign). Random disks, ellipses, lines and tubes around a floor, one- and two-sided, all
+    /// three edge modes.
+    #[test]
+    fn paired_lobes_are_the_single_ones() {
+        use crate::shade::point_lobes;
+        let mut r = crate::rng::Pcg32::new(7, 3);
+        let mut f = || r.next_f64() as f32 * 2.0 - 1.0;
+        let table = crate::defaults::ggx();
+        let tables = Tables { ggx: table, diffuse: None };
+        let mats = crate::testing::scene::materials(1);
+        let mut paired = 0;
+        for i in 0..20_000 {
+            let c = Vec3::new(f(), 0.5 * f() + 1.0, f());
+            let ax = 0.5 * Vec3::new(f(), f(), f());
+            let shape = match i % 4 {
+                0 => Shape::Disk(Disk::new(c, ax, 0.5 * f().abs() * ax.any_orthonormal_vector() + 0.01 * Vec3::Y)),
+                1 => Shape::Line(Line::new(c, c + ax, 0.05)),
+                2 => Shape::Tube(Tube::new(c, c + ax, 0.1)),
+                _ => Shape::Disk(Disk::circle(c, ax.normalize(), 0.5)),
+            };
+            let light = ShapeLight { shape, radiance: Vec3::ONE, two_sided: i % 3 == 0 };
+            let n = Vec3::new(f(), 1.0 + f().abs(), f()).normalize();
+            let v = Vec3::new(f(), f(), f()).normalize();
+            let v = if v.dot(n) < 0.0 { -v } else { v };
+            let p = ShadingPoint { position: Vec3::new(2.0 * f(), 0.0, 2.0 * f()), normal: n, view: v };
+            let m = &mats[i % mats.len()];
+            for edge in [EdgeMode::Polynomial, EdgeMode::Fast, EdgeMode::Exact] {
+                let options = ShadeOptions { edge, ..ShadeOptions::default() };
+                let (to_local, cos_theta) = shading_frame(p.normal, p.view);
+                let prepared = prepare(&LocalShape::new(&light.shape, p.position, to_local), light.two_sided, options);
+                let single = if let Prepared::Zero = prepared {
+                    Shaded::default()
+                } else {
+                    paired +=
+                        usize::from(matches!(prepared, Prepared::Outline { exact: None, .. } | Prepared::Quad { .. }));
+                    let PointLobes { spec, s, diff, diff_norm } = point_lobes(m, tables, cos_theta);
+                    let i_spec = integrate_prepared(spec, &prepared, options, Some(table));
+                    let i_diff = integrate_prepared(diff, &prepared, options, Some(table));
+                    combine_lobes(light.radiance, m, &s, diff_norm, i_spec, i_diff)
+                };
+                let got = shade_shape(&p, &light, m, tables, options);
+                let bits = |x: Vec3| (x + Vec3::ZERO).to_array().map(f32::to_bits);
+                assert_eq!(bits(got.specular), bits(single.specular), "case {i}, {edge:?}");
+                assert_eq!(bits(got.diffuse), bits(single.diffuse), "case {i}, {edge:?}");
+            }
+        }
+        // The paired path must have been taken (lines always, tubes and straddling disks often).
+        assert!(paired > 20_000, "{paired}");
+    }
 
     #[test]
     fn on_axis_disk_is_r2_over_r2_plus_h2() {
