@@ -254,7 +254,9 @@ ratio to the paper's algorithm (median over {rounds} interleaved rounds, same ru
 
 /// Disk, sphere, line and tube lights (`ltc_core::shapes`) of about the quad light's size and
 /// place, on the same points, against `shade` of the quad: `cargo bench -p ltc-core --bench shade
-/// -- shapes/`. Prints each one's median ns and ratio to the quad from interleaved rounds.
+/// -- shapes/`. Prints each one's median ns and ratio to the quad from interleaved rounds, on
+/// these points and again on `floor_points` (every light above both horizons: no shape takes
+/// its straddling path there).
 fn bench_shapes(c: &mut Criterion) {
     use ltc_core::{Disk, Line, Shape, ShapeLight, Sphere, Tube, shade_shape};
     let table = ltc_core::defaults::ggx();
@@ -316,35 +318,46 @@ fn bench_shapes(c: &mut Criterion) {
         });
     }
     g.finish();
-    // Ratios from interleaved rounds (robust to a machine whose speed drifts).
-    let mut variants: Vec<Variant<'_>> = vec![
-        (
-            "quad",
-            Box::new(|| {
-                pts.iter().zip(&mats).map(|(p, m)| shade(black_box(p), &quad, m, tables, opts).total().x).sum()
-            }),
-        ),
-        (
-            "octagon",
-            Box::new(|| {
-                pts.iter().zip(&mats).map(|(p, m)| shade(black_box(p), &octagon, m, tables, opts).total().x).sum()
-            }),
-        ),
-    ];
-    for (name, shape) in shapes {
-        let light = ShapeLight { shape, radiance: quad.radiance, two_sided: false };
-        let (pts, mats) = (&pts, &mats);
+    // Ratios from interleaved rounds (robust to a machine whose speed drifts): on the bench
+    // points (some lights straddle a horizon) and on the floor points (every light above both),
+    // each to the quad on the same points.
+    let floor = floor_points(1);
+    let mut variants: Vec<(String, usize, Box<dyn Fn() -> f32 + '_>)> = Vec::new();
+    for (set, pts) in [("", &pts), (" (floor)", &floor)] {
+        let base = variants.len();
+        let (quad, octagon, mats) = (&quad, &octagon, &mats);
         variants.push((
-            name,
+            format!("quad{set}"),
+            base,
             Box::new(move || {
-                pts.iter().zip(mats).map(|(p, m)| shade_shape(black_box(p), &light, m, tables, opts).total().x).sum()
+                pts.iter().zip(mats).map(|(p, m)| shade(black_box(p), quad, m, tables, opts).total().x).sum()
             }),
         ));
+        variants.push((
+            format!("octagon{set}"),
+            base,
+            Box::new(move || {
+                pts.iter().zip(mats).map(|(p, m)| shade(black_box(p), octagon, m, tables, opts).total().x).sum()
+            }),
+        ));
+        for (name, shape) in shapes {
+            let light = ShapeLight { shape, radiance: quad.radiance, two_sided: false };
+            variants.push((
+                format!("{name}{set}"),
+                base,
+                Box::new(move || {
+                    pts.iter()
+                        .zip(mats)
+                        .map(|(p, m)| shade_shape(black_box(p), &light, m, tables, opts).total().x)
+                        .sum()
+                }),
+            ));
+        }
     }
     let (reps, rounds) = (1000, 11);
     let mut ns = vec![Vec::new(); variants.len()];
     for _ in 0..rounds {
-        for (i, (_, f)) in variants.iter_mut().enumerate() {
+        for (i, (_, _, f)) in variants.iter_mut().enumerate() {
             let t = Instant::now();
             for _ in 0..reps {
                 black_box(f());
@@ -352,13 +365,13 @@ fn bench_shapes(c: &mut Criterion) {
             ns[i].push(t.elapsed().as_secs_f64() * 1e9 / (reps * POINTS) as f64);
         }
     }
-    println!("\nshape lights, ratio to shade/quad (median over {rounds} interleaved rounds):");
-    for (i, (name, _)) in variants.iter().enumerate() {
-        let mut r: Vec<f64> = ns[i].iter().zip(&ns[0]).map(|(a, b)| a / b).collect();
+    println!("\nshape lights, ratio to shade/quad on the same points (median over {rounds} interleaved rounds):");
+    for (i, (name, base, _)) in variants.iter().enumerate() {
+        let mut r: Vec<f64> = ns[i].iter().zip(&ns[*base]).map(|(a, b)| a / b).collect();
         r.sort_by(f64::total_cmp);
         let mut t = ns[i].clone();
         t.sort_by(f64::total_cmp);
-        println!("  {name:<8} {:>7.1} ns  {:>5.2}× quad", t[rounds / 2], r[rounds / 2]);
+        println!("  {name:<16} {:>7.1} ns  {:>5.2}× quad", t[rounds / 2], r[rounds / 2]);
     }
 }
 
