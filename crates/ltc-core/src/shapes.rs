@@ -443,17 +443,27 @@ struct Cone {
     dk: f32,
 }
 
+/// The power of two `k` that brings a squared length `cc` into `[1, 4)` (`k²·cc`, for a normal
+/// `cc`): an exact scaling, so that the cone's products are taken on numbers of order 1 (`S`'s
+/// eigenvalues are then O(1) for lights not much larger than their distance, and lengths whose
+/// cubes overflow f32 stay representable) without the rounding, the square root and the division
+/// of a scaling to `|c| = 1`. `None` for `cc` zero, infinite or NaN.
+#[inline(always)]
+fn unit_scale(cc: f32) -> Option<f32> {
+    if !(cc > 0.0 && cc <= f32::MAX) {
+        return None;
+    }
+    // cc ∈ [2^e, 2^(e+1)) for the unbiased exponent e of its bits (a subnormal's, −127, gives
+    // k = 2^64: k²·cc ≥ 2^128·2^−149, far from underflow); k = 2^−⌊e/2⌋ (`>>` floors).
+    let e = (cc.to_bits() >> 23) as i32 - 127;
+    Some(f32::from_bits(((127 - (e >> 1)) as u32) << 23))
+}
+
 /// The [`Cone`] of the ellipse `(c, u, v)`; `None` for one centred on the origin or seen edge-on
 /// (no solid angle).
 #[inline(always)]
 fn cone(c: Vec3, u: Vec3, v: Vec3) -> Option<Cone> {
-    let lc = c.length();
-    if !(lc > 0.0) {
-        return None;
-    }
-    // Scaled so that |c| = 1: S's eigenvalues are then O(1) for lights not much larger than their
-    // distance, and lengths whose cubes overflow f32 stay representable.
-    let k = 1.0 / lc;
+    let k = unit_scale(c.length_squared())?;
     let (c, u, v) = (c * k, u * k, v * k);
     let n = u.cross(v);
     let nn = n.length_squared();
@@ -525,7 +535,7 @@ pub fn ellipse_form_factor_z(c: Vec3, u: Vec3, v: Vec3) -> f32 {
 /// a `Disk::circle` rotated into a shading frame is a circle to 2.6e-6 at worst (the frame's and
 /// the basis's f32 rounding), which this admits with a margin. The closed form's error grows with
 /// the deviation (it ignores the second harmonic of `|p(t)|²`): 1.0e-5 relative at worst over
-/// those circles and ellipses at 0.8× this tolerance, against 2.4e-5 for the f32 cone itself,
+/// those circles and ellipses at 0.8× this tolerance, against 1.5e-5 for the f32 cone itself,
 /// but 7e-5 at a deviation of 8e-6. An ellipse that fails the test takes the cone: the
 /// tolerance trades speed, not correctness.
 pub const CIRCLE_TOLERANCE: f32 = 4e-6;
@@ -1387,7 +1397,7 @@ mod tests {
         // circles as shading builds them (Disk::circle's axes rotated into a shading frame) and
         // for ellipses 0.8·CIRCLE_TOLERANCE from one: centres from on-axis to next to the rim,
         // sizes over four decades, views down to edge-on. Measured: 1.0e-5 for the closed form
-        // and 2.4e-5 for the f32 cone (worst at circles seen nearly edge-on, F ≈ 0.004: the f32
+        // and 1.5e-5 for the f32 cone (worst at circles seen nearly edge-on, F ≈ 0.004: the f32
         // inputs' own rounding). Bound: 3e-5. Every such circle must pass `is_circle` (else
         // shading would take the cone): measured deviation ≤ 2.6e-6 against the 4e-6 tolerance.
         let mut rng = crate::rng::Pcg32::new(6, 6);
@@ -1452,9 +1462,11 @@ mod tests {
             worst = worst.max((a - b).length());
         }
         eprintln!("ellipse cone f32 vs f64 Jacobi: max |ΔF| = {worst:e}");
-        // Measured 1.3e-4, at an ellipse 100× larger than its distance with nearly parallel axes
-        // (|u × v| ≈ 0.05·|u||v|), where S's eigenvalues span 5 decades and the f32 inputs' own
-        // rounding moves the cone's axis by that much; typical cases agree to ~1e-6.
-        assert!(worst < 3e-4, "{worst}");
+        // Measured 3.8e-5 (1.3e-4 while the cone scaled its inputs by a rounded 1/|c| instead of
+        // `unit_scale`'s exact power of two), at ellipses much larger than their distance with
+        // nearly parallel axes (|u × v| down to 1e-3·|u||v|), where S's eigenvalues span several
+        // decades and f32 rounding moves the cone's axis by that much; typical cases agree to
+        // ~1e-6.
+        assert!(worst < 1e-4, "{worst}");
     }
 }

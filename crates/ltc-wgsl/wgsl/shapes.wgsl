@@ -104,15 +104,24 @@ struct LtcCone {
     ok: bool,
 }
 
+// Twin: ltc_core::shapes::unit_scale — the power of two k with k²·cc in [1, 4) (exact
+// scaling), or 0 for cc zero, infinite or NaN.
+fn ltc_unit_scale(cc: f32) -> f32 {
+    if (!(cc > 0.0 && cc <= 3.4028235e38)) {
+        return 0.0;
+    }
+    let e = i32(bitcast<u32>(cc) >> 23u) - 127;
+    return bitcast<f32>(u32(127 - (e >> 1u)) << 23u);
+}
+
 // Twin: ltc_core::shapes::cone.
 fn ltc_cone(c_in: vec3f, u_in: vec3f, v_in: vec3f) -> LtcCone {
     var r: LtcCone;
     r.ok = false;
-    let lc = length(c_in);
-    if (!(lc > 0.0)) {
+    let k = ltc_unit_scale(dot(c_in, c_in));
+    if (!(k > 0.0)) {
         return r;
     }
-    let k = 1.0 / lc;
     let c = c_in * k;
     let u = u_in * k;
     let v = v_in * k;
