@@ -166,6 +166,9 @@ fn bench_parts(c: &mut Criterion) {
 
 /// A named evaluation of [`POINTS`] points.
 type Variant<'a> = (&'static str, Box<dyn Fn() -> f32 + 'a>);
+/// A shape-light variant of the ratio rounds: its name, the index of the quad it is a ratio to
+/// (the quad on the same points), one pass.
+type ShapeVariant<'a> = (String, usize, Box<dyn Fn() -> f32 + 'a>);
 
 /// Each variant's cost as a ratio to the paper's algorithm, from rounds that interleave them
 /// (one pass of each per round, the median ratio over rounds: robust to a machine whose speed
@@ -322,7 +325,7 @@ fn bench_shapes(c: &mut Criterion) {
     // points (some lights straddle a horizon) and on the floor points (every light above both),
     // each to the quad on the same points.
     let floor = floor_points(1);
-    let mut variants: Vec<(String, usize, Box<dyn Fn() -> f32 + '_>)> = Vec::new();
+    let mut variants: Vec<ShapeVariant<'_>> = Vec::new();
     for (set, pts) in [("", &pts), (" (floor)", &floor)] {
         let base = variants.len();
         let (quad, octagon, mats) = (&quad, &octagon, &mats);
