@@ -1308,6 +1308,28 @@ mod tests {
     use super::*;
     use crate::EdgeMode;
 
+    /// `unit_scale` is a power of two that brings every normal squared length into [1, 4), and
+    /// every f32 (subnormals included) scales by it exactly; zero, infinity and NaN have none.
+    #[test]
+    fn unit_scale_is_an_exact_power_of_two() {
+        let mut cc = f32::MIN_POSITIVE;
+        while cc < f32::MAX / 1.7 {
+            let k = unit_scale(cc).expect("a positive finite length has a scale");
+            assert_eq!(k.to_bits() & 0x007f_ffff, 0, "{k} is not a power of two");
+            let s = k * k * cc;
+            assert!((1.0..4.0).contains(&s), "cc {cc:e}: k²·cc = {s}");
+            cc *= 1.7;
+        }
+        for x in [1e-45_f32, 3e-39, 1e-30, 0.7, 1e30, 1.5e38] {
+            let k = unit_scale(x).expect("positive and finite");
+            assert_eq!((x * k) / k, x, "{x:e} does not scale exactly by {k:e}");
+        }
+        assert!(unit_scale(1e-45).is_some_and(|k| k == 2f32.powi(64)), "a subnormal takes 2^64");
+        for bad in [0.0, -1.0, f32::INFINITY, f32::NAN] {
+            assert_eq!(unit_scale(bad), None, "{bad}");
+        }
+    }
+
     /// `shade_shape` integrates the line's quad and the tube's and straddling ellipse's outlines
     /// for both lobes in one lane pass (`lobes_above`); each lobe on its own
     /// (`integrate_prepared`, `integrate_shape`'s path) must give the same bits (zeros up to
