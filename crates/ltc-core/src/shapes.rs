@@ -22,7 +22,9 @@
 //!   classical view factors, written without cancellation). Where it
 //!   straddles one, its visible part — the arc between the two horizon crossings, closed by the
 //!   horizon — becomes a polygon of [`ELLIPSE_POLYGON_VERTICES`] vertices with area-keeping
-//!   chords (within ~1e-5 of the disk's Lambert integral close to a large disk): built after
+//!   chords (against a 128-vertex one over random straddling disks: p90 ≤ 1.5e-4, but up to
+//!   2.4e-2 for Lambert and 7e-2 for a GGX lobe where the point is about as close to the rim as
+//!   a chord's sagitta; 32 vertices: ≤ 3.1e-3; `straddling_polygon_convergence`): built after
 //!   `M⁻¹` when only the cosine's horizon is crossed, before it (then clipped at the cosine's
 //!   horizon as a polygon) when the surface's is. (8 vertices in the cosine's space measured
 //!   0.06% worse p90 on ordinary disks: kept at 16.) Heitz & Hill 2017's equivalent sphere (a round cap of the
@@ -1307,6 +1309,81 @@ pub fn integrate_shape_f64(ltc: &LtcF64, local: &LocalShapeF64, two_sided: bool)
 mod tests {
     use super::*;
     use crate::EdgeMode;
+
+    /// How the visible polygon of an ellipse straddling the surface's horizon converges with its
+    /// vertex count, in f64 against a 128-vertex one, over random circular disks (radius
+    /// 0.3–1.3, centres within 2 of the point and 0.6 of its horizon, random orientation), for
+    /// the identity lobe and a GGX lobe from the shipped table; errors are absolute (lobe
+    /// integrals ≤ 1) by the visible arc's half-angle α. Then the worst Lambert case against the
+    /// Monte Carlo ground truth, which confirms the reference (asserted within 4σ) and the error.
+    /// A measurement, not a bound: `cargo test --release -p ltc-core --lib --
+    /// --ignored --nocapture straddling_polygon_convergence` (docs/ACCURACY.md, *known limit*).
+    #[test]
+    #[ignore]
+    fn straddling_polygon_convergence() {
+        let table = crate::defaults::ggx();
+        let mut r = crate::rng::Pcg32::new(11, 5);
+        let mut g = || r.next_f64();
+        let counts = [8, 12, 16, 24, 32];
+        let mut errs = vec![Vec::new(); counts.len()]; // (α, |error|)
+        let mut worst_lambert = (0.0, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
+        for _ in 0..4000 {
+            let (roughness, cos_theta) = (0.05 + 0.95 * g(), 0.05 + 0.95 * g());
+            let p = table.sample(roughness as f32, cos_theta as f32).inv.map(f64::from);
+            let ggx = DMat3::from_cols(DVec3::new(p[0], 0.0, p[1]), DVec3::Y, DVec3::new(p[2], 0.0, p[3]));
+            let c = 2.0 * DVec3::new(2.0 * g() - 1.0, 2.0 * g() - 1.0, 0.6 * g() - 0.3);
+            let n = DVec3::new(2.0 * g() - 1.0, 2.0 * g() - 1.0, 2.0 * g() - 1.0).normalize();
+            let (e1, e2) = orthonormal_basis_f64(n);
+            let radius = 0.3 + g();
+            let (u, v) = (radius * e1, radius * e2);
+            let a = u.z.hypot(v.z);
+            if !(c.z.abs() < a) {
+                continue; // not straddling
+            }
+            let alpha = (-c.z / a).acos();
+            for inv in [DMat3::IDENTITY, ggx] {
+                let of = |count| outline_integral_f64(inv, &ellipse_visible_polygon_f64(c, u, v, count));
+                let reference = of(128);
+                for (k, &count) in counts.iter().enumerate() {
+                    let e = (of(count) - reference).abs();
+                    errs[k].push((alpha, e));
+                    if inv == DMat3::IDENTITY && count == ELLIPSE_POLYGON_VERTICES && e > worst_lambert.0 {
+                        worst_lambert = (e, c, u, v);
+                    }
+                }
+            }
+        }
+        println!("| vertices | α < 1: p90 | max | 1 ≤ α < 2: p90 | max | α ≥ 2: p90 | max |");
+        println!("|---:|---:|---:|---:|---:|---:|---:|");
+        for (k, &count) in counts.iter().enumerate() {
+            let mut row = format!("| {count} |");
+            for (lo, hi) in [(0.0, 1.0), (1.0, 2.0), (2.0, 4.0)] {
+                let mut e: Vec<f64> = errs[k].iter().filter(|(a, _)| (lo..hi).contains(a)).map(|x| x.1).collect();
+                e.sort_by(f64::total_cmp);
+                row += &format!(" {:.1e} | {:.1e} |", e[e.len() * 9 / 10], e[e.len() - 1]);
+            }
+            println!("{row}");
+        }
+        let (e, c, u, v) = worst_lambert;
+        let n = u.cross(v).normalize();
+        let h = c.dot(n).abs();
+        let rho = (c - c.dot(n) * n).length();
+        let shape = LocalShapeF64::Disk { center: c, u, v, facing: 1.0 };
+        let mc = crate::ground_truth::shapes::shape_integral(&crate::brdf::Lambert, DVec3::Z, &shape, true, 1 << 20, 1);
+        let of = |count| outline_integral_f64(DMat3::IDENTITY, &ellipse_visible_polygon_f64(c, u, v, count));
+        println!(
+            "worst Lambert error of the {ELLIPSE_POLYGON_VERTICES}-gon: {e:.2e}, a disk of radius {:.3} whose plane is \
+             {h:.3} from the point, the point {rho:.3} from its axis: {ELLIPSE_POLYGON_VERTICES}-gon {:.5}, 32-gon \
+             {:.5}, 128-gon {:.5}, Monte Carlo {:.5} ± {:.5}",
+            u.length(),
+            of(ELLIPSE_POLYGON_VERTICES),
+            of(32),
+            of(128),
+            mc.value,
+            mc.std_error
+        );
+        assert!((of(128) - mc.value).abs() < 4.0 * mc.std_error, "the 128-gon reference is off");
+    }
 
     /// `unit_scale` is a power of two that brings every normal squared length into [1, 4), and
     /// every f32 (subnormals included) scales by it exactly; zero, infinity and NaN have none.
