@@ -244,7 +244,8 @@ pub fn form_factor_z(v: &[Vec3], mode: EdgeMode) -> f32 {
 /// [`form_factor_z`] of two polygons at once, bit for bit: the specular and the diffuse lobe of
 /// [`crate::shade()`]. With [`EdgeMode::Polynomial`] and [`EdgeMode::Fast`] the edges of both are
 /// integrated [`LANES`] at a time: a quad light's 4 + 4 edges are one pass of vector
-/// instructions instead of eight scalar edges, each with its own square roots and divides. [`EdgeMode::Exact`] (libm's atan2) stays scalar.
+/// instructions instead of eight scalar edges, each with its own square roots and divides.
+/// [`EdgeMode::Exact`] (libm's atan2) stays scalar.
 #[must_use]
 pub fn form_factor_z_pair(p: &[Vec3], q: &[Vec3], mode: EdgeMode) -> (f32, f32) {
     let fast = match mode {

@@ -1327,6 +1327,7 @@ mod tests {
         let counts = [8, 12, 16, 24, 32];
         let mut errs = vec![Vec::new(); counts.len()]; // (α, |error|)
         let mut worst_lambert = (0.0, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
+        let mut worst_ggx = (0.0, 0.0); // (error, roughness)
         for _ in 0..4000 {
             let (roughness, cos_theta) = (0.05 + 0.95 * g(), 0.05 + 0.95 * g());
             let p = table.sample(roughness as f32, cos_theta as f32).inv.map(f64::from);
@@ -1347,8 +1348,12 @@ mod tests {
                 for (k, &count) in counts.iter().enumerate() {
                     let e = (of(count) - reference).abs();
                     errs[k].push((alpha, e));
-                    if inv == DMat3::IDENTITY && count == ELLIPSE_POLYGON_VERTICES && e > worst_lambert.0 {
-                        worst_lambert = (e, c, u, v);
+                    if count == ELLIPSE_POLYGON_VERTICES {
+                        if inv == DMat3::IDENTITY && e > worst_lambert.0 {
+                            worst_lambert = (e, c, u, v);
+                        } else if inv != DMat3::IDENTITY && e > worst_ggx.0 {
+                            worst_ggx = (e, roughness);
+                        }
                     }
                 }
             }
@@ -1364,19 +1369,42 @@ mod tests {
             }
             println!("{row}");
         }
+        println!(
+            "worst GGX lobe error of the {ELLIPSE_POLYGON_VERTICES}-gon: {:.2e} (roughness {:.3})",
+            worst_ggx.0, worst_ggx.1
+        );
         let (e, c, u, v) = worst_lambert;
         let n = u.cross(v).normalize();
         let h = c.dot(n).abs();
         let rho = (c - c.dot(n) * n).length();
+        let radius = u.length();
+        let rim = h.hypot(radius - rho);
+        // A chord's sagitta: R(1 − cos(Δ/2)) for the 16-gon's step Δ = 2α/(N − 1).
+        let alpha = (-c.z / u.z.hypot(v.z)).acos();
+        let sagitta = radius * (1.0 - (alpha / (ELLIPSE_POLYGON_VERTICES - 1) as f64).cos());
+        // The shipped f32 path on the same disk (Lambert, white, unit radiance: diffuse = the
+        // identity lobe's integral).
+        let shaded = shade_shape(
+            &ShadingPoint { position: Vec3::ZERO, normal: Vec3::Z, view: Vec3::Z },
+            &ShapeLight {
+                shape: Shape::Disk(Disk::new(c.as_vec3(), u.as_vec3(), v.as_vec3())),
+                radiance: Vec3::ONE,
+                two_sided: true,
+            },
+            &Material { base_color: Vec3::ONE, metallic: 0.0, ..Material::default() },
+            Tables { ggx: table, diffuse: None },
+            ShadeOptions::default(),
+        );
         let shape = LocalShapeF64::Disk { center: c, u, v, facing: 1.0 };
         let mc = crate::ground_truth::shapes::shape_integral(&crate::brdf::Lambert, DVec3::Z, &shape, true, 1 << 20, 1);
         let of = |count| outline_integral_f64(DMat3::IDENTITY, &ellipse_visible_polygon_f64(c, u, v, count));
         println!(
-            "worst Lambert error of the {ELLIPSE_POLYGON_VERTICES}-gon: {e:.2e}, a disk of radius {:.3} whose plane is \
-             {h:.3} from the point, the point {rho:.3} from its axis: {ELLIPSE_POLYGON_VERTICES}-gon {:.5}, 32-gon \
-             {:.5}, 128-gon {:.5}, Monte Carlo {:.5} ± {:.5}",
-            u.length(),
+            "worst Lambert error of the {ELLIPSE_POLYGON_VERTICES}-gon: {e:.2e}, a disk of radius {radius:.3} whose plane \
+             is {h:.3} from the point, the point {rho:.3} from its axis ({rim:.3} from the rim, a chord's sagitta \
+             {sagitta:.4}): {ELLIPSE_POLYGON_VERTICES}-gon {:.5} (f32 shade_shape {:.5}), 32-gon {:.5}, 128-gon \
+             {:.5}, Monte Carlo {:.5} ± {:.5}",
             of(ELLIPSE_POLYGON_VERTICES),
+            shaded.diffuse.x,
             of(32),
             of(128),
             mc.value,
