@@ -15,8 +15,8 @@ use glam::{Mat3, Vec3};
 use ltc_core::rng::Pcg32;
 use ltc_core::shade::{LocalPolygon, integrate_light, shading_frame, specular_ltc};
 use ltc_core::{
-    EdgeMode, HorizonMode, LtcTable, MAX_CLIPPED_VERTICES, MAX_VERTICES, Material, Polygon, PolygonLight, ShadeOptions,
-    ShadingPoint, TableBrdf, Tables, clip_to_horizon, form_factor_vector, shade, sphere_form_factor,
+    EdgeMode, HorizonMode, Ltc, LtcTable, MAX_CLIPPED_VERTICES, MAX_VERTICES, Material, Polygon, PolygonLight,
+    ShadeOptions, ShadingPoint, TableBrdf, Tables, clip_to_horizon, form_factor_vector, shade, sphere_form_factor,
 };
 use ltc_render::LtcLighting;
 use ltc_render::conformance::{ConfCase, ConfResult};
@@ -664,7 +664,9 @@ fn conformance_synthetic_tables() {
 /// (`ltc_ellipse_form_factor` and its z, fed the CPU's local ellipse of each disk) and end to end
 /// from world-space inputs, Lambert and Disney, every horizon mode; disks (ellipses, one- and
 /// two-sided), spheres, lines and tubes placed above, across and below the surface's horizon,
-/// near and far, at ordinary and grazing views.
+/// near and far, at ordinary and grazing views; then 400 circular disks seen from 0.005–0.2
+/// radii off a point of their rim (most straddle the horizon there: the visible part's hardest
+/// cases, where its section's f32 steps matter most).
 #[test]
 fn conformance_shape_lights() {
     use ltc_core::{Disk, Line, Shape, ShapeLight, Sphere, Tube, shade_shape};
@@ -677,7 +679,8 @@ fn conformance_shape_lights() {
     let mut r = Pcg32::new(13, 17);
     let mut inputs = Vec::new();
     let mut cases = Vec::new();
-    for k in 0..4000 {
+    for k in 0..4400 {
+        let rim = k >= 4000;
         let normal = if k % 3 == 0 { Vec3::Y } else { rand_unit(&mut r) };
         let grazing = k % 5 == 4;
         let theta = if grazing { lerp(1.4, 1.56, r.next_f32()) } else { lerp(0.01, 1.3, r.next_f32()) };
@@ -687,6 +690,13 @@ fn conformance_shape_lights() {
         let centre = dir * lerp(0.3, 3.0, r.next_f32());
         let size = lerp(0.05, 1.0, r.next_f32());
         let shape = match k % 4 {
+            _ if rim => {
+                let axis = rand_unit(&mut r);
+                let (a, b) = axis.any_orthonormal_pair();
+                let phi = std::f32::consts::TAU * r.next_f32();
+                let off = lerp(0.005, 0.2, r.next_f32()) * size * rand_unit(&mut r);
+                Shape::Disk(Disk::circle(-(size * (phi.cos() * a + phi.sin() * b) + off), axis, size))
+            }
             // Every other disk a circle (the Lambert lobe's closed form), the others ellipses.
             0 if k % 8 == 4 => Shape::Disk(Disk::circle(centre, rand_unit(&mut r), size)),
             0 => Shape::Disk(Disk::new(centre, rand_unit(&mut r) * size, {
@@ -718,7 +728,13 @@ fn conformance_shape_lights() {
             [k % 4 / 2 * 2 + k % 2];
         let edge = if k % 7 == 3 { EdgeMode::Exact } else { EdgeMode::Polynomial };
         let inp = Input {
-            family: if grazing { "shape, grazing" } else { "shape" },
+            family: if rim {
+                "shape, next to the rim"
+            } else if grazing {
+                "shape, grazing"
+            } else {
+                "shape"
+            },
             light: light.light,
             point,
             material,
@@ -788,23 +804,27 @@ fn conformance_shape_lights() {
                     1e-6,
                 );
             }
-            // Stage visible part (an ellipse straddling z = 0): the CPU's 16-gon integrated with
-            // its clip (Ltc::integrate with the case's M⁻¹) and as it is (form_factor_z); the GPU
-            // generates the same vertices one by one (its sin/cos/acos a few ulps off libm's)
-            // and clips by segments: the polygon budget of the polygon stages (ff_tolerance).
+            // Stage visible part (an ellipse straddling z = 0): the CPU's 16-gons, built in the
+            // cosine space of the case's M⁻¹ (about the mapped horizon) and in its own, each
+            // integrated with the cosine's clip (Ltc::IDENTITY.integrate); the GPU generates the
+            // same vertices one by one (its sin/cos/acos a few ulps off libm's) and clips by
+            // segments: the polygon budget of the polygon stages (ff_tolerance).
             let straddles = c.z * c.z <= u.z * u.z + v.z * v.z || c.z <= 0.0;
-            if let (true, Some(poly)) = (straddles, ltc_core::shapes::visible_ellipse_polygon(c, u, v)) {
+            let (_, cos) = shading_frame(inp.point.normal, inp.point.view);
+            let (ltc, _) = specular_ltc(ggx, inp.material.roughness.clamp(0.0, 1.0), cos);
+            let polys = (
+                ltc_core::shapes::visible_ellipse_polygon(ltc.inv_m, c, u, v),
+                ltc_core::shapes::visible_ellipse_polygon(Mat3::IDENTITY, c, u, v),
+            );
+            if let (true, (Some(tv), Some(poly))) = (straddles, polys) {
                 rep.checked += 1;
                 if res.ellipse_visible[3] != 1.0 {
                     rep.fail("visible part", k, inp, "the GPU found no visible part");
                 }
-                let (_, cos) = shading_frame(inp.point.normal, inp.point.view);
-                let (ltc, _) = specular_ltc(ggx, inp.material.roughness.clamp(0.0, 1.0), cos);
-                let tv: Vec<Vec3> = poly.iter().map(|p| ltc.inv_m * *p).collect();
-                let x = ltc.integrate(&poly, inp.edge).max(0.0);
-                let y = ltc_core::edge::form_factor_z(&poly, inp.edge).max(0.0);
-                rep.scalar("visible part (M⁻¹, clip)", k, inp, res.ellipse_visible[0], x, ff_tolerance(&tv, false));
-                rep.scalar("visible part (z)", k, inp, res.ellipse_visible[1], y, ff_tolerance(&poly, false));
+                let x = Ltc::IDENTITY.integrate(&tv, inp.edge).max(0.0);
+                let y = Ltc::IDENTITY.integrate(&poly, inp.edge).max(0.0);
+                rep.scalar("visible part (lobe, clip)", k, inp, res.ellipse_visible[0], x, ff_tolerance(&tv, false));
+                rep.scalar("visible part (identity)", k, inp, res.ellipse_visible[1], y, ff_tolerance(&poly, false));
             }
         }
         let opts = ShadeOptions { horizon: inp.horizon, edge: inp.edge };
@@ -819,7 +839,8 @@ fn conformance_shape_lights() {
             // polygons, cap arcs) a few ulps off libm's, and at an ellipse's horizon test the two
             // sides may take the other method (the exact cone, the 16-gon of its visible part),
             // which differ by the 16-gon's approximation: 2e-3 relative (the bound of
-            // tests/render.rs's per-pixel shape test) plus 1e-5 of the radiance (measured worst: 0.22 of this bound, lavapipe).
+            // tests/render.rs's per-pixel shape test) plus 1e-5 of the radiance (measured worst:
+            // 0.35 of this bound, lavapipe and GL, on a disk seen from next to its rim).
             let tol = |v: Vec3| 2e-3 * v.length() + 1e-5 * radiance;
             rep.vector(stage, k, inp, v3(spec), cpu.specular, tol(cpu.specular));
             rep.vector(stage, k, inp, v3(diff), cpu.diffuse, tol(cpu.diffuse));

@@ -22,14 +22,19 @@
 //!   classical view factors, written without cancellation). Where it
 //!   straddles one, its visible part — the arc between the two horizon crossings, closed by the
 //!   horizon — becomes a polygon of [`ELLIPSE_POLYGON_VERTICES`] vertices with area-keeping
-//!   chords (against a 128-vertex one over random straddling disks: p90 ≤ 1.5e-4, but up to
-//!   2.4e-2 for Lambert and 7e-2 for a GGX lobe where the point is about as close to the rim as
-//!   a chord's sagitta; 32 vertices: ≤ 3.1e-3; `straddling_polygon_convergence`): built after
-//!   `M⁻¹` when only the cosine's horizon is crossed, before it (then clipped at the cosine's
-//!   horizon as a polygon) when the surface's is. (8 vertices in the cosine's space measured
-//!   0.06% worse p90 on ordinary disks: kept at 16.) Heitz & Hill 2017's equivalent sphere (a round cap of the
-//!   same form factor through the horizon-clipped sphere) is what the sphere modes use; it
-//!   approximates wherever the cone straddles a horizon and does not clip the surface's.
+//!   chords, built for each lobe in its own cosine space (after `M⁻¹`, about the straddled
+//!   horizon: the cosine's, or the surface's mapped by `M⁻¹`, a plane through the origin), then
+//!   clipped at the cosine's horizon as a polygon; its vertices are spread evenly along the
+//!   section of the ellipse's cone square to the cone's axis (`cone_section`: the same
+//!   directions, so the same integral, seen square on). Against a 1024-vertex one over random
+//!   straddling disks: p90 ≤ 9e-5 and max ≤ 1.2e-3 for Lambert and GGX lobes; next to the rim
+//!   ≤ 1.1e-3 (`straddling_polygon_convergence`, `straddling_disk_next_to_its_rim`). One polygon
+//!   along the disk's own rim, built before `M⁻¹`, was 0.43 off for Lambert and 0.97 for a GGX
+//!   lobe next to the rim: the rim's part nearest the point gets the fewest vertices per unit of
+//!   solid angle, and a sharp lobe sees the chords. Heitz & Hill 2017's equivalent sphere (a
+//!   round cap of the same form factor through the horizon-clipped sphere) is what the sphere
+//!   modes use; it approximates wherever the cone straddles a horizon and does not clip the
+//!   surface's.
 //! * **Sphere**: the disk that subtends the same cone (the circle where the tangent rays touch the
 //!   sphere: centre `c·cos²σ`, radius `R cos σ`), so the sphere's integral is the disk's. For the
 //!   cosine itself (Lambert) the cone is the sphere's and the horizon-clipped sphere formula is
@@ -491,28 +496,72 @@ fn cone(c: Vec3, u: Vec3, v: Vec3) -> Option<Cone> {
 /// the dual cone `S = uuᵀ + vvᵀ − ccᵀ`, see the module docs).
 #[must_use]
 pub fn ellipse_form_factor(c: Vec3, u: Vec3, v: Vec3) -> Vec3 {
-    let Some(Cone { c, u, v, e, x, dk }) = cone(c, u, v) else { return Vec3::ZERO };
-    let ff = (e / (x * dk)).sqrt().min(1.0);
-    // The axis: the null vector of S + xI, the largest cross product of two of its rows.
-    let row = |i: usize| u[i] * u + v[i] * v - c[i] * c + x * Vec3::AXES[i];
-    let (r0, r1, r2) = (row(0), row(1), row(2));
-    let (a, b, d) = (r0.cross(r1), r0.cross(r2), r1.cross(r2));
-    let (la, lb, ld) = (a.length_squared(), b.length_squared(), d.length_squared());
-    let mut axis = if la >= lb && la >= ld {
-        a
-    } else if lb >= ld {
-        b
-    } else {
-        d
-    };
-    if axis.dot(c) < 0.0 {
-        axis = -axis;
-    }
-    match axis.try_normalize() {
+    let Some(k) = cone(c, u, v) else { return Vec3::ZERO };
+    let ff = (k.e / (k.x * k.dk)).sqrt().min(1.0);
+    match k.axis() {
         Some(a) => ff * a,
         // A doubly degenerate S (cannot happen for a non-edge-on ellipse): fall back to the centre.
-        None => ff * c,
+        None => ff * k.c,
     }
+}
+
+impl Cone {
+    /// The cone's unit axis, on the side of the ellipse: the null vector of `S + xI`, the largest
+    /// cross product of two of its rows; `None` for a doubly degenerate `S` (not for an ellipse
+    /// that is not seen edge-on).
+    #[inline(always)]
+    fn axis(&self) -> Option<Vec3> {
+        let Cone { c, u, v, x, .. } = *self;
+        let row = |i: usize| u[i] * u + v[i] * v - c[i] * c + x * Vec3::AXES[i];
+        let (r0, r1, r2) = (row(0), row(1), row(2));
+        let (a, b, d) = (r0.cross(r1), r0.cross(r2), r1.cross(r2));
+        let (la, lb, ld) = (a.length_squared(), b.length_squared(), d.length_squared());
+        let axis = if la >= lb && la >= ld {
+            a
+        } else if lb >= ld {
+            b
+        } else {
+            d
+        };
+        let axis = if axis.dot(c) < 0.0 { -axis } else { axis };
+        axis.try_normalize()
+    }
+}
+
+/// The ellipse `(c′, u′, v′)` where the plane ⊥ the axis `â` of the cone of directions of
+/// `(c, u, v)` cuts that cone: the same directions (so the same integral), seen square on. With
+/// `S`'s eigenvalues `−x, μ1, μ2` on `â, ê1, ê2`, the cone is `y1²/μ1 + y2²/μ2 = y_a²/x`; at
+/// `y_a = √x` its section is centred on the axis, `c′ = √x·â`, and `S` restricted to the plane
+/// ⊥ `â`, `S₂`, is its matrix: any `L` with `LLᵀ = S₂` gives conjugate half-axes (its
+/// columns). `L` is `S₂`'s Cholesky factor in an orthonormal basis `(b1, b2)` of that plane,
+/// the larger diagonal entry first (pivoted, so `l00² ≥ (μ1 + μ2)/2`), and its last entry from
+/// `det S₂ = μ1μ2 = e/x` (the product of `K`'s roots) instead of `s11 − l10²`, which cancels for
+/// a flat cone. `None` where the cone is degenerate (edge-on) or its section not finite.
+///
+/// Why: the visible part's vertices (see [`ellipse_visible_polygon`]) are evenly spaced in the
+/// ellipse's own parameter, and chords of the section are chords of the disk (a plane through
+/// the origin cuts both in the same great circle); in the disk's own plane, seen from a point
+/// close to its rim, even spacing leaves that part of the rim — the part nearest the point, the
+/// largest in the point's view — with the fewest vertices per unit of solid angle, and the
+/// chords show (0.43 off at worst for Lambert, `straddling_disk_next_to_its_rim`). In the section, which
+/// the axis crosses at its centre, even spacing is close to even in solid angle.
+#[inline(always)]
+fn cone_section(c: Vec3, u: Vec3, v: Vec3) -> Option<(Vec3, Vec3, Vec3)> {
+    let k = cone(c, u, v)?;
+    let a = k.axis()?;
+    let (b1, b2) = orthonormal_basis(a);
+    let (c, u, v) = (k.c, k.u, k.v);
+    let (u1, u2, v1, v2, c1, c2) = (u.dot(b1), u.dot(b2), v.dot(b1), v.dot(b2), c.dot(b1), c.dot(b2));
+    let s00 = u1 * u1 + v1 * v1 - c1 * c1;
+    let s11 = u2 * u2 + v2 * v2 - c2 * c2;
+    let s01 = u1 * u2 + v1 * v2 - c1 * c2;
+    let (b1, b2, s00) = if s11 > s00 { (b2, b1, s11) } else { (b1, b2, s00) };
+    let rx = k.x.sqrt();
+    let l00 = s00.sqrt();
+    let l11 = k.e.sqrt() / (rx * l00);
+    let w1 = l00 * b1 + (s01 / l00) * b2;
+    let w2 = l11 * b2;
+    (l00 > 0.0 && l11.is_finite() && w1.is_finite()).then_some((rx * a, w1, w2))
 }
 
 /// `ẑ·` [`ellipse_form_factor`] for an ellipse wholly above `z = 0` (its cone's axis has
@@ -688,17 +737,34 @@ pub const TUBE_ARC_POINTS: usize = 3;
 /// arc, both ends on the horizon (see the module docs).
 pub const ELLIPSE_POLYGON_VERTICES: usize = 16;
 
-/// The polygon of [`ELLIPSE_POLYGON_VERTICES`] vertices that stands for the part above `z = 0`
-/// of the ellipse `c + u cos t + v sin t` when the ellipse straddles that plane (the polygon
-/// [`shade_shape`] integrates there: its visible arc with both ends exactly on the plane,
-/// area-keeping vertices between, facing the origin); `None` where the ellipse is wholly below.
-/// Meaningful only for an ellipse that straddles `z = 0` (one wholly above needs no polygon).
-/// Twin: `ltc_ellipse_visible_polygon` (WGSL), which generates the same vertices one by one.
+/// The polygon of [`ELLIPSE_POLYGON_VERTICES`] vertices that stands, for the lobe with this
+/// `M⁻¹`, for the part above the surface's horizon `z = 0` of the ellipse `c + u cos t + v sin t`
+/// when the ellipse straddles that plane: the polygon [`shade_shape`] integrates there, in the
+/// lobe's cosine space (the identity: the surface's own) — the visible arc, about the horizon's
+/// image under `M⁻¹`, of the section of the mapped ellipse's cone of directions square to its
+/// axis (the same directions, with vertices spread more evenly over them than along the ellipse
+/// itself), both ends exactly on that plane, area-keeping vertices between, facing the origin;
+/// `shade_shape` then clips it at the cosine's horizon. `None` where the ellipse is wholly
+/// below. Meaningful only for an ellipse that straddles `z = 0` (one wholly above needs no
+/// polygon). Twin: `ltc_ellipse_visible_polygon` (WGSL), which generates the same vertices one
+/// by one.
 #[must_use]
-pub fn visible_ellipse_polygon(c: Vec3, u: Vec3, v: Vec3) -> Option<[Vec3; ELLIPSE_POLYGON_VERTICES]> {
+pub fn visible_ellipse_polygon(inv_m: Mat3, c: Vec3, u: Vec3, v: Vec3) -> Option<[Vec3; ELLIPSE_POLYGON_VERTICES]> {
+    let inv = LobeMat(inv_m);
+    let h = if inv.is_identity() { Vec3::Z } else { horizon_normal(inv) };
     let mut out = [Vec3::ZERO; MAX_VERTICES];
-    let n = ellipse_visible_polygon(c, u, v, &mut out);
+    let n = ellipse_visible_polygon(inv_m * c, inv_m * u, inv_m * v, h, &mut out);
     (n == ELLIPSE_POLYGON_VERTICES).then(|| std::array::from_fn(|i| out[i]))
+}
+
+/// The unit normal of the image under `M⁻¹` of the surface's horizon plane `z = 0` (a plane
+/// through the origin: `M⁻¹x × M⁻¹y`), on the side of `M⁻¹z` — what is above the surface's
+/// horizon is on its positive side in the lobe's cosine space.
+#[inline(always)]
+fn horizon_normal<I: InvM>(inv: I) -> Vec3 {
+    let h = inv.apply(Vec3::X).cross(inv.apply(Vec3::Y));
+    let h = if h.dot(inv.apply(Vec3::Z)) < 0.0 { -h } else { h };
+    h.normalize_or(Vec3::Z)
 }
 
 /// Whether the ellipse `c + u cos t + v sin t` lies wholly above `z = 0`:
@@ -710,7 +776,9 @@ fn ellipse_above(c: Vec3, u: Vec3, v: Vec3) -> bool {
 
 /// The part above `z = 0` of the ellipse `(c, u, v)` (which straddles it: not
 /// [`ellipse_above`]) as a polygon of `N` = [`ELLIPSE_POLYGON_VERTICES`] vertices facing the
-/// origin: the visible arc
+/// origin, built on the section of its cone of directions ([`cone_section`], the same
+/// directions; `(c, u, v)` itself where the cone is degenerate) — below, `(c, u, v)` is that
+/// section: the visible arc
 /// `t ∈ [φ − α, φ + α]` (`z(t) = c_z + A cos(t − φ)`, `A = √(u_z² + v_z²)`, `cos α = −c_z/A`)
 /// with its two ends exactly on the horizon, closed by the horizon itself. All the vertices go
 /// to the visible arc (`m = N − 2` inside it, `Δ = 2α/(m + 1)` apart), pushed out to the radius
@@ -719,16 +787,18 @@ fn ellipse_above(c: Vec3, u: Vec3, v: Vec3) -> bool {
 /// vertices where the ellipse is wholly below. The polygon is already clipped: the horizon clip
 /// passes it through unchanged.
 #[inline(always)]
-fn ellipse_visible_polygon(c: Vec3, u: Vec3, v: Vec3, out: &mut [Vec3; MAX_VERTICES]) -> usize {
+fn ellipse_visible_polygon(c: Vec3, u: Vec3, v: Vec3, h: Vec3, out: &mut [Vec3; MAX_VERTICES]) -> usize {
     const N: usize = ELLIPSE_POLYGON_VERTICES;
+    let (c, u, v) = cone_section(c, u, v).unwrap_or((c, u, v));
     let v = if u.cross(v).dot(c) > 0.0 { -v } else { v };
-    let a = u.z.hypot(v.z);
-    if !(c.z > -a) {
+    let (hc, hu, hv) = (h.dot(c), h.dot(u), h.dot(v));
+    let a = hu.hypot(hv);
+    if !(hc > -a) {
         return 0;
     }
-    let cos_a = (-c.z / a).clamp(-1.0, 1.0);
+    let cos_a = (-hc / a).clamp(-1.0, 1.0);
     let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
-    let (cos_p, sin_p) = (u.z / a, v.z / a);
+    let (cos_p, sin_p) = (hu / a, hv / a);
     // Start at t = φ − α.
     let (mut ct, mut st) = (cos_p * cos_a + sin_p * sin_a, sin_p * cos_a - cos_p * sin_a);
     let m = (N - 2) as f32;
@@ -736,17 +806,15 @@ fn ellipse_visible_polygon(c: Vec3, u: Vec3, v: Vec3, out: &mut [Vec3; MAX_VERTI
     let (sin_d, cos_d) = step.sin_cos();
     let ratio = if sin_d > 1e-4 { step / sin_d } else { 1.0 }; // Δ / sin Δ
     let s = ((1.0 + (m - 1.0) * (m + 1.0) * ratio).sqrt() - 1.0) / (m - 1.0);
-    let mut first = c + ct * u + st * v;
-    first.z = 0.0;
-    out[0] = first;
+    let first = c + ct * u + st * v;
+    out[0] = first - h.dot(first) * h;
     for o in &mut out[1..N - 1] {
         (ct, st) = (ct * cos_d - st * sin_d, st * cos_d + ct * sin_d);
         *o = c + s * (ct * u + st * v);
     }
     // The far end, t = φ + α, exactly (not by the recurrence).
-    let mut last = c + (cos_p * cos_a - sin_p * sin_a) * u + (sin_p * cos_a + cos_p * sin_a) * v;
-    last.z = 0.0;
-    out[N - 1] = last;
+    let last = c + (cos_p * cos_a - sin_p * sin_a) * u + (sin_p * cos_a + cos_p * sin_a) * v;
+    out[N - 1] = last - h.dot(last) * h;
     N
 }
 
@@ -860,18 +928,18 @@ enum Prepared {
     Zero,
     /// The point inside the emitter.
     Hemisphere,
-    /// An ellipse (with [`HorizonMode::Clip`]: wholly above the surface's horizon); `exact`: a
-    /// sphere light's own vector form factor, exact for the identity lobe.
+    /// An ellipse (a disk, a sphere's tangent circle); `exact`: a sphere light's own vector form
+    /// factor, exact for the identity lobe. Where it straddles a horizon, each lobe builds its
+    /// visible part in its own cosine space ([`integrate_prepared`]).
     Ellipse { c: Vec3, u: Vec3, v: Vec3, exact: Option<Vec3> },
-    /// A polygon facing the origin, clipped at the surface's horizon with [`HorizonMode::Clip`]:
-    /// an ellipse's visible part (16 vertices, built above it) or a tube's outline (10, at most
-    /// 15 once clipped); `n` ≤ [`OUTLINE_VERTICES`].
-    Outline { v: [Vec3; OUTLINE_VERTICES], n: usize, exact: Option<Vec3> },
+    /// A tube's outline facing the origin (10 vertices), clipped at the surface's horizon with
+    /// [`HorizonMode::Clip`] (at most 15); `n` ≤ [`OUTLINE_VERTICES`].
+    Outline { v: [Vec3; OUTLINE_VERTICES], n: usize },
     /// A line's quad, clipped at the surface's horizon with [`HorizonMode::Clip`] (`n` ≤ 6).
     Quad { v: [Vec3; 6], n: usize },
 }
 
-/// Capacity of [`Prepared::Outline`]: the ellipse's visible part, or a tube's outline clipped
+/// Capacity of [`Prepared::Outline`] and of an ellipse's visible part: a tube's outline clipped
 /// once at the surface's horizon (a clip turns `n` vertices into at most `3n/2`). Its second
 /// clip, at a lobe's cosine horizon, needs at most `3/2` of it ([`OUTLINE_CLIPPED_VERTICES`]).
 /// Sized for the shapes' own outlines instead of the polygons' 24/36: every shading call
@@ -883,7 +951,7 @@ const _: () = assert!(ELLIPSE_POLYGON_VERTICES <= MAX_VERTICES);
 
 /// The tube's outline `v` (10 vertices) clipped at the surface's horizon (Clip) or as it is.
 #[inline(always)]
-fn prepared_outline(v: &[Vec3], options: ShadeOptions, exact: Option<Vec3>) -> Prepared {
+fn prepared_outline(v: &[Vec3], options: ShadeOptions) -> Prepared {
     let mut out = [Vec3::ZERO; OUTLINE_VERTICES];
     let n = if options.horizon == HorizonMode::Clip {
         let mut buf = [Vec3::ZERO; OUTLINE_VERTICES];
@@ -894,21 +962,7 @@ fn prepared_outline(v: &[Vec3], options: ShadeOptions, exact: Option<Vec3>) -> P
         out[..v.len()].copy_from_slice(v);
         v.len()
     };
-    Prepared::Outline { v: out, n, exact }
-}
-
-/// An ellipse as [`Prepared`]: kept as an ellipse where its integral is exact or the sphere
-/// modes ask for the equivalent sphere, else (it straddles the surface's horizon, Clip) its
-/// 16-gon, clipped exactly.
-#[inline(always)]
-fn prepared_ellipse(c: Vec3, u: Vec3, v: Vec3, options: ShadeOptions, exact: Option<Vec3>) -> Prepared {
-    if options.horizon != HorizonMode::Clip || ellipse_above(c, u, v) {
-        Prepared::Ellipse { c, u, v, exact }
-    } else {
-        let mut out = [Vec3::ZERO; OUTLINE_VERTICES];
-        let n = ellipse_visible_polygon(c, u, v, &mut out);
-        Prepared::Outline { v: out, n, exact }
-    }
+    Prepared::Outline { v: out, n }
 }
 
 /// The tangent circle of the sphere `(c, r)` seen from the origin (outside it): centre
@@ -935,11 +989,11 @@ fn prepare(local: &LocalShape, two_sided: bool, options: ShadeOptions) -> Prepar
             if facing == 0.0 || (!two_sided && facing < 0.0) {
                 return Prepared::Zero;
             }
-            prepared_ellipse(center, u, v, options, None)
+            Prepared::Ellipse { c: center, u, v, exact: None }
         }
         LocalShape::Sphere { center, radius } => {
             let (c, u, v, f) = sphere_circle(center, radius);
-            prepared_ellipse(c, u, v, options, Some(f))
+            Prepared::Ellipse { c, u, v, exact: Some(f) }
         }
         LocalShape::Line { a, b, radius } => {
             let q = line_outline(a, b, radius);
@@ -962,13 +1016,29 @@ fn prepare(local: &LocalShape, two_sided: bool, options: ShadeOptions) -> Prepar
                 // cone contains the far cap's and the body's).
                 let near = if a.length_squared() <= b.length_squared() { a } else { b };
                 let (c, u, v, f) = sphere_circle(near, radius);
-                return prepared_ellipse(c, u, v, options, Some(f));
+                return Prepared::Ellipse { c, u, v, exact: Some(f) };
             }
             let mut v = [Vec3::ZERO; MAX_VERTICES];
             let n = capsule_outline(a, b, radius, &mut v);
-            prepared_outline(&v[..n], options, None)
+            prepared_outline(&v[..n], options)
         }
     }
+}
+
+/// The visible part of the ellipse `(c, u, v)` (local frame) that straddles a horizon, for the
+/// lobe `inv`: built in the lobe's cosine space about the straddled horizon — the cosine's where
+/// `surface_above`, else the surface's mapped by `M⁻¹` — into `out`; its vertex count.
+#[inline(always)]
+fn lobe_visible_part<I: InvM>(
+    inv: I,
+    c: Vec3,
+    u: Vec3,
+    v: Vec3,
+    surface_above: bool,
+    out: &mut [Vec3; MAX_VERTICES],
+) -> usize {
+    let h = if surface_above || inv.is_identity() { Vec3::Z } else { horizon_normal(inv) };
+    ellipse_visible_polygon(inv.apply(c), inv.apply(u), inv.apply(v), h, out)
 }
 
 /// The LTC integral of a [`Prepared`] shape for one lobe.
@@ -977,29 +1047,35 @@ fn integrate_prepared<I: InvM>(inv: I, p: &Prepared, options: ShadeOptions, tabl
     let v = match *p {
         Prepared::Zero => 0.0,
         Prepared::Hemisphere => hemisphere_integral(inv, options, table),
-        Prepared::Ellipse { exact: Some(f), .. } | Prepared::Outline { exact: Some(f), .. } if inv.is_identity() => {
+        Prepared::Ellipse { exact: Some(f), .. } if inv.is_identity() => {
             // A sphere's own cone under the identity: the horizon-clipped sphere is exact.
             sphere_integral(f, options.horizon, table)
         }
         Prepared::Ellipse { c, u, v, .. } => {
             let (tc, tu, tv) = (inv.apply(c), inv.apply(u), inv.apply(v));
+            let surface_above = ellipse_above(c, u, v);
             if options.horizon != HorizonMode::Clip {
                 sphere_integral(ellipse_form_factor(tc, tu, tv), options.horizon, table)
-            } else if ellipse_above(tc, tu, tv) {
-                // The cone above the cosine's horizon: its form factor vector's z, exact.
+            } else if surface_above && ellipse_above(tc, tu, tv) {
+                // The cone above both horizons: its form factor vector's z, exact.
                 if inv.is_identity() { lambert_ellipse(tc, tu, tv) } else { ellipse_form_factor_z(tc, tu, tv) }
             } else {
-                // It straddles the cosine's horizon: its visible part as a polygon, built in the
-                // cosine's space (where the ellipse is (tc, tu, tv)). The clip passes it through
-                // (its ends lie on the horizon, the rest above it) except where an area-keeping
-                // vertex next to an end dips below; the WGSL twin clips it the same way.
+                // It straddles a horizon: its visible part as a polygon, built in this lobe's
+                // cosine space (where the ellipse is (tc, tu, tv)) about the straddled horizon —
+                // the surface's, mapped by M⁻¹ (its plane through the origin maps to a plane),
+                // else the cosine's — then clipped at the cosine's horizon. Built where the lobe
+                // integrates it, the polygon's vertices are spread by this lobe's view of it (a
+                // polygon built before M⁻¹ was 23% off next to the rim for a sharp lobe). The
+                // clip passes it through where it is already above (its ends on the horizon)
+                // except where an area-keeping vertex next to an end dips below; the WGSL twin
+                // clips it the same way.
                 let mut poly = [Vec3::ZERO; OUTLINE_VERTICES];
-                let n = ellipse_visible_polygon(tc, tu, tv, &mut poly);
+                let n = lobe_visible_part(inv, c, u, v, surface_above, &mut poly);
                 let mut buf = [Vec3::ZERO; OUTLINE_CLIPPED_VERTICES];
                 form_factor_z(clip_surface(&poly[..n], &mut buf), options.edge).max(0.0)
             }
         }
-        Prepared::Outline { ref v, n, .. } => {
+        Prepared::Outline { ref v, n } => {
             outline_integral::<I, OUTLINE_VERTICES, OUTLINE_CLIPPED_VERTICES>(inv, &v[..n], options, table)
         }
         Prepared::Quad { ref v, n } => outline_integral::<I, 4, 9>(inv, &v[..n], options, table),
@@ -1049,7 +1125,7 @@ pub fn shade_shape(
     // Polygons with both lobes exact under the clip: their edges in one lane pass, as `shade`'s.
     let unit = |(s, d): (f32, f32)| (s.clamp(0.0, 1.0), d.clamp(0.0, 1.0));
     let (i_spec, i_diff) = match prepared {
-        Prepared::Outline { ref v, n, exact: None } if options.horizon == HorizonMode::Clip => {
+        Prepared::Outline { ref v, n } if options.horizon == HorizonMode::Clip => {
             unit(lobes_above::<OUTLINE_VERTICES, OUTLINE_CLIPPED_VERTICES>(spec, diff, &v[..n], options.edge))
         }
         Prepared::Quad { ref v, n } if options.horizon == HorizonMode::Clip => {
@@ -1166,15 +1242,49 @@ fn outline_integral_f64(inv: DMat3, v: &[DVec3]) -> f64 {
     if c.len() < 3 { 0.0 } else { form_factor_vector_f64(&c).z.max(0.0) }
 }
 
-/// f64 twin of [`ellipse_visible_polygon`], by trigonometry (angles, not a recurrence).
-fn ellipse_visible_polygon_f64(c: DVec3, u: DVec3, v: DVec3, count: usize) -> Vec<DVec3> {
+/// f64 twin of [`cone_section`], computed independently: the axis and `S₂` from the Jacobi
+/// eigen-solver's eigenvectors and values (`S₂`'s Cholesky factor in the other two eigenvectors'
+/// basis is diagonal: `√μ1`, `√μ2`), centre `√x·â`. `None` for an ellipse seen edge-on.
+fn cone_section_f64(c: DVec3, u: DVec3, v: DVec3) -> Option<(DVec3, DVec3, DVec3)> {
+    let lc = c.length();
+    let (c, u, v) = (c / lc, u / lc, v / lc);
+    if !(c.dot(u.cross(v)).abs() > 0.0) {
+        return None;
+    }
+    let (vals, vecs) = jacobi_eigen(outer(u, u) + outer(v, v) - outer(c, c));
+    let i = (0..3).min_by(|&a, &b| vals[a].total_cmp(&vals[b])).unwrap_or(0);
+    let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+    let a = vecs.col(i).normalize();
+    let a = if a.dot(c) < 0.0 { -a } else { a };
+    let w = |j: usize| vals[j].max(0.0).sqrt() * vecs.col(j).normalize();
+    Some(((-vals[i]).sqrt() * a, w(j), w(k)))
+}
+
+/// f64 twin of [`ellipse_visible_polygon`]: the visible arc (on the positive side of the unit
+/// normal `h`) of the cone's section ([`cone_section_f64`]), by [`arc_polygon_f64`].
+fn ellipse_visible_polygon_f64(c: DVec3, u: DVec3, v: DVec3, h: DVec3, count: usize) -> Vec<DVec3> {
+    let (c, u, v) = cone_section_f64(c, u, v).unwrap_or((c, u, v));
+    arc_polygon_f64(c, u, v, h, count)
+}
+
+/// f64 twin of [`horizon_normal`].
+fn horizon_normal_f64(inv: DMat3) -> DVec3 {
+    let h = (inv * DVec3::X).cross(inv * DVec3::Y);
+    (if h.dot(inv * DVec3::Z) < 0.0 { -h } else { h }).normalize()
+}
+
+/// The visible arc (on the positive side of the unit normal `h`) of the ellipse `(c, u, v)`
+/// itself as [`ellipse_visible_polygon`] builds it from the section, in f64 by trigonometry
+/// (angles, not a recurrence).
+fn arc_polygon_f64(c: DVec3, u: DVec3, v: DVec3, h: DVec3, count: usize) -> Vec<DVec3> {
     let v = if u.cross(v).dot(c) > 0.0 { -v } else { v };
-    let a = u.z.hypot(v.z);
-    if !(c.z > -a) {
+    let (hc, hu, hv) = (h.dot(c), h.dot(u), h.dot(v));
+    let a = hu.hypot(hv);
+    if !(hc > -a) {
         return Vec::new();
     }
-    let alpha = (-c.z / a).clamp(-1.0, 1.0).acos();
-    let phi = v.z.atan2(u.z);
+    let alpha = (-hc / a).clamp(-1.0, 1.0).acos();
+    let phi = hv.atan2(hu);
     let m = (count - 2) as f64;
     let step = 2.0 * alpha / (m + 1.0);
     let ratio = if step > 0.0 { step / step.sin() } else { 1.0 };
@@ -1183,29 +1293,24 @@ fn ellipse_visible_polygon_f64(c: DVec3, u: DVec3, v: DVec3, count: usize) -> Ve
         .map(|j| {
             let t = phi - alpha + j as f64 * step;
             let end = j == 0 || j == count - 1;
-            let mut p = c + if end { 1.0 } else { s } * (t.cos() * u + t.sin() * v);
-            if end {
-                p.z = 0.0;
-            }
-            p
+            let p = c + if end { 1.0 } else { s } * (t.cos() * u + t.sin() * v);
+            if end { p - h.dot(p) * h } else { p }
         })
         .collect()
 }
 
 /// f64 twin of the ellipse's integral with [`HorizonMode::Clip`]: the cone's exact form factor
-/// where the ellipse is above both horizons, else its visible part's polygon (in the cosine's
-/// space where only that horizon is crossed).
+/// where the ellipse is above both horizons, else its visible part's polygon, built in the
+/// lobe's cosine space about the straddled horizon and clipped at the cosine's.
 fn ellipse_integral_f64(inv: DMat3, c: DVec3, u: DVec3, v: DVec3) -> f64 {
     let above = |c: DVec3, u: DVec3, v: DVec3| c.z > 0.0 && c.z * c.z > u.z * u.z + v.z * v.z;
     let (tc, tu, tv) = (inv * c, inv * u, inv * v);
-    if !above(c, u, v) {
-        return outline_integral_f64(inv, &ellipse_visible_polygon_f64(c, u, v, ELLIPSE_POLYGON_VERTICES));
-    }
-    if above(tc, tu, tv) {
+    let surface_above = above(c, u, v);
+    if surface_above && above(tc, tu, tv) {
         return ellipse_form_factor_f64(tc, tu, tv).z;
     }
-    let p = ellipse_visible_polygon_f64(tc, tu, tv, ELLIPSE_POLYGON_VERTICES);
-    if p.len() < 3 { 0.0 } else { form_factor_vector_f64(&p).z.max(0.0) }
+    let h = if surface_above { DVec3::Z } else { horizon_normal_f64(inv) };
+    outline_integral_f64(DMat3::IDENTITY, &ellipse_visible_polygon_f64(tc, tu, tv, h, ELLIPSE_POLYGON_VERTICES))
 }
 
 /// f64 twin of [`sphere_circle`] + the ellipse's integral (the identity exact).
@@ -1310,14 +1415,33 @@ mod tests {
     use super::*;
     use crate::EdgeMode;
 
+    /// A lobe's integral (`M⁻¹`, the ellipse, the vertex count) of an ellipse straddling the
+    /// surface's horizon by one construction of its visible part, in f64.
+    type Build = fn(DMat3, DVec3, DVec3, DVec3, usize) -> f64;
+
+    /// The shipped construction: each lobe's polygon built in its cosine space on the cone's
+    /// section, about the surface's mapped horizon, then clipped at the cosine's.
+    fn shipped(inv: DMat3, c: DVec3, u: DVec3, v: DVec3, count: usize) -> f64 {
+        let p = ellipse_visible_polygon_f64(inv * c, inv * u, inv * v, horizon_normal_f64(inv), count);
+        outline_integral_f64(DMat3::IDENTITY, &p)
+    }
+
+    /// The construction before 2026-12-17: one polygon on the disk's own arc, in the surface's
+    /// space, through each lobe's `M⁻¹`.
+    fn before(inv: DMat3, c: DVec3, u: DVec3, v: DVec3, count: usize) -> f64 {
+        outline_integral_f64(inv, &arc_polygon_f64(c, u, v, DVec3::Z, count))
+    }
+
     /// How the visible polygon of an ellipse straddling the surface's horizon converges with its
-    /// vertex count, in f64 against a 128-vertex one, over random circular disks (radius
+    /// vertex count, in f64 against a 1024-vertex one, over random circular disks (radius
     /// 0.3–1.3, centres within 2 of the point and 0.6 of its horizon, random orientation), for
     /// the identity lobe and a GGX lobe from the shipped table; errors are absolute (lobe
-    /// integrals ≤ 1) by the visible arc's half-angle α. Then the worst Lambert case against the
-    /// Monte Carlo ground truth, which confirms the reference (asserted within 4σ) and the error.
+    /// integrals ≤ 1) by the visible arc's half-angle α; for the shipped construction (the arc
+    /// of the cone's section, [`cone_section`]) and the one it replaced (the arc of the disk
+    /// itself). Then the old construction's worst Lambert case against the Monte Carlo ground
+    /// truth, which confirms the reference (asserted within 4σ), and the shipped f32 path on it.
     /// A measurement, not a bound: `cargo test --release -p ltc-core --lib --
-    /// --ignored --nocapture straddling_polygon_convergence` (docs/ACCURACY.md, *known limit*).
+    /// --ignored --nocapture straddling_polygon_convergence` (docs/ACCURACY.md, *straddling*).
     #[test]
     #[ignore]
     fn straddling_polygon_convergence() {
@@ -1325,9 +1449,13 @@ mod tests {
         let mut r = crate::rng::Pcg32::new(11, 5);
         let mut g = || r.next_f64();
         let counts = [8, 12, 16, 24, 32];
-        let mut errs = vec![Vec::new(); counts.len()]; // (α, |error|)
-        let mut worst_lambert = (0.0, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
-        let mut worst_ggx = (0.0, 0.0); // (error, roughness)
+        let builds: [(&str, Build); 2] =
+            [("cone section, per lobe (shipped)", shipped), ("disk plane (before)", before)];
+        // [build][count]: (α, |error|)
+        let mut errs = vec![vec![Vec::new(); counts.len()]; builds.len()];
+        let mut worst_lambert = vec![(0.0, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO); builds.len()];
+        let mut worst_ggx = vec![(0.0, 0.0, 0.0); builds.len()]; // (error, roughness, value)
+        let mut reference_gap: f64 = 0.0;
         for _ in 0..4000 {
             let (roughness, cos_theta) = (0.05 + 0.95 * g(), 0.05 + 0.95 * g());
             let p = table.sample(roughness as f32, cos_theta as f32).inv.map(f64::from);
@@ -1343,45 +1471,52 @@ mod tests {
             }
             let alpha = (-c.z / a).acos();
             for inv in [DMat3::IDENTITY, ggx] {
-                let of = |count| outline_integral_f64(inv, &ellipse_visible_polygon_f64(c, u, v, count));
-                let reference = of(128);
-                for (k, &count) in counts.iter().enumerate() {
-                    let e = (of(count) - reference).abs();
-                    errs[k].push((alpha, e));
-                    if count == ELLIPSE_POLYGON_VERTICES {
-                        if inv == DMat3::IDENTITY && e > worst_lambert.0 {
-                            worst_lambert = (e, c, u, v);
-                        } else if inv != DMat3::IDENTITY && e > worst_ggx.0 {
-                            worst_ggx = (e, roughness);
+                let reference = shipped(inv, c, u, v, 1024);
+                reference_gap = reference_gap.max((reference - before(inv, c, u, v, 1024)).abs());
+                for (b, (_, build)) in builds.iter().enumerate() {
+                    for (k, &count) in counts.iter().enumerate() {
+                        let value = build(inv, c, u, v, count);
+                        let e = (value - reference).abs();
+                        errs[b][k].push((alpha, e));
+                        if count == ELLIPSE_POLYGON_VERTICES {
+                            if inv == DMat3::IDENTITY && e > worst_lambert[b].0 {
+                                worst_lambert[b] = (e, c, u, v);
+                            } else if inv != DMat3::IDENTITY && e > worst_ggx[b].0 {
+                                worst_ggx[b] = (e, roughness, reference);
+                            }
                         }
                     }
                 }
             }
         }
-        println!("| vertices | α < 1: p90 | max | 1 ≤ α < 2: p90 | max | α ≥ 2: p90 | max |");
-        println!("|---:|---:|---:|---:|---:|---:|---:|");
-        for (k, &count) in counts.iter().enumerate() {
-            let mut row = format!("| {count} |");
-            for (lo, hi) in [(0.0, 1.0), (1.0, 2.0), (2.0, 4.0)] {
-                let mut e: Vec<f64> = errs[k].iter().filter(|(a, _)| (lo..hi).contains(a)).map(|x| x.1).collect();
-                e.sort_by(f64::total_cmp);
-                row += &format!(" {:.1e} | {:.1e} |", e[e.len() * 9 / 10], e[e.len() - 1]);
+        println!("the two 1024-vertex references differ by at most {reference_gap:.1e}");
+        println!("| construction | vertices | α < 1: p90 | max | 1 ≤ α < 2: p90 | max | α ≥ 2: p90 | max |");
+        println!("|---|---:|---:|---:|---:|---:|---:|---:|");
+        for (b, (name, _)) in builds.iter().enumerate() {
+            for (k, &count) in counts.iter().enumerate() {
+                let mut row = format!("| {name} | {count} |");
+                for (lo, hi) in [(0.0, 1.0), (1.0, 2.0), (2.0, 4.0)] {
+                    let mut e: Vec<f64> =
+                        errs[b][k].iter().filter(|(a, _)| (lo..hi).contains(a)).map(|x| x.1).collect();
+                    e.sort_by(f64::total_cmp);
+                    row += &format!(" {:.1e} | {:.1e} |", e[e.len() * 9 / 10], e[e.len() - 1]);
+                }
+                println!("{row}");
             }
-            println!("{row}");
+            let (e, rough, value) = worst_ggx[b];
+            println!(
+                "{name}: worst {ELLIPSE_POLYGON_VERTICES}-gon error, Lambert {:.2e}, GGX {e:.2e} (roughness {rough:.3}, \
+                 integral {value:.4}: {:.2}%)",
+                worst_lambert[b].0,
+                100.0 * e / value
+            );
         }
-        println!(
-            "worst GGX lobe error of the {ELLIPSE_POLYGON_VERTICES}-gon: {:.2e} (roughness {:.3})",
-            worst_ggx.0, worst_ggx.1
-        );
-        let (e, c, u, v) = worst_lambert;
+        let (_, c, u, v) = worst_lambert[1];
         let n = u.cross(v).normalize();
         let h = c.dot(n).abs();
         let rho = (c - c.dot(n) * n).length();
         let radius = u.length();
         let rim = h.hypot(radius - rho);
-        // A chord's sagitta: R(1 − cos(Δ/2)) for the 16-gon's step Δ = 2α/(N − 1).
-        let alpha = (-c.z / u.z.hypot(v.z)).acos();
-        let sagitta = radius * (1.0 - (alpha / (ELLIPSE_POLYGON_VERTICES - 1) as f64).cos());
         // The shipped f32 path on the same disk (Lambert, white, unit radiance: diffuse = the
         // identity lobe's integral).
         let shaded = shade_shape(
@@ -1397,20 +1532,82 @@ mod tests {
         );
         let shape = LocalShapeF64::Disk { center: c, u, v, facing: 1.0 };
         let mc = crate::ground_truth::shapes::shape_integral(&crate::brdf::Lambert, DVec3::Z, &shape, true, 1 << 20, 1);
-        let of = |count| outline_integral_f64(DMat3::IDENTITY, &ellipse_visible_polygon_f64(c, u, v, count));
+        let of = |build: Build, count| build(DMat3::IDENTITY, c, u, v, count);
         println!(
-            "worst Lambert error of the {ELLIPSE_POLYGON_VERTICES}-gon: {e:.2e}, a disk of radius {radius:.3} whose plane \
-             is {h:.3} from the point, the point {rho:.3} from its axis ({rim:.3} from the rim, a chord's sagitta \
-             {sagitta:.4}): {ELLIPSE_POLYGON_VERTICES}-gon {:.5} (f32 shade_shape {:.5}), 32-gon {:.5}, 128-gon \
-             {:.5}, Monte Carlo {:.5} ± {:.5}",
-            of(ELLIPSE_POLYGON_VERTICES),
+            "the disk-plane construction's worst Lambert case, a disk of radius {radius:.3} whose plane is {h:.3} \
+             from the point, the point {rho:.3} from its axis ({rim:.3} from the rim): disk-plane \
+             {ELLIPSE_POLYGON_VERTICES}-gon {:.5}, cone-section {ELLIPSE_POLYGON_VERTICES}-gon {:.5} (f32 shade_shape \
+             {:.5}), 1024-gon {:.5}, Monte Carlo {:.5} ± {:.5}",
+            of(before, ELLIPSE_POLYGON_VERTICES),
+            of(shipped, ELLIPSE_POLYGON_VERTICES),
             shaded.diffuse.x,
-            of(32),
-            of(128),
+            of(shipped, 1024),
             mc.value,
             mc.std_error
         );
-        assert!((of(128) - mc.value).abs() < 4.0 * mc.std_error, "the 128-gon reference is off");
+        assert!((of(shipped, 1024) - mc.value).abs() < 4.0 * mc.std_error, "the reference is off");
+    }
+
+    /// A straddling disk seen from next to its rim: the shipped f32 integral (each lobe's
+    /// 16-vertex visible part, built in its cosine space on the cone's section) against the f64
+    /// 1024-vertex one, for the identity lobe and a sharp GGX lobe (roughness 0.1, a table
+    /// sample's M⁻¹), over seeded circular disks with the point 0.005–0.2 radii from a random
+    /// rim point; and, so that the sweep is known to reach the hard cases, the construction it
+    /// replaced (one polygon on the disk's own arc, through each M⁻¹) in f64 on the same disks,
+    /// which must be worse than 1e-2 somewhere (it is 0.43 and 0.97). Bounds: measured 8.2e-4
+    /// (Lambert) and 1.1e-3 (GGX) here; over 4000 random straddling disks
+    /// (`straddling_polygon_convergence`) the f64 16-gons are at most 2.9e-4 and 1.2e-3 off, and
+    /// the f32 cone adds ~1e-5 (`f32_cone_matches_the_jacobi_reference`); 2e-3 and 3e-3 leave
+    /// room for f32 rounding of the recurrence next to the rim, far below the 1e-2 that fails
+    /// the old construction.
+    #[test]
+    fn straddling_disk_next_to_its_rim() {
+        let table = crate::defaults::ggx();
+        let p = table.sample(0.1, 0.6).inv.map(f64::from);
+        let ggx = DMat3::from_cols(DVec3::new(p[0], 0.0, p[1]), DVec3::Y, DVec3::new(p[2], 0.0, p[3]));
+        let lobes =
+            [(Ltc::IDENTITY, DMat3::IDENTITY, 2e-3), (Ltc::try_from_inverse(ggx.as_mat3()).unwrap(), ggx, 3e-3)];
+        let mut r = crate::rng::Pcg32::new(23, 9);
+        let mut g = || r.next_f64();
+        let (mut worst, mut worst_rel, mut worst_before, mut cases) = ([0.0f64; 2], [0.0f64; 2], [0.0f64; 2], 0);
+        while cases < 2000 {
+            let n = DVec3::new(2.0 * g() - 1.0, 2.0 * g() - 1.0, 2.0 * g() - 1.0).normalize();
+            let (e1, e2) = orthonormal_basis_f64(n);
+            let radius = 0.3 + g();
+            let phi = std::f64::consts::TAU * g();
+            let rim = radius * (phi.cos() * e1 + phi.sin() * e2);
+            let off = DVec3::new(2.0 * g() - 1.0, 2.0 * g() - 1.0, 2.0 * g() - 1.0).normalize();
+            let c = -(rim + (0.005 + 0.195 * g()) * radius * off);
+            let (u, v) = (radius * e1, radius * e2);
+            if !(c.z.abs() < u.z.hypot(v.z)) {
+                continue; // not straddling
+            }
+            cases += 1;
+            let facing = if u.cross(v).dot(c) < 0.0 { 1.0 } else { -1.0 };
+            let local = LocalShape::Disk { center: c.as_vec3(), u: u.as_vec3(), v: v.as_vec3(), facing };
+            for (k, (ltc, inv, bound)) in lobes.iter().enumerate() {
+                let reference = shipped(*inv, c, u, v, 1024);
+                let got = f64::from(integrate_shape(ltc, &local, true, ShadeOptions::default(), None));
+                let e = (got - reference).abs();
+                assert!(e <= *bound, "lobe {k}: {got} against {reference} (c {c}, u {u}, v {v})");
+                worst[k] = worst[k].max(e);
+                if reference > 0.01 {
+                    worst_rel[k] = worst_rel[k].max(e / reference);
+                }
+                worst_before[k] =
+                    worst_before[k].max((before(*inv, c, u, v, ELLIPSE_POLYGON_VERTICES) - reference).abs());
+            }
+        }
+        assert!(worst_before[0] > 1e-2, "the sweep misses the rim's hard cases: {worst_before:?}");
+        println!(
+            "worst: Lambert {:.1e} ({:.2}%), GGX {:.1e} ({:.2}%); the disk plane's 16-gon: Lambert {:.1e}, GGX {:.1e}",
+            worst[0],
+            100.0 * worst_rel[0],
+            worst[1],
+            100.0 * worst_rel[1],
+            worst_before[0],
+            worst_before[1]
+        );
     }
 
     /// `unit_scale` is a power of two that brings every normal squared length into [1, 4), and
@@ -1471,8 +1668,7 @@ mod tests {
                 let single = if let Prepared::Zero = prepared {
                     Shaded::default()
                 } else {
-                    paired +=
-                        usize::from(matches!(prepared, Prepared::Outline { exact: None, .. } | Prepared::Quad { .. }));
+                    paired += usize::from(matches!(prepared, Prepared::Outline { .. } | Prepared::Quad { .. }));
                     let PointLobes { spec, s, diff, diff_norm } = point_lobes(m, tables, cos_theta);
                     let i_spec = integrate_prepared(spec, &prepared, options, Some(table));
                     let i_diff = integrate_prepared(diff, &prepared, options, Some(table));

@@ -66,8 +66,9 @@ struct ConfResult {
     diffuse_quad_disney: vec4f,
     // Stage `cone`: ltc_ellipse_form_factor of the CPU's ellipse (xyz), ltc_ellipse_form_factor_z (w).
     ellipse_ff: vec4f,
-    // Stage `visible part`: ltc_visible_ellipse_lobes of the CPU's ellipse with the CPU's M⁻¹ —
-    // through M⁻¹ and the cosine's clip (x), the z of its form factor as it is (y); valid (w).
+    // Stage `visible part`: ltc_visible_ellipse_lobes of the CPU's ellipse straddling z = 0 —
+    // built in the cosine space of the CPU's M⁻¹ about the mapped horizon, through the cosine's
+    // clip (x), and built as it is (the identity lobe, y); valid (w).
     ellipse_visible: vec4f,
     // Stage `circle`: ltc_circle_form_factor_z of the CPU's ellipse (x), ltc_lambert_ellipse (y).
     circle_ff: vec4f,
@@ -180,11 +181,9 @@ fn conformance(@builtin(global_invocation_id) gid: vec3u) {
     let eu = c.ellipse[1].xyz;
     let ev = c.ellipse[2].xyz;
     r.ellipse_ff = vec4f(ltc_ellipse_form_factor(ec, eu, ev), ltc_ellipse_form_factor_z(ec, eu, ev));
-    let vis = ltc_ellipse_visible_polygon(ec, eu, ev);
-    var prep_cpu: LtcPrepared;
-    prep_cpu.spec_inv_m = inv_m;
-    prep_cpu.diff_inv_m = mat3x3f(vec3f(1.0, 0.0, 0.0), vec3f(0.0, 1.0, 0.0), vec3f(0.0, 0.0, 1.0));
-    r.ellipse_visible = vec4f(ltc_visible_ellipse_lobes(prep_cpu, vis, true, true, false, edge), 0.0, select(0.0, 1.0, vis.valid));
+    let vis_s = ltc_ellipse_visible_polygon(inv_m * ec, inv_m * eu, inv_m * ev, ltc_horizon_normal(inv_m));
+    let vis = ltc_ellipse_visible_polygon(ec, eu, ev, vec3f(0.0, 0.0, 1.0));
+    r.ellipse_visible = vec4f(ltc_visible_ellipse_lobes(vis_s, vis, true, false, edge), 0.0, select(0.0, 1.0, vis.valid && vis_s.valid));
     r.circle_ff = vec4f(ltc_circle_form_factor_z(ec, eu, ev), ltc_lambert_ellipse(ec, eu, ev), 0.0, 0.0);
     let kind = (c.light.flags >> LTC_LIGHT_SHAPE_SHIFT) & 7u;
     if (kind != 0u) {

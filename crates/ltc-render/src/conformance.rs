@@ -87,8 +87,9 @@ pub struct ConfResult {
     pub diffuse_quad_disney: [f32; 4],
     /// `ltc_ellipse_form_factor` of the case's ellipse (xyz), `ltc_ellipse_form_factor_z` (w).
     pub ellipse_ff: [f32; 4],
-    /// `ltc_visible_ellipse_lobes` of the case's ellipse with the case's `inv_m`: through `M⁻¹`
-    /// and the cosine's clip (x), the z of its form factor (y); 1 in w where the polygon exists.
+    /// `ltc_visible_ellipse_lobes` of the case's ellipse straddling z = 0: built in the cosine
+    /// space of the case's `inv_m` about the mapped horizon, through the cosine's clip (x), and
+    /// for the identity lobe (y); 1 in w where both polygons exist.
     pub ellipse_visible: [f32; 4],
     /// `ltc_circle_form_factor_z` of the case's ellipse (x; the stage's input only where it is a
     /// circle wholly above z = 0), `ltc_lambert_ellipse` (y).

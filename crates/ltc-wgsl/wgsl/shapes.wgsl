@@ -142,17 +142,13 @@ fn ltc_cone(c_in: vec3f, u_in: vec3f, v_in: vec3f) -> LtcCone {
     return r;
 }
 
-// Twin: ltc_core::shapes::ellipse_form_factor (the equivalent-sphere vector form factor).
-fn ltc_ellipse_form_factor(c_in: vec3f, u_in: vec3f, v_in: vec3f) -> vec3f {
-    let k = ltc_cone(c_in, u_in, v_in);
-    if (!k.ok) {
-        return vec3f(0.0);
-    }
+// Twin: ltc_core::shapes::Cone::axis — the cone's unit axis (the null vector of S + xI, the
+// largest cross product of two of its rows) on the ellipse's side; zero for a doubly degenerate S.
+fn ltc_cone_axis(k: LtcCone) -> vec3f {
     let c = k.c;
     let u = k.u;
     let v = k.v;
     let x = k.x;
-    let ff = min(sqrt(k.e / (x * k.dk)), 1.0);
     let r0 = u.x * u + v.x * v - c.x * c + x * vec3f(1.0, 0.0, 0.0);
     let r1 = u.y * u + v.y * v - c.y * c + x * vec3f(0.0, 1.0, 0.0);
     let r2 = u.z * u + v.z * v - c.z * c + x * vec3f(0.0, 0.0, 1.0);
@@ -171,17 +167,87 @@ fn ltc_ellipse_form_factor(c_in: vec3f, u_in: vec3f, v_in: vec3f) -> vec3f {
     if (dot(axis, c) < 0.0) {
         axis = -axis;
     }
-    let len = length(axis);
-    if (len > 0.0 && len < 3.4028235e38) {
-        return ff * (axis / len);
+    return ltc_normalize_or_zero(axis);
+}
+
+// Twin: ltc_core::shapes::ellipse_form_factor (the equivalent-sphere vector form factor).
+fn ltc_ellipse_form_factor(c_in: vec3f, u_in: vec3f, v_in: vec3f) -> vec3f {
+    let k = ltc_cone(c_in, u_in, v_in);
+    if (!k.ok) {
+        return vec3f(0.0);
     }
-    return ff * c;
+    let ff = min(sqrt(k.e / (k.x * k.dk)), 1.0);
+    let axis = ltc_cone_axis(k);
+    if (any(axis != vec3f(0.0))) {
+        return ff * axis;
+    }
+    return ff * k.c;
+}
+
+// Twin: ltc_core::shapes::cone_section — the ellipse where the plane ⊥ the cone's axis cuts
+// the cone of directions of (c, u, v): centre √x·â, conjugate half-axes the columns of the
+// pivoted Cholesky factor of S restricted to that plane (its last entry from det = e/x); `ok`
+// false where the cone is degenerate or the section not finite (the caller keeps (c, u, v)).
+struct LtcSection {
+    c: vec3f,
+    u: vec3f,
+    v: vec3f,
+    ok: bool,
+}
+
+fn ltc_cone_section(c_in: vec3f, u_in: vec3f, v_in: vec3f) -> LtcSection {
+    return ltc_section_of_cone(ltc_cone(c_in, u_in, v_in), c_in, u_in, v_in);
+}
+
+// The same from the ellipse's cone `k` (of c_in, u_in, v_in).
+fn ltc_section_of_cone(k: LtcCone, c_in: vec3f, u_in: vec3f, v_in: vec3f) -> LtcSection {
+    var r = LtcSection(c_in, u_in, v_in, false);
+    if (!k.ok) {
+        return r;
+    }
+    let a = ltc_cone_axis(k);
+    if (all(a == vec3f(0.0))) {
+        return r;
+    }
+    let basis = ltc_orthonormal_basis(a);
+    let c = k.c;
+    let u = k.u;
+    let v = k.v;
+    let u1 = dot(u, basis[0]);
+    let u2 = dot(u, basis[1]);
+    let v1 = dot(v, basis[0]);
+    let v2 = dot(v, basis[1]);
+    let c1 = dot(c, basis[0]);
+    let c2 = dot(c, basis[1]);
+    var s00 = u1 * u1 + v1 * v1 - c1 * c1;
+    let s11 = u2 * u2 + v2 * v2 - c2 * c2;
+    let s01 = u1 * u2 + v1 * v2 - c1 * c2;
+    var b1 = basis[0];
+    var b2 = basis[1];
+    if (s11 > s00) {
+        b1 = basis[1];
+        b2 = basis[0];
+        s00 = s11;
+    }
+    let rx = sqrt(k.x);
+    let l00 = sqrt(s00);
+    let l11 = sqrt(k.e) / (rx * l00);
+    let w1 = l00 * b1 + (s01 / l00) * b2;
+    let big = 3.4028235e38;
+    if (l00 > 0.0 && abs(l11) <= big && all(abs(w1) <= vec3f(big))) {
+        r = LtcSection(rx * a, w1, l11 * b2, true);
+    }
+    return r;
 }
 
 // Twin: ltc_core::shapes::ellipse_form_factor_z — the z of ltc_ellipse_form_factor for an
 // ellipse wholly above z = 0, from the adjugate of S + xI (no eigenvector).
 fn ltc_ellipse_form_factor_z(c_in: vec3f, u_in: vec3f, v_in: vec3f) -> f32 {
-    let k = ltc_cone(c_in, u_in, v_in);
+    return ltc_cone_form_factor_z(ltc_cone(c_in, u_in, v_in));
+}
+
+// The same from the ellipse's cone (shared with its section where a lobe may need both).
+fn ltc_cone_form_factor_z(k: LtcCone) -> f32 {
     if (!k.ok) {
         return 0.0;
     }
@@ -356,9 +422,21 @@ fn ltc_vector_close(o: LtcVectorStream, sign: f32, horizon: u32, edge: u32) -> v
 
 // ---- Outlines ---------------------------------------------------------------------------------
 
-// Twin: ltc_core::shapes::ellipse_visible_polygon — the part above z = 0 of an ellipse that
-// straddles it, as LTC_ELLIPSE_POLYGON_VERTICES vertices facing the origin: `first` and `last`
-// exactly on the horizon, between them 14 area-keeping vertices c + s·(cos t·u + sin t·v), t
+// Twin: ltc_core::shapes::horizon_normal — the unit normal of the image under M⁻¹ of the
+// surface's horizon plane, on the side of M⁻¹z (z for the identity).
+fn ltc_horizon_normal(inv_m: mat3x3f) -> vec3f {
+    var h = cross(inv_m[0], inv_m[1]);
+    if (dot(h, inv_m[2]) < 0.0) {
+        h = -h;
+    }
+    let n = ltc_normalize_or_zero(h);
+    return select(n, vec3f(0.0, 0.0, 1.0), all(n == vec3f(0.0)));
+}
+
+// Twin: ltc_core::shapes::ellipse_visible_polygon — the part on the positive side of the plane
+// through the origin with unit normal `h` of an ellipse that straddles it, as
+// LTC_ELLIPSE_POLYGON_VERTICES vertices facing the origin, built on the section of its cone
+// (ltc_cone_section; c, u, v below are the section's): `first` and `last` exactly on the plane, between them 14 area-keeping vertices c + s·(cos t·u + sin t·v), t
 // stepping by (cos_d, sin_d) from (ct, st) (the vertices are generated where they are used, see
 // ltc_visible_ellipse_lobes); `valid` false where the ellipse is wholly below (the Rust twin's 0
 // vertices).
@@ -376,18 +454,28 @@ struct LtcVisibleEllipse {
     valid: bool,
 }
 
-fn ltc_ellipse_visible_polygon(c: vec3f, u: vec3f, v_in: vec3f) -> LtcVisibleEllipse {
+fn ltc_ellipse_visible_polygon(c_in: vec3f, u_in: vec3f, v_in: vec3f, h: vec3f) -> LtcVisibleEllipse {
+    return ltc_section_visible_polygon(ltc_cone_section(c_in, u_in, v_in), h);
+}
+
+// The same from the ellipse's section (ltc_section_of_cone, when the caller has the cone).
+fn ltc_section_visible_polygon(section: LtcSection, h: vec3f) -> LtcVisibleEllipse {
     var e: LtcVisibleEllipse;
-    var v = v_in;
-    if (dot(cross(u, v_in), c) > 0.0) {
-        v = -v_in;
+    let c = section.c;
+    let u = section.u;
+    var v = section.v;
+    if (dot(cross(u, v), c) > 0.0) {
+        v = -v;
     }
-    let a = length(vec2f(u.z, v.z));
-    e.valid = c.z > -a;
-    let cos_a = clamp(-c.z / a, -1.0, 1.0);
+    let hc = dot(h, c);
+    let hu = dot(h, u);
+    let hv = dot(h, v);
+    let a = length(vec2f(hu, hv));
+    e.valid = hc > -a;
+    let cos_a = clamp(-hc / a, -1.0, 1.0);
     let sin_a = sqrt(max(1.0 - cos_a * cos_a, 0.0));
-    let cos_p = u.z / a;
-    let sin_p = v.z / a;
+    let cos_p = hu / a;
+    let sin_p = hv / a;
     e.ct = cos_p * cos_a + sin_p * sin_a;
     e.st = sin_p * cos_a - cos_p * sin_a;
     let m = f32(LTC_ELLIPSE_POLYGON_VERTICES - 2u);
@@ -402,10 +490,10 @@ fn ltc_ellipse_visible_polygon(c: vec3f, u: vec3f, v_in: vec3f) -> LtcVisibleEll
     e.c = c;
     e.u = u;
     e.v = v;
-    e.first = c + e.ct * u + e.st * v;
-    e.first.z = 0.0;
-    e.last = c + (cos_p * cos_a - sin_p * sin_a) * u + (sin_p * cos_a + cos_p * sin_a) * v;
-    e.last.z = 0.0;
+    let first = c + e.ct * u + e.st * v;
+    e.first = first - dot(h, first) * h;
+    let last = c + (cos_p * cos_a - sin_p * sin_a) * u + (sin_p * cos_a + cos_p * sin_a) * v;
+    e.last = last - dot(h, last) * h;
     return e;
 }
 
@@ -418,53 +506,60 @@ fn ltc_arc_vertex(e: LtcVisibleEllipse, cs: vec2f) -> vec3f {
     return e.c + e.s * (cs.x * e.u + cs.y * e.v);
 }
 
-// The visible part of an ellipse, vertex by vertex (each max(·, 0)): x through the cosine's clip
-// — with `spec`, of the part built in the surface's space through the specular M⁻¹; without,
-// the whole integral of a part built in a lobe's own cosine space (there the part is above
-// z = 0 and the clip passes it through, as the Rust twin's clip does); y, only where
-// `sum_lambert` (Lambert's: the z of the part's vector form factor as it is) or `disney` (the
-// Disney lobe through its M⁻¹ and clip) asks for it, else 0. The vertices are generated as they are
-// used, each transformed and normalized once: no array, and one loop (the closing edges
-// included) whose iterations a driver skips when no invocation of the group needs the polygon.
-// Where `sum_lambert` and `disney` are constants false (spheres and tube caps: their Lambert lobe is
-// exact) the loop integrates one chain.
-fn ltc_visible_ellipse_lobes(p: LtcPrepared, e: LtcVisibleEllipse, spec: bool, sum_lambert: bool, disney: bool, edge: u32) -> vec2f {
-    let s0 = select(e.first, p.spec_inv_m * e.first, spec);
-    let d0 = p.diff_inv_m * e.first;
-    let n0 = ltc_normalize_or_zero(e.first);
-    var main = LtcChain(s0, s0, 0.0);
-    var diff = LtcChain(d0, d0, 0.0);
+// Vertex k (1..=LTC_ELLIPSE_POLYGON_VERTICES) of the visible part once the angle `cs` has
+// stepped to it: an arc vertex, the far end (k = N − 1, exactly on the plane), then the first
+// again (k = N, the closing edge).
+fn ltc_arc_next(e: LtcVisibleEllipse, cs: vec2f, k: u32) -> vec3f {
+    var next = ltc_arc_vertex(e, cs);
+    if (k == LTC_ELLIPSE_POLYGON_VERTICES - 1u) {
+        next = e.last;
+    }
+    if (k == LTC_ELLIPSE_POLYGON_VERTICES) {
+        next = e.first;
+    }
+    return next;
+}
+
+// The visible parts of an ellipse for two lobes, each built in its lobe's cosine space and
+// integrated through the cosine's clip (the part above z = 0 passes through, as the Rust twin's
+// clip does), vertex by vertex in lockstep (each max(·, 0)): x from `main`, y from `second`
+// where `has_second` (else 0): through the cosine's clip where `second_clip`, else (the Lambert
+// lobe's part, built above z = 0 in the surface's own space) the z of its form factor as it is
+// (the Rust twin's clip differs only where an area-keeping vertex next to an end dips below z = 0:
+// within the visible-part stage's tolerance). The vertices are generated as they are used: no array, and one
+// loop (the closing edges included) whose iterations a driver skips when no invocation of the
+// group needs the polygon. Where `has_second` is a constant false (spheres and tube caps: their
+// Lambert lobe is exact) the loop integrates one chain.
+fn ltc_visible_ellipse_lobes(main_e: LtcVisibleEllipse, second_e: LtcVisibleEllipse, has_second: bool, second_clip: bool, edge: u32) -> vec2f {
+    var main = LtcChain(main_e.first, main_e.first, 0.0);
+    var second = LtcChain(second_e.first, second_e.first, 0.0);
     var sum = 0.0;
-    var cs = vec2f(e.ct, e.st);
-    var prev_n = n0;
-    var prev_s = s0;
-    var prev_d = d0;
+    var prev_n = ltc_normalize_or_zero(second_e.first);
+    var cs = vec2f(main_e.ct, main_e.st);
+    var cs2 = vec2f(second_e.ct, second_e.st);
+    var prev = main_e.first;
+    var prev2 = second_e.first;
     for (var k = 1u; k <= LTC_ELLIPSE_POLYGON_VERTICES; k++) {
-        cs = ltc_arc_step(e, cs);
-        var next = ltc_arc_vertex(e, cs);
-        if (k == LTC_ELLIPSE_POLYGON_VERTICES - 1u) {
-            next = e.last;
-        }
-        if (k == LTC_ELLIPSE_POLYGON_VERTICES) {
-            next = e.first;
-        }
-        let next_s = select(next, p.spec_inv_m * next, spec);
-        main = ltc_chain_add(main, prev_s, next_s, edge);
-        prev_s = next_s;
-        if (sum_lambert) {
-            let next_n = ltc_normalize_or_zero(next);
-            sum += ltc_edge(prev_n, next_n, edge).z;
-            prev_n = next_n;
-        }
-        if (disney) {
-            let next_d = p.diff_inv_m * next;
-            diff = ltc_chain_add(diff, prev_d, next_d, edge);
-            prev_d = next_d;
+        cs = ltc_arc_step(main_e, cs);
+        let next = ltc_arc_next(main_e, cs, k);
+        main = ltc_chain_add(main, prev, next, edge);
+        prev = next;
+        if (has_second) {
+            cs2 = ltc_arc_step(second_e, cs2);
+            let next2 = ltc_arc_next(second_e, cs2, k);
+            if (second_clip) {
+                second = ltc_chain_add(second, prev2, next2, edge);
+            } else {
+                let next_n = ltc_normalize_or_zero(next2);
+                sum += ltc_edge(prev_n, next_n, edge).z;
+                prev_n = next_n;
+            }
+            prev2 = next2;
         }
     }
-    var i = vec2f(ltc_chain_close(main, edge), -LTC_INV_TWO_PI * sum);
-    if (disney) {
-        i.y = ltc_chain_close(diff, edge);
+    var i = vec2f(ltc_chain_close(main, edge), 0.0);
+    if (has_second) {
+        i.y = select(-LTC_INV_TWO_PI * sum, ltc_chain_close(second, edge), second_clip);
     }
     return max(i, vec2f(0.0));
 }
@@ -592,9 +687,10 @@ fn ltc_hemisphere_lobe(inv_m: mat3x3f, identity: bool, horizon: u32) -> f32 {
 // Both lobes (x: specular, y: diffuse, each clamped to [0, 1]) of an ellipse (a disk, a sphere's
 // or a tube cap's tangent circle); `exact`: a sphere's own vector form factor (`has_exact`),
 // exact for the Lambert lobe. Clip: each lobe's cone where the ellipse is above both horizons
-// (exact); where it straddles the surface's, its visible part; where it straddles only the
-// specular lobe's cosine horizon, its visible part built in that lobe's space — one polygon
-// loop serves both (the Disney lobe's own straddling case takes a second one).
+// (exact); where it straddles a horizon, its visible part built in the lobe's own cosine space
+// about the straddled horizon (the surface's mapped by M⁻¹, else the cosine's) — one loop
+// serves the specular lobe and, where the surface's horizon is straddled, the diffuse one (the
+// Disney lobe's own cosine-straddling case takes a second loop).
 fn ltc_ellipse_lobes(p: LtcPrepared, c: vec3f, u: vec3f, v: vec3f, exact: vec3f, has_exact: bool, horizon: u32, edge: u32, disney: bool) -> vec2f {
     var i = vec2f(0.0);
     let exact_diffuse = has_exact && !disney;
@@ -613,7 +709,9 @@ fn ltc_ellipse_lobes(p: LtcPrepared, c: vec3f, u: vec3f, v: vec3f, exact: vec3f,
     } else {
         let above = ltc_ellipse_above(c, u, v);
         let spec_above = ltc_ellipse_above(sc, su, sv);
-        i.x = ltc_ellipse_form_factor_z(sc, su, sv);
+        // The specular lobe's cone: its exact z, or its section where it straddles a horizon.
+        let spec_cone = ltc_cone(sc, su, sv);
+        i.x = ltc_cone_form_factor_z(spec_cone);
         if (!disney) {
             // Lambert: the identity keeps an ellipse above the surface above the cosine (a
             // sphere's is its exact formula, below: not computed at all where `has_exact` is a
@@ -625,26 +723,35 @@ fn ltc_ellipse_lobes(p: LtcPrepared, c: vec3f, u: vec3f, v: vec3f, exact: vec3f,
             i.y = ltc_ellipse_form_factor_z(dc, du, dv);
         }
         if (!above || !spec_above) {
-            // The straddled horizon's polygon: the surface's (the specular lobe through M⁻¹,
-            // the diffuse lobe from it too unless exact), else the specular lobe's own (its
-            // visible part in the lobe's space, through the identity).
-            let e = ltc_ellipse_visible_polygon(select(sc, c, !above), select(su, u, !above), select(sv, v, !above));
+            // The specular lobe's visible part about the straddled horizon (the surface's
+            // mapped by its M⁻¹, else its own cosine's) and, where the surface's is straddled,
+            // the diffuse lobe's unless exact (Lambert: in the surface's space; Disney: about
+            // the surface's horizon mapped by the Disney lobe's M⁻¹).
+            let z = vec3f(0.0, 0.0, 1.0);
+            let e = ltc_section_visible_polygon(ltc_section_of_cone(spec_cone, sc, su, sv),
+                select(z, ltc_horizon_normal(p.spec_inv_m), !above));
             let sum_lambert = !above && !has_exact && !disney;
             let disney_here = !above && disney;
-            var r = vec2f(0.0);
-            if (e.valid) {
-                r = ltc_visible_ellipse_lobes(p, e, !above, sum_lambert, disney_here, edge);
+            let has_second = sum_lambert || disney_here;
+            var e2 = e;
+            if (has_second) {
+                e2 = ltc_ellipse_visible_polygon(select(c, dc, disney), select(u, du, disney), select(v, dv, disney),
+                    select(z, ltc_horizon_normal(p.diff_inv_m), disney));
             }
-            i.x = r.x;
-            if (sum_lambert || disney_here) {
-                i.y = r.y;
+            var r = vec2f(0.0);
+            if (e.valid || (has_second && e2.valid)) {
+                r = ltc_visible_ellipse_lobes(e, e2, has_second, disney_here, edge);
+            }
+            i.x = select(0.0, r.x, e.valid);
+            if (has_second) {
+                i.y = select(0.0, r.y, e2.valid);
             }
         }
         if (disney && above && !ltc_ellipse_above(dc, du, dv)) {
-            let e = ltc_ellipse_visible_polygon(dc, du, dv);
+            let e = ltc_ellipse_visible_polygon(dc, du, dv, vec3f(0.0, 0.0, 1.0));
             i.y = 0.0;
             if (e.valid) {
-                i.y = ltc_visible_ellipse_lobes(p, e, false, false, false, edge).x;
+                i.y = ltc_visible_ellipse_lobes(e, e, false, false, edge).x;
             }
         }
     }
