@@ -812,11 +812,12 @@ fn conformance_shape_lights() {
             let straddles = c.z * c.z <= u.z * u.z + v.z * v.z || c.z <= 0.0;
             let (_, cos) = shading_frame(inp.point.normal, inp.point.view);
             let (ltc, _) = specular_ltc(ggx, inp.material.roughness.clamp(0.0, 1.0), cos);
-            let polys = (
-                ltc_core::shapes::visible_ellipse_polygon(ltc.inv_m, c, u, v),
-                ltc_core::shapes::visible_ellipse_polygon(Mat3::IDENTITY, c, u, v),
-            );
-            if let (true, (Some(tv), Some(poly))) = (straddles, polys) {
+            if straddles
+                && let (Some(tv), Some(poly)) = (
+                    ltc_core::shapes::visible_ellipse_polygon(ltc.inv_m, c, u, v),
+                    ltc_core::shapes::visible_ellipse_polygon(Mat3::IDENTITY, c, u, v),
+                )
+            {
                 rep.checked += 1;
                 if res.ellipse_visible[3] != 1.0 {
                     rep.fail("visible part", k, inp, "the GPU found no visible part");

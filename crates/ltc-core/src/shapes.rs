@@ -750,10 +750,8 @@ pub const ELLIPSE_POLYGON_VERTICES: usize = 16;
 /// by one.
 #[must_use]
 pub fn visible_ellipse_polygon(inv_m: Mat3, c: Vec3, u: Vec3, v: Vec3) -> Option<[Vec3; ELLIPSE_POLYGON_VERTICES]> {
-    let inv = LobeMat(inv_m);
-    let h = if inv.is_identity() { Vec3::Z } else { horizon_normal(inv) };
     let mut out = [Vec3::ZERO; MAX_VERTICES];
-    let n = ellipse_visible_polygon(inv_m * c, inv_m * u, inv_m * v, h, &mut out);
+    let n = lobe_visible_part(LobeMat(inv_m), inv_m * c, inv_m * u, inv_m * v, false, &mut out);
     (n == ELLIPSE_POLYGON_VERTICES).then(|| std::array::from_fn(|i| out[i]))
 }
 
@@ -1025,20 +1023,21 @@ fn prepare(local: &LocalShape, two_sided: bool, options: ShadeOptions) -> Prepar
     }
 }
 
-/// The visible part of the ellipse `(c, u, v)` (local frame) that straddles a horizon, for the
-/// lobe `inv`: built in the lobe's cosine space about the straddled horizon — the cosine's where
-/// `surface_above`, else the surface's mapped by `M⁻¹` — into `out`; its vertex count.
+/// The visible part, for the lobe `inv`, of an ellipse that straddles a horizon, given as its
+/// image `(tc, tu, tv)` under `M⁻¹`: built in the lobe's cosine space about the straddled
+/// horizon — the cosine's where `surface_above`, else the surface's mapped by `M⁻¹` — into
+/// `out`; its vertex count.
 #[inline(always)]
 fn lobe_visible_part<I: InvM>(
     inv: I,
-    c: Vec3,
-    u: Vec3,
-    v: Vec3,
+    tc: Vec3,
+    tu: Vec3,
+    tv: Vec3,
     surface_above: bool,
     out: &mut [Vec3; MAX_VERTICES],
 ) -> usize {
     let h = if surface_above || inv.is_identity() { Vec3::Z } else { horizon_normal(inv) };
-    ellipse_visible_polygon(inv.apply(c), inv.apply(u), inv.apply(v), h, out)
+    ellipse_visible_polygon(tc, tu, tv, h, out)
 }
 
 /// The LTC integral of a [`Prepared`] shape for one lobe.
@@ -1064,13 +1063,14 @@ fn integrate_prepared<I: InvM>(inv: I, p: &Prepared, options: ShadeOptions, tabl
                 // cosine space (where the ellipse is (tc, tu, tv)) about the straddled horizon —
                 // the surface's, mapped by M⁻¹ (its plane through the origin maps to a plane),
                 // else the cosine's — then clipped at the cosine's horizon. Built where the lobe
-                // integrates it, the polygon's vertices are spread by this lobe's view of it (a
-                // polygon built before M⁻¹ was 23% off next to the rim for a sharp lobe). The
+                // integrates it, the polygon's vertices are spread by this lobe's view of it (one
+                // polygon built before M⁻¹ on the disk's own rim was 0.97 off next to the rim for
+                // a roughness-0.1 lobe: `straddling_disk_next_to_its_rim`). The
                 // clip passes it through where it is already above (its ends on the horizon)
                 // except where an area-keeping vertex next to an end dips below; the WGSL twin
                 // clips it the same way.
                 let mut poly = [Vec3::ZERO; OUTLINE_VERTICES];
-                let n = lobe_visible_part(inv, c, u, v, surface_above, &mut poly);
+                let n = lobe_visible_part(inv, tc, tu, tv, surface_above, &mut poly);
                 let mut buf = [Vec3::ZERO; OUTLINE_CLIPPED_VERTICES];
                 form_factor_z(clip_surface(&poly[..n], &mut buf), options.edge).max(0.0)
             }
