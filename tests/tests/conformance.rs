@@ -827,6 +827,14 @@ fn conformance_shape_lights() {
                 rep.scalar("visible part (lobe, clip)", k, inp, res.ellipse_visible[0], x, ff_tolerance(&tv, false));
                 rep.scalar("visible part (identity)", k, inp, res.ellipse_visible[1], y, ff_tolerance(&poly, false));
             }
+            // Stage straddling circle: Lambert's exact part of a straddling circle, the same f32
+            // steps on both sides (its closed-form section, three elementary integrals and the
+            // horizon's azimuth); the GPU's atan2/log a few ulps off libm's, on terms up to ~π
+            // that partly cancel: 2e-5 absolute.
+            if straddles && ltc_core::shapes::is_circle(u, v) {
+                let f = ltc_core::shapes::straddling_circle_lambert(c, u, v);
+                rep.scalar("straddling circle (Lambert)", k, inp, res.circle_ff[2], f, 2e-5);
+            }
         }
         let opts = ShadeOptions { horizon: inp.horizon, edge: inp.edge };
         let radiance = light.radiance.max_element();
@@ -845,6 +853,13 @@ fn conformance_shape_lights() {
             let tol = |v: Vec3| 2e-3 * v.length() + 1e-5 * radiance;
             rep.vector(stage, k, inp, v3(spec), cpu.specular, tol(cpu.specular));
             rep.vector(stage, k, inp, v3(diff), cpu.diffuse, tol(cpu.diffuse));
+            if !disney && area.shape.is_some_and(|s| !ltc_render::gpu::needs_ellipses(&s)) {
+                // A scene without ellipses compiles only the circle's closed forms for the
+                // Lambert lobe (no is_circle test): the same answer for every disk it admits
+                // (Disk::is_circle), channels summed (|sum| ≤ √3·|v|).
+                let sum = cpu.diffuse.x + cpu.diffuse.y + cpu.diffuse.z;
+                rep.scalar("shape (Lambert, circles only)", k, inp, diff[3], sum, 3.0f32.sqrt() * tol(cpu.diffuse));
+            }
         }
     }
     eprintln!("conformance [shape lights]: {} cases, {} checks", inputs.len(), rep.checked);

@@ -28,7 +28,12 @@
 //!   section of the ellipse's cone square to the cone's axis (`cone_section`: the same
 //!   directions, so the same integral, seen square on). Against a 1024-vertex one over random
 //!   straddling disks: p90 ≤ 9e-5 and max ≤ 1.2e-3 for Lambert and GGX lobes; next to the rim
-//!   ≤ 1.1e-3 (`straddling_polygon_convergence`, `straddling_disk_next_to_its_rim`). One polygon
+//!   ≤ 1.1e-3 (`straddling_polygon_convergence`, `straddling_disk_next_to_its_rim`). For the
+//!   identity lobe (Lambert) of a circle the visible part is **exact** instead, in closed form
+//!   (`straddling_circle_lambert`): the circle's cone has a closed-form section (its axis
+//!   bisects the two rim generators in the plane of the point and the circle's axis,
+//!   `circle_section`), and on it the boundary integral of the visible segment is elementary
+//!   (5.3e-5 at worst next to the rim, against 1.3e-3 for its 16-gon). One polygon
 //!   along the disk's own rim, built before `M⁻¹`, was 0.43 off for Lambert and 0.97 for a GGX
 //!   lobe next to the rim: the rim's part nearest the point gets the fewest vertices per unit of
 //!   solid angle, and a sharp lobe sees the chords. Heitz & Hill 2017's equivalent sphere (a
@@ -124,9 +129,12 @@ impl Disk {
             return Err(ShapeError::Radius { radius }.into());
         }
         let n = crate::shade::unit_for_shading(normal).ok_or(ShapeError::DegenerateAxes { area: 0.0 })?;
-        // Duff et al.'s basis is right-handed: t × b = n, so the disk faces `normal`.
-        let (t, b) = orthonormal_basis(n);
-        Self::try_new(center, radius * t, radius * b)
+        // Duff et al.'s basis is right-handed: t × b = n, so the disk faces `normal`. Built in
+        // f64 from the renormalized normal and rounded once, the axes are a circle's to f32
+        // rounding (in f32, and from a normal `unit_for_shading` accepts as it is, 3e-6 off).
+        let (t, b) = orthonormal_basis_f64(n.as_dvec3().normalize());
+        let r = f64::from(radius);
+        Self::try_new(center, (r * t).as_vec3(), (r * b).as_vec3())
     }
 
     /// [`Disk::try_circle`] for input known to be valid.
@@ -162,6 +170,17 @@ impl Disk {
     #[must_use]
     pub fn area(&self) -> f32 {
         std::f32::consts::PI * self.axis_u.cross(self.axis_v).length()
+    }
+
+    /// Whether the disk is a circle in every shading frame: its axes are a circle's to
+    /// [`DISK_CIRCLE_TOLERANCE`], so that rotated into any shading frame they pass [`is_circle`]
+    /// and the identity lobe takes the circle's closed forms ([`lambert_ellipse`], and the
+    /// straddling circle's exact integral). Every [`Disk::circle`] is one. What a renderer keys on to leave the
+    /// identity lobe's cone out of a scene with circles only (ltc-render's
+    /// `PipelineKey::ELLIPSES`).
+    #[must_use]
+    pub fn is_circle(&self) -> bool {
+        circle_within(self.axis_u, self.axis_v, DISK_CIRCLE_TOLERANCE)
     }
 }
 
@@ -538,7 +557,7 @@ impl Cone {
 /// `det S₂ = μ1μ2 = e/x` (the product of `K`'s roots) instead of `s11 − l10²`, which cancels for
 /// a flat cone. `None` where the cone is degenerate (edge-on) or its section not finite.
 ///
-/// Why: the visible part's vertices (see [`ellipse_visible_polygon`]) are evenly spaced in the
+/// Why: the visible part's vertices (see [`section_visible_polygon`]) are evenly spaced in the
 /// ellipse's own parameter, and chords of the section are chords of the disk (a plane through
 /// the origin cuts both in the same great circle); in the disk's own plane, seen from a point
 /// close to its rim, even spacing leaves that part of the rim — the part nearest the point, the
@@ -564,6 +583,148 @@ fn cone_section(c: Vec3, u: Vec3, v: Vec3) -> Option<(Vec3, Vec3, Vec3)> {
     (l00 > 0.0 && l11.is_finite() && w1.is_finite()).then_some((rx * a, w1, w2))
 }
 
+/// [`cone_section`] for a circle (`u ⊥ v`, `|u| = |v| = R`, to [`CIRCLE_TOLERANCE`]) in closed
+/// form, up to a scale (the same directions): no cubic, no eigenvector, no Cholesky factor. The
+/// plane through the origin and the circle's axis is a plane of symmetry of its cone, so the
+/// cone's axis `â` lies in it and bisects the two rim generators there, `g± = c ± Rê` (`ê` the
+/// direction of the centre's component in the circle's plane, `c∥ = c − h n̂ = ρ ê`, `h = c·n̂`);
+/// the section ⊥ `â` at unit distance is centred on `â`, with half-axes `(ĝ+ − ĝ−)/|ĝ+ + ĝ−|`
+/// in that plane and `R/√((g+·â)(g−·â))` along `ŵ = n̂ × ê` (the extreme of the rim's
+/// `ŵ`-coordinate over its distance along `â`). Scaled by `P·L+·L−·|ĝ+ + ĝ−|` with
+/// `L± = |g±|` and `P = L+ + L−`, then divided by `P²`:
+/// `c′ = h P² n̂ + (P² − 4R²) c∥`, `u′ = R((P² − 4ρ²) ê − 4ρh n̂)` and `v′ = 2RP√(L+L−) ŵ`.
+/// `P − 2ρ` and `P − 2R` cancel next to the circle's plane (outside the circle and over it):
+/// they are taken as sums of `L± − |ρ ± R| = h²/(L± + |ρ ± R|)` (and positive terms). On the
+/// axis (`ρ = 0`, any `ê`) this is the circle itself. Inputs scaled by [`unit_scale`] (the
+/// products are cubes of lengths). `None` where the circle is seen edge-on or passes through the
+/// origin (as [`cone_section`]).
+#[inline(always)]
+fn circle_section(c: Vec3, u: Vec3, v: Vec3) -> Option<(Vec3, Vec3, Vec3)> {
+    let k = unit_scale(c.length_squared())?;
+    let (c, u, v) = (c * k, u * k, v * k);
+    let (uu, vv) = (u.length_squared(), v.length_squared());
+    let nh = u.cross(v).try_normalize()?;
+    let r2 = 0.5 * (uu + vv);
+    let r = r2.sqrt();
+    let h = c.dot(nh);
+    let par = c - h * nh;
+    let rho = par.length();
+    let e = par.try_normalize().unwrap_or(u * (1.0 / uu.sqrt()));
+    let w = nh.cross(e);
+    let (h2, m) = (h * h, (rho - r).abs());
+    let (l1, l2) = ((h2 + (rho + r) * (rho + r)).sqrt(), (h2 + m * m).sqrt());
+    let a1 = h2 / (l1 + rho + r); // L+ − (ρ + R)
+    let b2 = h2 / (l2 + m); // L− − |ρ − R|
+    let (p_rho, p_r) = if rho >= r { (a1 + b2, a1 + l2 + m) } else { (a1 + l2 + m, a1 + b2) };
+    let p = l1 + l2;
+    // Divided by P² (≥ |c|², ~R² for a large circle), so that the lengths stay of order |c| and
+    // R: their squares in the integral would overflow for a circle 1e6 times its distance.
+    let inv = 1.0 / (p * p);
+    let (k_rho, k_r) = (p_rho * (p + 2.0 * rho) * inv, p_r * (p + 2.0 * r) * inv);
+    let c2 = h * nh + k_r * par;
+    let u2 = r * (k_rho * e - (4.0 * rho * h * inv) * nh);
+    let v2 = (2.0 * r * (l1 * l2).sqrt() / p) * w;
+    let ok = |x: Vec3| x.is_finite() && x.length_squared() > 0.0;
+    (ok(c2) && ok(u2) && ok(v2)).then_some((c2, u2, v2))
+}
+
+/// `∫_{y0}^{y1} dy / (a0 − m y²)` where `a0 − m y²` stays positive on the interval: `y = sin s`
+/// or `cos s`, `w` the other (`w² = 1 − y²`), and `q = a0 − m > 0` given without cancellation
+/// (the section's `C + b²` or `C + a²`), so that `a0 − m y² = q + m w²` is exact to rounding
+/// even where it nearly vanishes (a point next to the rim: a sharp peak). With `μ = m/a0`,
+/// `d = 1 − μ y0 y1` and `Δ = (y1 − y0)/d`, by the subtraction formula of `atanh` (`μ > 0`) or
+/// `atan` (`μ < 0`) it is `(Δ/a0)·g(μΔ²)`, `g(z) = atanh(√z)/√z` (`atan(√−z)/√−z` below 0),
+/// by its series `1 + z/3 + z²/5 + …` near `z = 0` (a section close to a circle, without a
+/// division by `√|μ|`). Otherwise: for `μ < 0`, `atan`'s difference by `atan2` (which also
+/// covers `d ≤ 0`, only for `μ < −1`, where it exceeds π/2); for `μ > 0`, the logarithms
+/// `ln((√a0 + √m y)/(√a0 − √m y)) = ±ln(P²/(q + m w²))`, `P = √a0 + √m|y|`, whose argument does
+/// not round to the pole.
+#[inline(always)]
+fn inverse_quadratic_integral(a0: f32, m: f32, q: f32, (y0, w0): (f32, f32), (y1, w1): (f32, f32)) -> f32 {
+    let mu = m / a0;
+    let d = 1.0 - mu * y0 * y1;
+    let dy = y1 - y0;
+    let delta = dy / d;
+    let z = mu * delta * delta;
+    if d > 0.0 && z.abs() < 0.0625 {
+        // |z| < 1/16: the series' remainder z⁵/11 < 1e-7.
+        return delta / a0 * (1.0 + z * (1.0 / 3.0 + z * (0.2 + z * (1.0 / 7.0 + z * (1.0 / 9.0)))));
+    }
+    if mu < 0.0 {
+        let k = (-mu).sqrt();
+        return (k * dy).atan2(d) / (k * a0);
+    }
+    let (ra, rm) = (a0.sqrt(), m.sqrt());
+    let log_ratio = |y: f32, w: f32| {
+        let p = ra + rm * y.abs();
+        (p * p / (q + m * w * w)).ln().copysign(y)
+    };
+    (log_ratio(y1, w1) - log_ratio(y0, w0)) / (2.0 * ra * rm)
+}
+
+/// The identity lobe's (Lambert's) integral of the part above `z = 0` of a circle
+/// `c + u cos t + v sin t` (to [`CIRCLE_TOLERANCE`]) that straddles it, exact: the `z` of the
+/// vector form factor of that circular segment, in closed form. On the cone's section square to
+/// its axis (`circle_section`: `c′ ⊥ u′ ⊥ v′`, so that
+/// `|q(s)|² = C + a² cos² s + b² sin² s` with `C = |c′|²`, `a = |u′|`, `b = |v′|`), Stokes gives
+/// `2π F_z = ∮ (q × dq)_z / |q|²`: over the visible arc `s ∈ [s0, s1]` (as in
+/// `section_visible_polygon`) the numerator is `n0 + n1 cos s + n2 sin s`
+/// (`n0 = (u′ × v′)_z`, `n1 = (c′ × v′)_z`, `n2 = −(c′ × u′)_z`), and the three integrals are
+/// elementary: `∫ ds/|q|² = Δψ/√(AB)` (`A = C + a²`, `B = C + b²`; `ψ` the polar angle of
+/// `(√A cos s, √B sin s)`, its span more than π exactly where the arc's is, which decides its
+/// branch), `∫ cos s ds/|q|² = ∫ dy/(A − (a² − b²)y²)` over `y = sin s` and
+/// `∫ sin s ds/|q|² = ∫ dy/(B + (a² − b²)y²)` over `y = cos s` back
+/// (`inverse_quadratic_integral`); the horizon closes it, the signed azimuth from its end to
+/// its start, `atan τ0 − atan τ1` with `τ = (c′ × q)_z/C` — the ends' offsets along the line
+/// where the horizon cuts the section, over its distance from the origin (no difference of two
+/// nearly antipodal directions where the point is next to the disk's plane over it). 0 where the
+/// section is degenerate (a circle seen edge-on: no solid angle) or the result not finite.
+///
+/// Limit (of the f32 inputs, not of the method): within ~1e-7 radii of the disk's plane, `c·n̂`
+/// is below its rounding, and the side of the plane the point is on — which decides whether the
+/// disk fills one half-space or the other from there — is noise (as for the polygon).
+/// Accuracy: docs/ACCURACY.md, *a straddling circle's Lambert lobe*. Twin:
+/// `ltc_straddling_circle_lambert` (WGSL).
+#[inline(always)]
+#[must_use]
+pub fn straddling_circle_lambert(c: Vec3, u: Vec3, v: Vec3) -> f32 {
+    use std::f32::consts::{FRAC_PI_2, TAU};
+    let Some((c, u, v)) = circle_section(c, u, v) else { return 0.0 };
+    let v = if u.cross(v).dot(c) > 0.0 { -v } else { v };
+    let amp = u.z.hypot(v.z);
+    if !(c.z > -amp) {
+        return 0.0;
+    }
+    let cos_a = (-c.z / amp).clamp(-1.0, 1.0);
+    let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
+    let (cos_p, sin_p) = (u.z / amp, v.z / amp);
+    // The arc's ends s0 = φ − α and s1 = φ + α.
+    let (c0, s0) = (cos_p * cos_a + sin_p * sin_a, sin_p * cos_a - cos_p * sin_a);
+    let (c1, s1) = (cos_p * cos_a - sin_p * sin_a, sin_p * cos_a + cos_p * sin_a);
+    let cc = c.length_squared();
+    let (a2, b2) = (u.length_squared(), v.length_squared());
+    let (a, b, m) = (cc + a2, cc + b2, a2 - b2);
+    let (n0, n1, n2) = (u.cross(v).z, c.cross(v).z, -c.cross(u).z);
+    let rab = (a * b).sqrt();
+    // ψ's span: the principal angle from ψ(s0) to ψ(s1), on the branch the arc's span picks.
+    let raw = (rab * 2.0 * sin_a * cos_a).atan2(a * c0 * c1 + b * s0 * s1);
+    let span = if cos_a < 0.0 {
+        if raw <= FRAC_PI_2 { raw + TAU } else { raw }
+    } else if raw >= -FRAC_PI_2 {
+        raw.max(0.0)
+    } else {
+        raw + TAU
+    };
+    let j0 = span / rab;
+    let jc = inverse_quadratic_integral(a, m, b, (s0, c0), (s1, c1));
+    let js = inverse_quadratic_integral(b, -m, a, (c1, s1), (c0, s0));
+    let (t0, t1) = ((n1 * s0 - n2 * c0) / cc, (n1 * s1 - n2 * c1) / cc);
+    let chord = (t0 - t1).atan2(1.0 + t0 * t1);
+    // (With v′ turned so that (u′ × v′)·c′ < 0, the arc runs clockwise seen from the origin.)
+    let f = -(n0 * j0 + n1 * jc + n2 * js + chord) / TAU;
+    if f.is_finite() { f } else { 0.0 }
+}
+
 /// `ẑ·` [`ellipse_form_factor`] for an ellipse wholly above `z = 0` (its cone's axis has
 /// `z > 0`), without the axis: at the root `x`, `adj(S + xI) = K′(x)·â âᵀ` (S + xI has rank 2 and
 /// its other eigenvalues multiply to `K′(x)`), so `â_z² = adj_zz/K′(x)` with `adj_zz` the
@@ -581,14 +742,19 @@ pub fn ellipse_form_factor_z(c: Vec3, u: Vec3, v: Vec3) -> f32 {
 }
 
 /// How far from a circle half-axes `u`, `v` may be for the identity lobe to take the circle's
-/// closed form ([`circle_form_factor_z`]) instead of the cone: `|u·u − v·v|` and `|u·v|` at most
-/// this times `u·u`. Measured in this module's tests (`circle_closed_form_matches_the_f64_cone`):
-/// a `Disk::circle` rotated into a shading frame is a circle to 2.6e-6 at worst (the frame's and
-/// the basis's f32 rounding), which this admits with a margin. The closed form's error grows with
-/// the deviation (it ignores the second harmonic of `|p(t)|²`): 1.0e-5 relative at worst over
-/// those circles and ellipses at 0.8× this tolerance, against 1.5e-5 for the f32 cone itself,
-/// but 7e-5 at a deviation of 8e-6. An ellipse that fails the test takes the cone: the
-/// tolerance trades speed, not correctness.
+/// closed forms ([`circle_form_factor_z`], and [`straddling_circle_lambert`] where the circle
+/// straddles the horizon) instead of the cone and the polygon: `|u·u − v·v|` and `|u·v|` at most this times `u·u`. Measured
+/// in this module's tests: a `Disk::circle` is a circle to 3.6e-7 and a shading frame's rotation
+/// adds at most 6.5e-7 (`disk_circles_stay_circles_in_every_frame`), which this admits with a
+/// margin (so does [`DISK_CIRCLE_TOLERANCE`], what a renderer keys on). The closed form's error grows with
+/// the deviation (it ignores the second harmonic of `|p(t)|²`): 1.2e-5 relative at worst over
+/// those circles and ellipses at 0.8× this tolerance, against 1.2e-5 for the f32 cone itself,
+/// but 7e-5 at a deviation of 8e-6. The straddling circle's section, which takes a near-circle
+/// for a circle, is the more sensitive: seen from a distance `d` from the rim its directions
+/// turn by ~`δR/d` for a deviation `δ` — its 16-gon 5.3e-4 off (absolute, against 7.7e-5 on
+/// the cone's section) at 0.8× this tolerance from ~1e-4 radii
+/// (`circle_section_matches_the_f64_cone_section`). An ellipse
+/// that fails the test takes the cone: the tolerance trades speed, not correctness.
 pub const CIRCLE_TOLERANCE: f32 = 4e-6;
 
 /// Whether `c + u cos t + v sin t` is a circle to [`CIRCLE_TOLERANCE`] (conjugate half-axes of a
@@ -596,8 +762,20 @@ pub const CIRCLE_TOLERANCE: f32 = 4e-6;
 #[inline(always)]
 #[must_use]
 pub fn is_circle(u: Vec3, v: Vec3) -> bool {
+    circle_within(u, v, CIRCLE_TOLERANCE)
+}
+
+/// [`Disk::is_circle`]'s tolerance, on the light's own axes: half [`CIRCLE_TOLERANCE`]. A
+/// [`Disk::circle`]'s axes (built in f64, rounded once) are a circle's to 3.6e-7, and rotating
+/// axes into a shading frame adds at most 6.5e-7 (measured in this module's tests,
+/// `disk_circles_stay_circles_in_every_frame`): a disk admitted here passes [`is_circle`] in
+/// every frame with a margin.
+pub const DISK_CIRCLE_TOLERANCE: f32 = 0.5 * CIRCLE_TOLERANCE;
+
+#[inline(always)]
+fn circle_within(u: Vec3, v: Vec3, tolerance: f32) -> bool {
     let (uu, vv, uv) = (u.length_squared(), v.length_squared(), u.dot(v));
-    (uu - vv).abs() <= CIRCLE_TOLERANCE * uu && uv.abs() <= CIRCLE_TOLERANCE * uu
+    (uu - vv).abs() <= tolerance * uu && uv.abs() <= tolerance * uu
 }
 
 /// `ẑ·` the vector form factor of the circle `c + u cos t + v sin t` (`u ⊥ v`, `|u| = |v| = R`)
@@ -772,11 +950,10 @@ fn ellipse_above(c: Vec3, u: Vec3, v: Vec3) -> bool {
     c.z > 0.0 && c.z * c.z > u.z * u.z + v.z * v.z
 }
 
-/// The part above `z = 0` of the ellipse `(c, u, v)` (which straddles it: not
-/// [`ellipse_above`]) as a polygon of `N` = [`ELLIPSE_POLYGON_VERTICES`] vertices facing the
-/// origin, built on the section of its cone of directions ([`cone_section`], the same
-/// directions; `(c, u, v)` itself where the cone is degenerate) — below, `(c, u, v)` is that
-/// section: the visible arc
+/// The part on the positive side of the unit normal `h` (a plane through the origin) of an
+/// ellipse that straddles that plane, given as `(c, u, v)`, the section of its cone of directions
+/// (the same directions: [`cone_section`]; the ellipse itself where the cone is degenerate), as a polygon of `N` =
+/// [`ELLIPSE_POLYGON_VERTICES`] vertices facing the origin. Written below for `h = ẑ`: the visible arc
 /// `t ∈ [φ − α, φ + α]` (`z(t) = c_z + A cos(t − φ)`, `A = √(u_z² + v_z²)`, `cos α = −c_z/A`)
 /// with its two ends exactly on the horizon, closed by the horizon itself. All the vertices go
 /// to the visible arc (`m = N − 2` inside it, `Δ = 2α/(m + 1)` apart), pushed out to the radius
@@ -785,9 +962,8 @@ fn ellipse_above(c: Vec3, u: Vec3, v: Vec3) -> bool {
 /// vertices where the ellipse is wholly below. The polygon is already clipped: the horizon clip
 /// passes it through unchanged.
 #[inline(always)]
-fn ellipse_visible_polygon(c: Vec3, u: Vec3, v: Vec3, h: Vec3, out: &mut [Vec3; MAX_VERTICES]) -> usize {
+fn section_visible_polygon(c: Vec3, u: Vec3, v: Vec3, h: Vec3, out: &mut [Vec3; MAX_VERTICES]) -> usize {
     const N: usize = ELLIPSE_POLYGON_VERTICES;
-    let (c, u, v) = cone_section(c, u, v).unwrap_or((c, u, v));
     let v = if u.cross(v).dot(c) > 0.0 { -v } else { v };
     let (hc, hu, hv) = (h.dot(c), h.dot(u), h.dot(v));
     let a = hu.hypot(hv);
@@ -1025,8 +1201,9 @@ fn prepare(local: &LocalShape, two_sided: bool, options: ShadeOptions) -> Prepar
 
 /// The visible part, for the lobe `inv`, of an ellipse that straddles a horizon, given as its
 /// image `(tc, tu, tv)` under `M⁻¹`: built in the lobe's cosine space about the straddled
-/// horizon — the cosine's where `surface_above`, else the surface's mapped by `M⁻¹` — into
-/// `out`; its vertex count.
+/// horizon — the cosine's where `surface_above`, else the surface's mapped by `M⁻¹` — on the
+/// section of its cone ([`cone_section`]) into `out`; its vertex count. (Under the identity a
+/// circle's part is exact instead: [`straddling_circle_lambert`].)
 #[inline(always)]
 fn lobe_visible_part<I: InvM>(
     inv: I,
@@ -1037,7 +1214,8 @@ fn lobe_visible_part<I: InvM>(
     out: &mut [Vec3; MAX_VERTICES],
 ) -> usize {
     let h = if surface_above || inv.is_identity() { Vec3::Z } else { horizon_normal(inv) };
-    ellipse_visible_polygon(tc, tu, tv, h, out)
+    let (c, u, v) = cone_section(tc, tu, tv).unwrap_or((tc, tu, tv));
+    section_visible_polygon(c, u, v, h, out)
 }
 
 /// The LTC integral of a [`Prepared`] shape for one lobe.
@@ -1069,6 +1247,10 @@ fn integrate_prepared<I: InvM>(inv: I, p: &Prepared, options: ShadeOptions, tabl
                 // clip passes it through where it is already above (its ends on the horizon)
                 // except where an area-keeping vertex next to an end dips below; the WGSL twin
                 // clips it the same way.
+                if inv.is_identity() && is_circle(tu, tv) {
+                    // Lambert's part of a straddling circle: exact, in closed form.
+                    return straddling_circle_lambert(tc, tu, tv).clamp(0.0, 1.0);
+                }
                 let mut poly = [Vec3::ZERO; OUTLINE_VERTICES];
                 let n = lobe_visible_part(inv, tc, tu, tv, surface_above, &mut poly);
                 let mut buf = [Vec3::ZERO; OUTLINE_CLIPPED_VERTICES];
@@ -1260,7 +1442,7 @@ fn cone_section_f64(c: DVec3, u: DVec3, v: DVec3) -> Option<(DVec3, DVec3, DVec3
     Some(((-vals[i]).sqrt() * a, w(j), w(k)))
 }
 
-/// f64 twin of [`ellipse_visible_polygon`]: the visible arc (on the positive side of the unit
+/// f64 twin of [`lobe_visible_part`]'s polygon: the visible arc (on the positive side of the unit
 /// normal `h`) of the cone's section ([`cone_section_f64`]), by [`arc_polygon_f64`].
 fn ellipse_visible_polygon_f64(c: DVec3, u: DVec3, v: DVec3, h: DVec3, count: usize) -> Vec<DVec3> {
     let (c, u, v) = cone_section_f64(c, u, v).unwrap_or((c, u, v));
@@ -1274,7 +1456,7 @@ fn horizon_normal_f64(inv: DMat3) -> DVec3 {
 }
 
 /// The visible arc (on the positive side of the unit normal `h`) of the ellipse `(c, u, v)`
-/// itself as [`ellipse_visible_polygon`] builds it from the section, in f64 by trigonometry
+/// itself as [`section_visible_polygon`] builds it from the section, in f64 by trigonometry
 /// (angles, not a recurrence).
 fn arc_polygon_f64(c: DVec3, u: DVec3, v: DVec3, h: DVec3, count: usize) -> Vec<DVec3> {
     let v = if u.cross(v).dot(c) > 0.0 { -v } else { v };
@@ -1310,7 +1492,12 @@ fn ellipse_integral_f64(inv: DMat3, c: DVec3, u: DVec3, v: DVec3) -> f64 {
         return ellipse_form_factor_f64(tc, tu, tv).z;
     }
     let h = if surface_above { DVec3::Z } else { horizon_normal_f64(inv) };
-    outline_integral_f64(DMat3::IDENTITY, &ellipse_visible_polygon_f64(tc, tu, tv, h, ELLIPSE_POLYGON_VERTICES))
+    // The identity lobe's part of a straddling circle is exact (`straddling_circle_lambert`): here
+    // its 1024-gon (off by ~3e-7, `straddling_polygon_convergence`), computed independently.
+    let (uu, vv, uv) = (u.length_squared(), v.length_squared(), u.dot(v));
+    let circle = (uu - vv).abs() <= f64::from(CIRCLE_TOLERANCE) * uu && uv.abs() <= f64::from(CIRCLE_TOLERANCE) * uu;
+    let count = if inv == DMat3::IDENTITY && circle { 1024 } else { ELLIPSE_POLYGON_VERTICES };
+    outline_integral_f64(DMat3::IDENTITY, &ellipse_visible_polygon_f64(tc, tu, tv, h, count))
 }
 
 /// f64 twin of [`sphere_circle`] + the ellipse's integral (the identity exact).
@@ -1566,7 +1753,7 @@ mod tests {
         let p = table.sample(0.1, 0.6).inv.map(f64::from);
         let ggx = DMat3::from_cols(DVec3::new(p[0], 0.0, p[1]), DVec3::Y, DVec3::new(p[2], 0.0, p[3]));
         let lobes =
-            [(Ltc::IDENTITY, DMat3::IDENTITY, 2e-3), (Ltc::try_from_inverse(ggx.as_mat3()).unwrap(), ggx, 3e-3)];
+            [(Ltc::IDENTITY, DMat3::IDENTITY, 1e-4), (Ltc::try_from_inverse(ggx.as_mat3()).unwrap(), ggx, 3e-3)];
         let mut r = crate::rng::Pcg32::new(23, 9);
         let mut g = || r.next_f64();
         let (mut worst, mut worst_rel, mut worst_before, mut cases) = ([0.0f64; 2], [0.0f64; 2], [0.0f64; 2], 0);
@@ -1719,10 +1906,10 @@ mod tests {
         // The closed form against the independent f64 Jacobi cone, wholly above z = 0, for
         // circles as shading builds them (Disk::circle's axes rotated into a shading frame) and
         // for ellipses 0.8·CIRCLE_TOLERANCE from one: centres from on-axis to next to the rim,
-        // sizes over four decades, views down to edge-on. Measured: 1.0e-5 for the closed form
-        // and 1.5e-5 for the f32 cone (worst at circles seen nearly edge-on, F ≈ 0.004: the f32
+        // sizes over four decades, views down to edge-on. Measured: 1.2e-5 for the closed form
+        // and 1.2e-5 for the f32 cone (worst at circles seen nearly edge-on, F ≈ 0.004: the f32
         // inputs' own rounding). Bound: 3e-5. Every such circle must pass `is_circle` (else
-        // shading would take the cone): measured deviation ≤ 2.6e-6 against the 4e-6 tolerance.
+        // shading would take the cone; `disk_circles_stay_circles_in_every_frame` measures it).
         let mut rng = crate::rng::Pcg32::new(6, 6);
         let mut g = || 2.0 * rng.next_f32() - 1.0;
         let (mut worst, mut worst_cone, mut tested, mut near) = (0.0_f64, 0.0_f64, 0, 0);
@@ -1765,6 +1952,199 @@ mod tests {
             let exact = r * r / (r * r + h * h);
             assert!((f - exact).abs() < 2e-6 * exact.max(1e-3), "r {r} h {h}: {f} vs {exact}");
         }
+    }
+
+    #[test]
+    fn circle_section_matches_the_f64_cone_section() {
+        // The visible 16-gon of a straddling circle built on its closed-form section (the
+        // section `straddling_circle_lambert` integrates exactly), integrated, against the same
+        // polygon built on the independent f64 Jacobi
+        // section (and the f32 cone's for comparison): circles as shading builds them
+        // (Disk::circle's axes rotated into a shading frame) and ellipses 0.8·CIRCLE_TOLERANCE
+        // from one; centres anywhere near the disk, next to its rim (down to ~1e-4 radii), over
+        // it next to its plane and ~1e-4 radii from its centre; four decades of sizes. Measured
+        // (absolute): circles 2.5e-4 for the closed form, 5.4e-5 for the f32 cone, both at a
+        // point 7e-5 radii from the rim (the closed form takes ρ − R from the rounded centre:
+        // an error of ~ε·R in a distance of 7e-5·R); near-circles 5.3e-4 against 7.7e-5 — the
+        // closed form takes them as circles, and seen from a distance d from the rim a rim off
+        // the circle by δ·R (δ ≈ 3e-6 here) turns the directions by ~δR/d; over the centre 1.0e-4
+        // against the true integral. Bounds: 1e-3, 3e-3 and 2e-3 (the 16-gon's own error next to
+        // the rim is up to 8e-4, `straddling_disk_next_to_its_rim`).
+        let mut rng = crate::rng::Pcg32::new(8, 8);
+        let mut g = || 2.0 * rng.next_f32() - 1.0;
+        let (mut worst, mut worst_cone, mut tested, mut centre) = ([0.0_f64; 2], [0.0_f64; 2], [0; 2], 0.0_f64);
+        for i in 0..40_000 {
+            let (n, nf, vf) = (Vec3::new(g(), g(), g()), Vec3::new(g(), g(), g()), Vec3::new(g(), g(), g()));
+            let (Some(nf), Some(vf)) = (nf.try_normalize(), vf.try_normalize()) else { continue };
+            let radius = 10f32.powf(2.0 * g());
+            let Ok(disk) = Disk::try_circle(Vec3::ZERO, n, radius) else { continue };
+            if nf.dot(vf).abs() > 0.99 {
+                continue;
+            }
+            let (to_local, _) = shading_frame(nf, (vf - 0.5 * nf.dot(vf) * nf).normalize());
+            let (mut u, mut v) = (to_local * disk.axis_u(), to_local * disk.axis_v());
+            let near = i % 2;
+            if near == 1 {
+                let d = 0.2 * CIRCLE_TOLERANCE;
+                (u, v) = (u * (1.0 + d), v * (1.0 - d) + d * u);
+                if !is_circle(u, v) {
+                    continue; // the frame's rounding took it past the tolerance: shading takes the cone
+                }
+            }
+            let nn = u.cross(v).normalize();
+            let ang = std::f32::consts::TAU * (0.5 + 0.5 * g());
+            let rim = ang.cos() * u + ang.sin() * v;
+            let c = match (i / 2) % 4 {
+                0 => radius * Vec3::new(g(), g(), g()) * 2.0,
+                1 => -(rim * (1.0 + 0.01 * g())) + radius * 0.01 * g() * nn,
+                // Over the disk next to its plane: 1e-4–1e-3 radii (within ~1e-7 radii the side
+                // of the plane the point is on is below c·n's f32 rounding: see
+                // `straddling_circle_lambert`).
+                2 => -(0.9 * g().abs() * rim) + radius * 1e-3 * (0.1 + 0.9 * g().abs()).copysign(g()) * nn,
+                // Over the centre at ~1e-4 radii: a circle 1e4 times its distance.
+                _ => -(1e-4 * g() * rim) + radius * 1e-4 * (0.5 + 0.5 * g().abs()).copysign(g()) * nn,
+            };
+            if ellipse_above(c, u, v) || ellipse_above(-c, -u, -v) || !(c.dot(nn).abs() > 0.0) {
+                continue; // not straddling, or on the disk's plane
+            }
+            let (cd, ud, vd) = (c.as_dvec3(), u.as_dvec3(), v.as_dvec3());
+            let mut out = [Vec3::ZERO; MAX_VERTICES];
+            let (sc, su, sv) = circle_section(c, u, v).unwrap_or((c, u, v));
+            let n32 = section_visible_polygon(sc, su, sv, Vec3::Z, &mut out);
+            if (i / 2) % 4 == 3 {
+                // Over the centre the f64 cone itself fails (S's eigenvalues span 14 decades):
+                // against the true integral, a 1024-vertex polygon on the disk's own rim (even in
+                // solid angle from there).
+                assert_eq!(n32, ELLIPSE_POLYGON_VERTICES, "c {c} u {u} v {v}");
+                let exact = before(DMat3::IDENTITY, cd, ud, vd, 1024);
+                centre = centre.max((f64::from(form_factor_z(&out[..n32], EdgeMode::Exact)) - exact).abs());
+                continue;
+            }
+            let reference = ellipse_visible_polygon_f64(cd, ud, vd, DVec3::Z, ELLIPSE_POLYGON_VERTICES);
+            assert_eq!(n32, reference.len(), "c {c} u {u} v {v}");
+            let (cc, cu, cv) = cone_section(c, u, v).unwrap_or((c, u, v));
+            let mut cone_out = [Vec3::ZERO; MAX_VERTICES];
+            let n_cone = section_visible_polygon(cc, cu, cv, Vec3::Z, &mut cone_out);
+            if n32 == 0 {
+                continue;
+            }
+            let exact = outline_integral_f64(DMat3::IDENTITY, &reference);
+            let ff = |p: &[Vec3]| (f64::from(form_factor_z(p, EdgeMode::Exact)) - exact).abs();
+            tested[near] += 1;
+            worst[near] = worst[near].max(ff(&out[..n32]));
+            worst_cone[near] = worst_cone[near].max(ff(&cone_out[..n_cone]));
+        }
+        eprintln!(
+            "straddling circles' visible part against the f64 cone section's, {tested:?} cases (circles, near-circles): closed-form section {:.1e} {:.1e}, f32 cone {:.1e} {:.1e}; over the centre against the integral {centre:.1e}",
+            worst[0], worst[1], worst_cone[0], worst_cone[1]
+        );
+        assert!(centre < 2e-3, "{centre}");
+        assert!(tested[0] > 5000 && tested[1] > 5000, "{tested:?}");
+        assert!(worst[0] < 1e-3 && worst[1] < 3e-3, "{worst:?}");
+    }
+
+    #[test]
+    fn straddling_circle_lambert_is_exact() {
+        // The closed form against independent f64 references: the 1024-gon on the f64 Jacobi
+        // section (off by ~3e-7) for circles anywhere near the point and next to their rim; a
+        // 2048-gon on the disk's own rim (even in solid angle from there) over the disk 1e-6–1e-4
+        // radii from its plane, where the f64 cone loses its precision. Measured (absolute):
+        // 5.1e-5 next to the rim (the section takes ρ − R from the rounded centre, ε·R in a
+        // distance of ~1e-3·R), ≤ 7.2e-7 elsewhere, against 1.2e-3 and 3.2e-4 for the 16-gon it
+        // replaces (2.4e-7 next to the plane). Bound: 2e-4.
+        let mut rng = crate::rng::Pcg32::new(3, 3);
+        let mut g = || 2.0 * rng.next_f32() - 1.0;
+        let (mut worst, mut worst_polygon, mut tested) = ([0.0_f64; 4], [0.0_f64; 4], [0; 4]);
+        for i in 0..40_000 {
+            let radius = 10f32.powf(g());
+            let Ok(disk) = Disk::try_circle(Vec3::ZERO, Vec3::new(g(), g(), g()), radius) else { continue };
+            let (u, v) = (disk.axis_u(), disk.axis_v());
+            let nn = disk.normal();
+            let ang = std::f32::consts::TAU * (0.5 + 0.5 * g());
+            let rim = ang.cos() * u + ang.sin() * v;
+            let kind = i % 4;
+            let near_plane = |scale: f32, g: f32| radius * scale * (0.1 + 0.9 * g.abs()).copysign(g) * nn;
+            let c = match kind {
+                0 => radius * Vec3::new(g(), g(), g()) * 2.0,
+                1 => -(rim * (1.0 + 0.01 * g())) + radius * 0.01 * g() * nn,
+                2 => -(0.9 * g().abs() * rim) + near_plane(1e-4, g()),
+                _ => -(0.9 * g().abs() * rim) + near_plane(1e-5, g()),
+            };
+            if ellipse_above(c, u, v) || ellipse_above(-c, -u, -v) || !(c.dot(nn).abs() > 0.0) {
+                continue; // not straddling, or on the disk's plane
+            }
+            let got = straddling_circle_lambert(c, u, v);
+            let (cd, ud, vd) = (c.as_dvec3(), u.as_dvec3(), v.as_dvec3());
+            let exact = if kind >= 2 {
+                outline_integral_f64(DMat3::IDENTITY, &arc_polygon_f64(cd, ud, vd, DVec3::Z, 2048))
+            } else {
+                shipped(DMat3::IDENTITY, cd, ud, vd, 1024)
+            };
+            let mut out = [Vec3::ZERO; MAX_VERTICES];
+            let n = lobe_visible_part(crate::shade::Lobe::Identity, c, u, v, false, &mut out);
+            let polygon = f64::from(form_factor_z(&out[..n], EdgeMode::Exact));
+            tested[kind] += 1;
+            worst[kind] = worst[kind].max((f64::from(got) - exact).abs());
+            worst_polygon[kind] = worst_polygon[kind].max((polygon - exact).abs());
+        }
+        eprintln!(
+            "straddling circles' Lambert integral, closed form (16-gon) against f64, {tested:?} cases (anywhere, next to \
+             the rim, 1e-5–1e-4 and 1e-6–1e-5 radii from the plane over the disk): {:.1e} ({:.1e}), {:.1e} ({:.1e}), \
+             {:.1e} ({:.1e}), {:.1e} ({:.1e})",
+            worst[0],
+            worst_polygon[0],
+            worst[1],
+            worst_polygon[1],
+            worst[2],
+            worst_polygon[2],
+            worst[3],
+            worst_polygon[3]
+        );
+        assert!(tested.iter().all(|&t| t > 2000), "{tested:?}");
+        assert!(worst.iter().all(|&w| w < 2e-4), "{worst:?}");
+    }
+
+    #[test]
+    fn disk_circles_stay_circles_in_every_frame() {
+        // Every Disk::circle is a circle to DISK_CIRCLE_TOLERANCE, and any disk that is one
+        // (circles and ellipses at the tolerance itself) passes is_circle rotated into random
+        // shading frames: a renderer that keys on Disk::is_circle takes the circle's closed
+        // forms exactly where shading does. Measured: Disk::circle's own deviation 3.6e-7, the
+        // rotation's addition 6e-7.
+        let dev = |u: Vec3, v: Vec3| {
+            let (uu, vv, uv) = (u.length_squared(), v.length_squared(), u.dot(v));
+            ((uu - vv).abs() / uu).max(uv.abs() / uu)
+        };
+        let mut rng = crate::rng::Pcg32::new(6, 7);
+        let mut g = || 2.0 * rng.next_f32() - 1.0;
+        let (mut own, mut added, mut tested) = (0.0_f32, 0.0_f32, 0);
+        for i in 0..400_000 {
+            let (n, nf, vf) = (Vec3::new(g(), g(), g()), Vec3::new(g(), g(), g()), Vec3::new(g(), g(), g()));
+            let (Some(nf), Some(vf)) = (nf.try_normalize(), vf.try_normalize()) else { continue };
+            let Ok(mut disk) = Disk::try_circle(100.0 * Vec3::new(g(), g(), g()), n, 10f32.powf(3.0 * g())) else {
+                continue;
+            };
+            if nf.dot(vf).abs() > 0.99 {
+                continue;
+            }
+            assert!(disk.is_circle(), "{disk:?}");
+            own = own.max(dev(disk.axis_u(), disk.axis_v()));
+            if i % 2 == 1 {
+                // Stretched to the tolerance: |u·u − v·v| ≈ DISK_CIRCLE_TOLERANCE·u·u.
+                let d = 0.25 * DISK_CIRCLE_TOLERANCE;
+                disk = Disk::new(disk.center(), disk.axis_u() * (1.0 + d), disk.axis_v() * (1.0 - d));
+                if !disk.is_circle() {
+                    continue;
+                }
+            }
+            let (to_local, _) = shading_frame(nf, (vf - 0.5 * nf.dot(vf) * nf).normalize());
+            let (u, v) = (to_local * disk.axis_u(), to_local * disk.axis_v());
+            assert!(is_circle(u, v), "{disk:?} fails is_circle in a frame: {u} {v}");
+            added = added.max(dev(u, v) - dev(disk.axis_u(), disk.axis_v()));
+            tested += 1;
+        }
+        eprintln!("Disk::circle deviation {own:e}, a frame's addition {added:e}");
+        assert!(tested > 50_000, "{tested}");
     }
 
     #[test]

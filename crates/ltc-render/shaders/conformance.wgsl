@@ -184,7 +184,8 @@ fn conformance(@builtin(global_invocation_id) gid: vec3u) {
     let vis_s = ltc_ellipse_visible_polygon(inv_m * ec, inv_m * eu, inv_m * ev, ltc_horizon_normal(inv_m));
     let vis = ltc_ellipse_visible_polygon(ec, eu, ev, vec3f(0.0, 0.0, 1.0));
     r.ellipse_visible = vec4f(ltc_visible_ellipse_lobes(vis_s, vis, true, false, edge), 0.0, select(0.0, 1.0, vis.valid && vis_s.valid));
-    r.circle_ff = vec4f(ltc_circle_form_factor_z(ec, eu, ev), ltc_lambert_ellipse(ec, eu, ev), 0.0, 0.0);
+    r.circle_ff = vec4f(ltc_circle_form_factor_z(ec, eu, ev), ltc_lambert_ellipse(ec, eu, ev, true),
+        ltc_straddling_circle_lambert(ec, eu, ev), 0.0);
     let kind = (c.light.flags >> LTC_LIGHT_SHAPE_SHIFT) & 7u;
     if (kind != 0u) {
         let pa = c.light.vertices[LTC_SHAPE_SLOT];
@@ -192,7 +193,10 @@ fn conformance(@builtin(global_invocation_id) gid: vec3u) {
             c.light.vertices[LTC_SHAPE_SLOT + 2u].xyz, c.light.normal.xyz, pa.w);
         let ss = ltc_shade_shape(prep, sp, c.light.radiance.xyz, two_sided, m, c.counts.z, edge, false, LTC_PATHS_ALL);
         r.specular_shape = vec4f(ss.specular, 0.0);
-        r.diffuse_shape = vec4f(ss.diffuse, 0.0);
+        // The pipeline a scene of circles only compiles (LTC_PATH_ELLIPSES not set): its
+        // diffuse, summed over the channels (checked for the disks that are circles).
+        let circles = ltc_shade_shape(prep, sp, c.light.radiance.xyz, two_sided, m, c.counts.z, edge, false, LTC_PATHS_ALL & ~LTC_PATH_ELLIPSES);
+        r.diffuse_shape = vec4f(ss.diffuse, dot(circles.diffuse, vec3f(1.0)));
         let ssd = ltc_shade_shape(prep_d, sp, c.light.radiance.xyz, two_sided, m, c.counts.z, edge, true, LTC_PATHS_ALL);
         r.specular_shape_disney = vec4f(ssd.specular, 0.0);
         r.diffuse_shape_disney = vec4f(ssd.diffuse, 0.0);

@@ -17,6 +17,7 @@ override LTC_POINT_LIGHTS: bool = false; // the scene has point lights
 override LTC_CONVEX_QUADS: bool = true;  // some light takes the convex-quad path (LTC_LIGHT_CONVEX_QUAD)
 override LTC_GENERAL_LIGHTS: bool = true; // some light takes the general path
 override LTC_DISKS: bool = false;        // some light is a disk (or ellipse)
+override LTC_ELLIPSES: bool = false;     // with LTC_DISKS: some disk is not a circle
 override LTC_SPHERES: bool = false;      // some light is a sphere
 override LTC_LINES: bool = false;        // some light is a line
 override LTC_TUBES: bool = false;        // some light is a tube
@@ -108,7 +109,8 @@ fn key_paths() -> u32 {
         | select(0u, LTC_PATH_TEXTURE_SAMPLER, LTC_TEXTURE_SAMPLER)
         | select(0u, LTC_PATH_CONVEX_QUADS, LTC_CONVEX_QUADS) | select(0u, LTC_PATH_GENERAL, LTC_GENERAL_LIGHTS)
         | select(0u, LTC_PATH_DISKS, LTC_DISKS) | select(0u, LTC_PATH_SPHERES, LTC_SPHERES)
-        | select(0u, LTC_PATH_LINES, LTC_LINES) | select(0u, LTC_PATH_TUBES, LTC_TUBES);
+        | select(0u, LTC_PATH_LINES, LTC_LINES) | select(0u, LTC_PATH_TUBES, LTC_TUBES)
+        | select(0u, LTC_PATH_ELLIPSES, LTC_ELLIPSES);
 }
 
 // Where a pixel's shadow rays leave from (just off its surface, on the side the eye sees) and

@@ -46,6 +46,9 @@ pub const SHAPE_SLOT: usize = 13;
 /// ltc-wgsl's `LTC_PATH_DISKS`: the shape path's disk code is compiled in. The kinds' bits
 /// follow the kinds' order: [`shape_path`]`(kind)` = `PATH_DISKS << (kind − 1)`.
 pub const PATH_DISKS: u32 = 16;
+/// `LTC_PATH_ELLIPSES`: with [`PATH_DISKS`], the identity lobe's cone for disks that are not
+/// circles ([`ltc_core::shapes::Disk::is_circle`]; else the circle's closed forms only).
+pub const PATH_ELLIPSES: u32 = 0x400;
 /// `LTC_PATH_SHAPES`: the code of all four shape kinds.
 pub const PATH_SHAPES: u32 = 0xF0;
 /// `LTC_PATH_TEXTURED_GENERAL`: the general path's textured variant.
@@ -59,6 +62,13 @@ pub const PATH_TEXTURE_SAMPLER: u32 = 0x200;
 #[must_use]
 pub fn shape_path(kind: u32) -> u32 {
     if (SHAPE_DISK..=SHAPE_TUBE).contains(&kind) { PATH_DISKS << (kind - SHAPE_DISK) } else { 0 }
+}
+
+/// Whether `shape` needs [`PATH_ELLIPSES`] (`PipelineKey::ELLIPSES`): a disk that is not a
+/// circle.
+#[must_use]
+pub fn needs_ellipses(shape: &ltc_core::Shape) -> bool {
+    matches!(shape, ltc_core::Shape::Disk(d) if !d.is_circle())
 }
 
 /// Whether `polygon` takes the convex-quad path on the GPU.

@@ -300,6 +300,9 @@ pub(crate) fn scene_features(scene: &Scene) -> PipelineKey {
     for l in &scene.lights {
         features |= match l.shape {
             None => PipelineKey::empty(),
+            Some(s @ ltc_core::Shape::Disk(_)) if crate::gpu::needs_ellipses(&s) => {
+                PipelineKey::DISKS | PipelineKey::ELLIPSES
+            }
             Some(ltc_core::Shape::Disk(_)) => PipelineKey::DISKS,
             Some(ltc_core::Shape::Sphere(_)) => PipelineKey::SPHERES,
             Some(ltc_core::Shape::Line(_)) => PipelineKey::LINES,

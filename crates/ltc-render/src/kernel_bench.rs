@@ -101,7 +101,7 @@ pub fn standard_table(
     let poly = EdgeMode::Polynomial;
     // (name, variant, light: 0 quad, 1 triangle, 2.. the shapes of `shape_lights`)
     let (sampler, exact) = (LightTextureFetch::Sampler, LightTextureFetch::Exact);
-    let rows: [(&'static str, KernelVariant, usize); 18] = [
+    let rows: [(&'static str, KernelVariant, usize); 19] = [
         ("point light (GGX + Lambert)", KernelVariant::Point, 0),
         ("paper's quad shader (`paper.wgsl`)", KernelVariant::Paper, 0),
         ("ltc convex-quad path, clip, polynomial edges (default)", KernelVariant::ConvexQuad(clip, poly), 0),
@@ -121,6 +121,11 @@ pub fn standard_table(
         ("ltc shape path: line, clip, polynomial", KernelVariant::Shape(clip, poly, ShapeKinds::One), 5),
         ("ltc shape path: disk straddling the horizon, clip", KernelVariant::Shape(clip, poly, ShapeKinds::One), 6),
         ("ltc shape path: disk, all four kinds compiled in", KernelVariant::Shape(clip, poly, ShapeKinds::All), 2),
+        (
+            "ltc shape path: disk, all four kinds and ellipses compiled in",
+            KernelVariant::Shape(clip, poly, ShapeKinds::AllAndEllipses),
+            2,
+        ),
         (
             "ltc textured quad, convex-quad path, atlas sampler (default)",
             KernelVariant::TexturedQuad(clip, poly, sampler),
@@ -254,17 +259,21 @@ pub enum KernelVariant {
 }
 
 /// The shape kinds a [`KernelVariant::Shape`] pipeline compiles in (`LTC_PATH_DISKS` ..
-/// `LTC_PATH_TUBES`, as the renderer's pipeline key does for a scene).
+/// `LTC_PATH_TUBES`, and `LTC_PATH_ELLIPSES` for a disk that is not a circle, as the
+/// renderer's pipeline key does for a scene).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ShapeKinds {
     /// The kind of the bench's light only (a scene with one kind of shape light).
     One,
-    /// All four (a scene with every kind).
+    /// All four (a scene with every kind; ellipses as the bench's light needs).
     All,
+    /// All four and the ellipses' code (a scene with every kind and a disk that is not a
+    /// circle: `LTC_PATH_ELLIPSES`).
+    AllAndEllipses,
 }
 
 impl KernelVariant {
-    fn constants(self, light_shape: Option<u32>) -> Vec<(&'static str, f64)> {
+    fn constants(self, light_shape: Option<u32>, ellipse: bool) -> Vec<(&'static str, f64)> {
         let (variant, horizon, edge) = match self {
             Self::Point => (0.0, HorizonMode::Clip, EdgeMode::Polynomial),
             Self::Paper => (1.0, HorizonMode::Clip, EdgeMode::Polynomial),
@@ -287,8 +296,9 @@ impl KernelVariant {
         }
         if let (Self::Shape(_, _, kinds), Some(kind)) = (self, light_shape) {
             let paths = match kinds {
-                ShapeKinds::One => crate::gpu::shape_path(kind),
-                ShapeKinds::All => crate::gpu::PATH_SHAPES,
+                ShapeKinds::One => crate::gpu::shape_path(kind) | if ellipse { crate::gpu::PATH_ELLIPSES } else { 0 },
+                ShapeKinds::All => crate::gpu::PATH_SHAPES | if ellipse { crate::gpu::PATH_ELLIPSES } else { 0 },
+                ShapeKinds::AllAndEllipses => crate::gpu::PATH_SHAPES | crate::gpu::PATH_ELLIPSES,
             };
             c.push(("BENCH_PATHS", f64::from(paths)));
         }
@@ -347,7 +357,8 @@ impl KernelBench {
             let pipelines = variants
                 .iter()
                 .map(|v| {
-                    let constants = v.constants(crate::gpu::GpuLight::for_area(light).shape_kind());
+                    let ellipse = light.shape.as_ref().is_some_and(crate::gpu::needs_ellipses);
+                    let constants = v.constants(crate::gpu::GpuLight::for_area(light).shape_kind(), ellipse);
                     let p = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                         label: Some("ltc kernel bench"),
                         layout: Some(&layout),

@@ -317,6 +317,11 @@ bitflags! {
         /// from storage ([`crate::LightTextureFetch::Exact`], the conformance reference)
         /// instead of through the light atlas's sampler (the default).
         const EXACT_LIGHT_TEXTURES = 1 << 21;
+        /// With [`Self::DISKS`]: some disk is not a circle ([`ltc_core::shapes::Disk::is_circle`]):
+        /// the identity lobe's cone of an ellipse is compiled in next to the circle's closed
+        /// forms (without it, every disk takes those: on a driver that runs both sides of a
+        /// branch under a mask, the cone's code would cost every circle).
+        const ELLIPSES = 1 << 22;
         /// All four shape kinds.
         const SHAPES = Self::DISKS.bits() | Self::SPHERES.bits() | Self::LINES.bits() | Self::TUBES.bits();
     }
@@ -422,6 +427,7 @@ impl PipelineKey {
             ("LTC_SPHERES", b(Self::SPHERES)),
             ("LTC_LINES", b(Self::LINES)),
             ("LTC_TUBES", b(Self::TUBES)),
+            ("LTC_ELLIPSES", b(Self::ELLIPSES)),
             ("LTC_SHADOWS", b(Self::SHADOWS)),
             ("LTC_SHADOWS_DENOISED", b(Self::SHADOWS_DENOISED)),
             ("LTC_DEBUG_VIEW", f64::from(debug_view)),
@@ -456,7 +462,7 @@ impl PipelineKey {
                         Self::SPHERES,
                         Self::LINES,
                         Self::TUBES,
-                        both | Self::SHAPES,
+                        both | Self::SHAPES | Self::ELLIPSES,
                         both | Self::TEXTURED_GENERAL,
                         both | Self::TEXTURED_GENERAL | Self::EXACT_LIGHT_TEXTURES,
                         Self::CONVEX_QUADS | Self::SHADOWS,

@@ -327,7 +327,9 @@ fn wgsl_constants_match_ltc_core() {
         assert_eq!(constant(&m, "LTC_PATH_TEXTURED_GENERAL"), naga::Literal::U32(general));
         let sampler = ltc_render::gpu::PATH_TEXTURE_SAMPLER;
         assert_eq!(constant(&m, "LTC_PATH_TEXTURE_SAMPLER"), naga::Literal::U32(sampler));
-        assert_eq!(constant(&m, "LTC_PATHS_ALL"), naga::Literal::U32(PATH_SHAPES | general | sampler | 15));
+        let ellipses = ltc_render::gpu::PATH_ELLIPSES;
+        assert_eq!(constant(&m, "LTC_PATH_ELLIPSES"), naga::Literal::U32(ellipses));
+        assert_eq!(constant(&m, "LTC_PATHS_ALL"), naga::Literal::U32(PATH_SHAPES | general | sampler | ellipses | 15));
     }
     // The edge modes follow ltc_core::EdgeMode's order.
     assert_eq!(constant(&m, "LTC_EDGE_POLYNOMIAL"), naga::Literal::U32(0));
@@ -420,6 +422,9 @@ fn every_twin_function_exists() {
         "ltc_ellipse_visible_polygon",
         "ltc_cone_axis",
         "ltc_cone_section",
+        "ltc_circle_section",
+        "ltc_straddling_circle_lambert",
+        "ltc_inverse_quadratic_integral",
         "ltc_horizon_normal",
         "ltc_third_angle_sin_cos",
         "ltc_sphere_circle",

@@ -35,7 +35,8 @@ const LTC_PATH_TUBES: u32 = 128u;       // tube lights
 const LTC_PATH_SHAPES: u32 = 240u;      // every shape kind
 const LTC_PATH_TEXTURED_GENERAL: u32 = 256u; // textured lights the general path takes (not convex quads), with LTC_PATH_TEXTURED
 const LTC_PATH_TEXTURE_SAMPLER: u32 = 512u; // light textures through the atlas's sampler (else the exact bilinear from ltc_light_texels)
-const LTC_PATHS_ALL: u32 = 1023u;
+const LTC_PATH_ELLIPSES: u32 = 1024u; // with LTC_PATH_DISKS: some disk is not a circle (the identity lobe's cone; else a circle's closed forms only)
+const LTC_PATHS_ALL: u32 = 2047u;
 
 // Can light `i` reach `p` at all? Beyond the light's range (range ≥ 0), or, one-sided, `p` on
 // or behind the light's plane: then its result is 0 and it is skipped. Reads the light's fields

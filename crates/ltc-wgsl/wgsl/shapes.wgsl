@@ -299,11 +299,153 @@ fn ltc_circle_form_factor_z(c: vec3f, u: vec3f, v: vec3f) -> f32 {
 
 // Twin: ltc_core::shapes::lambert_ellipse — the identity lobe's integral of an ellipse wholly
 // above z = 0: a circle's closed form, else its cone.
-fn ltc_lambert_ellipse(c: vec3f, u: vec3f, v: vec3f) -> f32 {
-    if (ltc_is_circle(u, v)) {
+// `ellipses` false (LTC_PATH_ELLIPSES not set: every disk is a circle, ltc_core's
+// Disk::is_circle, so ltc_is_circle holds in every shading frame) takes the circle's closed form
+// without the test: on a driver that runs both sides of a branch under a mask (lavapipe), the
+// cone's code would cost every circle.
+fn ltc_lambert_ellipse(c: vec3f, u: vec3f, v: vec3f, ellipses: bool) -> f32 {
+    if (!ellipses || ltc_is_circle(u, v)) {
         return ltc_circle_form_factor_z(c, u, v);
     }
     return ltc_ellipse_form_factor_z(c, u, v);
+}
+
+// Twin: ltc_core::shapes::circle_section — ltc_cone_section for a circle (u ⊥ v, |u| = |v|), in
+// closed form up to a scale: the cone's axis bisects the two rim generators in the plane of the
+// point and the circle's axis; c′ = hP²n̂ + (P² − 4R²)c∥, u′ = R((P² − 4ρ²)ê − 4ρh n̂),
+// v′ = 2RP√(L+L−)ŵ, all divided by P², with P − 2ρ and P − 2R taken as sums of
+// h²/(L± + |ρ ± R|).
+fn ltc_circle_section(c_in: vec3f, u_in: vec3f, v_in: vec3f) -> LtcSection {
+    var r = LtcSection(c_in, u_in, v_in, false);
+    let k = ltc_unit_scale(dot(c_in, c_in));
+    if (!(k > 0.0)) {
+        return r;
+    }
+    let c = c_in * k;
+    let u = u_in * k;
+    let v = v_in * k;
+    let uu = dot(u, u);
+    let nh = ltc_normalize_or_zero(cross(u, v));
+    if (all(nh == vec3f(0.0))) {
+        return r;
+    }
+    let rad = sqrt(0.5 * (uu + dot(v, v)));
+    let h = dot(c, nh);
+    let par = c - h * nh;
+    let rho = length(par);
+    var e = ltc_normalize_or_zero(par);
+    if (all(e == vec3f(0.0))) {
+        e = u * (1.0 / sqrt(uu));
+    }
+    let w = cross(nh, e);
+    let h2 = h * h;
+    let m = abs(rho - rad);
+    let l1 = sqrt(h2 + (rho + rad) * (rho + rad));
+    let l2 = sqrt(h2 + m * m);
+    let a1 = h2 / (l1 + rho + rad);
+    let b2 = h2 / (l2 + m);
+    let far = rho >= rad;
+    let p_rho = select(a1 + l2 + m, a1 + b2, far);
+    let p_r = select(a1 + b2, a1 + l2 + m, far);
+    let p = l1 + l2;
+    let inv = 1.0 / (p * p);
+    let c2 = h * nh + (p_r * (p + 2.0 * rad) * inv) * par;
+    let u2 = rad * ((p_rho * (p + 2.0 * rho) * inv) * e - (4.0 * rho * h * inv) * nh);
+    let v2 = (2.0 * rad * sqrt(l1 * l2) / p) * w;
+    let big = vec3f(3.4028235e38);
+    let ok = all(abs(c2) <= big) && all(abs(u2) <= big) && all(abs(v2) <= big)
+        && dot(c2, c2) > 0.0 && dot(u2, u2) > 0.0 && dot(v2, v2) > 0.0;
+    if (ok) {
+        r = LtcSection(c2, u2, v2, true);
+    }
+    return r;
+}
+
+// Twin: ltc_core::shapes::inverse_quadratic_integral — ∫_{y0}^{y1} dy/(a0 − m y²) with
+// p = (y, w), w² = 1 − y², q = a0 − m: the series near a circle, atan's difference by atan2
+// (m < 0), else the logarithms ±ln(P²/(q + m w²)).
+fn ltc_inverse_quadratic_integral(a0: f32, m: f32, q: f32, p0: vec2f, p1: vec2f) -> f32 {
+    let mu = m / a0;
+    let d = 1.0 - mu * p0.x * p1.x;
+    let dy = p1.x - p0.x;
+    let delta = dy / d;
+    let z = mu * delta * delta;
+    if (d > 0.0 && abs(z) < 0.0625) {
+        return delta / a0 * (1.0 + z * (1.0 / 3.0 + z * (0.2 + z * (1.0 / 7.0 + z * (1.0 / 9.0)))));
+    }
+    if (mu < 0.0) {
+        let k = sqrt(-mu);
+        return atan2(k * dy, d) / (k * a0);
+    }
+    let ra = sqrt(a0);
+    let rm = sqrt(m);
+    return (ltc_log_ratio(ra, rm, m, q, p1) - ltc_log_ratio(ra, rm, m, q, p0)) / (2.0 * ra * rm);
+}
+
+fn ltc_log_ratio(ra: f32, rm: f32, m: f32, q: f32, p: vec2f) -> f32 {
+    let pp = ra + rm * abs(p.x);
+    let l = log(pp * pp / (q + m * p.y * p.y));
+    return select(l, -l, p.x < 0.0);
+}
+
+// Twin: ltc_core::shapes::straddling_circle_lambert — the Lambert lobe's integral of the part
+// above z = 0 of a straddling circle, exact: on its closed-form section (c′ ⊥ u′ ⊥ v′), the arc's
+// ∮(q × dq)_z/|q|² in three elementary integrals, closed by the horizon's signed azimuth
+// atan τ0 − atan τ1. 0 where the section is degenerate or the result not finite.
+fn ltc_straddling_circle_lambert(c_in: vec3f, u_in: vec3f, v_in: vec3f) -> f32 {
+    let sec = ltc_circle_section(c_in, u_in, v_in);
+    if (!sec.ok) {
+        return 0.0;
+    }
+    let c = sec.c;
+    let u = sec.u;
+    var v = sec.v;
+    if (dot(cross(u, v), c) > 0.0) {
+        v = -v;
+    }
+    let amp = length(vec2f(u.z, v.z));
+    if (!(c.z > -amp)) {
+        return 0.0;
+    }
+    let cos_a = clamp(-c.z / amp, -1.0, 1.0);
+    let sin_a = sqrt(max(1.0 - cos_a * cos_a, 0.0));
+    let cos_p = u.z / amp;
+    let sin_p = v.z / amp;
+    let c0 = cos_p * cos_a + sin_p * sin_a;
+    let s0 = sin_p * cos_a - cos_p * sin_a;
+    let c1 = cos_p * cos_a - sin_p * sin_a;
+    let s1 = sin_p * cos_a + cos_p * sin_a;
+    let cc = dot(c, c);
+    let a2 = dot(u, u);
+    let b2 = dot(v, v);
+    let a = cc + a2;
+    let b = cc + b2;
+    let m = a2 - b2;
+    let n0 = cross(u, v).z;
+    let n1 = cross(c, v).z;
+    let n2 = -cross(c, u).z;
+    let rab = sqrt(a * b);
+    let half_pi = 1.5707964;
+    let tau = 6.2831855;
+    let raw = atan2(rab * 2.0 * sin_a * cos_a, a * c0 * c1 + b * s0 * s1);
+    var span = raw;
+    if (cos_a < 0.0) {
+        if (raw <= half_pi) {
+            span = raw + tau;
+        }
+    } else if (raw >= -half_pi) {
+        span = max(raw, 0.0);
+    } else {
+        span = raw + tau;
+    }
+    let j0 = span / rab;
+    let jc = ltc_inverse_quadratic_integral(a, m, b, vec2f(s0, c0), vec2f(s1, c1));
+    let js = ltc_inverse_quadratic_integral(b, -m, a, vec2f(c1, s1), vec2f(c0, s0));
+    let t0 = (n1 * s0 - n2 * c0) / cc;
+    let t1 = (n1 * s1 - n2 * c1) / cc;
+    let chord = atan2(t0 - t1, 1.0 + t0 * t1);
+    let f = -(n0 * j0 + n1 * jc + n2 * js + chord) / tau;
+    return select(0.0, f, abs(f) <= 3.4028235e38);
 }
 
 // Twin: ltc_core::shapes::ellipse_above.
@@ -691,7 +833,7 @@ fn ltc_hemisphere_lobe(inv_m: mat3x3f, identity: bool, horizon: u32) -> f32 {
 // about the straddled horizon (the surface's mapped by M⁻¹, else the cosine's) — one loop
 // serves the specular lobe and, where the surface's horizon is straddled, the diffuse one (the
 // Disney lobe's own cosine-straddling case takes a second loop).
-fn ltc_ellipse_lobes(p: LtcPrepared, c: vec3f, u: vec3f, v: vec3f, exact: vec3f, has_exact: bool, horizon: u32, edge: u32, disney: bool) -> vec2f {
+fn ltc_ellipse_lobes(p: LtcPrepared, c: vec3f, u: vec3f, v: vec3f, exact: vec3f, has_exact: bool, horizon: u32, edge: u32, disney: bool, ellipses: bool) -> vec2f {
     var i = vec2f(0.0);
     let exact_diffuse = has_exact && !disney;
     let sc = p.spec_inv_m * c;
@@ -717,7 +859,7 @@ fn ltc_ellipse_lobes(p: LtcPrepared, c: vec3f, u: vec3f, v: vec3f, exact: vec3f,
             // sphere's is its exact formula, below: not computed at all where `has_exact` is a
             // constant, see ltc_shade_shape).
             if (!has_exact) {
-                i.y = ltc_lambert_ellipse(c, u, v);
+                i.y = ltc_lambert_ellipse(c, u, v, ellipses);
             }
         } else {
             i.y = ltc_ellipse_form_factor_z(dc, du, dv);
@@ -730,13 +872,21 @@ fn ltc_ellipse_lobes(p: LtcPrepared, c: vec3f, u: vec3f, v: vec3f, exact: vec3f,
             let z = vec3f(0.0, 0.0, 1.0);
             let e = ltc_section_visible_polygon(ltc_section_of_cone(spec_cone, sc, su, sv),
                 select(z, ltc_horizon_normal(p.spec_inv_m), !above));
-            let sum_lambert = !above && !has_exact && !disney;
+            // Lambert's part of a straddling circle in closed form (exact; without ellipses
+            // compiled in, a constant: no second polygon at all), an ellipse's as its polygon.
+            let straddled = !above && !has_exact && !disney;
+            let lambert_circle = straddled && (!ellipses || ltc_is_circle(u, v));
+            let sum_lambert = straddled && !lambert_circle;
             let disney_here = !above && disney;
             let has_second = sum_lambert || disney_here;
             var e2 = e;
-            if (has_second) {
-                e2 = ltc_ellipse_visible_polygon(select(c, dc, disney), select(u, du, disney), select(v, dv, disney),
-                    select(z, ltc_horizon_normal(p.diff_inv_m), disney));
+            if (disney_here) {
+                e2 = ltc_ellipse_visible_polygon(dc, du, dv, ltc_horizon_normal(p.diff_inv_m));
+            } else if (sum_lambert) {
+                e2 = ltc_ellipse_visible_polygon(c, u, v, z);
+            }
+            if (lambert_circle) {
+                i.y = ltc_straddling_circle_lambert(c, u, v);
             }
             var r = vec2f(0.0);
             if (e.valid || (has_second && e2.valid)) {
@@ -875,7 +1025,7 @@ fn ltc_shade_shape(p: LtcPrepared, s: LtcShapeParams, radiance: vec3f, two_sided
         // then a constant, and the driver drops the Lambert cone those never use (on a driver
         // that runs every branch under a mask, a run-time `has_exact` would not).
         let exact = has_exact || (paths & LTC_PATH_DISKS) == 0u;
-        i = ltc_ellipse_lobes(p, k.c, k.u, k.v, k.exact, exact, horizon, edge, disney);
+        i = ltc_ellipse_lobes(p, k.c, k.u, k.v, k.exact, exact, horizon, edge, disney, (paths & LTC_PATH_ELLIPSES) != 0u);
     }
     if (inside) {
         // The point inside the emitter (whatever the lines above computed for it).
