@@ -80,7 +80,9 @@ pub struct TableRun {
 /// convex-quad path on `triangle`, and the shape path on a disk of the quad's area in its plane,
 /// a sphere, a tube and a line at its centre and the disk straddling the cases' horizon
 /// ([`shape_lights`]), each with only its kind's code compiled in, and the disk again with all
-/// four kinds' code (a scene with every kind); `run.rounds` interleaved rounds after a warm-up
+/// four kinds' code (a scene with every kind) and with the ellipses' too; the disk's
+/// area-preserving octagon through the general path ([`octagon_light`], what the true disk
+/// replaces); `run.rounds` interleaved rounds after a warm-up
 /// pass of each. Each case is lit by `run.lights_per_case` copies of its row's light: with 1, the
 /// per-case work (reading the case, ltc's table lookup, writing the sum) is in every evaluation;
 /// with more it is shared among them, as a frame shares it among a pixel's lights.
@@ -101,7 +103,7 @@ pub fn standard_table(
     let poly = EdgeMode::Polynomial;
     // (name, variant, light: 0 quad, 1 triangle, 2.. the shapes of `shape_lights`)
     let (sampler, exact) = (LightTextureFetch::Sampler, LightTextureFetch::Exact);
-    let rows: [(&'static str, KernelVariant, usize); 19] = [
+    let rows: [(&'static str, KernelVariant, usize); 20] = [
         ("point light (GGX + Lambert)", KernelVariant::Point, 0),
         ("paper's quad shader (`paper.wgsl`)", KernelVariant::Paper, 0),
         ("ltc convex-quad path, clip, polynomial edges (default)", KernelVariant::ConvexQuad(clip, poly), 0),
@@ -126,6 +128,7 @@ pub fn standard_table(
             KernelVariant::Shape(clip, poly, ShapeKinds::AllAndEllipses),
             2,
         ),
+        ("ltc general path: the disk's area-preserving octagon, buffers for 8", KernelVariant::General8(clip, poly), 8),
         (
             "ltc textured quad, convex-quad path, atlas sampler (default)",
             KernelVariant::TexturedQuad(clip, poly, sampler),
@@ -147,6 +150,7 @@ pub fn standard_table(
         line,
         straddling,
         textured,
+        octagon_light(quad),
     ];
     let benches: Vec<(KernelBench, usize)> = rows
         .iter()
@@ -194,6 +198,19 @@ pub fn textured_light(quad: &ltc_core::PolygonLight) -> (crate::AreaLight, crate
         .collect();
     let image = crate::LightImage { width: w, height: h, texels, name: "kernel bench pattern".into() };
     (crate::AreaLight::new(*quad).with_texture(0), image)
+}
+
+/// The area-preserving octagon ([`crate::scene::disk_polygon`]) of the disk of `quad`'s area in
+/// its plane ([`shape_lights`]' first): the polygon the true disk replaces, through the general
+/// path.
+#[must_use]
+pub fn octagon_light(quad: &ltc_core::PolygonLight) -> crate::AreaLight {
+    let v = quad.polygon.vertices();
+    let c = v.iter().copied().sum::<glam::Vec3>() / v.len() as f32;
+    // π r² = the quad's area.
+    let r = (quad.polygon.area() / std::f32::consts::PI).sqrt();
+    let polygon = ltc_core::Polygon::new(&crate::scene::disk_polygon(c, quad.polygon.normal(), r, 8));
+    crate::AreaLight::new(ltc_core::PolygonLight { polygon, ..*quad })
 }
 
 /// The bench's shape lights beside `quad` (a rectangle): the disk of its area in its plane, a
@@ -248,6 +265,8 @@ pub enum KernelVariant {
     /// The general path with the full-size buffers of the 16-vertex class (36/24): what the
     /// buffer capacity alone costs.
     General16(HorizonMode, EdgeMode),
+    /// The general path with the buffers of the 8-vertex class (5..=8 vertices: an octagon).
+    General8(HorizonMode, EdgeMode),
     /// The shape path (`ltc_shade_shape`, shapes.wgsl) for a disk, sphere, line or tube light,
     /// with the code of the kinds [`ShapeKinds`] compiled in.
     Shape(HorizonMode, EdgeMode, ShapeKinds),
@@ -278,7 +297,7 @@ impl KernelVariant {
             Self::Point => (0.0, HorizonMode::Clip, EdgeMode::Polynomial),
             Self::Paper => (1.0, HorizonMode::Clip, EdgeMode::Polynomial),
             Self::ConvexQuad(h, e) => (2.0, h, e),
-            Self::General(h, e) | Self::General16(h, e) => (3.0, h, e),
+            Self::General(h, e) | Self::General8(h, e) | Self::General16(h, e) => (3.0, h, e),
             Self::Shape(h, e, _) => (4.0, h, e),
             Self::TexturedQuad(h, e, _) => (5.0, h, e),
             Self::TexturedGeneral(h, e, _) => (6.0, h, e),
@@ -335,10 +354,18 @@ impl KernelBench {
                 what: "timestamp queries (TIMESTAMP_QUERY)".into(),
                 backend: format!("{:?}", device.adapter_info().backend),
             })?;
-            let full = variants.iter().any(|v| matches!(v, KernelVariant::General16(..) | KernelVariant::Shape(..)));
+            let capacity = variants
+                .iter()
+                .map(|v| match v {
+                    KernelVariant::General16(..) | KernelVariant::Shape(..) => 16,
+                    KernelVariant::General8(..) => 8,
+                    _ => 4,
+                })
+                .max()
+                .unwrap_or(4);
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("ltc kernel bench"),
-                source: wgpu::ShaderSource::Wgsl(source_for(if full { 16 } else { 4 }).into()),
+                source: wgpu::ShaderSource::Wgsl(source_for(capacity).into()),
             });
             let cs = wgpu::ShaderStages::COMPUTE;
             let io_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
