@@ -691,16 +691,9 @@ pub fn straddling_circle_lambert(c: Vec3, u: Vec3, v: Vec3) -> f32 {
     use std::f32::consts::{FRAC_PI_2, TAU};
     let Some((c, u, v)) = circle_section(c, u, v) else { return 0.0 };
     let v = if u.cross(v).dot(c) > 0.0 { -v } else { v };
-    let amp = u.z.hypot(v.z);
-    if !(c.z > -amp) {
+    let Some(VisibleArc { cos_a, sin_a, start: (c0, s0), end: (c1, s1) }) = VisibleArc::new(c.z, u.z, v.z) else {
         return 0.0;
-    }
-    let cos_a = (-c.z / amp).clamp(-1.0, 1.0);
-    let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
-    let (cos_p, sin_p) = (u.z / amp, v.z / amp);
-    // The arc's ends s0 = φ − α and s1 = φ + α.
-    let (c0, s0) = (cos_p * cos_a + sin_p * sin_a, sin_p * cos_a - cos_p * sin_a);
-    let (c1, s1) = (cos_p * cos_a - sin_p * sin_a, sin_p * cos_a + cos_p * sin_a);
+    };
     let cc = c.length_squared();
     let (a2, b2) = (u.length_squared(), v.length_squared());
     let (a, b, m) = (cc + a2, cc + b2, a2 - b2);
@@ -965,18 +958,11 @@ fn ellipse_above(c: Vec3, u: Vec3, v: Vec3) -> bool {
 fn section_visible_polygon(c: Vec3, u: Vec3, v: Vec3, h: Vec3, out: &mut [Vec3; MAX_VERTICES]) -> usize {
     const N: usize = ELLIPSE_POLYGON_VERTICES;
     let v = if u.cross(v).dot(c) > 0.0 { -v } else { v };
-    let (hc, hu, hv) = (h.dot(c), h.dot(u), h.dot(v));
-    let a = hu.hypot(hv);
-    if !(hc > -a) {
-        return 0;
-    }
-    let cos_a = (-hc / a).clamp(-1.0, 1.0);
-    let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
-    let (cos_p, sin_p) = (hu / a, hv / a);
+    let Some(arc) = VisibleArc::new(h.dot(c), h.dot(u), h.dot(v)) else { return 0 };
     // Start at t = φ − α.
-    let (mut ct, mut st) = (cos_p * cos_a + sin_p * sin_a, sin_p * cos_a - cos_p * sin_a);
+    let (mut ct, mut st) = arc.start;
     let m = (N - 2) as f32;
-    let step = 2.0 * cos_a.acos() / (m + 1.0);
+    let step = 2.0 * arc.cos_a.acos() / (m + 1.0);
     let (sin_d, cos_d) = step.sin_cos();
     let ratio = if sin_d > 1e-4 { step / sin_d } else { 1.0 }; // Δ / sin Δ
     let s = ((1.0 + (m - 1.0) * (m + 1.0) * ratio).sqrt() - 1.0) / (m - 1.0);
@@ -987,9 +973,42 @@ fn section_visible_polygon(c: Vec3, u: Vec3, v: Vec3, h: Vec3, out: &mut [Vec3; 
         *o = c + s * (ct * u + st * v);
     }
     // The far end, t = φ + α, exactly (not by the recurrence).
-    let last = c + (cos_p * cos_a - sin_p * sin_a) * u + (sin_p * cos_a + cos_p * sin_a) * v;
+    let last = c + arc.end.0 * u + arc.end.1 * v;
     out[N - 1] = last - h.dot(last) * h;
     N
+}
+
+/// The arc `t ∈ [φ − α, φ + α]` of an ellipse `c + u cos t + v sin t` on the positive side of a
+/// plane through the origin, from `h·c`, `h·u`, `h·v` (`h` its unit normal):
+/// `h·p(t) = h·c + A cos(t − φ)`, `A = √((h·u)² + (h·v)²)`, `cos α = −h·c/A`. What the visible
+/// 16-gon ([`section_visible_polygon`]) and the exact integral (`straddling_circle_lambert`) both
+/// run along. Twin: `ltc_visible_arc` (WGSL).
+struct VisibleArc {
+    cos_a: f32,
+    sin_a: f32,
+    /// `(cos, sin)` of `φ − α` and of `φ + α`.
+    start: (f32, f32),
+    end: (f32, f32),
+}
+
+impl VisibleArc {
+    /// `None` where the ellipse is wholly on the negative side.
+    #[inline(always)]
+    fn new(hc: f32, hu: f32, hv: f32) -> Option<Self> {
+        let a = hu.hypot(hv);
+        if !(hc > -a) {
+            return None;
+        }
+        let cos_a = (-hc / a).clamp(-1.0, 1.0);
+        let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
+        let (cos_p, sin_p) = (hu / a, hv / a);
+        Some(Self {
+            cos_a,
+            sin_a,
+            start: (cos_p * cos_a + sin_p * sin_a, sin_p * cos_a - cos_p * sin_a),
+            end: (cos_p * cos_a - sin_p * sin_a, sin_p * cos_a + cos_p * sin_a),
+        })
+    }
 }
 
 /// The outline of the capsule `(a, b, r)` seen from the origin (outside it, `d > r` from its

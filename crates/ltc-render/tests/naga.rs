@@ -423,6 +423,7 @@ fn every_twin_function_exists() {
         "ltc_cone_axis",
         "ltc_cone_section",
         "ltc_circle_section",
+        "ltc_visible_arc",
         "ltc_straddling_circle_lambert",
         "ltc_inverse_quadratic_integral",
         "ltc_horizon_normal",

@@ -403,18 +403,16 @@ fn ltc_straddling_circle_lambert(c_in: vec3f, u_in: vec3f, v_in: vec3f) -> f32 {
     if (dot(cross(u, v), c) > 0.0) {
         v = -v;
     }
-    let amp = length(vec2f(u.z, v.z));
-    if (!(c.z > -amp)) {
+    let arc = ltc_visible_arc(c.z, u.z, v.z);
+    if (!arc.valid) {
         return 0.0;
     }
-    let cos_a = clamp(-c.z / amp, -1.0, 1.0);
-    let sin_a = sqrt(max(1.0 - cos_a * cos_a, 0.0));
-    let cos_p = u.z / amp;
-    let sin_p = v.z / amp;
-    let c0 = cos_p * cos_a + sin_p * sin_a;
-    let s0 = sin_p * cos_a - cos_p * sin_a;
-    let c1 = cos_p * cos_a - sin_p * sin_a;
-    let s1 = sin_p * cos_a + cos_p * sin_a;
+    let cos_a = arc.cos_a;
+    let sin_a = arc.sin_a;
+    let c0 = arc.start.x;
+    let s0 = arc.start.y;
+    let c1 = arc.end.x;
+    let s1 = arc.end.y;
     let cc = dot(c, c);
     let a2 = dot(u, u);
     let b2 = dot(v, v);
@@ -609,19 +607,12 @@ fn ltc_section_visible_polygon(section: LtcSection, h: vec3f) -> LtcVisibleEllip
     if (dot(cross(u, v), c) > 0.0) {
         v = -v;
     }
-    let hc = dot(h, c);
-    let hu = dot(h, u);
-    let hv = dot(h, v);
-    let a = length(vec2f(hu, hv));
-    e.valid = hc > -a;
-    let cos_a = clamp(-hc / a, -1.0, 1.0);
-    let sin_a = sqrt(max(1.0 - cos_a * cos_a, 0.0));
-    let cos_p = hu / a;
-    let sin_p = hv / a;
-    e.ct = cos_p * cos_a + sin_p * sin_a;
-    e.st = sin_p * cos_a - cos_p * sin_a;
+    let arc = ltc_visible_arc(dot(h, c), dot(h, u), dot(h, v));
+    e.valid = arc.valid;
+    e.ct = arc.start.x;
+    e.st = arc.start.y;
     let m = f32(LTC_ELLIPSE_POLYGON_VERTICES - 2u);
-    let step = 2.0 * acos(cos_a) / (m + 1.0);
+    let step = 2.0 * acos(arc.cos_a) / (m + 1.0);
     e.sin_d = sin(step);
     e.cos_d = cos(step);
     var ratio = 1.0;
@@ -634,9 +625,30 @@ fn ltc_section_visible_polygon(section: LtcSection, h: vec3f) -> LtcVisibleEllip
     e.v = v;
     let first = c + e.ct * u + e.st * v;
     e.first = first - dot(h, first) * h;
-    let last = c + (cos_p * cos_a - sin_p * sin_a) * u + (sin_p * cos_a + cos_p * sin_a) * v;
+    let last = c + arc.end.x * u + arc.end.y * v;
     e.last = last - dot(h, last) * h;
     return e;
+}
+
+// Twin: ltc_core::shapes::VisibleArc — the arc t ∈ [φ − α, φ + α] of c + u cos t + v sin t on
+// the positive side of the plane with unit normal h, from h·c, h·u, h·v: cos α, sin α and the
+// (cos, sin) of its start and end; `valid` false where the ellipse is wholly on the other side.
+struct LtcVisibleArc {
+    cos_a: f32,
+    sin_a: f32,
+    start: vec2f,
+    end: vec2f,
+    valid: bool,
+}
+
+fn ltc_visible_arc(hc: f32, hu: f32, hv: f32) -> LtcVisibleArc {
+    let a = length(vec2f(hu, hv));
+    let cos_a = clamp(-hc / a, -1.0, 1.0);
+    let sin_a = sqrt(max(1.0 - cos_a * cos_a, 0.0));
+    let cos_p = hu / a;
+    let sin_p = hv / a;
+    return LtcVisibleArc(cos_a, sin_a, vec2f(cos_p * cos_a + sin_p * sin_a, sin_p * cos_a - cos_p * sin_a),
+        vec2f(cos_p * cos_a - sin_p * sin_a, sin_p * cos_a + cos_p * sin_a), hc > -a);
 }
 
 // The angle (cos, sin) of one step further along the visible arc.
