@@ -196,13 +196,18 @@ fn ltc_edge_vector(a: vec3f, b: vec3f) -> vec3f {
     return c * k;
 }
 
+// Twin: ltc_core::edge::fast_fit: Heitz & Hill 2017's rational fit of θ/sin θ at y = |cos θ|
+// (for cos θ > 0; the obtuse side takes the supplement's).
+fn ltc_fast_fit(y: f32) -> f32 {
+    let p = 0.8543985 + (0.4965155 + 0.0145206 * y) * y;
+    let q = 3.417594 + (4.1616724 + y) * y;
+    return LTC_TAU * p / q;
+}
+
 // Twin: ltc_core::edge::edge_vector_fast (Heitz & Hill 2017 cubic rational fit of θ/sin θ).
 fn ltc_edge_vector_fast(a: vec3f, b: vec3f) -> vec3f {
     let x = dot(a, b);
-    let y = abs(x);
-    let p = 0.8543985 + (0.4965155 + 0.0145206 * y) * y;
-    let q = 3.417594 + (4.1616724 + y) * y;
-    let v = LTC_TAU * p / q;
+    let v = ltc_fast_fit(abs(x));
     // For x ≤ 0: θ/sin θ = π/sin θ − θ'/sin θ with θ' = π − θ, and sin θ = |c| (not √(1 − x²),
     // which cancels near antipodal edges and made the edge up to ~1.5× too long).
     let c = cross(a, b - a);
@@ -618,9 +623,43 @@ fn ltc_clip_segment(a: vec3f, b: vec3f, exit: vec3f, entry: vec3f) -> LtcClipped
     );
 }
 
-// z of the edge vector of the segment (s, e), any lengths (LtcSegs* endpoints are not unit).
+// The edge vector of the segment (s, e), any lengths (LtcSegs* endpoints are not unit): that of
+// the unit vectors ŝ, ê (ltc_edge) without normalizing either: ŝ × ê = r·(s × e) and
+// ŝ·ê = r·(s·e) with one r = 1/(|s||e|) for both ends; atan2 (exact edges) takes the
+// unnormalized pair as it is. s × e is taken as s × (e − s) when |s| ≤ |e| and as (s − e) × e
+// otherwise: the difference's rounding is then relative to the longer end, which the cross
+// product with the shorter one keeps at ε/sin θ (and at ε for a short edge of equal ends, as
+// ltc_edge's a × (b − a)); s × (e − s) with |s| ≫ |e| would lose e to the rounding of e − s
+// (a light's vertex 1e-4 from the point: 0.5% off, conformance kernel's "near vertex" cases).
+// Two normalizations cost two divisions and six products more per segment (kernel bench,
+// lavapipe: the convex-quad path 1.07× → 1.02× the paper's shader). A zero end gives 0, as
+// normalize_or_zero's zero vector does.
+fn ltc_segment_edge(s: vec3f, e: vec3f, edge: u32) -> vec3f {
+    let ls = length(s);
+    let le = length(e);
+    let l = ls * le;
+    let r = select(0.0, 1.0 / l, l > 0.0);
+    let s_shorter = ls <= le;
+    let c = cross(select(s - e, s, s_shorter), select(e, e - s, s_shorter));
+    if (edge == LTC_EDGE_EXACT) {
+        let sn = length(c);
+        return c * select(r, atan2(sn, dot(s, e)) / sn, sn > 0.0);
+    }
+    let d = dot(s, e) * r;
+    var g: f32;
+    if (edge == LTC_EDGE_FAST) {
+        g = ltc_fast_fit(abs(d));
+    } else {
+        g = ltc_theta_over_sin(1.0 - abs(d));
+    }
+    // θ/sin θ; for obtuse edges π/sin θ − g with sin θ = r·|s × (e − s)| (as ltc_edge).
+    let k = select(LTC_PI / max(length(c) * r, 1e-30) - g, g, d > 0.0);
+    return c * (r * k);
+}
+
+// z of ltc_segment_edge.
 fn ltc_segment_z(s: vec3f, e: vec3f, edge: u32) -> f32 {
-    return ltc_edge(ltc_normalize_or_zero(s), ltc_normalize_or_zero(e), edge).z;
+    return ltc_segment_edge(s, e, edge).z;
 }
 
 // Twin: ltc_core::edge::form_factor_vector of the 4 vertices (each normalized once).
@@ -685,9 +724,6 @@ fn ltc_segs6_form_factor_z(g: LtcSegs6, edge: u32) -> f32 {
 
 // The vector form factors of LtcSegs5 / LtcSegs6 (their z: ltc_segs5_form_factor_z /
 // ltc_segs6_form_factor_z, the same sums): what a textured quad's fetch looks along.
-fn ltc_segment_edge(s: vec3f, e: vec3f, edge: u32) -> vec3f {
-    return ltc_edge(ltc_normalize_or_zero(s), ltc_normalize_or_zero(e), edge);
-}
 
 fn ltc_segs5_form_factor(g: LtcSegs5, edge: u32) -> vec3f {
     let sum = ltc_segment_edge(g.s[0], g.e[0], edge) + ltc_segment_edge(g.s[1], g.e[1], edge)
