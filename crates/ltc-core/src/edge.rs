@@ -262,25 +262,52 @@ pub fn form_factor_z_pair(p: &[Vec3], q: &[Vec3], mode: EdgeMode) -> (f32, f32) 
     if np <= 4 && nq <= 4 {
         return small_pair(p, q, np, nq, fast);
     }
+    // Vertex `i` of `p` then `q` (edge `i` starts there), each normalized once: pass `k`
+    // normalizes vertices `k..k + LANES` and looks one pass ahead for its last edge's end, so
+    // every edge's ends come from lanes already normalized (lane-wise normalization is the same
+    // in every lane: the sums are those of normalizing each edge's ends, bit for bit).
     let total = np + nq;
-    let (mut sp, mut sq) = (0.0, 0.0);
-    for k in (0..total).step_by(LANES) {
-        // Edge `i` of the pass: of `p` first, then of `q`; lanes past the last are zero edges.
-        let (mut a, mut b) = (Vec3x8::default(), Vec3x8::default());
+    let unit = |k: usize| {
+        let mut a = Vec3x8::default();
         for j in 0..LANES {
             let i = k + j;
-            let (s, e) = if i < np {
-                (p[i], p[if i + 1 == np { 0 } else { i + 1 }])
+            let v = if i < np {
+                p[i]
             } else if i < total {
-                let i = i - np;
-                (q[i], q[if i + 1 == nq { 0 } else { i + 1 }])
+                q[i - np]
             } else {
-                (Vec3::ZERO, Vec3::ZERO)
+                Vec3::ZERO
             };
-            (a.x.0[j], a.y.0[j], a.z.0[j]) = (s.x, s.y, s.z);
+            (a.x.0[j], a.y.0[j], a.z.0[j]) = (v.x, v.y, v.z);
+        }
+        a.normalize_or_zero()
+    };
+    let lane = |v: &Vec3x8, j: usize| Vec3::new(v.x.0[j], v.y.0[j], v.z.0[j]);
+    let mut cur = unit(0);
+    // The first vertices, where each polygon's last edge ends.
+    let first_p = lane(&cur, 0);
+    let mut first_q = if np < LANES { lane(&cur, np) } else { Vec3::ZERO };
+    let (mut sp, mut sq) = (0.0, 0.0);
+    for k in (0..total).step_by(LANES) {
+        let next = if k + LANES < total { unit(k + LANES) } else { Vec3x8::default() };
+        if np >= k + LANES && np < k + 2 * LANES {
+            first_q = lane(&next, np - k - LANES);
+        }
+        let mut b = Vec3x8::default();
+        for j in 0..LANES {
+            let i = k + j;
+            let e = if i + 1 == np {
+                first_p
+            } else if i + 1 == total {
+                first_q
+            } else if j + 1 < LANES {
+                lane(&cur, j + 1)
+            } else {
+                lane(&next, 0)
+            };
             (b.x.0[j], b.y.0[j], b.z.0[j]) = (e.x, e.y, e.z);
         }
-        let ez = edge_z_lanes(a.normalize_or_zero(), b.normalize_or_zero(), fast);
+        let ez = edge_z_lanes(cur, b, fast);
         // Summed in the scalar loop's order.
         for j in 0..LANES.min(total - k) {
             if k + j < np {
@@ -289,6 +316,7 @@ pub fn form_factor_z_pair(p: &[Vec3], q: &[Vec3], mode: EdgeMode) -> (f32, f32) 
                 sq += ez.0[j];
             }
         }
+        cur = next;
     }
     (-INV_TWO_PI * sp, -INV_TWO_PI * sq)
 }
