@@ -632,8 +632,8 @@ fn ltc_clip_segment(a: vec3f, b: vec3f, exit: vec3f, entry: vec3f) -> LtcClipped
 // ltc_edge's a × (b − a)); s × (e − s) with |s| ≫ |e| would lose e to the rounding of e − s
 // (a light's vertex 1e-4 from the point: 0.5% off, conformance kernel's "near vertex" cases).
 // Two normalizations cost two divisions and six products more per segment (kernel bench,
-// lavapipe: the convex-quad path 1.07× → 1.02× the paper's shader). A zero end gives 0, as
-// normalize_or_zero's zero vector does.
+// lavapipe: the convex-quad path 1.07× → 1.05× the paper's shader, docs/BENCHMARKS.md). A zero
+// end gives 0, as normalize_or_zero's zero vector does.
 fn ltc_segment_edge(s: vec3f, e: vec3f, edge: u32) -> vec3f {
     let ls = length(s);
     let le = length(e);
