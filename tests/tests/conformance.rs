@@ -760,7 +760,7 @@ fn conformance_shape_lights() {
         let light = area.shape_light().expect("shape light");
         if let Some(Shape::Disk(_)) = area.shape {
             // Stage cone: the same f32 steps on both sides (cubic root by the same polynomial
-            // start and two Newton steps); the GPU's sqrt/division are correctly rounded or
+            // start and one Newton step); the GPU's sqrt/division are correctly rounded or
             // within 1 ulp on the adapters we test, so 1e-4 relative plus 1e-6 absolute (an
             // ellipse seen nearly edge-on is ill-conditioned: its form factor is ~0 there).
             let (c, u, v) = (v3(case.ellipse[0]), v3(case.ellipse[1]), v3(case.ellipse[2]));

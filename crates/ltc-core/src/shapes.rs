@@ -825,7 +825,7 @@ pub fn lambert_ellipse(c: Vec3, u: Vec3, v: Vec3) -> f32 {
 
 /// `(sin, cos)` of `acos(a)/3` for `a ∈ [−1, 1]` to ~1e-4: Abramowitz & Stegun 4.4.45 for the
 /// arc cosine (|ε| ≤ 6.8e-5), short Taylor series on `[0, π/3]`. Only [`cone_root`]'s starting
-/// point: its Newton steps polish the root (an error δ becomes ~δ², then ~δ⁴).
+/// point: its Newton step polishes the root (an error δ becomes ~δ²).
 #[inline(always)]
 fn third_angle_sin_cos(a: f32) -> (f32, f32) {
     let x = a.abs();
@@ -847,8 +847,13 @@ fn third_angle_sin_cos(a: f32) -> (f32, f32) {
 /// another one loses √ε, a small one `ε·|largest|`). So: if `x` is the largest root, take it
 /// directly; otherwise take the most negative root `z = −μ_max`, deflate `K = (x − z)(x² + βx + γ)`
 /// with `γ = e/z`, `β = (γ − m)/z` (no cancellation: `t + z` would cancel), and solve the
-/// quadratic stably. Two Newton steps inside a shrinking bracket then polish (a point close to a
-/// large disk puts `x` next to `−μ_min`, both tiny against `μ_max`).
+/// quadratic stably. One Newton step inside the bracket then polishes (a point close to a large
+/// disk puts `x` next to `−μ_min`, both tiny against `μ_max`): the start is within ~1e-4
+/// (relative) of the root, the step squares that to below f32's rounding. A second step changed
+/// no measured error (`f32_cone_matches_the_jacobi_reference`'s 3.8e-5, and 6.9e-2 relative at
+/// worst over 400 000 points next to the planes of ellipses up to 1e6 times their distance, where
+/// `det(u, v, c)` cancels in f32 — the same with either count) and cost 4% of a disk light's
+/// shading.
 #[inline]
 fn cone_root(t: f32, m: f32, e: f32, lo: f32, hi: f32) -> f32 {
     let (mut lo, mut hi) = (lo.min(hi), hi);
@@ -873,18 +878,15 @@ fn cone_root(t: f32, m: f32, e: f32, lo: f32, hi: f32) -> f32 {
     if !(x > lo && x < hi) {
         x = if x >= hi { hi } else { lo };
     }
-    for _ in 0..2 {
-        let kx = ((x + t) * x + m) * x - e;
-        let dk = (3.0 * x + 2.0 * t) * x + m;
-        if kx > 0.0 {
-            hi = x;
-        } else {
-            lo = x;
-        }
-        let next = x - kx / dk;
-        x = if next >= lo && next <= hi { next } else { 0.5 * (lo + hi) };
+    let kx = ((x + t) * x + m) * x - e;
+    let dk = (3.0 * x + 2.0 * t) * x + m;
+    if kx > 0.0 {
+        hi = x;
+    } else {
+        lo = x;
     }
-    x
+    let next = x - kx / dk;
+    if next >= lo && next <= hi { next } else { 0.5 * (lo + hi) }
 }
 
 /// The LTC integral of the whole upper hemisphere (a point inside its emitter): `M⁻¹` maps it to

@@ -30,7 +30,7 @@ fn ltc_segment_distance(a: vec3f, b: vec3f) -> f32 {
 }
 
 // Twin: ltc_core::shapes::third_angle_sin_cos — (sin, cos) of acos(a)/3 to ~1e-4 (the cone
-// root's starting point; its Newton steps polish it).
+// root's starting point; its Newton step polishes it).
 fn ltc_third_angle_sin_cos(a: f32) -> vec2f {
     let x = abs(a);
     let p = 1.5707288 + x * (-0.2121144 + x * (0.074261 + x * -0.0187293));
@@ -77,18 +77,15 @@ fn ltc_cone_root(t: f32, m: f32, e: f32, lo_in: f32, hi_in: f32) -> f32 {
     if (!(x > lo && x < hi)) {
         x = select(lo, hi, x >= hi);
     }
-    for (var i = 0u; i < 2u; i++) {
-        let kx = ((x + t) * x + m) * x - e;
-        let dk = (3.0 * x + 2.0 * t) * x + m;
-        if (kx > 0.0) {
-            hi = x;
-        } else {
-            lo = x;
-        }
-        let next = x - kx / dk;
-        x = select(0.5 * (lo + hi), next, next >= lo && next <= hi);
+    let kx = ((x + t) * x + m) * x - e;
+    let dk = (3.0 * x + 2.0 * t) * x + m;
+    if (kx > 0.0) {
+        hi = x;
+    } else {
+        lo = x;
     }
-    return x;
+    let next = x - kx / dk;
+    return select(0.5 * (lo + hi), next, next >= lo && next <= hi);
 }
 
 // Twin: ltc_core::shapes::Cone — the ellipse scaled to |c| = 1, e = det(u, v, c)², the root
