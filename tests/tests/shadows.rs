@@ -141,7 +141,10 @@ fn against_cpu_with(renderer: &Renderer, s: &Scene, shadows: Shadows) -> (usize,
 /// estimates at 16 samples would differ by ~0.1 (their noise). What may differ: the shading
 /// positions (rasterized vs ray-traced, ~1e-6 m), the light sampler (f32 vs f64) and so the
 /// rays' directions by ~1e-6, which flips a ray only where it grazes the occluder's edge. Under a
-/// quad light and under a convex hexagon (the sampler's fan of four triangles).
+/// quad light and under a convex hexagon (the sampler's fan of four triangles), and over a metal
+/// floor, whose samples are dealt to the light and the specular lobe only
+/// (`ltc_shadow_strategies`), in the shading pass and in the estimate pass (which reads the
+/// strategies from the G-buffer).
 #[test]
 fn a_penumbra_matches_the_cpu_reference_sample_for_sample() {
     let Some((gpu, _lock)) = ltc_tests::gpu("a_penumbra_matches_the_cpu_reference_sample_for_sample") else {
@@ -154,8 +157,13 @@ fn a_penumbra_matches_the_cpu_reference_sample_for_sample() {
     hexagon.lights.clear();
     let polygon = Polygon::regular(Vec3::new(0.0, 2.0, 0.0), Vec3::X, Vec3::Z, 0.6, 6);
     hexagon.add_light(AreaLight::new(PolygonLight { polygon, radiance: Vec3::splat(6.0), two_sided: false }));
-    for s in [quad, hexagon] {
-        let (umbra, penumbra, lit, off, mean) = against_cpu(&renderer, &s, 16, 5);
+    let mut metal = scene(Some((-3.0, 0.0)));
+    metal.name = "metal".into();
+    metal.materials[0] = PbrMaterial::new(Vec3::splat(0.8), 1.0, 0.5);
+    let forward = Shadows { samples_per_pixel: 16, denoise: 0, seed: 5, accumulate: 0 };
+    let estimate_pass = Shadows { accumulate: 2, ..forward };
+    for (s, shadows) in [(&quad, forward), (&hexagon, forward), (&metal, forward), (&metal, estimate_pass)] {
+        let (umbra, penumbra, lit, off, mean) = against_cpu_with(&renderer, s, shadows);
         // The scene has all three regions (the half-plane's shadow edge crosses the image).
         assert!(umbra > 100 && penumbra > 300 && lit > 100, "{}: {umbra} {penumbra} {lit}", s.name);
         // One flipped ray of 16 moves a fraction by ~1/16 (its weight's share): allow a few such

@@ -13,7 +13,8 @@
 //! `samples` directions, dealt round-robin to three strategies: the light itself
 //! ([`PolygonSampler`]: uniform in solid angle, by area for tiny lights; first, so that a lone
 //! sample always reaches the light), the specular LTC ([`Ltc::sample`]) and the diffuse LTC
-//! (the cosine for Lambert). They are combined by
+//! (the cosine for Lambert) — to the first two only for a material without a diffuse lobe (a
+//! metal: its samples all go where its reflection looks). They are combined by
 //! the balance heuristic in its multi-sample form (Veach 1997, §9.2.2): each sample is weighted
 //! by `1 / Σ_j n_j p_j(ω)`, the same weights for both lobes, so the sampler that suits a lobe
 //! (the light for a rough surface under a small light, the specular LTC for a mirror) carries
@@ -244,12 +245,28 @@ fn check_samples(sampling: ShadowSampling) -> Result<(), LtcError> {
     Ok(())
 }
 
-/// The sampling strategies, in the order samples are dealt to them.
+/// The sampling strategies ([`strategies`] deals a material's samples to them).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Strategy {
     Specular,
     Diffuse,
     Light,
+}
+
+/// The strategies samples are dealt to, in turn, for `material`. The light first: a lone sample
+/// (1 ray per pixel) then always reaches the light and carries its visibility, where a lobe's
+/// sample may miss it and leave the pixel unshadowed. Then the specular LTC, and the diffuse LTC
+/// only where the material has a diffuse lobe: a metal's diffuse colour is 0, so its diffuse
+/// visible fraction weighs nothing, and samples drawn from the cosine would only dilute the
+/// specular lobe's (for a glossy metal the light's and the cosine's samples mostly land where
+/// its lobe is ~0). Twin: `ltc_shadow_strategies` (WGSL).
+#[must_use]
+fn strategies(material: &Material) -> &'static [Strategy] {
+    if material.diffuse_color() == Vec3::ZERO {
+        &[Strategy::Light, Strategy::Specular]
+    } else {
+        &[Strategy::Light, Strategy::Specular, Strategy::Diffuse]
+    }
 }
 
 /// The body of [`shadow_sums`] on validated inputs.
@@ -293,12 +310,12 @@ fn estimate(
     // The lobes as `shade` uses them (the same table lookups, the same identity fallback).
     let spec = specular_ltc(tables.ggx, roughness, cos_theta).0;
     let diff = tables.diffuse.map_or(Ltc::IDENTITY, |t| specular_ltc(t, roughness, cos_theta).0);
-    // The light first: a lone sample (1 ray per pixel) then always reaches the light and
-    // carries its visibility, where a lobe's sample may miss it and leave the pixel unshadowed.
-    const STRATEGIES: [Strategy; 3] = [Strategy::Light, Strategy::Specular, Strategy::Diffuse];
+    let dealt = strategies(material);
     let n = sampling.samples;
-    // Samples dealt to each strategy: ⌈(n − j)/3⌉ for the j-th.
-    let counts: [f64; 3] = std::array::from_fn(|j| n.saturating_sub(j).div_ceil(3) as f64);
+    // Samples dealt to each strategy (light, specular, diffuse): ⌈(n − j)/k⌉ for the j-th of the
+    // k dealt, 0 for one not dealt.
+    let counts: [f64; 3] =
+        std::array::from_fn(|j| if j < dealt.len() { n.saturating_sub(j).div_ceil(dealt.len()) as f64 } else { 0.0 });
     let to_world = to_local.transpose();
     let (mut num, mut den) = ([0.0f64; 2], [0.0f64; 2]);
     let (mut rays, mut blocked) = (0, 0);
@@ -306,7 +323,7 @@ fn estimate(
         let [u0, u1, u2] = sample_numbers(sampling.seed, i as u32);
         let u = Vec2::new(u0, u1);
         let pick = f64::from(u2);
-        let w = match STRATEGIES[i % 3] {
+        let w = match dealt[i % dealt.len()] {
             Strategy::Specular => spec.sample(u).as_dvec3(),
             Strategy::Diffuse => diff.sample(u).as_dvec3(),
             Strategy::Light => emitter.sample(u.as_dvec2(), pick).unwrap_or(DVec3::ZERO),

@@ -237,6 +237,63 @@ fn half_occluded_specular_tracks_ground_truth() {
     }
 }
 
+/// The exact limit of the specular lobe's visible fraction behind [`half_plane`]: `∫_vis D / ∫_light
+/// D` for the point's LTC at `roughness`, both parts clipped at the horizon (f64).
+fn exact_specular_ratio(point: &ShadingPoint, roughness: f32) -> f64 {
+    let (to_local, cos) = shading_frame(point.normal, point.view);
+    let (ltc, _) = ltc_core::shade::specular_ltc(tables().ggx, roughness, cos);
+    let ltc = ltc_core::LtcF64::from_inverse(ltc.inv_m.as_dmat3()).unwrap();
+    let local = |v: &[DVec3]| -> Vec<DVec3> { v.iter().map(|x| to_local.as_dmat3() * *x).collect() };
+    let whole: Vec<DVec3> = light().polygon.vertices().iter().map(|v| (*v - point.position).as_dvec3()).collect();
+    let clip = |v: Vec<DVec3>| ltc_core::polygon::clip_to_horizon_f64(&v);
+    ltc.integrate(&clip(local(&visible_part(point.position, &light())))) / ltc.integrate(&clip(local(&whole)))
+}
+
+/// A metal has no diffuse lobe, so its samples are dealt to the light and the specular LTC only
+/// (none to the cosine): behind the half-plane, a glossy metal's specular visible fraction is
+/// closer to its exact limit than the same lobe's on a material with a diffuse lobe (metallic
+/// 0.99: the same LTC, which depends on the roughness and the view only; the same seeds), whose
+/// samples also go to the cosine. Mean squared error over 256 seeds, pooled over four penumbra
+/// points and 3 and 4 samples (the metal's are dealt light, specular, light, specular; the
+/// other material's light, specular, cosine, light). Each case's RMS of 256 runs has ~5%
+/// relative noise, the pooled ratio less (the two materials share their seeds); measured 0.87×
+/// the mixed material's RMS, the test asks for 0.92×. Printed per case: where the lobe hardly
+/// reaches the light (the grazing view, x = 0.05) the metal's specular samples add little.
+#[test]
+fn metals_deal_no_samples_to_a_diffuse_lobe() {
+    let metal = Material { base_color: Vec3::splat(0.9), metallic: 1.0, roughness: 0.25, dielectric_f0: 0.04 };
+    let mixed = Material { metallic: 0.99, ..metal };
+    let (mut mse_metal, mut mse_mixed) = (0.0, 0.0);
+    let cases = [(0.2, Vec3::new(0.6, 1.0, 0.0)), (0.0, Vec3::Y), (0.1, Vec3::Y), (0.05, Vec3::new(0.0, 1.0, 1.0))];
+    for (x, view) in cases {
+        let point = floor_point(x, view);
+        let exact = exact_specular_ratio(&point, metal.roughness);
+        assert!(exact > 0.05 && exact < 0.95, "penumbra: {exact}");
+        for n in [3, 4] {
+            let mse = |m: &Material| {
+                (0..256)
+                    .map(|s| {
+                        let r = shadow_ratio(&point, &light(), m, tables(), sampling(n, 1000 + s), half_plane).unwrap();
+                        (f64::from(r.specular) - exact).powi(2)
+                    })
+                    .sum::<f64>()
+                    / 256.0
+            };
+            let (a, b) = (mse(&metal), mse(&mixed));
+            println!(
+                "x={x} N={n}: specular visible fraction {exact:.4}, RMS error metal {:.4}, metallic 0.99 {:.4}",
+                a.sqrt(),
+                b.sqrt()
+            );
+            mse_metal += a;
+            mse_mixed += b;
+        }
+    }
+    let ratio = (mse_metal / mse_mixed).sqrt();
+    println!("pooled RMS: metal {ratio:.3}× the mixed material's");
+    assert!(ratio < 0.92, "{ratio}");
+}
+
 /// RMS error against the exact value over 24 seeds falls as 1/√N: ×16 samples → ÷4 error; the
 /// test asks for ÷2.5 (the RMS of 24 runs has itself ~15% relative noise).
 #[test]

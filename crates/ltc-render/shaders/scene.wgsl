@@ -113,11 +113,13 @@ fn key_paths() -> u32 {
         | select(0u, LTC_PATH_ELLIPSES, LTC_ELLIPSES);
 }
 
-// Where a pixel's shadow rays leave from (just off its surface, on the side the eye sees) and
-// its index y·width + x (the pixel word of its seed).
+// Where a pixel's shadow rays leave from (just off its surface, on the side the eye sees), its
+// index y·width + x (the pixel word of its seed) and the strategies its material's samples are
+// dealt to (ltc_shadow_strategies).
 struct ShadowOrigin {
     origin: vec3f,
     pixel: u32,
+    strategies: u32,
 }
 
 // RenderSettings::shadows: an area light's lobes × their visible fractions
@@ -142,7 +144,7 @@ fn shadow_area(s: LtcShaded, prep: LtcPrepared, i: u32, sh: ShadowOrigin) -> Ltc
     }
     let seed = ltc_shadow_pixel_seed(frame.shadow_seed, sh.pixel, i);
     let shapes = (key_paths() & LTC_PATH_SHAPES) != 0u;
-    var st = shadow_light_estimate(prep, i, sh.origin, seed, frame.shadow_samples, shapes);
+    var st = shadow_light_estimate(prep, i, sh.origin, seed, frame.shadow_samples, sh.strategies, shapes);
     let r = ltc_shadow_finish(&st);
     if (r.blocked == 0u) {
         return s;
@@ -246,13 +248,13 @@ fn surface(in: VsOut, front: bool) -> Surface {
 // (The position comes from the pass's depth buffer.)
 struct GBufferOut {
     @location(0) normal: vec4f,        // shading normal (0: no surface), roughness
-    @location(1) shadow_offset: vec4f, // Surface::shadow_offset
+    @location(1) shadow_offset: vec4f, // Surface::shadow_offset, ltc_shadow_strategies (2 or 3)
 }
 
 @fragment
 fn fs_gbuffer(in: VsOut, @builtin(front_facing) front: bool) -> GBufferOut {
     let sf = surface(in, front);
-    return GBufferOut(vec4f(sf.n, sf.m.roughness), vec4f(sf.shadow_offset, 0.0));
+    return GBufferOut(vec4f(sf.n, sf.m.roughness), vec4f(sf.shadow_offset, f32(ltc_shadow_strategies(sf.m))));
 }
 
 @fragment
@@ -274,6 +276,7 @@ fn fs_main(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4f 
     if (LTC_SHADOWS) {
         sh.origin = p + sf.shadow_offset;
         sh.pixel = u32(in.clip.y) * u32(frame.viewport.x) + u32(in.clip.x);
+        sh.strategies = ltc_shadow_strategies(m);
     }
     if (LTC_AREA_LIGHTS) {
         let prep = ltc_prepare(p, n, v, roughness, LTC_DISNEY);

@@ -16,7 +16,7 @@ override LTC_SHADOW_SHAPES: bool = true;
 
 // The G-buffer pass's depth (read as an unfilterable float texture, as cull.wgsl does: the
 // position is reconstructed from it, so every backend can run this), shading normal +
-// roughness, and shadow-ray origin offset.
+// roughness, and shadow-ray origin offset with the strategies of the material (w).
 @group(2) @binding(0) var gbuffer_depth: texture_2d<f32>;
 @group(2) @binding(1) var gbuffer_normal: texture_2d<f32>;
 @group(2) @binding(2) var gbuffer_offset: texture_2d<f32>;
@@ -47,14 +47,16 @@ fn cs_estimate(@builtin(global_invocation_id) id: vec3u) {
     let v = normalize(frame.camera_position.xyz - p);
     shadow_sums_out[pixel] = vec4f(normal, max(distance(frame.camera_position.xyz, p), 1e-6));
     let prep = ltc_prepare(p, normal, v, nr.w, LTC_DISNEY);
-    let origin = p + textureLoad(gbuffer_offset, id.xy, 0).xyz;
+    let offset = textureLoad(gbuffer_offset, id.xy, 0);
+    let origin = p + offset.xyz;
+    let strategies = u32(round(offset.w)); // ltc_shadow_strategies of the pixel's material
     for (var k = 0u; k < slots; k++) {
         let i = shadow_slot_light(k);
         var sums = vec4f(0.0);
         let two_sided = (ltc_lights[i].flags & LTC_LIGHT_TWO_SIDED) != 0u;
         if (ltc_light_in_range(i, p, two_sided)) {
             let seed = ltc_shadow_pixel_seed(frame.shadow_seed, pixel, i);
-            let st = shadow_light_estimate(prep, i, origin, seed, frame.shadow_samples, LTC_SHADOW_SHAPES);
+            let st = shadow_light_estimate(prep, i, origin, seed, frame.shadow_samples, strategies, LTC_SHADOW_SHAPES);
             sums = ltc_shadow_sums(st, frame.shadow_samples);
         }
         let at = (k + 1u) * pixels + pixel;

@@ -11,14 +11,15 @@ fn ltc_shadow_vertex(light: u32, k: u32) -> vec3f {
 }
 
 // The ratio estimator's running sums for shadowed light `i` at the prepared point, from
-// `samples` rays leaving `origin`. Twin: ltc_core::shadow::shadow_sums for a polygon,
-// shape_shadow_sums for a shape (only with `shapes`: the pipeline has shape lights).
-fn shadow_light_estimate(prep: LtcPrepared, i: u32, origin: vec3f, seed: vec2u, samples: u32, shapes: bool) -> LtcShadowState {
+// `samples` rays leaving `origin`, dealt to `strategies` strategies (ltc_shadow_strategies of the
+// point's material). Twin: ltc_core::shadow::shadow_sums for a polygon, shape_shadow_sums for a
+// shape (only with `shapes`: the pipeline has shape lights).
+fn shadow_light_estimate(prep: LtcPrepared, i: u32, origin: vec3f, seed: vec2u, samples: u32, strategies: u32, shapes: bool) -> LtcShadowState {
     let flags = ltc_lights[i].flags;
     let shape = (flags >> LTC_LIGHT_SHAPE_SHIFT) & 7u;
     if (shapes && shape != 0u) {
         let two_sided = (flags & LTC_LIGHT_TWO_SIDED) != 0u;
-        return ltc_shape_shadow_estimate(prep, ltc_stored_shape_params(i, shape), two_sided, origin, seed, samples);
+        return ltc_shape_shadow_estimate(prep, ltc_stored_shape_params(i, shape), two_sided, origin, seed, samples, strategies);
     }
-    return ltc_shadow_estimate(prep, i, min(ltc_lights[i].count, LTC_MAX_VERTICES), origin, seed, samples);
+    return ltc_shadow_estimate(prep, i, min(ltc_lights[i].count, LTC_MAX_VERTICES), origin, seed, samples, strategies);
 }

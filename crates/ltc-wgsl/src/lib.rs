@@ -63,10 +63,12 @@ pub const LIGHTING_WGSL: &str = include_str!("../wgsl/lighting.wgsl");
 pub const SHAPES_WGSL: &str = include_str!("../wgsl/shapes.wgsl");
 
 /// `shadow.wgsl`: area-light shadows by the ratio estimator (Heitz, Hill & McGuire 2018) for
-/// polygon lights, convex or not, `ltc_shadow_ratio(prepared, light, count, origin, seed, samples)` —
-/// the twin of ltc-core's `shadow::shadow_ratio`, drawing the same numbers (`ltc_pcg4d`) — and
-/// for disk, sphere, line and tube lights, `ltc_shape_shadow_estimate(prepared, params,
-/// two_sided, origin, seed, samples)` with `ltc_shadow_finish` (twin of `shape_shadow_sums`;
+/// polygon lights, convex or not, `ltc_shadow_ratio(prepared, light, count, origin, seed, samples,
+/// strategies)` — the twin of ltc-core's `shadow::shadow_ratio`, drawing the same numbers
+/// (`ltc_pcg4d`); `strategies` is `ltc_shadow_strategies(material)`, which leaves out the diffuse
+/// lobe's samples for a metal as the twin does — and for disk, sphere, line and tube lights,
+/// `ltc_shape_shadow_estimate(prepared, params, two_sided, origin, seed, samples, strategies)`
+/// with `ltc_shadow_finish` (twin of `shape_shadow_sums`;
 /// `ltc_stored_shape_params` of lighting.wgsl reads a stored light's parameters).
 /// Compose it after [`lighting_source`] (or [`LTC_WGSL`]); the including shader defines the
 /// light's vertices, `fn ltc_shadow_vertex(light: u32, k: u32) -> vec3f`, its triangles

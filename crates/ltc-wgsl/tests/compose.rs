@@ -214,7 +214,8 @@ fn ltc_shadow_triangle(light: u32, k: u32, count: u32) -> vec3u {
 fn fs_main(@location(0) world: vec3f, @location(1) normal: vec3f) -> @location(0) vec4f {
     let p = ltc_prepare(world, normalize(normal), vec3f(0.0, 0.0, 1.0), 0.4, false);
     let seed = ltc_shadow_pixel_seed(7u, 0u, 1u);
-    let r = ltc_shadow_ratio(p, 0u, ltc_lights[0].count, world, seed, 16u);
+    let m = LtcMaterial(vec3f(0.8), 0.0, 0.4, 0.04);
+    let r = ltc_shadow_ratio(p, 0u, ltc_lights[0].count, world, seed, 16u, ltc_shadow_strategies(m));
     return vec4f(r.specular, r.diffuse, f32(r.rays), f32(r.blocked));
 }
 ";

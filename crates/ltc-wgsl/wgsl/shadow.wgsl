@@ -278,13 +278,15 @@ fn ltc_polygon_sampler_sample(s: LtcPolygonSampler, u: vec2f, pick: f32) -> vec3
 }
 
 // What every sample needs of the point: the lobes as shading uses them, M for sampling them
-// (Ltc::try_from_inverse), the strategies' sample counts ⌈(n − j)/3⌉ (j = 0 the light, 1 the
-// specular lobe, 2 the diffuse one), and the running sums.
+// (Ltc::try_from_inverse), how many strategies are dealt (`strategies`: 3, or 2 for a material
+// without a diffuse lobe, ltc_shadow_strategies), their sample counts ⌈(n − j)/k⌉ (j = 0 the
+// light, 1 the specular lobe, 2 the diffuse one; 0 for one not dealt), and the running sums.
 struct LtcShadowState {
     spec_m: mat3x3f,
     spec_det: f32,
     diff_m: mat3x3f,
     diff_det: f32,
+    strategies: u32,
     counts: vec3f,
     to_world: mat3x3f,
     num: vec2f,
@@ -293,21 +295,37 @@ struct LtcShadowState {
     blocked: u32,
 }
 
-fn ltc_shadow_state(p: LtcPrepared, samples: u32) -> LtcShadowState {
+// The strategies a material's samples are dealt to: the light, the specular lobe and, where the
+// material has a diffuse lobe, the diffuse one (3); a metal (diffuse colour 0) deals only the
+// first two (2). Twin: ltc_core::shadow's `strategies`.
+fn ltc_shadow_strategies(m: LtcMaterial) -> u32 {
+    return select(3u, 2u, all(m.base_color * (1.0 - m.metallic) == vec3f(0.0)));
+}
+
+fn ltc_shadow_state(p: LtcPrepared, samples: u32, strategies: u32) -> LtcShadowState {
     var st: LtcShadowState;
     st.spec_m = ltc_inverse(p.spec_inv_m);
     st.spec_det = abs(determinant(p.spec_inv_m));
     st.diff_m = ltc_inverse(p.diff_inv_m);
     st.diff_det = abs(determinant(p.diff_inv_m));
-    st.counts = vec3f(f32((samples + 2u) / 3u), f32((max(samples, 1u) + 1u) / 3u), f32(max(samples, 2u) / 3u));
+    let k = select(3u, 2u, strategies == 2u); // any other value: all three
+    st.strategies = k;
+    let j = vec3u(0u, 1u, 2u);
+    let count = (vec3u(samples + k - 1u) - j) / k; // ⌈(n − j)/k⌉ where n > j (wraps, unselected, elsewhere)
+    st.counts = vec3f(select(vec3u(0u), count, (vec3u(samples) > j) & (j < vec3u(k))));
     st.to_world = transpose(p.to_local);
     return st;
 }
 
-// Sample i's direction for the two lobe strategies (i % 3 = 1 specular, 2 diffuse; 0 is the
-// light's, the sampler's own).
+// Sample i's strategy: 0 the light's (the sampler's own), 1 the specular lobe's, 2 the diffuse
+// one's.
+fn ltc_shadow_strategy(st: ptr<function, LtcShadowState>, i: u32) -> u32 {
+    return i % (*st).strategies;
+}
+
+// Sample i's direction for the two lobe strategies (1 specular, 2 diffuse).
 fn ltc_shadow_lobe_sample(st: ptr<function, LtcShadowState>, i: u32, u: vec2f) -> vec3f {
-    if (i % 3u == 1u) {
+    if (ltc_shadow_strategy(st, i) == 1u) {
         return ltc_sample_lobe((*st).spec_m, u);
     }
     return ltc_sample_lobe((*st).diff_m, u);
@@ -359,17 +377,18 @@ fn ltc_shadow_finish(st: ptr<function, LtcShadowState>) -> LtcShadowRatio {
 // The estimator's running sums for convex polygon light `light` (`count` vertices, 3 ≤ count ≤
 // 16, read through `ltc_shadow_vertex`) at the prepared point, from `samples` shadow rays
 // leaving `origin` (the point, offset off its surface by the caller) with the numbers of `seed`
-// (ltc_shadow_pixel_seed).
-fn ltc_shadow_estimate(p: LtcPrepared, light: u32, count: u32, origin: vec3f, seed: vec2u, samples: u32) -> LtcShadowState {
+// (ltc_shadow_pixel_seed), dealt to `strategies` strategies (ltc_shadow_strategies of the
+// point's material).
+fn ltc_shadow_estimate(p: LtcPrepared, light: u32, count: u32, origin: vec3f, seed: vec2u, samples: u32, strategies: u32) -> LtcShadowState {
     let s = ltc_polygon_sampler(p, light, count);
-    var st = ltc_shadow_state(p, samples);
+    var st = ltc_shadow_state(p, samples, strategies);
     if (!s.valid) {
         return st; // no solid angle: nothing to sample
     }
     for (var i = 0u; i < samples; i++) {
         let r = ltc_shadow_numbers(seed, i);
         var w = ltc_shadow_lobe_sample(&st, i, r.xy);
-        if (i % 3u == 0u) {
+        if (ltc_shadow_strategy(&st, i) == 0u) {
             w = ltc_polygon_sampler_sample(s, r.xy, r.z);
         }
         w = ltc_normalize_or_zero(w);
@@ -383,8 +402,8 @@ fn ltc_shadow_estimate(p: LtcPrepared, light: u32, count: u32, origin: vec3f, se
 // The visible fractions of the specular and diffuse lobes of a polygon light (arguments
 // as ltc_shadow_estimate's). Twin: ltc_core::shadow::shadow_ratio for a light that the point
 // sees (the caller shades it first and asks only where the result is not 0).
-fn ltc_shadow_ratio(p: LtcPrepared, light: u32, count: u32, origin: vec3f, seed: vec2u, samples: u32) -> LtcShadowRatio {
-    var st = ltc_shadow_estimate(p, light, count, origin, seed, samples);
+fn ltc_shadow_ratio(p: LtcPrepared, light: u32, count: u32, origin: vec3f, seed: vec2u, samples: u32, strategies: u32) -> LtcShadowRatio {
+    var st = ltc_shadow_estimate(p, light, count, origin, seed, samples, strategies);
     return ltc_shadow_finish(&st);
 }
 
@@ -636,16 +655,16 @@ fn ltc_shape_sampler_sample(s: LtcShapeSampler, u: vec2f, pick: f32) -> vec3f {
 // The estimator's running sums for a shape light with parameters `s` (world space, as
 // lighting.wgsl's ltc_stored_shape_params gives them), arguments otherwise as
 // ltc_shadow_estimate's. Twin: ltc_core::shadow::shape_shadow_sums.
-fn ltc_shape_shadow_estimate(p: LtcPrepared, s: LtcShapeParams, two_sided: bool, origin: vec3f, seed: vec2u, samples: u32) -> LtcShadowState {
+fn ltc_shape_shadow_estimate(p: LtcPrepared, s: LtcShapeParams, two_sided: bool, origin: vec3f, seed: vec2u, samples: u32, strategies: u32) -> LtcShadowState {
     let sampler = ltc_shape_sampler(p, s, two_sided);
-    var st = ltc_shadow_state(p, samples);
+    var st = ltc_shadow_state(p, samples, strategies);
     if (sampler.kind == 0u) {
         return st; // nothing to aim at
     }
     for (var i = 0u; i < samples; i++) {
         let r = ltc_shadow_numbers(seed, i);
         var w = ltc_shadow_lobe_sample(&st, i, r.xy);
-        if (i % 3u == 0u) {
+        if (ltc_shadow_strategy(&st, i) == 0u) {
             w = ltc_shape_sampler_sample(sampler, r.xy, r.z);
         }
         w = ltc_normalize_or_zero(w);
