@@ -850,10 +850,8 @@ fn third_angle_sin_cos(a: f32) -> (f32, f32) {
 /// quadratic stably. One Newton step inside the bracket then polishes (a point close to a large
 /// disk puts `x` next to `−μ_min`, both tiny against `μ_max`): the start is within ~1e-4
 /// (relative) of the root, the step squares that to below f32's rounding. A second step changed
-/// no measured error (`f32_cone_matches_the_jacobi_reference`'s 3.8e-5, and 6.9e-2 relative at
-/// worst over 400 000 points next to the planes of ellipses up to 1e6 times their distance, where
-/// `det(u, v, c)` cancels in f32 — the same with either count) and cost 4% of a disk light's
-/// shading.
+/// no measured error (`f32_cone_matches_the_jacobi_reference`: 3.8e-5 with either count) and cost
+/// 4% of a disk light's shading (`cargo bench -p ltc-core --bench shade`, its last table).
 #[inline]
 fn cone_root(t: f32, m: f32, e: f32, lo: f32, hi: f32) -> f32 {
     let (mut lo, mut hi) = (lo.min(hi), hi);

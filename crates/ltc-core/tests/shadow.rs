@@ -190,14 +190,8 @@ fn half_occluded_specular_tracks_ground_truth() {
         [(-0.1, Vec3::new(0.6, 1.0, 0.0)), (0.2, Vec3::new(-0.4, 1.0, 0.2)), (0.05, Vec3::new(0.0, 1.0, 1.0))]
     {
         let point = floor_point(x, view);
-        let (to_local, cos) = shading_frame(point.normal, point.view);
-        let (ltc, _) = ltc_core::shade::specular_ltc(tables().ggx, m.roughness, cos);
-        let ltc = ltc_core::LtcF64::from_inverse(ltc.inv_m.as_dmat3()).unwrap();
-        let local = |v: &[DVec3]| -> Vec<DVec3> { v.iter().map(|x| to_local.as_dmat3() * *x).collect() };
-        let whole: Vec<DVec3> = light().polygon.vertices().iter().map(|v| (*v - point.position).as_dvec3()).collect();
-        let clip = |v: Vec<DVec3>| ltc_core::polygon::clip_to_horizon_f64(&v);
-        let exact_ratio =
-            ltc.integrate(&clip(local(&visible_part(point.position, &light())))) / ltc.integrate(&clip(local(&whole)));
+        let (_, cos) = shading_frame(point.normal, point.view);
+        let exact_ratio = exact_specular_ratio(&point, m.roughness);
         let ggx = Ggx::from_roughness(0.5);
         // Metal with base colour 1: F0 = 1, so the specular is ∫ f cos exactly.
         let gt = shadowed_polygon_integral(&ggx, &point, &light(), 100_000, 3, half_plane);
