@@ -4,7 +4,7 @@
 //! ```text
 //! cargo run --release -p ltc-examples --example shadow_accuracy -- [scene.gltf]
 //!     [--width 240 --height 135] [--gt-samples 8192] [--spp 1,4,16] [--seed 0]
-//!     [--denoise 0,1,2,3] [--accumulate 1,4] [--exr-dir DIR]
+//!     [--denoise 0,1,2,3] [--accumulate 1,4] [--exr-dir DIR] [--breakdown]
 //! ```
 //!
 //! On the CPU (`ltc_render::cpu`) except the last item, all seeded:
@@ -25,6 +25,10 @@
 //! Shape lights take the same estimators with their own samplers (the ratio estimator and both
 //! Monte Carlo images); point lights are analytic behind their one exact shadow ray in every
 //! shadowed image; the default scene has neither.
+//!
+//! `--breakdown` adds where the LTC's own error on the shadowed pixels (the floor no shadow
+//! estimator goes below) comes from: each light and lobe alone against its own unshadowed Monte
+//! Carlo ([`floor_breakdown`]).
 
 use clap::Parser;
 use ltc_render::cpu::{self, CpuMonteCarlo, CpuShadows, MonteCarloImage};
@@ -73,6 +77,11 @@ struct Args {
     /// Still frames the GPU rows average (temporal accumulation), each a row; 1: one frame.
     #[arg(long, value_delimiter = ',', default_values_t = [1, 4])]
     accumulate: Vec<u32>,
+    /// Also break the LTC's own error on the shadowed pixels (the floor) down by light and lobe:
+    /// each light alone, each lobe alone, against its own unshadowed Monte Carlo at a quarter of
+    /// `--gt-samples` (two more images per light).
+    #[arg(long)]
+    breakdown: bool,
 }
 
 fn main() -> ExitCode {
@@ -470,6 +479,64 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             "{n} spp: ratio estimator's visible fraction Y_ratio / Y_LTC against Y_gt / Y_gt,unshadowed, mean |Δ| over the shadowed pixels: {e:.4}"
         );
     }
+    if args.breakdown {
+        floor_breakdown(&scene, &settings, &args, &shadowed, &gt_free.image)?;
+    }
     println!("Total {:.1} s.", start.elapsed().as_secs_f64());
+    Ok(())
+}
+
+/// `--breakdown`: the LTC's unshadowed error on the `shadowed` pixels by light and lobe. Each
+/// light alone (no point lights), each lobe alone (`DebugView::Specular`, `DebugView::Diffuse`),
+/// the LTC image against an unshadowed Monte Carlo of the same light and lobe; every term is
+/// relative to the pixel's whole unshadowed ground truth `free`, so a row's signed means add up
+/// to the floor's signed mean, and its absolute mean is its share of the floor's error.
+fn floor_breakdown(
+    scene: &Scene,
+    settings: &RenderSettings,
+    args: &Args,
+    shadowed: &[usize],
+    free: &HdrImage,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let t = Instant::now();
+    let samples = (args.gt_samples / 4).max(1);
+    let (w, h) = (args.width, args.height);
+    let n = shadowed.len().max(1) as f64;
+    let mean = |f: &dyn Fn(usize) -> f64| shadowed.iter().map(|&i| f(i) / luminance(&free.rgba[i])).sum::<f64>() / n;
+    println!();
+    println!(
+        "The LTC's own error on the {} shadowed pixels by light and lobe (each against its own unshadowed Monte Carlo, \
+         {samples} samples per pixel; every term over the pixel's whole unshadowed ground truth Y_gt,unshadowed):",
+        shadowed.len()
+    );
+    println!();
+    println!(
+        "| light | lobe | share of Y_gt,unshadowed | mean \\|Y_LTC − Y_MC\\| / Y_gt,unshadowed | mean (Y_LTC − Y_MC) / Y_gt,unshadowed | Monte Carlo's σ_Y / Y_gt,unshadowed |"
+    );
+    println!("|---|---|---:|---:|---:|---:|");
+    let mut total = 0.0;
+    for (li, light) in scene.lights.iter().enumerate() {
+        let alone = Scene { lights: vec![light.clone()], point_lights: Vec::new(), ..scene.clone() };
+        for (lobe, view) in [("specular", ltc_render::DebugView::Specular), ("diffuse", ltc_render::DebugView::Diffuse)]
+        {
+            let s = RenderSettings { debug_view: view, ..*settings };
+            let ltc = cpu::render(&alone, w, h, &s)?;
+            let seed = args.seed.wrapping_add(2 + li as u32);
+            let mc = cpu::render_monte_carlo(&alone, w, h, &s, &CpuMonteCarlo { samples, seed, visibility: false })?;
+            let d = |i: usize| luminance(&ltc.rgba[i]) - luminance(&mc.image.rgba[i]);
+            let signed = mean(&|i| d(i));
+            total += signed;
+            println!(
+                "| {} | {lobe} | {} | {} | {:+.2}% | {} |",
+                light.name,
+                pct(mean(&|i| luminance(&mc.image.rgba[i]))),
+                pct(mean(&|i| d(i).abs())),
+                100.0 * signed,
+                pct(mean(&|i| luminance_sigma(&mc.std_error.rgba[i])))
+            );
+        }
+    }
+    println!("| all | both | — | — | {:+.2}% | — |", 100.0 * total);
+    println!("Breakdown: {:.1} s.", t.elapsed().as_secs_f64());
     Ok(())
 }
