@@ -480,7 +480,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     if args.breakdown {
-        floor_breakdown(&scene, &settings, &args, &shadowed, &gt_free.image)?;
+        floor_breakdown(&scene, &settings, &args, &shadowed, &ltc, &gt_free.image)?;
     }
     println!("Total {:.1} s.", start.elapsed().as_secs_f64());
     Ok(())
@@ -489,13 +489,16 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
 /// `--breakdown`: the LTC's unshadowed error on the `shadowed` pixels by light and lobe. Each
 /// light alone (no point lights), each lobe alone (`DebugView::Specular`, `DebugView::Diffuse`),
 /// the LTC image against an unshadowed Monte Carlo of the same light and lobe; every term is
-/// relative to the pixel's whole unshadowed ground truth `free`, so a row's signed means add up
-/// to the floor's signed mean, and its absolute mean is its share of the floor's error.
+/// relative to the pixel's whole unshadowed ground truth `free`, so the rows' signed means add
+/// up to the whole `ltc` image's against `free` (printed beside their sum: they differ by the
+/// Monte Carlo images' noise), and a row's absolute mean bounds what it adds to the floor's
+/// mean error (rows of opposite signs partly cancel in a pixel).
 fn floor_breakdown(
     scene: &Scene,
     settings: &RenderSettings,
     args: &Args,
     shadowed: &[usize],
+    ltc: &HdrImage,
     free: &HdrImage,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let t = Instant::now();
@@ -536,7 +539,12 @@ fn floor_breakdown(
             );
         }
     }
-    println!("| all | both | — | — | {:+.2}% | — |", 100.0 * total);
+    let whole = mean(&|i| luminance(&ltc.rgba[i]) - luminance(&free.rgba[i]));
+    println!(
+        "| all | both | — | — | {:+.2}% (the whole LTC image against the unshadowed ground truth: {:+.2}%) | — |",
+        100.0 * total,
+        100.0 * whole
+    );
     println!("Breakdown: {:.1} s.", t.elapsed().as_secs_f64());
     Ok(())
 }
