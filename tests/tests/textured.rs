@@ -183,13 +183,17 @@ fn cases(seed: u64, count: usize) -> Vec<Case> {
 }
 
 /// The CPU pyramid as the GPU lays it out (levels concatenated) and its descriptor.
-fn upload(tex: &LightTexture, w: usize, h: usize) -> (ltc_render::light_texture::GpuLightTexture, Vec<[f32; 4]>) {
-    let plan = PrefilterPlan::new(w as u32, h as u32, 0);
-    // run_texture places the pyramid in its own atlas (set_raw_pyramids).
-    let atlas = Atlas::pack(&[plan.level_sizes()], 8192).unwrap();
-    let desc = plan.descriptor(&TextureFrame { origin: Vec3::ZERO, u_axis: Vec3::X, v_axis: Vec3::Y }, &atlas, 0);
-    let texels = tex.levels().iter().flat_map(|l| l.texels.iter().map(|t| t.extend(1.0).to_array())).collect();
-    (desc, texels)
+fn upload(texs: &[LightTexture]) -> (Vec<ltc_render::light_texture::GpuLightTexture>, Vec<[f32; 4]>) {
+    let (mut descs, mut texels) = (Vec::new(), Vec::new());
+    for tex in texs {
+        let l0 = &tex.levels()[0];
+        let plan = PrefilterPlan::new(l0.width as u32, l0.height as u32, texels.len() as u32);
+        // run_texture places the pyramids in their own atlas (set_raw_pyramids).
+        let atlas = Atlas::pack(&[plan.level_sizes()], 8192).unwrap();
+        descs.push(plan.descriptor(&TextureFrame { origin: Vec3::ZERO, u_axis: Vec3::X, v_axis: Vec3::Y }, &atlas, 0));
+        texels.extend(tex.levels().iter().flat_map(|l| l.texels.iter().map(|t| t.extend(1.0).to_array())));
+    }
+    (descs, texels)
 }
 
 /// The two texel indices and the weight of the second along one axis of `size` texels, as
@@ -240,18 +244,26 @@ fn trilinear_with(tex: &LightTexture, uv: Vec2, lod: f32, bilinear: impl Fn(&Lev
 #[test]
 fn fetch_point_lod_and_sample_match_ltc_core() {
     let Some((gpu, _lock)) = ltc_tests::gpu("fetch_point_lod_and_sample_match_ltc_core") else { return };
-    let (w, h) = (40, 28);
+    // Two textures, a wide one and a tall one (their coarser levels below and beside level 0 in
+    // the atlas), the second's region away from the atlas's corner; case i reads texture i % 2
+    // (the sampler path computes each level's region from level 0's: ltc_atlas_level).
     let poly = ngon(Vec3::ZERO, Vec3::Z, 1.0, 7, 0.3);
     let tframe = TextureFrame::for_polygon(&poly);
-    let mask = polygon_mask(&poly, &tframe, w, h);
-    let tex = LightTexture::prefilter(w, h, &pattern(w, h), Some(&mask)).unwrap();
-    let (desc, texels) = upload(&tex, w, h);
+    let texs: Vec<LightTexture> = [(40, 28), (28, 40)]
+        .into_iter()
+        .map(|(w, h)| {
+            let mask = polygon_mask(&poly, &tframe, w, h);
+            LightTexture::prefilter(w, h, &pattern(w, h), Some(&mask)).unwrap()
+        })
+        .collect();
+    let (descs, texels) = upload(&texs);
     let battery = cases(2016, 6000);
     let lobes: Vec<Option<(Vec3, f32)>> = battery.iter().map(|c| lobe_f(&c.ltc, &c.local)).collect();
     let packed: Vec<TexConfCase> = battery
         .iter()
         .zip(&lobes)
-        .map(|(c, lobe)| {
+        .enumerate()
+        .map(|(i, (c, lobe))| {
             let mut local = [[0.0; 4]; ltc_core::MAX_VERTICES];
             for (d, v) in local.iter_mut().zip(c.local.vertices()) {
                 *d = v.extend(0.0).to_array();
@@ -267,13 +279,13 @@ fn fetch_point_lod_and_sample_match_ltc_core() {
                 ],
                 sample: c.sample.to_array(),
                 f: lobe.map_or(Vec3::ZERO, |l| l.0).extend(0.0).to_array(),
-                counts: [c.local.len as u32, 0, DEFAULT_FOOTPRINT.to_bits(), 0],
+                counts: [c.local.len as u32, (i % 2) as u32, DEFAULT_FOOTPRINT.to_bits(), 0],
             }
         })
         .collect();
     let mut lighting = LtcLighting::new(&gpu.device, &gpu.queue, ltc_core::defaults::ggx(), None).unwrap();
     let t0 = std::time::Instant::now();
-    let results = run_texture(&gpu.device, &gpu.queue, &mut lighting, &packed, &[desc], &texels).unwrap();
+    let results = run_texture(&gpu.device, &gpu.queue, &mut lighting, &packed, &descs, &texels).unwrap();
     eprintln!("texture conformance: {} cases in {:.2?}", results.len(), t0.elapsed());
     let (mut worst_inv, mut worst_at, mut worst_uv, mut worst_sigma, mut worst_lod, mut worst_sample) =
         (0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32);
@@ -289,6 +301,7 @@ fn fetch_point_lod_and_sample_match_ltc_core() {
         }
     };
     for (i, ((c, g), lobe)) in battery.iter().zip(&results).zip(&lobes).enumerate() {
+        let tex = &texs[i % 2];
         // Stage inverse: glam's cofactor formula, the same operations: f32 rounding (±1 ulp of
         // FMA contraction per product) relative to the largest entry.
         let cpu_inv = c.ltc.inv_m.inverse();
@@ -318,14 +331,14 @@ fn fetch_point_lod_and_sample_match_ltc_core() {
         // largest texel blended (its derivation: f16 texels, 8-bit weights), measured here on
         // this adapter and on an emulated 8-bit filter (truncated weights, the worse rounding)
         // over f16 texels.
-        let (_, scale) = trilinear_with(&tex, c.sample.truncate().truncate(), c.sample.z, |_, _| Vec3::ZERO);
+        let (_, scale) = trilinear_with(tex, c.sample.truncate().truncate(), c.sample.z, |_, _| Vec3::ZERO);
         let d = (Vec4::from_array(g.sample_atlas).truncate() - s).abs().max_element() / scale.max(1e-6);
         worst_atlas = worst_atlas.max(d);
         if d > SAMPLER_PATH_TOLERANCE {
             fail(i, c, "sample (atlas)", format!("{:?} vs {s} ({d:.2e} of the texels' max)", g.sample_atlas));
         }
         let f16 = |x: f32| half::f16::from_f32(x).to_f32();
-        let (e, _) = trilinear_with(&tex, c.sample.truncate().truncate(), c.sample.z, |l, uv| {
+        let (e, _) = trilinear_with(tex, c.sample.truncate().truncate(), c.sample.z, |l, uv| {
             emulated_bilinear(l, uv, f16, |w| (w * 256.0).floor() / 256.0)
         });
         worst_emulated = worst_emulated.max((e - s).abs().max_element() / scale.max(1e-6));

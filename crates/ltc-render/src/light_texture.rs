@@ -59,7 +59,8 @@ pub struct GpuLightTexture {
     /// 1 / the [`Atlas`]'s size in texels.
     pub atlas_texel: [f32; 2],
     /// Per level: first texel in the pyramid buffer, width, height, and the corner of its
-    /// region in the [`Atlas`] (`x | y << 16`).
+    /// region in the [`Atlas`] (`x | y << 16`). The sampler path reads level 0's entry only and
+    /// computes the others' regions from it ([`level_region`]); the exact path reads each.
     pub levels: [[u32; 4]; MAX_LEVELS],
 }
 
@@ -309,6 +310,38 @@ impl PrefilterPlan {
     }
 }
 
+/// Level `k`'s region in a pyramid's rectangle of the light atlas, for a level 0 of `w0 × h0`
+/// texels: its offset from level 0's corner and its size. Level `j` is `⌈w0/3^j⌉ × ⌈h0/3^j⌉`
+/// (the prefilter's sizes: `⌈⌈w/3⌉/3⌉ = ⌈w/9⌉`); the coarser levels lie in a row below level 0
+/// (`w0 ≥ h0`) or a column beside it, one after the other ([`Atlas`]). The shaders' sampler path
+/// computes a level's region from level 0's this way (WGSL twin: `ltc_atlas_level`, the same f32
+/// arithmetic) instead of reading it from the level table: the level a lobe reads differs from
+/// lane to lane, and a run-time-indexed read of the table is then a per-lane load. Exact for
+/// `w0`, `h0` < 2^23: `3^j` is exact in f32 (`j` < [`MAX_LEVELS`]), and a quotient `w/3^j` that is
+/// not an integer is at least `1/3^j` from one, more than its rounding error (`w·2^−24/3^j`).
+#[must_use]
+pub fn level_region(w0: u32, h0: u32, k: u32) -> ((u32, u32), (u32, u32)) {
+    let below = w0 >= h0;
+    let (fw, fh) = (w0 as f32, h0 as f32);
+    let (mut along, mut size, mut p) = (0u32, (w0, h0), 1.0f32);
+    for j in 1..MAX_LEVELS as u32 {
+        p *= 3.0;
+        let sj = ((fw / p).ceil() as u32, (fh / p).ceil() as u32);
+        if j < k {
+            along += if below { sj.0 } else { sj.1 };
+        }
+        if j == k {
+            size = sj;
+        }
+    }
+    let offset = match (k, below) {
+        (0, _) => (0, 0),
+        (_, true) => (along, h0),
+        (_, false) => (w0, along),
+    };
+    (offset, size)
+}
+
 /// Where the levels of a scene's pyramids lie in the light atlas, the texture the sampler path
 /// reads. Each pyramid is one rectangle: level 0, and the coarser levels side by side in a row
 /// below it (level 0 at least as wide as tall) or stacked in a column beside it (taller than
@@ -340,16 +373,26 @@ impl Atlas {
         let mut corners = Vec::with_capacity(pyramids.len());
         let (mut x, mut shelf_y, mut shelf_h, mut width) = (0u32, 0u32, 0u32, 1u32);
         for levels in pyramids {
-            // The pyramid's rectangle and its levels' offsets inside it.
+            // The pyramid's rectangle and its levels' offsets inside it, by the rule the shaders
+            // recompute (level_region), which holds for the prefilter's level sizes only.
             let (w0, h0) = levels.first().copied().unwrap_or((1, 1));
             let rest = levels.get(1..).unwrap_or(&[]);
             let below = w0 >= h0;
-            let mut offsets = vec![(0, 0)];
-            let mut along = 0;
-            for (w, h) in rest {
-                offsets.push(if below { (along, h0) } else { (w0, along) });
-                along += if below { w } else { h };
+            let mut offsets = Vec::with_capacity(levels.len().max(1));
+            for (k, size) in levels.iter().enumerate().take(MAX_LEVELS) {
+                let (offset, rule) = level_region(w0, h0, k as u32);
+                if rule != *size {
+                    return Err(RenderError::Internal("Atlas::pack: level sizes other than the prefilter's ⌈w/3^k⌉"));
+                }
+                offsets.push(offset);
             }
+            if levels.len() > MAX_LEVELS {
+                return Err(RenderError::Internal("Atlas::pack: more levels than MAX_LEVELS"));
+            }
+            if offsets.is_empty() {
+                offsets.push((0, 0));
+            }
+            let along: u32 = rest.iter().map(|(w, h)| if below { *w } else { *h }).sum();
             let across = rest.iter().map(|(w, h)| if below { *h } else { *w }).max().unwrap_or(0);
             let (rw, rh) = if below { (w0.max(along), h0 + across) } else { (w0 + across, h0.max(along)) };
             crate::error::check_limit(
@@ -815,6 +858,41 @@ mod tests {
         // Too many pyramids for the height: an error too.
         let many = vec![PrefilterPlan::new(300, 300, 0).level_sizes(); 20];
         assert!(matches!(Atlas::pack(&many, 1024), Err(RenderError::Limit { .. })));
+    }
+
+    #[test]
+    fn level_region_is_the_prefilters_size_chain() {
+        // Every level-0 side an atlas can hold (65535), every level: the f32 rule's sizes are the
+        // integer ⌈·/3⌉ chain (the one the prefilter runs), so the shaders' regions are pack's.
+        for w0 in 1..=u32::from(u16::MAX) {
+            let mut w = w0;
+            for k in 1..MAX_LEVELS as u32 {
+                w = w.div_ceil(3);
+                let (_, (rw, rh)) = level_region(w0, 1, k);
+                let (_, (cw, ch)) = level_region(1, w0, k);
+                assert_eq!((rw, rh, cw, ch), (w, 1, 1, w), "w0 {w0}, level {k}");
+            }
+        }
+        // The offsets: each level after the ones before it, below or beside level 0.
+        for (w0, h0) in [(37, 20), (5, 300), (128, 128), (1, 1), (256, 81), (2, 1)] {
+            let levels = PrefilterPlan::new(w0, h0, 0).level_sizes();
+            let mut along = 0;
+            for (k, size) in levels.iter().enumerate() {
+                let (offset, rule) = level_region(w0, h0, k as u32);
+                assert_eq!(rule, *size, "{w0}×{h0} level {k}");
+                let want = match (k, w0 >= h0) {
+                    (0, _) => (0, 0),
+                    (_, true) => (along, h0),
+                    (_, false) => (w0, along),
+                };
+                assert_eq!(offset, want, "{w0}×{h0} level {k}");
+                if k > 0 {
+                    along += if w0 >= h0 { size.0 } else { size.1 };
+                }
+            }
+        }
+        // Sizes that are not the prefilter's are refused: the shaders could not find them.
+        assert!(matches!(Atlas::pack(&[vec![(9, 9), (4, 4)]], 1024), Err(RenderError::Internal(_))));
     }
 
     #[test]

@@ -164,7 +164,7 @@ pub const LIGHT_TEXTURE_BINDINGS: [Binding; 4] = [
     Binding {
         name: "ltc_light_atlas",
         resource: Resource::FilterableTexture2d,
-        doc: "the same texels in one RGBA float texture, level k of a light at LtcLightTexture::levels[k].w",
+        doc: "the same texels in one RGBA float texture, level k of a light at LtcLightTexture::levels[k].w (computed from level 0's by ltc_atlas_level)",
     },
     Binding {
         name: "ltc_light_atlas_sampler",

@@ -16,7 +16,10 @@
 //   default: LTC_PATH_TEXTURE_SAMPLER). The ⅓-resolution levels are no mip chain, so the
 //   trilinear's blend between two levels stays in the shader; the region's clamp reproduces the
 //   exact path's clamp-to-edge, and the two differ by the hardware's weight precision and the
-//   atlas's format (ltc_render::light_texture::Atlas gives the measured bound).
+//   atlas's format (ltc_render::light_texture::Atlas gives the measured bound). A level's region
+//   is computed from level 0's (ltc_atlas_level), not read from the level table: the lobe's
+//   level differs from lane to lane, and a run-time-indexed read of the table is a per-lane
+//   load (docs/BENCHMARKS.md, "Textured lights").
 
 // Twin: ltc_core::texture's level bound — ltc_render::light_texture::MAX_LEVELS.
 const LTC_MAX_TEXTURE_LEVELS: u32 = 12u;
@@ -71,6 +74,30 @@ fn ltc_texture_level(level: vec4u, atlas_texel: vec2f, uv: vec2f, sampler_path: 
     return ltc_texture_bilinear(level, uv);
 }
 
+// Level `k`'s entry of a pyramid's level table as the sampler path needs it (y = width, z =
+// height, w = its atlas corner, x | y << 16; x, the exact path's first texel, is 0), computed
+// from level 0's entry `l0`: level j is ⌈w0/3^j⌉ × ⌈h0/3^j⌉ (⌈⌈w/3⌉/3⌉ = ⌈w/9⌉), the coarser
+// levels in a row below level 0 (w0 ≥ h0) or a column beside it, one after the other. Twin:
+// ltc_render::light_texture::level_region (the same f32 arithmetic; exact: 3^j is, and for
+// sizes below 2^23 a quotient's rounding cannot cross an integer), the layout Atlas::pack uses.
+// The loop's trip count is a constant: the compiler unrolls it, and no table is read per lane.
+fn ltc_atlas_level(l0: vec4u, k: u32) -> vec4u {
+    let below = l0.y >= l0.z;
+    let size0 = vec2f(f32(l0.y), f32(l0.z));
+    var along = 0u;
+    var size = vec2u(l0.y, l0.z);
+    var p = 1.0;
+    for (var j = 1u; j < LTC_MAX_TEXTURE_LEVELS; j++) {
+        p *= 3.0;
+        let sj = vec2u(ceil(size0 / p));
+        along += select(0u, select(sj.y, sj.x, below), j < k);
+        size = select(size, sj, j == k);
+    }
+    let offset = select(select(vec2u(l0.y, along), vec2u(along, l0.z), below), vec2u(0u), k == 0u);
+    let corner = vec2u(l0.w & 0xffffu, l0.w >> 16u) + offset;
+    return vec4u(0u, size, corner.x | (corner.y << 16u));
+}
+
 // Twin: ltc_core::texture::LightTexture::sample (trilinear between levels ⌊lod⌋ and ⌊lod⌋ + 1),
 // each level's bilinear by ltc_texture_level.
 fn ltc_texture_sample(tex: LtcLightTexture, uv: vec2f, lod_in: f32, sampler_path: bool) -> vec3f {
@@ -79,11 +106,20 @@ fn ltc_texture_sample(tex: LtcLightTexture, uv: vec2f, lod_in: f32, sampler_path
     let k0 = u32(floor(lod));
     let k1 = min(k0 + 1u, count - 1u);
     let f = lod - f32(k0);
-    let a = ltc_texture_level(tex.levels[k0], tex.atlas_texel, uv, sampler_path);
+    var l0 = vec4u(0u);
+    var l1 = vec4u(0u);
+    if (sampler_path) {
+        l0 = ltc_atlas_level(tex.levels[0], k0);
+        l1 = ltc_atlas_level(tex.levels[0], k1);
+    } else {
+        l0 = tex.levels[k0];
+        l1 = tex.levels[k1];
+    }
+    let a = ltc_texture_level(l0, tex.atlas_texel, uv, sampler_path);
     if (f == 0.0 || k0 == k1) {
         return a;
     }
-    return a * (1.0 - f) + ltc_texture_level(tex.levels[k1], tex.atlas_texel, uv, sampler_path) * f;
+    return a * (1.0 - f) + ltc_texture_level(l1, tex.atlas_texel, uv, sampler_path) * f;
 }
 
 // Twin: the `fetch` closure of ltc_core::texture::shade_textured: the prefiltered texture where
@@ -146,8 +182,17 @@ fn ltc_texture_sample_stored(t: u32, uv: vec2f, lod_in: f32, sampler_path: bool)
     let k1 = min(k0 + 1u, count - 1u);
     let f = lod - f32(k0);
     let texel = ltc_light_textures[t].atlas_texel;
-    let a = ltc_texture_level(ltc_light_textures[t].levels[k0], texel, uv, sampler_path);
-    let b = ltc_texture_level(ltc_light_textures[t].levels[k1], texel, uv, sampler_path);
+    var l0 = vec4u(0u);
+    var l1 = vec4u(0u);
+    if (sampler_path) {
+        l0 = ltc_atlas_level(ltc_light_textures[t].levels[0], k0);
+        l1 = ltc_atlas_level(ltc_light_textures[t].levels[0], k1);
+    } else {
+        l0 = ltc_light_textures[t].levels[k0];
+        l1 = ltc_light_textures[t].levels[k1];
+    }
+    let a = ltc_texture_level(l0, texel, uv, sampler_path);
+    let b = ltc_texture_level(l1, texel, uv, sampler_path);
     return select(a * (1.0 - f) + b * f, a, f == 0.0 || k0 == k1);
 }
 
