@@ -285,6 +285,12 @@ impl Vec3x8 {
     pub fn splat(v: Vec3) -> Self {
         Self { x: F32x8::splat(v.x), y: F32x8::splat(v.y), z: F32x8::splat(v.z) }
     }
+    /// Lane `j` as a vector.
+    #[inline(always)]
+    #[must_use]
+    pub fn lane(&self, j: usize) -> Vec3 {
+        Vec3::new(self.x.0[j], self.y.0[j], self.z.0[j])
+    }
     /// From up to [`LANES`] vectors; missing lanes repeat the last one (0 if none).
     #[must_use]
     pub fn from_slice(v: &[Vec3]) -> Self {

@@ -282,16 +282,15 @@ pub fn form_factor_z_pair(p: &[Vec3], q: &[Vec3], mode: EdgeMode) -> (f32, f32) 
         }
         a.normalize_or_zero()
     };
-    let lane = |v: &Vec3x8, j: usize| Vec3::new(v.x.0[j], v.y.0[j], v.z.0[j]);
     let mut cur = unit(0);
     // The first vertices, where each polygon's last edge ends.
-    let first_p = lane(&cur, 0);
-    let mut first_q = if np < LANES { lane(&cur, np) } else { Vec3::ZERO };
+    let first_p = cur.lane(0);
+    let mut first_q = if np < LANES { cur.lane(np) } else { Vec3::ZERO };
     let (mut sp, mut sq) = (0.0, 0.0);
     for k in (0..total).step_by(LANES) {
         let next = if k + LANES < total { unit(k + LANES) } else { Vec3x8::default() };
         if np >= k + LANES && np < k + 2 * LANES {
-            first_q = lane(&next, np - k - LANES);
+            first_q = next.lane(np - k - LANES);
         }
         let mut b = Vec3x8::default();
         for j in 0..LANES {
@@ -301,9 +300,9 @@ pub fn form_factor_z_pair(p: &[Vec3], q: &[Vec3], mode: EdgeMode) -> (f32, f32) 
             } else if i + 1 == total {
                 first_q
             } else if j + 1 < LANES {
-                lane(&cur, j + 1)
+                cur.lane(j + 1)
             } else {
-                lane(&next, 0)
+                next.lane(0)
             };
             (b.x.0[j], b.y.0[j], b.z.0[j]) = (e.x, e.y, e.z);
         }
@@ -326,6 +325,52 @@ pub fn form_factor_z_pair(p: &[Vec3], q: &[Vec3], mode: EdgeMode) -> (f32, f32) 
 /// 4–7, each vertex normalized once and the edges' ends taken by rotating each half.
 #[inline(always)]
 fn small_pair(p: &[Vec3], q: &[Vec3], np: usize, nq: usize, fast: bool) -> (f32, f32) {
+    let (u, ends) = small_pair_lanes(p, q, np, nq);
+    let ez = edge_z_lanes(u, ends, fast);
+    let (mut sp, mut sq) = (0.0, 0.0);
+    for j in 0..np {
+        sp += ez.0[j];
+    }
+    for j in 0..nq {
+        sq += ez.0[j + 4];
+    }
+    (-INV_TWO_PI * sp, -INV_TWO_PI * sq)
+}
+
+/// [`form_factor_vector`] of two polygons at once, bit for bit (the same sums in the same
+/// order): both lobes' unclipped vector form factors, the input of the sphere approximation
+/// ([`crate::HorizonMode::Sphere`], [`crate::HorizonMode::SphereTable`]). Two polygons of at most
+/// 4 vertices (a triangle or quad light) take one lane pass, as in [`form_factor_z_pair`];
+/// larger ones and [`EdgeMode::Exact`] the scalar loop.
+#[must_use]
+pub fn form_factor_vector_pair(p: &[Vec3], q: &[Vec3], mode: EdgeMode) -> (Vec3, Vec3) {
+    let fast = match mode {
+        EdgeMode::Exact => return (form_factor_vector(p, mode), form_factor_vector(q, mode)),
+        EdgeMode::Polynomial => false,
+        EdgeMode::Fast => true,
+    };
+    let np = if p.len() < 3 { 0 } else { p.len() };
+    let nq = if q.len() < 3 { 0 } else { q.len() };
+    if np > 4 || nq > 4 {
+        return (form_factor_vector(p, mode), form_factor_vector(q, mode));
+    }
+    let (u, ends) = small_pair_lanes(p, q, np, nq);
+    let (c, k) = edge_lanes(u, ends, fast);
+    let e = Vec3x8 { x: c.x * k, y: c.y * k, z: c.z * k };
+    let (mut sp, mut sq) = (Vec3::ZERO, Vec3::ZERO);
+    for j in 0..np {
+        sp += e.lane(j);
+    }
+    for j in 0..nq {
+        sq += e.lane(j + 4);
+    }
+    (-INV_TWO_PI * sp, -INV_TWO_PI * sq)
+}
+
+/// The lanes of [`small_pair`]: `p` in lanes 0–3 and `q` in lanes 4–7, normalized, and each
+/// edge's end (its polygon's next vertex).
+#[inline(always)]
+fn small_pair_lanes(p: &[Vec3], q: &[Vec3], np: usize, nq: usize) -> (Vec3x8, Vec3x8) {
     let mut a = Vec3x8::default();
     for j in 0..4 {
         let (s, t) = (if j < np { p[j] } else { Vec3::ZERO }, if j < nq { q[j] } else { Vec3::ZERO });
@@ -346,15 +391,7 @@ fn small_pair(p: &[Vec3], q: &[Vec3], np: usize, nq: usize, fast: bool) -> (f32,
         }
         F32x8(o)
     };
-    let ez = edge_z_lanes(u, Vec3x8 { x: rotate(u.x), y: rotate(u.y), z: rotate(u.z) }, fast);
-    let (mut sp, mut sq) = (0.0, 0.0);
-    for j in 0..np {
-        sp += ez.0[j];
-    }
-    for j in 0..nq {
-        sq += ez.0[j + 4];
-    }
-    (-INV_TWO_PI * sp, -INV_TWO_PI * sq)
+    (u, Vec3x8 { x: rotate(u.x), y: rotate(u.y), z: rotate(u.z) })
 }
 
 /// `z` of [`edge_vector_poly`] (`fast = false`) or of [`edge_vector_fast`] for unit (or zero)
@@ -364,6 +401,14 @@ fn small_pair(p: &[Vec3], q: &[Vec3], np: usize, nq: usize, fast: bool) -> (f32,
 /// some lane's edge is obtuse (a uniform branch; most edges of a light are acute).
 #[inline(always)]
 fn edge_z_lanes(a: Vec3x8, b: Vec3x8, fast: bool) -> F32x8 {
+    let (c, k) = edge_lanes(a, b, fast);
+    c.z * k
+}
+
+/// [`edge_z_lanes`]'s two factors: the edge's `a × (b − a)` and its `θ/sin θ` (the edge vector
+/// is their product, as in [`edge_vector_poly`] and [`edge_vector_fast`]).
+#[inline(always)]
+fn edge_lanes(a: Vec3x8, b: Vec3x8, fast: bool) -> (Vec3x8, F32x8) {
     let c = a.cross(b - a);
     let d = a.dot(b);
     let pos = d.gt(F32x8::splat(0.0));
@@ -374,7 +419,7 @@ fn edge_z_lanes(a: Vec3x8, b: Vec3x8, fast: bool) -> F32x8 {
         let sin = c.length_squared().sqrt().max(F32x8::splat(1e-30));
         pos.select(g, F32x8::splat(std::f32::consts::PI) / sin - g)
     };
-    c.z * k
+    (c, k)
 }
 
 /// `Σ edge(v̂_i, v̂_{i+1})` over the closed polygon `v` (each vertex normalized once; zero
@@ -659,6 +704,11 @@ mod tests {
                 let msg = || format!("{mode:?} {p:?} {q:?}");
                 assert_eq!(form_factor_z(&p, mode).to_bits(), fp.to_bits(), "{}", msg());
                 assert_eq!((zp.to_bits(), zq.to_bits()), (fp.to_bits(), fq.to_bits()), "{}", msg());
+                // The vector pair (the sphere modes'): every component, bit for bit.
+                let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+                let (vp, vq) = form_factor_vector_pair(&p, &q, mode);
+                assert_eq!(bits(vp), bits(form_factor_vector(&p, mode)), "{}", msg());
+                assert_eq!(bits(vq), bits(form_factor_vector(&q, mode)), "{}", msg());
             }
         }
     }

@@ -2,7 +2,9 @@
 //!
 //! Twin: `ltc_shade_light` in `ltc.wgsl`.
 
-use crate::edge::{EdgeMode, form_factor_vector, form_factor_z, form_factor_z_pair, sphere_form_factor};
+use crate::edge::{
+    EdgeMode, form_factor_vector, form_factor_vector_pair, form_factor_z, form_factor_z_pair, sphere_form_factor,
+};
 use crate::error::LtcError;
 use crate::ltc::Ltc;
 use crate::polygon::{MAX_CLIPPED_VERTICES, MAX_ONCE_CLIPPED_VERTICES, MAX_VERTICES, Polygon, clip_to_horizon_into};
@@ -482,14 +484,33 @@ fn shade_class<const C1: usize, const C2: usize>(
             ((facing * zs).max(0.0), (facing * zd).max(0.0))
         }
         HorizonMode::Sphere | HorizonMode::SphereTable => {
-            let lobe = |inv: Lobe| {
-                let f = facing * transformed_form_factor::<C1>(inv, local, options.edge);
-                sphere_integral(f, options.horizon, Some(tables.ggx))
-            };
-            (lobe(spec), lobe(diff))
+            sphere_lobes::<C1>(spec, diff, local, facing, options, tables.ggx)
         }
     };
     combine_lobes(light.radiance, material, &s, diff_norm, i_spec, i_diff)
+}
+
+/// [`shade`]'s two lobes with the sphere approximation: both lobes' unclipped vector form
+/// factors in one lane pass ([`form_factor_vector_pair`], bit for bit `transformed_form_factor`
+/// of each), then the horizon-clipped sphere per lobe. Kept out of `shade_class`, so that the
+/// default (clip) path's code stays what it was: inlined there, alternating runs of `cargo bench
+/// -p ltc-core --bench shade` (its paper ratios) put the clip path at 0.84–0.94× the paper
+/// against 0.80–0.82× before (a noisy VM; out of line: 0.81–0.90 against 0.82–0.93).
+#[inline(never)]
+fn sphere_lobes<const C1: usize>(
+    spec: Lobe,
+    diff: Lobe,
+    local: &[Vec3],
+    facing: f32,
+    options: ShadeOptions,
+    table: &LtcTable,
+) -> (f32, f32) {
+    let (mut ts, mut td) = ([Vec3::ZERO; C1], [Vec3::ZERO; C1]);
+    let ps = if spec.is_identity() { local } else { transform(spec, local, &mut ts) };
+    let pd = if diff.is_identity() { local } else { transform(diff, local, &mut td) };
+    let (fs, fd) = form_factor_vector_pair(ps, pd, options.edge);
+    let lobe = |f: Vec3| sphere_integral(facing * f, options.horizon, Some(table));
+    (lobe(fs), lobe(fd))
 }
 
 /// The two lobes of a point: the specular LTC (with its table sample: norm and Fresnel) and the
@@ -633,4 +654,61 @@ pub(crate) fn validate_inputs(
         range: "(0, ∞)",
     })?;
     Ok(ShadingPoint { position: point.position, normal: n, view: v })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The sphere modes' lane pass (both lobes' vector form factors at once) gives, bit for bit,
+    /// what each lobe's own `transformed_form_factor` gives: random polygons of every class
+    /// around random points, every edge mode, both tables' sphere modes.
+    #[test]
+    fn sphere_modes_pair_both_lobes_bit_for_bit() {
+        let mut r = crate::rng::Pcg32::new(5, 9);
+        let mut f = || r.next_f64() as f32 * 2.0 - 1.0;
+        let table = crate::defaults::ggx();
+        let tables = Tables { ggx: table, diffuse: None };
+        let mats = crate::testing::scene::materials(2);
+        for i in 0..20_000 {
+            let n = 3 + i % 8;
+            let c = Vec3::new(f(), 0.5 * f() + 0.6, f());
+            let (t, b) = crate::numerics::orthonormal_basis(Vec3::new(f(), f(), f()).normalize_or(Vec3::Y));
+            let vs: Vec<Vec3> = (0..n)
+                .map(|k| {
+                    let a = std::f32::consts::TAU * k as f32 / n as f32;
+                    c + 0.6 * (a.cos() * t + a.sin() * b)
+                })
+                .collect();
+            let light = PolygonLight { polygon: Polygon::new(&vs), radiance: Vec3::ONE, two_sided: i % 3 == 0 };
+            let nrm = Vec3::new(f(), 1.0 + f().abs(), f()).normalize();
+            let v = Vec3::new(f(), f(), f()).normalize();
+            let v = if v.dot(nrm) < 0.0 { -v } else { v };
+            let p = ShadingPoint { position: Vec3::new(2.0 * f(), 0.0, 2.0 * f()), normal: nrm, view: v };
+            let m = &mats[i % mats.len()];
+            for horizon in [HorizonMode::Sphere, HorizonMode::SphereTable] {
+                for edge in [EdgeMode::Polynomial, EdgeMode::Fast, EdgeMode::Exact] {
+                    let options = ShadeOptions { horizon, edge };
+                    let (to_local, cos_theta) = shading_frame(p.normal, p.view);
+                    let mut local = [Vec3::ZERO; MAX_ONCE_CLIPPED_VERTICES];
+                    let facing = local_vertices(&light.polygon, p.position, to_local, &mut local);
+                    let single = if facing == 0.0 || (!light.two_sided && facing < 0.0) {
+                        Shaded::default()
+                    } else {
+                        let local = &local[..n];
+                        let PointLobes { spec, s, diff, diff_norm } = point_lobes(m, tables, cos_theta);
+                        let lobe = |inv: Lobe| {
+                            let f = facing * transformed_form_factor::<MAX_ONCE_CLIPPED_VERTICES>(inv, local, edge);
+                            sphere_integral(f, horizon, Some(table))
+                        };
+                        combine_lobes(light.radiance, m, &s, diff_norm, lobe(spec), lobe(diff))
+                    };
+                    let got = shade(&p, &light, m, tables, options);
+                    let bits = |x: Vec3| (x + Vec3::ZERO).to_array().map(f32::to_bits);
+                    assert_eq!(bits(got.specular), bits(single.specular), "case {i}, {options:?}");
+                    assert_eq!(bits(got.diffuse), bits(single.diffuse), "case {i}, {options:?}");
+                }
+            }
+        }
+    }
 }
