@@ -378,19 +378,16 @@ impl Atlas {
             let (w0, h0) = levels.first().copied().unwrap_or((1, 1));
             let rest = levels.get(1..).unwrap_or(&[]);
             let below = w0 >= h0;
-            let mut offsets = Vec::with_capacity(levels.len().max(1));
-            for (k, size) in levels.iter().enumerate().take(MAX_LEVELS) {
-                let (offset, rule) = level_region(w0, h0, k as u32);
+            if levels.len() > MAX_LEVELS {
+                return Err(RenderError::Internal("Atlas::pack: more levels than MAX_LEVELS"));
+            }
+            let mut offsets = vec![(0, 0)];
+            for (k, size) in rest.iter().enumerate() {
+                let (offset, rule) = level_region(w0, h0, k as u32 + 1);
                 if rule != *size {
                     return Err(RenderError::Internal("Atlas::pack: level sizes other than the prefilter's ⌈w/3^k⌉"));
                 }
                 offsets.push(offset);
-            }
-            if levels.len() > MAX_LEVELS {
-                return Err(RenderError::Internal("Atlas::pack: more levels than MAX_LEVELS"));
-            }
-            if offsets.is_empty() {
-                offsets.push((0, 0));
             }
             let along: u32 = rest.iter().map(|(w, h)| if below { *w } else { *h }).sum();
             let across = rest.iter().map(|(w, h)| if below { *h } else { *w }).max().unwrap_or(0);
