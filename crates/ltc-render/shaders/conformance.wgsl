@@ -165,9 +165,8 @@ fn conformance(@builtin(global_invocation_id) gid: vec3u) {
     r.specular_disney = vec4f(sd.specular, 0.0);
     r.diffuse_disney = vec4f(sd.diffuse, 0.0);
     if ((c.light.flags & LTC_LIGHT_CONVEX_QUAD) != 0u) {
-        let v0 = c.light.vertices[0].xyz;
-        let v3 = select(c.light.vertices[3].xyz, v0, c.light.count < 4u);
-        let q = LtcQuad(array<vec3f, 4>(v0, c.light.vertices[1].xyz, c.light.vertices[2].xyz, v3));
+        // GpuLight::new repeats a triangle's vertex 0 in slot 3 (LTC_LIGHT_CONVEX_QUAD).
+        let q = LtcQuad(array<vec3f, 4>(c.light.vertices[0].xyz, c.light.vertices[1].xyz, c.light.vertices[2].xyz, c.light.vertices[3].xyz));
         let sq = ltc_shade_convex_quad(prep, q, c.light.normal.xyz, c.light.radiance.xyz, two_sided, m, c.counts.z, edge, false);
         r.specular_quad = vec4f(sq.specular, 0.0);
         r.diffuse_quad = vec4f(sq.diffuse, 0.0);

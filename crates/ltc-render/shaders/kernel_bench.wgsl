@@ -61,14 +61,12 @@ fn bench(@builtin(global_invocation_id) gid: vec3u) {
             let two_sided = (bench_lights[i].flags & LTC_LIGHT_TWO_SIDED) != 0u;
             var s: LtcShaded;
             if (BENCH_VARIANT == 2u) {
-                let v0 = bench_lights[i].vertices[0].xyz;
-                let v3 = select(bench_lights[i].vertices[3].xyz, v0, bench_lights[i].count < 4u);
-                let q = LtcQuad(array<vec3f, 4>(v0, bench_lights[i].vertices[1].xyz, bench_lights[i].vertices[2].xyz, v3));
+                let q = LtcQuad(array<vec3f, 4>(bench_lights[i].vertices[0].xyz, bench_lights[i].vertices[1].xyz,
+                    bench_lights[i].vertices[2].xyz, bench_lights[i].vertices[3].xyz));
                 s = ltc_shade_convex_quad(prep, q, bench_lights[i].normal.xyz, bench_lights[i].radiance.xyz, two_sided, m, BENCH_HORIZON, BENCH_EDGE, false);
             } else if (BENCH_VARIANT == 5u) {
-                let v0 = bench_lights[i].vertices[0].xyz;
-                let v3 = select(bench_lights[i].vertices[3].xyz, v0, bench_lights[i].count < 4u);
-                let q = LtcQuad(array<vec3f, 4>(v0, bench_lights[i].vertices[1].xyz, bench_lights[i].vertices[2].xyz, v3));
+                let q = LtcQuad(array<vec3f, 4>(bench_lights[i].vertices[0].xyz, bench_lights[i].vertices[1].xyz,
+                    bench_lights[i].vertices[2].xyz, bench_lights[i].vertices[3].xyz));
                 s = ltc_shade_textured_quad(prep, q, bench_lights[i].count, bench_lights[i].normal.xyz, bench_lights[i].radiance.xyz,
                     two_sided, bench_lights[i].texture, m, BENCH_HORIZON, BENCH_EDGE, false, BENCH_SAMPLER);
             } else if (BENCH_VARIANT == 6u) {

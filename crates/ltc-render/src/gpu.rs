@@ -17,8 +17,9 @@ pub const LIGHT_TEXTURED: u32 = 2;
 /// Light flag: not drawn by the light pass (its geometry draws itself). WGSL twin: `LTC_LIGHT_HIDDEN`.
 pub const LIGHT_HIDDEN: u32 = 4;
 /// Light flag: a convex polygon of at most 4 vertices ([`ltc_core::Polygon::is_convex`]): shaded
-/// by the register-resident convex-quad path (`ltc_shade_convex_quad`). WGSL twin:
-/// `LTC_LIGHT_CONVEX_QUAD`.
+/// by the register-resident convex-quad path (`ltc_shade_convex_quad`), which reads
+/// `vertices[0..4]` and not `count`: a triangle with this flag repeats vertex 0 in `vertices[3]`
+/// ([`GpuLight::new`] packs it so). WGSL twin: `LTC_LIGHT_CONVEX_QUAD`.
 pub const LIGHT_CONVEX_QUAD: u32 = 8;
 /// Light flag: a convex polygon of any vertex count ([`ltc_core::Polygon::is_convex`]; not a
 /// shape): the shadow estimator's polygon sampler (ltc-wgsl's `shadow.wgsl`, a fan of
@@ -86,7 +87,8 @@ pub const MATERIAL_DOUBLE_SIDED: u32 = 2;
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct GpuLight {
-    /// World-space vertices (xyz, w = 0); the first `count` are valid.
+    /// World-space vertices (xyz, w = 0); the first `count` are valid. A triangle flagged
+    /// [`LIGHT_CONVEX_QUAD`] repeats vertex 0 in slot 3.
     pub vertices: [[f32; 4]; MAX_VERTICES],
     /// Unit front normal, [`ltc_core::Polygon::normal`] (xyz).
     pub normal: [f32; 4],
@@ -113,6 +115,12 @@ impl GpuLight {
         for (dst, v) in vertices.iter_mut().zip(verts) {
             *dst = [v.x, v.y, v.z, 0.0];
         }
+        let convex_quad = is_convex_quad(&light.polygon);
+        if convex_quad && verts.len() == 3 {
+            // The convex-quad path reads four vertices (a zero-length closing edge adds 0) and
+            // no count: one storage read per light less (kernel bench, docs/BENCHMARKS.md).
+            vertices[3] = vertices[0];
+        }
         let (centre, radius) = bounding_sphere(verts);
         Self {
             vertices,
@@ -121,7 +129,7 @@ impl GpuLight {
             bounds: centre.extend(radius).to_array(),
             count: verts.len() as u32,
             flags: if light.two_sided { LIGHT_TWO_SIDED } else { 0 }
-                | if is_convex_quad(&light.polygon) { LIGHT_CONVEX_QUAD } else { 0 }
+                | if convex_quad { LIGHT_CONVEX_QUAD } else { 0 }
                 | if light.polygon.is_convex() { LIGHT_CONVEX } else { 0 },
             range: range.unwrap_or(-1.0),
             texture: 0,

@@ -221,14 +221,21 @@ fn ltc_quad_fetch(t: u32, inv_m: mat3x3f, m: mat3x3f, local: LtcQuad, count: u32
 // LTC_LIGHT_TEXTURED: world-space vertices `w` (`count` 3 or 4; a triangle repeats vertex 0),
 // front normal, radiance, texture `t` (its index in ltc_light_textures). As
 // ltc_shade_convex_quad, each lobe × its fetch (through the atlas's sampler where
-// `sampler_path`) where the lobe's integral is positive.
+// `sampler_path`) where the lobe's integral is positive. In clip mode the normal is not used
+// (the sign of the integral is the facing's, as in ltc_shade_convex_quad).
 fn ltc_shade_textured_quad(p: LtcPrepared, w: LtcQuad, count: u32, normal: vec3f, radiance: vec3f, two_sided: bool, t: u32, m: LtcMaterial, horizon: u32, edge: u32, disney: bool, sampler_path: bool) -> LtcShaded {
-    let lq = ltc_local_quad(p, w, normal);
-    let facing = lq.facing;
-    if (facing == 0.0 || (!two_sided && facing < 0.0)) {
-        return LtcShaded(vec3f(0.0), vec3f(0.0));
+    var local: LtcQuad;
+    var facing = 1.0;
+    if (horizon == LTC_HORIZON_CLIP) {
+        local = ltc_quad_to_local(p, w);
+    } else {
+        let lq = ltc_local_quad(p, w, normal);
+        facing = lq.facing;
+        if (facing == 0.0 || (!two_sided && facing < 0.0)) {
+            return LtcShaded(vec3f(0.0), vec3f(0.0));
+        }
+        local = lq.quad;
     }
-    let local = lq.quad;
     // Both lobes' clipped regions as segments (the surface's horizon once, then each lobe's);
     // their vector form factors give the clip mode's integrals (z) and every mode's fetch.
     let above = ltc_quad_clip(local);
@@ -237,8 +244,8 @@ fn ltc_shade_textured_quad(p: LtcPrepared, w: LtcQuad, count: u32, normal: vec3f
     if (disney) {
         fd = ltc_segs6_form_factor(ltc_segs5_clip(ltc_segs5_transform(p.diff_inv_m, above)), edge);
     }
-    var i_spec = max(facing * fs.z, 0.0);
-    var i_diff = max(facing * fd.z, 0.0);
+    var i_spec = select(max(fs.z, 0.0), abs(fs.z), two_sided);
+    var i_diff = select(max(fd.z, 0.0), abs(fd.z), two_sided);
     if (horizon != LTC_HORIZON_CLIP) {
         i_spec = ltc_sphere_integral(facing * ltc_quad_form_factor(ltc_quad_transform(p.spec_inv_m, local), edge), horizon);
         i_diff = ltc_sphere_integral(facing * ltc_quad_form_factor(ltc_quad_transform(p.diff_inv_m, local), edge), horizon);

@@ -73,12 +73,12 @@ fn ltc_shade_stored_light(prep: LtcPrepared, i: u32, n: vec3f, m: LtcMaterial, h
     let textured = (paths & LTC_PATH_TEXTURED) != 0u && (flags & LTC_LIGHT_TEXTURED) != 0u;
     let sampler_path = (paths & LTC_PATH_TEXTURE_SAMPLER) != 0u;
     if ((paths & LTC_PATH_CONVEX_QUADS) != 0u && (flags & LTC_LIGHT_CONVEX_QUAD) != 0u) {
-        // Four vertices read by constant index from storage (a triangle repeats vertex 0).
-        let count = ltc_lights[i].count;
+        // Four vertices read by constant index from storage (a triangle repeats vertex 0, as
+        // LTC_LIGHT_CONVEX_QUAD requires: no count is read).
         let v0 = ltc_lights[i].vertices[0].xyz;
         let v1 = ltc_lights[i].vertices[1].xyz;
         let v2 = ltc_lights[i].vertices[2].xyz;
-        let v3 = select(ltc_lights[i].vertices[3].xyz, v0, count < 4u);
+        let v3 = ltc_lights[i].vertices[3].xyz;
         if (!(dot(v0 - p, n) > 0.0 || dot(v1 - p, n) > 0.0 || dot(v2 - p, n) > 0.0 || dot(v3 - p, n) > 0.0)) {
             return none;
         }
@@ -86,7 +86,7 @@ fn ltc_shade_stored_light(prep: LtcPrepared, i: u32, n: vec3f, m: LtcMaterial, h
         let normal = ltc_lights[i].normal.xyz;
         let radiance = ltc_lights[i].radiance.xyz;
         if (textured) {
-            return ltc_shade_textured_quad(prep, q, count, normal, radiance, two_sided, ltc_lights[i].texture, m, horizon, edge, disney, sampler_path);
+            return ltc_shade_textured_quad(prep, q, ltc_lights[i].count, normal, radiance, two_sided, ltc_lights[i].texture, m, horizon, edge, disney, sampler_path);
         }
         return ltc_shade_convex_quad(prep, q, normal, radiance, two_sided, m, horizon, edge, disney);
     }

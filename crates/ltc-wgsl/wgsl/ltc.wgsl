@@ -54,7 +54,7 @@ const LTC_HORIZON_SPHERE_TABLE: u32 = 2u;
 const LTC_LIGHT_TWO_SIDED: u32 = 1u;
 const LTC_LIGHT_TEXTURED: u32 = 2u;
 const LTC_LIGHT_HIDDEN: u32 = 4u;  // renderer only: not drawn by lights.wgsl
-const LTC_LIGHT_CONVEX_QUAD: u32 = 8u;  // convex, ≤ 4 vertices: ltc_shade_convex_quad applies
+const LTC_LIGHT_CONVEX_QUAD: u32 = 8u;  // convex, ≤ 4 vertices: ltc_shade_convex_quad applies (a triangle repeats vertex 0 in vertices[3])
 const LTC_LIGHT_CONVEX: u32 = 16u;      // a convex polygon (any count): shadow.wgsl's sampler applies
 // Bits 8..10 of the flags: the light's shape kind (0: a polygon; shapes.wgsl). A shape light
 // keeps its outline in vertices[0..count] (≤ 12) and its parameters in vertices[LTC_SHAPE_SLOT..+3]
@@ -751,35 +751,44 @@ fn ltc_segs5_integrate(inv_m: mat3x3f, g: LtcSegs5, edge: u32) -> f32 {
 // Twin: ltc_core::shade::shade for a light with the flag LTC_LIGHT_CONVEX_QUAD: its world-space
 // vertices `w` (a triangle repeats vertex 0), front normal and radiance. `identity_diffuse`:
 // Lambert (p.diff_inv_m is the identity; no transform, no second clip).
+//
+// In clip mode (the default) the normal is not used, so a caller's read of it is dead code: a
+// planar polygon's signed integral has the sign of its facing (M⁻¹ keeps the orientation: every
+// table's det M⁻¹ > 0, ltc_core::LtcTable::try_new), so a one-sided light's lobe is max(I, 0)
+// and a two-sided one's |I|, as in the paper's shader. That equals the twin's
+// max(facing · I, 0) except where the point lies on the light's plane within rounding: there
+// the twin's facing is 0 and this is the rounding-sized integral of an edge-on polygon
+// (conformance kernel, "on plane" cases). Not reading the normal is one storage read per light
+// less (kernel bench, lavapipe: 1.06× → 0.92× the paper's shader at 8 lights per point,
+// docs/BENCHMARKS.md); a back-facing one-sided light is integrated instead of skipped (the
+// renderer culls those first, ltc_light_in_range).
 fn ltc_shade_convex_quad(p: LtcPrepared, w: LtcQuad, normal: vec3f, radiance: vec3f, two_sided: bool, m: LtcMaterial, horizon: u32, edge: u32, disney: bool) -> LtcShaded {
-    let lq = ltc_local_quad(p, w, normal);
-    let facing = lq.facing;
-    if (facing == 0.0 || (!two_sided && facing < 0.0)) {
-        return LtcShaded(vec3f(0.0), vec3f(0.0));
-    }
-    let local = lq.quad;
-    var i_spec: f32;
-    var i_diff: f32;
     if (horizon == LTC_HORIZON_CLIP) {
         // The surface's horizon once for both lobes, branch-free (see ltc_segs5_integrate); a quad
         // wholly above it becomes its 4 edges and a zero-length closing one.
-        let above = ltc_quad_clip(local);
-        i_spec = ltc_segs5_integrate(p.spec_inv_m, above, edge);
+        let above = ltc_quad_clip(ltc_quad_to_local(p, w));
+        var i_spec = ltc_segs5_integrate(p.spec_inv_m, above, edge);
+        var i_diff: f32;
         if (disney) {
             i_diff = ltc_segs5_integrate(p.diff_inv_m, above, edge);
         } else {
             // Lambert: the identity leaves the clipped polygon above the cosine's horizon.
             i_diff = ltc_segs5_form_factor_z(above, edge);
         }
-        i_spec = max(facing * i_spec, 0.0);
-        i_diff = max(facing * i_diff, 0.0);
-    } else {
-        let fs = facing * ltc_quad_form_factor(ltc_quad_transform(p.spec_inv_m, local), edge);
-        let fd = facing * ltc_quad_form_factor(ltc_quad_transform(p.diff_inv_m, local), edge);
-        i_spec = ltc_sphere_integral(fs, horizon);
-        i_diff = ltc_sphere_integral(fd, horizon);
+        i_spec = select(max(i_spec, 0.0), abs(i_spec), two_sided);
+        i_diff = select(max(i_diff, 0.0), abs(i_diff), two_sided);
+        return ltc_combine_lobes(p, m, radiance, i_spec, i_diff, disney);
     }
-    return ltc_combine_lobes(p, m, radiance, i_spec, i_diff, disney);
+    // The sphere modes integrate the unclipped quad's vector form factor, whose direction needs
+    // the facing.
+    let lq = ltc_local_quad(p, w, normal);
+    let facing = lq.facing;
+    if (facing == 0.0 || (!two_sided && facing < 0.0)) {
+        return LtcShaded(vec3f(0.0), vec3f(0.0));
+    }
+    let fs = facing * ltc_quad_form_factor(ltc_quad_transform(p.spec_inv_m, lq.quad), edge);
+    let fd = facing * ltc_quad_form_factor(ltc_quad_transform(p.diff_inv_m, lq.quad), edge);
+    return ltc_combine_lobes(p, m, radiance, ltc_sphere_integral(fs, horizon), ltc_sphere_integral(fd, horizon), disney);
 }
 
 // A convex quad light in the shading point's local frame, and its facing (ltc_local_polygon,
@@ -787,6 +796,12 @@ fn ltc_shade_convex_quad(p: LtcPrepared, w: LtcQuad, normal: vec3f, radiance: ve
 struct LtcLocalQuad {
     quad: LtcQuad,
     facing: f32,
+}
+
+// The world-space quad `w` in the shading point's local frame.
+fn ltc_quad_to_local(p: LtcPrepared, w: LtcQuad) -> LtcQuad {
+    return LtcQuad(array<vec3f, 4>(p.to_local * (w.v[0] - p.position), p.to_local * (w.v[1] - p.position),
+        p.to_local * (w.v[2] - p.position), p.to_local * (w.v[3] - p.position)));
 }
 
 fn ltc_local_quad(p: LtcPrepared, w: LtcQuad, normal: vec3f) -> LtcLocalQuad {
@@ -804,8 +819,7 @@ fn ltc_local_quad(p: LtcPrepared, w: LtcQuad, normal: vec3f) -> LtcLocalQuad {
     if (d1 < best) { best = d1; nearest = r1; }
     if (d2 < best) { best = d2; nearest = r2; }
     if (d3 < best) { best = d3; nearest = r3; }
-    let local = LtcQuad(array<vec3f, 4>(p.to_local * r0, p.to_local * r1, p.to_local * r2, p.to_local * r3));
-    return LtcLocalQuad(local, ltc_facing(normal, nearest));
+    return LtcLocalQuad(ltc_quad_to_local(p, w), ltc_facing(normal, nearest));
 }
 
 // Twin: ltc_core::shade::sphere_integral.
