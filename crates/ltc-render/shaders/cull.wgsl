@@ -5,7 +5,8 @@
 // 3. the lights are tested 256 at a time, one per thread, and thread 0 appends the survivors in
 //    index order, so the list (and the summation order in the shading pass) is deterministic.
 // A light survives unless it is beyond its range from the box, or one-sided with the whole box
-// on or behind its plane. The fragment shader refines with the per-point tests (ltc_light_in_range, then each path's tangent-plane test).
+// on or behind its plane. The fragment shader refines with the per-point tests (ltc_light_within_range, then each path's tangent-plane test
+// and facing).
 
 const TILE: u32 = 16u;
 const TILE_THREADS: u32 = 256u;

@@ -38,13 +38,22 @@ const LTC_PATH_TEXTURE_SAMPLER: u32 = 512u; // light textures through the atlas'
 const LTC_PATH_ELLIPSES: u32 = 1024u; // with LTC_PATH_DISKS: some disk is not a circle (the identity lobe's cone; else a circle's closed forms only)
 const LTC_PATHS_ALL: u32 = 2047u;
 
+// Is `p` within light `i`'s range (none when range < 0)? Beyond it the light is ignored.
+fn ltc_light_within_range(i: u32, p: vec3f) -> bool {
+    let range = ltc_lights[i].range;
+    if (range >= 0.0) {
+        // Read only for a light with a range (the branch is the same for every lane).
+        let bounds = ltc_lights[i].bounds;
+        return distance(bounds.xyz, p) - bounds.w <= range;
+    }
+    return true;
+}
+
 // Can light `i` reach `p` at all? Beyond the light's range (range ≥ 0), or, one-sided, `p` on
 // or behind the light's plane: then its result is 0 and it is skipped. Reads the light's fields
 // from storage (no copy of the light).
 fn ltc_light_in_range(i: u32, p: vec3f, two_sided: bool) -> bool {
-    let range = ltc_lights[i].range;
-    let bounds = ltc_lights[i].bounds;
-    if (range >= 0.0 && distance(bounds.xyz, p) - bounds.w > range) {
+    if (!ltc_light_within_range(i, p)) {
         return false;
     }
     return two_sided || dot(ltc_lights[i].normal.xyz, p - ltc_lights[i].vertices[0].xyz) > 0.0;
@@ -60,7 +69,12 @@ fn ltc_shade_stored_light(prep: LtcPrepared, i: u32, n: vec3f, m: LtcMaterial, h
     let p = prep.position;
     let two_sided = (paths & LTC_PATH_TWO_SIDED) != 0u && (flags & LTC_LIGHT_TWO_SIDED) != 0u;
     let none = LtcShaded(vec3f(0.0), vec3f(0.0));
-    if (!ltc_light_in_range(i, p, two_sided)) {
+    // The range only, not ltc_light_in_range's facing test: every path gives a one-sided light
+    // seen from behind 0 by itself (the convex-quad paths through the integral's sign, the
+    // general path and the disk through their facing), and the test's normal read, dot product
+    // and branch cost 18% of a 16-light frame (lights bench, docs/BENCHMARKS.md). Tiles and
+    // draws are culled by facing before (cull.wgsl, ltc_render::culling).
+    if (!ltc_light_within_range(i, p)) {
         return none;
     }
     let shape = (flags >> LTC_LIGHT_SHAPE_SHIFT) & 7u;
