@@ -760,8 +760,8 @@ fn ltc_segs5_integrate(inv_m: mat3x3f, g: LtcSegs5, edge: u32) -> f32 {
 // the twin's facing is 0 and this is the rounding-sized integral of an edge-on polygon
 // (conformance kernel, "on plane" cases). Not reading the normal is one storage read per light
 // less (kernel bench, lavapipe: 1.06× → 0.92× the paper's shader at 8 lights per point,
-// docs/BENCHMARKS.md); a back-facing one-sided light is integrated instead of skipped (the
-// renderer culls those first, ltc_light_in_range).
+// docs/BENCHMARKS.md); a back-facing one-sided light is integrated (to 0) instead of skipped
+// (the renderer culls those per tile and per draw: cull.wgsl, ltc_render::culling).
 fn ltc_shade_convex_quad(p: LtcPrepared, w: LtcQuad, normal: vec3f, radiance: vec3f, two_sided: bool, m: LtcMaterial, horizon: u32, edge: u32, disney: bool) -> LtcShaded {
     if (horizon == LTC_HORIZON_CLIP) {
         // The surface's horizon once for both lobes, branch-free (see ltc_segs5_integrate); a quad
