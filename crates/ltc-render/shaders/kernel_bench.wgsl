@@ -67,7 +67,7 @@ fn bench(@builtin(global_invocation_id) gid: vec3u) {
             } else if (BENCH_VARIANT == 5u) {
                 let q = LtcQuad(array<vec3f, 4>(bench_lights[i].vertices[0].xyz, bench_lights[i].vertices[1].xyz,
                     bench_lights[i].vertices[2].xyz, bench_lights[i].vertices[3].xyz));
-                s = ltc_shade_textured_quad(prep, q, bench_lights[i].count, bench_lights[i].normal.xyz, bench_lights[i].radiance.xyz,
+                s = ltc_shade_textured_quad(prep, q, bench_lights[i].normal.xyz, bench_lights[i].radiance.xyz,
                     two_sided, bench_lights[i].texture, m, BENCH_HORIZON, BENCH_EDGE, false, BENCH_SAMPLER);
             } else if (BENCH_VARIANT == 6u) {
                 s = ltc_shade_textured_light(prep, bench_lights[i], ltc_light_textures[bench_lights[i].texture], m, BENCH_HORIZON, BENCH_EDGE, false, true, BENCH_SAMPLER);

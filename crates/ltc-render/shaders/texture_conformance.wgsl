@@ -86,7 +86,7 @@ fn texture_conformance(@builtin(global_invocation_id) gid: vec3u) {
     if (n == 3u || n == 4u) {
         let v3 = select(local.v[3], local.v[0], n == 3u);
         let q = LtcQuad(array<vec3f, 4>(local.v[0], local.v[1], local.v[2], v3));
-        r.fetch_quad = vec4f(ltc_quad_fetch_point(m, abs(determinant(inv_m)), q, n, c.f.xyz, frame, footprint), 0.0);
+        r.fetch_quad = vec4f(ltc_quad_fetch_point(m, abs(determinant(inv_m)), q, c.f.xyz, frame, footprint), 0.0);
     }
     results[idx] = r;
 }

@@ -196,11 +196,12 @@ fn ltc_texture_sample_stored(t: u32, uv: vec2f, lod_in: f32, sampler_path: bool)
     return select(a * (1.0 - f) + b * f, a, f == 0.0 || k0 == k1);
 }
 
-// Twin: ltc_core::texture::fetch_point_at for a quad (`count` 4) or a triangle (3, its vertex 3
-// repeating vertex 0): the local quad `q`, M of the lobe, |det M⁻¹|, `f` the lobe's vector form
-// factor of its clipped region. Returns (uv, σ).
-fn ltc_quad_fetch_point(m: mat3x3f, det_inv_m: f32, q: LtcQuad, count: u32, f: vec3f, frame: LtcTextureFrame, footprint: f32) -> vec3f {
-    let tri = count < 4u;
+// Twin: ltc_core::texture::fetch_point_at for a quad or a triangle (its vertex 3 repeating
+// vertex 0, as LTC_LIGHT_CONVEX_QUAD packs it: told apart by that, not by a read of the light's
+// count): the local quad `q`, M of the lobe, |det M⁻¹|, `f` the lobe's vector form factor of its
+// clipped region. Returns (uv, σ).
+fn ltc_quad_fetch_point(m: mat3x3f, det_inv_m: f32, q: LtcQuad, f: vec3f, frame: LtcTextureFrame, footprint: f32) -> vec3f {
+    let tri = all(q.v[3] == q.v[0]);
     let e1 = q.v[1] - q.v[0];
     let e2 = q.v[2] - q.v[0];
     // The fan sum (the twin's loop: (v1 − v0) × (v2 − v0), then (v2 − v0) × (v3 − v0)).
@@ -211,19 +212,19 @@ fn ltc_quad_fetch_point(m: mat3x3f, det_inv_m: f32, q: LtcQuad, count: u32, f: v
 
 // One lobe's fetch: the pyramid `t` where the lobe (M⁻¹ `inv_m`, M `m`, its clipped region's
 // vector form factor `f`) looks on the light, at the blur of its footprint.
-fn ltc_quad_fetch(t: u32, inv_m: mat3x3f, m: mat3x3f, local: LtcQuad, count: u32, f: vec3f, frame: LtcTextureFrame, sampler_path: bool) -> vec3f {
-    let fp = ltc_quad_fetch_point(m, abs(determinant(inv_m)), local, count, f, frame, LTC_DEFAULT_FOOTPRINT);
+fn ltc_quad_fetch(t: u32, inv_m: mat3x3f, m: mat3x3f, local: LtcQuad, f: vec3f, frame: LtcTextureFrame, sampler_path: bool) -> vec3f {
+    let fp = ltc_quad_fetch_point(m, abs(determinant(inv_m)), local, f, frame, LTC_DEFAULT_FOOTPRINT);
     let s0 = ltc_light_textures[t].origin.w;
     return ltc_texture_sample_stored(t, fp.xy, ltc_lod_for_sigma(fp.z, s0, ltc_light_textures[t].level_count), sampler_path);
 }
 
 // Twin: ltc_core::texture::shade_textured for a light with LTC_LIGHT_CONVEX_QUAD and
-// LTC_LIGHT_TEXTURED: world-space vertices `w` (`count` 3 or 4; a triangle repeats vertex 0),
+// LTC_LIGHT_TEXTURED: world-space vertices `w` (a triangle repeats vertex 0),
 // front normal, radiance, texture `t` (its index in ltc_light_textures). As
 // ltc_shade_convex_quad, each lobe × its fetch (through the atlas's sampler where
 // `sampler_path`) where the lobe's integral is positive. In clip mode the normal is not used
 // (the sign of the integral is the facing's, as in ltc_shade_convex_quad).
-fn ltc_shade_textured_quad(p: LtcPrepared, w: LtcQuad, count: u32, normal: vec3f, radiance: vec3f, two_sided: bool, t: u32, m: LtcMaterial, horizon: u32, edge: u32, disney: bool, sampler_path: bool) -> LtcShaded {
+fn ltc_shade_textured_quad(p: LtcPrepared, w: LtcQuad, normal: vec3f, radiance: vec3f, two_sided: bool, t: u32, m: LtcMaterial, horizon: u32, edge: u32, disney: bool, sampler_path: bool) -> LtcShaded {
     var local: LtcQuad;
     var facing = 1.0;
     if (horizon == LTC_HORIZON_CLIP) {
@@ -256,12 +257,12 @@ fn ltc_shade_textured_quad(p: LtcPrepared, w: LtcQuad, count: u32, normal: vec3f
         p.to_local * ltc_light_textures[t].u_axis.xyz,
         p.to_local * ltc_light_textures[t].v_axis.xyz,
     );
-    s.specular *= select(vec3f(0.0), ltc_quad_fetch(t, p.spec_inv_m, ltc_inverse(p.spec_inv_m), local, count, fs, frame, sampler_path), i_spec > 0.0);
+    s.specular *= select(vec3f(0.0), ltc_quad_fetch(t, p.spec_inv_m, ltc_inverse(p.spec_inv_m), local, fs, frame, sampler_path), i_spec > 0.0);
     var diff_m = mat3x3f(vec3f(1.0, 0.0, 0.0), vec3f(0.0, 1.0, 0.0), vec3f(0.0, 0.0, 1.0));
     if (disney) {
         diff_m = ltc_inverse(p.diff_inv_m);
     }
-    s.diffuse *= select(vec3f(0.0), ltc_quad_fetch(t, p.diff_inv_m, diff_m, local, count, fd, frame, sampler_path), i_diff > 0.0);
+    s.diffuse *= select(vec3f(0.0), ltc_quad_fetch(t, p.diff_inv_m, diff_m, local, fd, frame, sampler_path), i_diff > 0.0);
     return s;
 }
 

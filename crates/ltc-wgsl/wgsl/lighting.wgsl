@@ -100,7 +100,7 @@ fn ltc_shade_stored_light(prep: LtcPrepared, i: u32, n: vec3f, m: LtcMaterial, h
         let normal = ltc_lights[i].normal.xyz;
         let radiance = ltc_lights[i].radiance.xyz;
         if (textured) {
-            return ltc_shade_textured_quad(prep, q, ltc_lights[i].count, normal, radiance, two_sided, ltc_lights[i].texture, m, horizon, edge, disney, sampler_path);
+            return ltc_shade_textured_quad(prep, q, normal, radiance, two_sided, ltc_lights[i].texture, m, horizon, edge, disney, sampler_path);
         }
         return ltc_shade_convex_quad(prep, q, normal, radiance, two_sided, m, horizon, edge, disney);
     }
