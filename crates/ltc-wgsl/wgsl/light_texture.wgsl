@@ -245,8 +245,8 @@ fn ltc_shade_textured_quad(p: LtcPrepared, w: LtcQuad, normal: vec3f, radiance: 
     if (disney) {
         fd = ltc_segs6_form_factor(ltc_segs5_clip(ltc_segs5_transform(p.diff_inv_m, above)), edge);
     }
-    var i_spec = select(max(fs.z, 0.0), abs(fs.z), two_sided);
-    var i_diff = select(max(fd.z, 0.0), abs(fd.z), two_sided);
+    var i_spec = ltc_sided_lobe(fs.z, two_sided);
+    var i_diff = ltc_sided_lobe(fd.z, two_sided);
     if (horizon != LTC_HORIZON_CLIP) {
         i_spec = ltc_sphere_integral(facing * ltc_quad_form_factor(ltc_quad_transform(p.spec_inv_m, local), edge), horizon);
         i_diff = ltc_sphere_integral(facing * ltc_quad_form_factor(ltc_quad_transform(p.diff_inv_m, local), edge), horizon);

@@ -767,7 +767,7 @@ fn ltc_shade_convex_quad(p: LtcPrepared, w: LtcQuad, normal: vec3f, radiance: ve
         // The surface's horizon once for both lobes, branch-free (see ltc_segs5_integrate); a quad
         // wholly above it becomes its 4 edges and a zero-length closing one.
         let above = ltc_quad_clip(ltc_quad_to_local(p, w));
-        var i_spec = ltc_segs5_integrate(p.spec_inv_m, above, edge);
+        let i_spec = ltc_segs5_integrate(p.spec_inv_m, above, edge);
         var i_diff: f32;
         if (disney) {
             i_diff = ltc_segs5_integrate(p.diff_inv_m, above, edge);
@@ -775,9 +775,7 @@ fn ltc_shade_convex_quad(p: LtcPrepared, w: LtcQuad, normal: vec3f, radiance: ve
             // Lambert: the identity leaves the clipped polygon above the cosine's horizon.
             i_diff = ltc_segs5_form_factor_z(above, edge);
         }
-        i_spec = select(max(i_spec, 0.0), abs(i_spec), two_sided);
-        i_diff = select(max(i_diff, 0.0), abs(i_diff), two_sided);
-        return ltc_combine_lobes(p, m, radiance, i_spec, i_diff, disney);
+        return ltc_combine_lobes(p, m, radiance, ltc_sided_lobe(i_spec, two_sided), ltc_sided_lobe(i_diff, two_sided), disney);
     }
     // The sphere modes integrate the unclipped quad's vector form factor, whose direction needs
     // the facing.
@@ -789,6 +787,12 @@ fn ltc_shade_convex_quad(p: LtcPrepared, w: LtcQuad, normal: vec3f, radiance: ve
     let fs = facing * ltc_quad_form_factor(ltc_quad_transform(p.spec_inv_m, lq.quad), edge);
     let fd = facing * ltc_quad_form_factor(ltc_quad_transform(p.diff_inv_m, lq.quad), edge);
     return ltc_combine_lobes(p, m, radiance, ltc_sphere_integral(fs, horizon), ltc_sphere_integral(fd, horizon), disney);
+}
+
+// A convex polygon's clip-mode lobe from its signed integral `i` (see ltc_shade_convex_quad):
+// max(i, 0) for a one-sided light, |i| for a two-sided one.
+fn ltc_sided_lobe(i: f32, two_sided: bool) -> f32 {
+    return select(max(i, 0.0), abs(i), two_sided);
 }
 
 // A convex quad light in the shading point's local frame, and its facing (ltc_local_polygon,
